@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.22)
+project(hexclimb VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# Results must not depend on FMA contraction or fast-math reassociation.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(SQLite3 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(Boost REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+# Build facts stored with every sweep (reproducibility).
+execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE HEXCLIMB_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT HEXCLIMB_GIT_COMMIT)
+  set(HEXCLIMB_GIT_COMMIT "unknown")
+endif()
+set(HEXCLIMB_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE} -ffp-contract=off")
+configure_file(core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/hexclimb/version.hpp @ONLY)
+
+# core/: physics, control, kinematics, gaits, stage programmes, simulation.
+file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
+add_library(hexclimb_core STATIC ${CORE_SOURCES})
+target_include_directories(hexclimb_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(hexclimb_core PUBLIC PkgConfig::BULLET Eigen3::Eigen tomlplusplus::tomlplusplus)
+target_compile_definitions(hexclimb_core PUBLIC BT_USE_DOUBLE_PRECISION
+                           HEXCLIMB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# experiments/ (manoeuvres, runner) and analysis/ (queries, reports).
+file(GLOB_RECURSE EXP_SOURCES CONFIGURE_DEPENDS experiments/*.cpp experiments/runner/*.cpp analysis/*.cpp)
+list(FILTER EXP_SOURCES EXCLUDE REGEX "experiments/cli/")
+add_library(hexclimb_experiments STATIC ${EXP_SOURCES})
+target_link_libraries(hexclimb_experiments PUBLIC hexclimb_core SQLite::SQLite3 OpenMP::OpenMP_CXX Boost::boost)
+
+file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS experiments/cli/*.cpp)
+add_executable(hexclimb ${CLI_SOURCES})
+target_link_libraries(hexclimb PRIVATE hexclimb_experiments CLI11::CLI11)
+
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+if(BENCH_SOURCES)
+  add_executable(hexclimb-bench ${BENCH_SOURCES})
+  target_link_libraries(hexclimb-bench PRIVATE hexclimb_experiments benchmark::benchmark)
+endif()
+
+enable_testing()
+file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+add_executable(hexclimb-tests ${TEST_SOURCES})
+target_link_libraries(hexclimb-tests PRIVATE hexclimb_experiments GTest::gtest GTest::gtest_main)
+target_compile_definitions(hexclimb-tests PRIVATE HEXCLIMB_BINARY="$<TARGET_FILE:hexclimb>")
+add_dependencies(hexclimb-tests hexclimb)
+include(GoogleTest)
+gtest_discover_tests(hexclimb-tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+# Shell-level tests (runner, cluster, report) live in tests/*.sh and register themselves here.
+file(GLOB SHELL_TESTS CONFIGURE_DEPENDS tests/*.test.sh)
+foreach(t ${SHELL_TESTS})
+  get_filename_component(name ${t} NAME_WE)
+  add_test(NAME ${name} COMMAND bash ${t} $<TARGET_FILE:hexclimb> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endforeach()

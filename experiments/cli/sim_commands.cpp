@@ -1,0 +1,73 @@
+// hexclimb sim | params
+#include <iomanip>
+#include <iostream>
+
+#include "experiments/cli/commands.hpp"
+#include "experiments/run.hpp"
+
+namespace hexclimb::cli {
+
+void register_sim_commands(CLI::App& app, int& exit_code) {
+  struct Opts {
+    std::string scenario;
+    std::vector<std::string> sets;
+    std::uint64_t seed = 0;
+    bool json = false;
+    std::string trace;
+  };
+  auto opts = std::make_shared<Opts>();
+  auto* sim = app.add_subcommand("sim", "run one manoeuvre; exits 0 whenever the simulation ran, whatever its outcome");
+  sim->add_option("scenario", opts->scenario, "scenario TOML file")->required();
+  sim->add_option("--set", opts->sets, "override a parameter: key=value (repeatable)");
+  sim->add_option("--seed", opts->seed, "seed of the run's random generator (perturbations)");
+  sim->add_flag("--json", opts->json, "print the full result as one JSON object");
+  sim->add_option("--trace", opts->trace, "write time series to this CSV file");
+  sim->callback([opts, &exit_code] {
+    RunRequest req{opts->scenario, opts->sets, opts->seed, opts->trace, 0};
+    RunJson r = run_scenario(req);
+    if (opts->json) {
+      std::cout << r.dump() << "\n";
+    } else {
+      std::cout << "scenario      " << r["scenario"].get<std::string>() << " (seed " << opts->seed << ")\n"
+                << "outcome       " << (r["success"].get<bool>() ? std::string("success")
+                                                                 : "failure: " + r["failure_mode"].get<std::string>() +
+                                                                       " in stage " + r["failure_stage"].get<std::string>() +
+                                                                       " at t = " + r["failure_time_s"].dump() + " s")
+                << "\n"
+                << "simulated     " << r["sim_time_s"].get<double>() << " s in " << r["steps"].get<long>() << " steps, "
+                << r["wall_time_s"].get<double>() << " s wall (" << std::fixed << std::setprecision(0)
+                << r["realtime_factor"].get<double>() << "x real time)\n" << std::defaultfloat << std::setprecision(6)
+                << "body final    x " << r["body_final"]["x"].get<double>() << "  y " << r["body_final"]["y"].get<double>()
+                << "  z " << r["body_final"]["z"].get<double>() << " m\n"
+                << "slip          " << r["slip"]["total_m"].get<double>() << " m total, peak utilisation "
+                << r["slip"]["peak_utilization"].get<double>() << "\n"
+                << "torque peaks  alpha " << r["torque_peak_nm"]["alpha"].get<double>() << "  beta "
+                << r["torque_peak_nm"]["beta"].get<double>() << "  gamma " << r["torque_peak_nm"]["gamma"].get<double>()
+                << " N·m\n";
+    }
+    exit_code = 0;
+  });
+
+  auto popts = std::make_shared<Opts>();
+  auto* params = app.add_subcommand("params", "list every settable key with its resolved value, unit and range");
+  params->add_option("scenario", popts->scenario, "scenario TOML file")->required();
+  params->add_option("--set", popts->sets, "override a parameter: key=value (repeatable)");
+  params->callback([popts, &exit_code] {
+    auto rows = list_params(popts->scenario, popts->sets);
+    std::size_t wk = 3, wv = 5, wu = 4, wr = 5;
+    for (auto& r : rows) {
+      wk = std::max(wk, r.key.size());
+      wv = std::max(wv, r.value.size());
+      wu = std::max(wu, r.unit.size());
+      wr = std::max(wr, r.range.size());
+    }
+    std::cout << std::left << std::setw(wk + 2) << "key" << std::setw(wv + 2) << "value" << std::setw(wu + 2) << "unit"
+              << std::setw(wr + 2) << "range" << "description\n";
+    for (auto& r : rows)
+      std::cout << std::left << std::setw(wk + 2) << r.key << std::setw(wv + 2) << r.value << std::setw(wu + 2) << r.unit
+                << std::setw(wr + 2) << r.range << r.doc << "\n";
+    exit_code = 0;
+  });
+}
+
+}  // namespace hexclimb::cli

@@ -1,0 +1,52 @@
+#pragma once
+// One run = (scenario file, parameter overrides, seed) → deterministic result.
+// This is the single entry point every command (sim, sweep, verify, replay)
+// goes through, so that a stored run can always be reproduced exactly.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace hexclimb {
+
+struct RunRequest {
+  std::string scenario_path;               ///< path of the scenario TOML
+  std::vector<std::string> overrides;      ///< "key=value", applied in order after the file
+  std::uint64_t seed = 0;
+  std::string trace_path;                  ///< empty: no trace CSV
+  double wall_limit_s = 0;                 ///< per-run wall-clock guard, 0 = none
+};
+
+/// The result of one run as the JSON object `hexclimb sim --json` prints
+/// (ordered keys; see README "What a run produces").  Floating-point values are
+/// written in shortest round-trip form, so two runs compare byte for byte apart
+/// from `wall_time_s`.
+///
+/// Keys: scenario, manoeuvre, seed, params{dotted key: value}, status ("done",
+/// "aborted"), success, failure_mode, failure_stage, failure_time_s,
+/// sim_time_s, wall_time_s, steps, realtime_factor, body_final{x,y,z},
+/// tracking{...}, slip{total_m, events, peak_speed_mps, peak_utilization, per_foot_m[6]},
+/// torque_peak_nm{alpha,beta,gamma,per_joint[18]}, torque_peak_norm{...},
+/// saturation_s{total, per_joint[18]}, work_j{total, per_joint[18]},
+/// stage_torque_peak_norm{stage: {alpha,beta,gamma}}, events[{t,kind,stage,leg,link,detail}].
+using RunJson = nlohmann::ordered_json;
+
+/// Loads, validates and simulates.  Throws InputError for bad input (before
+/// simulating).  A simulation that goes bad is a result (failure_mode
+/// "numerical"), not an exception.  An exception thrown while simulating is
+/// a bug; callers that must survive it (the sweep runner) catch std::exception
+/// and record status "error".
+RunJson run_scenario(const RunRequest& req);
+
+/// Resolved parameter listing for `hexclimb params`: key, value text, unit, range, doc.
+struct ParamRow {
+  std::string key, value, unit, range, doc;
+};
+std::vector<ParamRow> list_params(const std::string& scenario_path, const std::vector<std::string>& overrides);
+
+/// Same JSON without wall-clock fields (wall_time_s, realtime_factor): the
+/// part of a result that must be bit-identical across runs.
+RunJson physical_part(const RunJson& result);
+
+}  // namespace hexclimb
