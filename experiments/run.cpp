@@ -1,19 +1,143 @@
 #include "experiments/run.hpp"
 
-#include "core/sim/params.hpp"
+#include <chrono>
+#include <fstream>
+
+#include "core/sim/simulate.hpp"
+#include "experiments/scenario.hpp"
 
 namespace hexclimb {
-// Skeleton: the simulation pipeline lands with the walk manoeuvre.
+
+namespace {
+
+nlohmann::ordered_json param_json(const ParamValue& v) {
+  struct V {
+    nlohmann::ordered_json operator()(std::monostate) const { return nullptr; }
+    nlohmann::ordered_json operator()(double d) const { return d; }
+    nlohmann::ordered_json operator()(std::int64_t i) const { return i; }
+    nlohmann::ordered_json operator()(bool b) const { return b; }
+    nlohmann::ordered_json operator()(const std::string& s) const { return s; }
+    nlohmann::ordered_json operator()(const Vec3Value& a) const { return nlohmann::ordered_json::array({a[0], a[1], a[2]}); }
+  };
+  return std::visit(V{}, v);
+}
+
+template <std::size_t N>
+nlohmann::ordered_json arr(const std::array<double, N>& a, double scale = 1.0) {
+  auto j = nlohmann::ordered_json::array();
+  for (double x : a) j.push_back(x * scale);
+  return j;
+}
+
+nlohmann::ordered_json class_peaks(const std::array<double, kJoints>& per_joint, double scale) {
+  std::array<double, 3> c{0, 0, 0};
+  for (int j = 0; j < kJoints; ++j) c[j % 3] = std::max(c[j % 3], per_joint[j]);
+  nlohmann::ordered_json o;
+  o["alpha"] = c[0] * scale;
+  o["beta"] = c[1] * scale;
+  o["gamma"] = c[2] * scale;
+  o["per_joint"] = arr(per_joint, scale);
+  return o;
+}
+
+nlohmann::ordered_json nullable(const std::string& s) { return s.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s); }
+
+RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r, double wall_s) {
+  RunJson j;
+  j["scenario"] = sc.path;
+  j["manoeuvre"] = sc.manoeuvre;
+  j["seed"] = seed;
+  nlohmann::ordered_json params;
+  for (const ParamDecl& d : sc.params.all()) params[d.key] = param_json(d.value);
+  j["params"] = params;
+  j["status"] = r.status;
+  j["success"] = r.success;
+  j["failure_mode"] = nullable(r.failure_mode);
+  j["failure_stage"] = nullable(r.failure_stage);
+  j["failure_time_s"] = r.failure_mode.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.failure_time_s);
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = wall_s;
+  j["realtime_factor"] = wall_s > 0 ? r.sim_time_s / wall_s : 0.0;
+  j["steps"] = r.steps;
+  j["body_final"] = {{"x", r.body_final.x()}, {"y", r.body_final.y()}, {"z", r.body_final.z()}};
+  j["tracking"] = {{"pos_rms_m", r.track_pos_rms_m}, {"pos_max_m", r.track_pos_max_m}, {"angle_max_deg", r.track_angle_max_deg}};
+  j["slip"] = {{"total_m", r.slip_total_m},
+               {"events", r.slip_events},
+               {"peak_speed_mps", r.slip_peak_speed_mps},
+               {"peak_utilization", r.peak_utilization},
+               {"per_foot_m", arr(r.slip_per_foot_m)}};
+  j["torque_peak_nm"] = class_peaks(r.torque_peak_nm, 1.0);
+  j["torque_peak_norm"] = class_peaks(r.torque_peak_nm, 1.0 / r.torque_norm_nm);
+  j["torque_norm_nm"] = r.torque_norm_nm;
+  double sat = 0, work = 0;
+  for (int k = 0; k < kJoints; ++k) {
+    sat += r.saturation_s[k];
+    work += r.work_j[k];
+  }
+  j["saturation_s"] = {{"total", sat}, {"per_joint", arr(r.saturation_s)}};
+  j["work_j"] = {{"total", work}, {"per_joint", arr(r.work_j)}};
+  j["max_u_over_umax"] = r.max_abs_u_over_umax;
+  nlohmann::ordered_json stages = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < r.stage_names.size(); ++k) {
+    const auto& p = r.stage_torque_peak_nm[k];
+    if (p[0] == 0 && p[1] == 0 && p[2] == 0) continue;  // stage not reached
+    nlohmann::ordered_json& e = stages[r.stage_names[k]];
+    for (int c = 0; c < 3; ++c) {
+      const char* n = c == 0 ? "alpha" : c == 1 ? "beta" : "gamma";
+      e[n] = p[c] / r.torque_norm_nm;
+    }
+  }
+  j["stage_torque_peak_norm"] = stages;
+  auto ev = nlohmann::ordered_json::array();
+  for (const Event& e : r.events)
+    ev.push_back({{"t", e.t},
+                  {"kind", e.kind},
+                  {"stage", e.stage},
+                  {"leg", e.leg == 0 ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(e.leg)},
+                  {"link", nullable(e.link)},
+                  {"detail", e.detail}});
+  j["events"] = ev;
+  return j;
+}
+
+}  // namespace
+
 RunJson run_scenario(const RunRequest& req) {
-  throw InputError(req.scenario_path + ": no manoeuvre is implemented in this build yet");
+  const auto wall0 = std::chrono::steady_clock::now();
+  LoadedScenario sc = load_scenario(req.scenario_path, req.overrides);
+  std::ofstream trace;
+  SimOptions opts;
+  opts.seed = req.seed;
+  opts.wall_limit_s = req.wall_limit_s;
+  if (!req.trace_path.empty()) {
+    trace.open(req.trace_path);
+    if (!trace) throw InputError(req.trace_path + ": cannot write the trace file");
+    opts.trace = &trace;
+  }
+  const SimResult r = simulate(sc.model, opts);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return to_json(sc, req.seed, r, wall);
 }
-std::vector<ParamRow> list_params(const std::string& p, const std::vector<std::string>&) {
-  throw InputError(p + ": no manoeuvre is implemented in this build yet");
+
+std::vector<ParamRow> list_params(const std::string& path, const std::vector<std::string>& overrides) {
+  LoadedScenario sc = load_scenario(path, overrides);
+  std::vector<ParamRow> rows;
+  for (const ParamDecl& d : sc.params.all()) {
+    std::string range;
+    if (d.type == ParamType::Real || d.type == ParamType::Int || d.type == ParamType::Vec3)
+      range = "[" + format_double(d.lo) + ", " + format_double(d.hi) + "]";
+    else if (!d.choices.empty())
+      for (auto& c : d.choices) range += (range.empty() ? "" : "|") + c;
+    rows.push_back({d.key, to_text(d.value), d.unit, range, d.doc});
+  }
+  return rows;
 }
+
 RunJson physical_part(const RunJson& r) {
   RunJson out = r;
   out.erase("wall_time_s");
   out.erase("realtime_factor");
   return out;
 }
+
 }  // namespace hexclimb

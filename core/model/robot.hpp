@@ -74,6 +74,7 @@ struct RobotModel {
   std::array<double, kJoints> joint_min, joint_max; ///< [rad]
 
   explicit RobotModel(const RobotParams& params);
+  RobotModel() : RobotModel(RobotParams{}) {}
   int leg_number(int leg) const { return leg + 1; }
 };
 

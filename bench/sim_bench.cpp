@@ -1,0 +1,52 @@
+// Wall time per simulated second, for the standing robot and for walk, at the
+// default step (sim.dt_s).  Target (issue 2): walk ≥ 100× real time on one core.
+#include <benchmark/benchmark.h>
+
+#include "core/sim/simulate.hpp"
+#include "experiments/scenario.hpp"
+
+using namespace hexclimb;
+
+namespace {
+// Plain figures from our own clock: ms of wall time per simulated second, µs per step, × real time.
+void report(benchmark::State& st, double wall_s_total, double sim_s, std::int64_t steps) {
+  const double wall_per_run = wall_s_total / double(st.iterations());
+  st.counters["sim_s"] = sim_s;
+  st.counters["wall_ms_per_sim_s"] = 1e3 * wall_per_run / sim_s;
+  st.counters["us_per_step"] = 1e6 * wall_per_run / double(steps);
+  st.counters["x_realtime"] = sim_s / wall_per_run;
+}
+
+void BM_Stand(benchmark::State& st) {
+  LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/walk.toml", {});
+  ProgrammeBuilder pb(sc.model.programme.initial_body, sc.model.programme.initial_feet);
+  pb.stage_path("hold", 5.0, hold_pose(sc.model.programme.initial_body), sc.model.programme.initial_body, {});
+  sc.model.programme = std::move(pb).build();
+  sc.model.goal = nullptr;
+  SimResult r;
+  double wall = 0;
+  for (auto _ : st) {
+    r = simulate(sc.model, {});
+    wall += r.wall_time_s;
+    benchmark::DoNotOptimize(r.body_final);
+  }
+  report(st, wall, r.sim_time_s, r.steps);
+}
+
+void BM_Walk(benchmark::State& st) {
+  LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/walk.toml", {});
+  SimResult r;
+  double wall = 0;
+  for (auto _ : st) {
+    r = simulate(sc.model, {});
+    wall += r.wall_time_s;
+    benchmark::DoNotOptimize(r.body_final);
+  }
+  if (!r.success) st.SkipWithError("walk did not succeed");
+  report(st, wall, r.sim_time_s, r.steps);
+}
+}  // namespace
+
+BENCHMARK(BM_Stand)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_Walk)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_MAIN();

@@ -1,0 +1,114 @@
+#include "core/motion/programme.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "core/motion/blend.hpp"
+
+namespace hexclimb {
+
+BodyPath blended_move(const BodyPose& from, const BodyPose& to, double t0, double duration) {
+  // Relative rotation as axis-angle, so that ω = λ̇ · angle · axis (world frame).
+  const Eigen::AngleAxisd rel(to.q * from.q.conjugate());
+  const Eigen::Vector3d rel_rotvec = rel.angle() * rel.axis();
+  return [=](double t) {
+    const Blend b = blend(t, t0, duration);
+    BodyPose out;
+    out.p = from.p + b.lambda * (to.p - from.p);
+    out.v = b.lambda_dot * (to.p - from.p);
+    out.q = from.q.slerp(b.lambda, to.q);
+    out.w = b.lambda_dot * rel_rotvec;
+    return out;
+  };
+}
+
+BodyPath hold_pose(const BodyPose& at) {
+  BodyPose still = at;
+  still.v.setZero();
+  still.w.setZero();
+  return [still](double) { return still; };
+}
+
+int Programme::stage_at(double t) const {
+  // Stages are contiguous and sorted: binary search on t1.
+  auto it = std::upper_bound(stages.begin(), stages.end(), t, [](double x, const Stage& s) { return x < s.t1; });
+  if (it == stages.end()) return int(stages.size()) - 1;
+  return int(it - stages.begin());
+}
+
+ProgrammedState Programme::eval(double t) const {
+  ProgrammedState out;
+  out.stage = stage_at(t);
+  const Stage& s = stages[out.stage];
+  const double tc = std::min(t, s.t1);
+  out.body = s.body(tc);
+  if (t > s.t1) {
+    out.body.v.setZero();
+    out.body.w.setZero();
+  }
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const LegPlan& lp = s.legs[leg];
+    ProgrammedLeg& pl = out.legs[leg];
+    pl.mode = lp.mode;
+    pl.straighten = lp.straighten;
+    if (lp.mode == LegMode::Stance) {
+      pl.world_p = lp.foothold;
+      pl.world_v.setZero();
+    } else {
+      const PointMotion m = step_cycle(lp.swing, tc, s.t0, s.t1 - s.t0);
+      pl.world_p = m.p;
+      pl.world_v = t > s.t1 ? Eigen::Vector3d::Zero() : m.v;
+    }
+  }
+  return out;
+}
+
+ProgrammeBuilder::ProgrammeBuilder(const BodyPose& body, const std::array<Eigen::Vector3d, kLegs>& feet)
+    : body_(body), feet_(feet) {
+  body_.v.setZero();
+  body_.w.setZero();
+  prog_.initial_body = body_;
+  prog_.initial_feet = feet;
+}
+
+void ProgrammeBuilder::stage(const std::string& name, double duration, const BodyPose& body_to,
+                             const std::vector<Swing>& swings) {
+  BodyPose end = body_to;
+  end.v.setZero();
+  end.w.setZero();
+  stage_path(name, duration, blended_move(body_, end, t_, duration), end, swings);
+}
+
+void ProgrammeBuilder::stage_path(const std::string& name, double duration, BodyPath path, const BodyPose& body_end,
+                                  const std::vector<Swing>& swings) {
+  if (!(duration > 0)) throw std::logic_error("stage " + name + ": duration must be positive");
+  Stage s;
+  s.name = name;
+  s.t0 = t_;
+  s.t1 = t_ + duration;
+  s.body = std::move(path);
+  int stance = kLegs;
+  for (int leg = 0; leg < kLegs; ++leg) s.legs[leg].foothold = feet_[leg];
+  for (const Swing& sw : swings) {
+    LegPlan& lp = s.legs[sw.leg];
+    if (lp.mode == LegMode::Swing) throw std::logic_error("stage " + name + ": a leg swings twice");
+    lp.mode = LegMode::Swing;
+    lp.swing = StepCycle{feet_[sw.leg], sw.target, sw.e_n.normalized(), sw.height_m};
+    lp.straighten = sw.straighten;
+    --stance;
+  }
+  s.expect_stance = stance > 0;
+  for (const Swing& sw : swings) feet_[sw.leg] = sw.target;
+  prog_.stages.push_back(std::move(s));
+  t_ += duration;
+  body_ = body_end;
+}
+
+Programme ProgrammeBuilder::build() && { return std::move(prog_); }
+
+GaitSchedule tripod_gait() { return {"tripod", {{0, 3, 4}, {1, 2, 5}}}; }
+GaitSchedule gallop_gait() { return {"gallop", {{4, 5}, {2, 3}, {0, 1}}}; }
+GaitSchedule modified_gallop_gait() { return {"modified_gallop", {{4, 5}, {2, 3}, {0, 1}, {2, 3}}}; }
+GaitSchedule diagonal_gait() { return {"diagonal", {{0, 5}, {1, 4}}}; }
+
+}  // namespace hexclimb

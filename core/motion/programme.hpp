@@ -1,0 +1,121 @@
+#pragma once
+// Stage programmes (SPEC §4–6): a manoeuvre is a sequence of stages.  Each stage
+// gives the programmed body pose (position + orientation, with velocity) as a
+// function of time and, for each leg, stance (foot fixed in the world) or
+// swing (from A to B on a step cycle).  The executor (core/sim) turns that
+// into φ0(t), φ̇0(t) through inverse kinematics.
+//
+// A Programme is built once per run and never changes (part of the model).
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "core/model/robot.hpp"
+#include "core/motion/step_cycle.hpp"
+
+namespace hexclimb {
+
+struct BodyPose {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();            ///< body centre, world [m]
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< body → world
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();            ///< [m/s]
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();            ///< angular velocity, world [rad/s]
+};
+
+/// Body motion over a stage: t (absolute) → pose with velocity.
+using BodyPath = std::function<BodyPose(double t)>;
+
+/// λ-blended move from one pose to another over [t0, t0 + duration):
+/// position linear in λ, orientation slerp in λ (SPEC §4 blending).
+BodyPath blended_move(const BodyPose& from, const BodyPose& to, double t0, double duration);
+/// Body at rest.
+BodyPath hold_pose(const BodyPose& at);
+
+enum class LegMode { Stance, Swing };
+
+struct LegPlan {
+  LegMode mode = LegMode::Stance;
+  Eigen::Vector3d foothold = Eigen::Vector3d::Zero();  ///< stance: fixed world point [m]
+  StepCycle swing{};                                   ///< swing: A → B
+  bool straighten = false;  ///< swing target may be out of reach on purpose (SPEC §4)
+};
+
+struct Stage {
+  std::string name;   ///< used in failure_stage and events
+  double t0 = 0, t1 = 0;  ///< [s]
+  BodyPath body;
+  std::array<LegPlan, kLegs> legs;
+  bool expect_stance = true;  ///< at least one leg is meant to carry the robot
+};
+
+struct ProgrammedLeg {
+  Eigen::Vector3d world_p;  ///< [m]
+  Eigen::Vector3d world_v;  ///< [m/s]
+  LegMode mode;
+  bool straighten;
+};
+
+struct ProgrammedState {
+  int stage;  ///< index into Programme::stages
+  BodyPose body;
+  std::array<ProgrammedLeg, kLegs> legs;
+};
+
+struct Programme {
+  std::vector<Stage> stages;
+  BodyPose initial_body;
+  std::array<Eigen::Vector3d, kLegs> initial_feet;  ///< world [m]
+
+  double end_time() const { return stages.empty() ? 0 : stages.back().t1; }
+  /// Stage index at t (the last stage for t past the end).
+  int stage_at(double t) const;
+  ProgrammedState eval(double t) const;
+};
+
+/// Builds a programme stage by stage, keeping track of the body pose and of
+/// each foot's current programmed foothold.
+class ProgrammeBuilder {
+ public:
+  ProgrammeBuilder(const BodyPose& body, const std::array<Eigen::Vector3d, kLegs>& feet);
+
+  struct Swing {
+    int leg;                  ///< 0..5
+    Eigen::Vector3d target;   ///< B, world [m]
+    Eigen::Vector3d e_n;      ///< step plane orientation
+    double height_m;          ///< apex above the chord [m]
+    bool straighten = false;
+  };
+
+  /// A stage in which the body moves to `body_to` (λ-blended) while `swings` legs step.
+  void stage(const std::string& name, double duration, const BodyPose& body_to, const std::vector<Swing>& swings);
+  /// A stage with an explicit body path; `body_end` must equal path(t1).
+  void stage_path(const std::string& name, double duration, BodyPath path, const BodyPose& body_end,
+                  const std::vector<Swing>& swings);
+
+  double now() const { return t_; }
+  const BodyPose& body() const { return body_; }
+  const Eigen::Vector3d& foot(int leg) const { return feet_[leg]; }
+  Programme build() &&;
+
+ private:
+  Programme prog_;
+  double t_ = 0;
+  BodyPose body_;
+  std::array<Eigen::Vector3d, kLegs> feet_;
+};
+
+/// Gait schedules as data (SPEC §5): which legs (0-based) swing together, in order.
+struct GaitSchedule {
+  std::string name;
+  std::vector<std::vector<int>> groups;
+};
+GaitSchedule tripod_gait();           ///< (1,4,5), (2,3,6)
+GaitSchedule gallop_gait();           ///< (5,6), (3,4), (1,2)
+GaitSchedule modified_gallop_gait();  ///< (5,6), (3,4), (1,2), (3,4): middle legs twice as often
+GaitSchedule diagonal_gait();         ///< (1,6), (2,5)
+
+}  // namespace hexclimb

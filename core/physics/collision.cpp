@@ -1,0 +1,106 @@
+#include "core/physics/collision.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hexclimb {
+
+double segment_segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                                const Eigen::Vector3d& q1) {
+  // Closest points of two segments (Ericson, Real-Time Collision Detection §5.1.9).
+  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s, t;
+  if (a <= 1e-18 && e <= 1e-18) return r.norm();
+  if (a <= 1e-18) {
+    s = 0;
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-18) {
+      t = 0;
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p0 + s * d1) - (q0 + t * d2)).norm();
+}
+
+namespace {
+struct Capsule {
+  int leg;
+  const char* link;
+  Eigen::Vector3d a, b;
+  double radius;
+};
+
+// Signed distance to the body box (in world coordinates).
+double body_box_distance(const RobotModel& m, const BaseState& body, const Eigen::Vector3d& world_p) {
+  const Eigen::Vector3d p = body.world_q.conjugate() * (world_p - body.world_p);
+  const Eigen::Vector3d h(m.p.a / 2, m.p.b / 2, m.p.c / 2);
+  const Eigen::Vector3d q = p.cwiseAbs() - h;
+  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+}
+}  // namespace
+
+std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState& body,
+                                           const std::array<LegPoints, kLegs>& legs,
+                                           const std::vector<Obstacle>& obstacles) {
+  std::array<Capsule, 2 * kLegs> caps;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const LegPoints& lp = legs[leg];
+    const Eigen::Vector3d shank = lp.world_p_foot - lp.world_p_knee;
+    const double len = shank.norm();
+    const double keep = len > m.p.foot_length ? (len - m.p.foot_length) / len : 0.0;
+    caps[2 * leg] = {leg + 1, "thigh", lp.world_p_hip, lp.world_p_knee, m.p.thigh_radius};
+    caps[2 * leg + 1] = {leg + 1, "shank", lp.world_p_knee, lp.world_p_knee + keep * shank, m.p.shank_radius};
+  }
+  // Links against obstacles.
+  for (const Obstacle& o : obstacles)
+    for (const Capsule& c : caps) {
+      const double d = segment_distance(o, c.a, c.b) - c.radius;
+      if (d < 0) return CollisionHit{c.leg, c.link, o.name, d};
+    }
+  // The body box against obstacles: its edges against the shape, the shape's edges against the box.
+  const Eigen::Matrix3d R = body.world_q.toRotationMatrix();
+  const Eigen::Vector3d h(m.p.a / 2, m.p.b / 2, m.p.c / 2);
+  std::array<Eigen::Vector3d, 8> corner;
+  for (int k = 0; k < 8; ++k)
+    corner[k] = body.world_p + R * Eigen::Vector3d((k & 1 ? 1 : -1) * h.x(), (k & 2 ? 1 : -1) * h.y(), (k & 4 ? 1 : -1) * h.z());
+  for (const Obstacle& o : obstacles) {
+    for (int k = 0; k < 8; ++k)
+      for (int bit : {1, 2, 4})
+        if (!(k & bit)) {
+          const double d = segment_distance(o, corner[k], corner[k | bit]) - m.p.body_margin;
+          if (d < 0) return CollisionHit{0, "body", o.name, d};
+        }
+    for (const auto& [a, b] : feature_edges(o)) {
+      // Minimise the (convex) box distance along the obstacle edge.
+      double best = 1e9;
+      for (int s = 0; s <= 16; ++s) best = std::min(best, body_box_distance(m, body, a + (b - a) * (s / 16.0)));
+      if (best - m.p.body_margin < 0) return CollisionHit{0, "body", o.name, best - m.p.body_margin};
+    }
+  }
+  // Leg against leg (links of different legs).
+  for (int i = 0; i < 2 * kLegs; ++i)
+    for (int j = i + 1; j < 2 * kLegs; ++j) {
+      if (caps[i].leg == caps[j].leg) continue;
+      const double d = segment_segment_distance(caps[i].a, caps[i].b, caps[j].a, caps[j].b) - caps[i].radius - caps[j].radius;
+      if (d < 0)
+        return CollisionHit{caps[i].leg, caps[i].link,
+                            "leg " + std::to_string(caps[j].leg) + " " + caps[j].link, d};
+    }
+  return std::nullopt;
+}
+
+}  // namespace hexclimb

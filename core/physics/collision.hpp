@@ -1,0 +1,34 @@
+#pragma once
+// Geometric detection of forbidden contacts (SPEC §1, §3): any link other than
+// the foot touching an obstacle, or two legs intersecting.  No force model —
+// such a contact is a failure of the motion (`collision`).
+//
+// Links are capsules: thigh (hip → knee, robot.thigh_radius) and shank
+// (knee → tip minus robot.foot_length, robot.shank_radius); the last
+// foot_length of the shank is the foot.  The body is its box grown by
+// robot.body_margin.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/kinematics/robot_points.hpp"
+#include "core/model/obstacles.hpp"
+
+namespace hexclimb {
+
+struct CollisionHit {
+  int leg = 0;           ///< 1..6 (0 for the body)
+  std::string link;      ///< "thigh", "shank", "body"
+  std::string other;     ///< obstacle name, or "leg N thigh|shank"
+  double distance_m;     ///< signed clearance (negative: penetration)
+};
+
+double segment_segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                                const Eigen::Vector3d& q1);
+
+std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState& body,
+                                           const std::array<LegPoints, kLegs>& legs,
+                                           const std::vector<Obstacle>& obstacles);
+
+}  // namespace hexclimb

@@ -1,0 +1,67 @@
+#include "core/physics/contact.hpp"
+
+#include <cmath>
+
+namespace hexclimb {
+
+void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& r_C,
+                  const Eigen::Vector3d& v_C, FootContact* c) {
+  // The foot keeps the surface it is anchored to; otherwise it touches the deepest one.
+  int best = -1;
+  SurfaceQuery q{};
+  if (c->active) {
+    best = c->obstacle;
+    q = query(obstacles[best], r_C);
+  } else {
+    for (int k = 0; k < int(obstacles.size()); ++k) {
+      SurfaceQuery qk = query(obstacles[k], r_C);
+      if (qk.distance < 0 && (best < 0 || qk.distance < q.distance)) {
+        best = k;
+        q = qk;
+      }
+    }
+  }
+  c->slip_step_m = 0;
+  c->sliding = false;
+  const double delta = -q.distance;
+  if (best < 0 || delta <= 0) {
+    *c = FootContact{};
+    return;
+  }
+  const Eigen::Vector3d n = q.normal;
+  if (!c->active) {
+    // First touch: the anchor is the surface point under the foot.
+    c->active = true;
+    c->obstacle = best;
+    c->world_p_anchor = r_C + delta * n;
+  }
+  c->surface = q.surface;
+  c->friction = friction_of(obstacles[best], q.surface);
+  c->depth_m = delta;
+
+  const Eigen::Vector3d spring = c->world_p_anchor - r_C;
+  const Eigen::Vector3d Fp = p.stiffness * spring - p.damping * delta * v_C;
+  const double fn = Fp.dot(n);
+  if (fn <= 0) {  // unilateral: no pull
+    *c = FootContact{};
+    return;
+  }
+  const Eigen::Vector3d N = fn * n;
+  Eigen::Vector3d Ft = Fp - N;
+  const double ft = Ft.norm();
+  const double limit = c->friction * fn;
+  if (ft >= limit && ft > 0) {
+    Ft *= limit / ft;
+    c->sliding = true;
+    // Move the anchor so that the tangential spring alone sits on the cone.
+    const Eigen::Vector3d spring_n = n * spring.dot(n);
+    const Eigen::Vector3d new_anchor = r_C + spring_n + Ft / p.stiffness;
+    c->slip_step_m = (new_anchor - c->world_p_anchor).norm();
+    c->world_p_anchor = new_anchor;
+  }
+  c->normal_n = fn;
+  c->tangential_n = Ft.norm();
+  c->world_f = N + Ft;
+}
+
+}  // namespace hexclimb

@@ -1,0 +1,50 @@
+#pragma once
+// The paper's foot contact model (SPEC §3), for a foot point against analytic obstacles:
+//
+//   F' = c_n (r_T − r_C) − d_n δ v_C          r_T anchor (first touch), r_C foot, δ depth
+//   N  = n (F'·n),  F'_τ = F' − N
+//   F_τ = F'_τ                       if |F'_τ| < k_f |N|   (sticking)
+//   F_τ = F'_τ k_f |N| / |F'_τ|      otherwise             (sliding: the anchor moves so
+//                                                           that the tangential spring sits
+//                                                           on the cone boundary)
+//   F = F_τ + N.   Unilateral: δ ≤ 0 or F'·n ≤ 0 releases the contact and forgets r_T.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/model/obstacles.hpp"
+
+namespace hexclimb {
+
+struct ContactParams {
+  double stiffness = 3.0e4;  ///< c_n [N/m]
+  double damping = 5.0e4;    ///< d_n [N·s/m²] (the damping coefficient is d_n·δ)
+
+  template <class V>
+  void fields(V& v) {
+    v("contact.stiffness", stiffness, "N/m", 1.0, 1e8, "c_n, elastic coefficient of the foot contact");
+    v("contact.damping", damping, "N*s/m^2", 0.0, 1e10, "d_n, depth-proportional damping of the foot contact");
+  }
+};
+
+/// Per-foot contact memory (part of the run state).
+struct FootContact {
+  bool active = false;            ///< in contact this step
+  int obstacle = -1;              ///< index into the obstacle list, −1 none
+  SurfaceKind surface = SurfaceKind::Top;
+  Eigen::Vector3d world_p_anchor = Eigen::Vector3d::Zero();  ///< r_T [m]
+  bool sliding = false;           ///< force clipped to the cone this step
+  double depth_m = 0;             ///< δ [m]
+  double normal_n = 0;            ///< |N| [N]
+  double tangential_n = 0;        ///< |F_τ| [N]
+  double friction = 0;            ///< k_f of the surface in contact [-]
+  double slip_step_m = 0;         ///< anchor displacement this step [m]
+  Eigen::Vector3d world_f = Eigen::Vector3d::Zero();  ///< force on the foot [N]
+};
+
+/// Computes the contact force on one foot and updates its memory.
+/// @pre obstacles non-empty.
+void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& world_p_foot,
+                  const Eigen::Vector3d& world_v_foot, FootContact* c);
+
+}  // namespace hexclimb

@@ -1,0 +1,121 @@
+#pragma once
+// The immutable model of one run: robot, drives, contact, obstacles, the stage
+// programme, outcome thresholds and perturbations.  Built once from the
+// resolved parameters; `simulate()` reads it and never changes it.
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/control/drive.hpp"
+#include "core/model/obstacles.hpp"
+#include "core/model/robot.hpp"
+#include "core/motion/programme.hpp"
+#include "core/physics/contact.hpp"
+#include "core/physics/multibody.hpp"
+#include "core/sim/params.hpp"
+
+namespace hexclimb {
+
+struct SimParams {
+  double dt_s = 0.001;               ///< integration step [s]
+  std::int64_t max_steps = 5000000;  ///< step budget: exceeding it is a timeout
+  double trace_hz = 100;             ///< --trace sampling rate [Hz]
+  double collision_check_s = 0.005;  ///< period of the non-foot collision check [s]
+
+  template <class V>
+  void fields(V& v) {
+    v("sim.dt_s", dt_s, "s", 1e-5, 0.01, "integration step");
+    v("sim.max_steps", max_steps, "-", 1, 1e12, "step budget; a run that exceeds it is a timeout");
+    v("sim.trace_hz", trace_hz, "Hz", 1, 1e5, "sampling rate of --trace");
+    v("sim.collision_check_s", collision_check_s, "s", 1e-5, 0.1, "period of the geometric collision check");
+  }
+};
+
+/// Failure thresholds (SPEC §7).
+struct OutcomeParams {
+  double slip_m = 0.02;            ///< slip: a stance foot slides more than this within one stance phase [m]
+  double fall_pos_m = 0.10;        ///< fall: body centre this far from its programmed position [m]
+  double fall_angle_deg = 30;      ///< fall: body orientation this far off [deg]
+  double no_contact_s = 0.2;       ///< fall: no foot in contact this long while stance is expected [s]
+  double stand_force_n = 5;        ///< a foot stands on a surface when its normal force exceeds this [N]
+  double max_penetration_m = 0.05; ///< numerical: a foot deeper than this [m]
+  double max_speed_mps = 20;       ///< numerical: a body speed above this [m/s]
+  double settle_speed_mps = 0.01;  ///< success needs the body slower than this at the end [m/s]
+
+  template <class V>
+  void fields(V& v) {
+    v("outcome.slip_m", slip_m, "m", 1e-5, 10, "slip threshold within one stance phase");
+    v("outcome.fall_pos_m", fall_pos_m, "m", 1e-4, 10, "fall: body position error");
+    v("outcome.fall_angle_deg", fall_angle_deg, "deg", 0.1, 180, "fall: body orientation error");
+    v("outcome.no_contact_s", no_contact_s, "s", 1e-3, 100, "fall: time with no foot in contact");
+    v("outcome.stand_force_n", stand_force_n, "N", 0, 1e4, "normal force above which a foot stands on a surface");
+    v("outcome.max_penetration_m", max_penetration_m, "m", 1e-4, 1, "numerical: foot penetration bound");
+    v("outcome.max_speed_mps", max_speed_mps, "m/s", 0.1, 1e4, "numerical: body speed bound");
+    v("outcome.settle_speed_mps", settle_speed_mps, "m/s", 1e-5, 10, "success: body speed at the end");
+  }
+};
+
+/// Perturbations; every random one is drawn from the run's seeded generator.
+struct PerturbParams {
+  double push_force_n = 0;           ///< push on the body [N]
+  Vec3Value push_dir{1, 0, 0};       ///< world direction; [0, 0, 0] = random horizontal
+  double push_start_s = 1.0;         ///< [s]
+  double push_start_jitter_s = 0;    ///< uniform random delay added to the start [s]
+  double push_duration_s = 0;        ///< [s]
+  double noise_angle_rad = 0;        ///< Gaussian σ on measured φ [rad]
+  double noise_rate_rads = 0;        ///< Gaussian σ on measured φ̇ [rad/s]
+  double init_pos_sigma_m = 0;       ///< Gaussian σ of the initial body position offset (x, y) [m]
+  double init_yaw_sigma_rad = 0;     ///< Gaussian σ of the initial body yaw offset [rad]
+  std::int64_t drive_joint = -1;     ///< derated drive: joint index 0..17, −1 none
+  double drive_factor = 1.0;         ///< its U_max multiplier (0 = failed drive)
+
+  template <class V>
+  void fields(V& v) {
+    v("perturb.push.force_n", push_force_n, "N", 0, 1e5, "push on the body");
+    v("perturb.push.dir", push_dir, "-", -1, 1, "push direction (world); [0,0,0] = random horizontal");
+    v("perturb.push.start_s", push_start_s, "s", 0, 1e5, "push start");
+    v("perturb.push.start_jitter_s", push_start_jitter_s, "s", 0, 1e5, "random delay added to the push start");
+    v("perturb.push.duration_s", push_duration_s, "s", 0, 1e5, "push duration");
+    v("perturb.noise.angle_rad", noise_angle_rad, "rad", 0, 1, "sensor noise on joint angles (Gaussian sigma)");
+    v("perturb.noise.rate_rads", noise_rate_rads, "rad/s", 0, 100, "sensor noise on joint rates (Gaussian sigma)");
+    v("perturb.init.pos_sigma_m", init_pos_sigma_m, "m", 0, 1, "initial body position offset (Gaussian sigma, x and y)");
+    v("perturb.init.yaw_sigma_rad", init_yaw_sigma_rad, "rad", 0, 1, "initial body yaw offset (Gaussian sigma)");
+    v("perturb.drive.joint", drive_joint, "-", -1, 17, "derated drive: joint index 3(leg-1)+k, -1 none");
+    v("perturb.drive.factor", drive_factor, "-", 0, 1, "U_max multiplier of the derated drive (0 = failed)");
+  }
+};
+
+struct DriveSet {
+  std::array<DriveParams, 3> cls;  ///< α, β, γ
+  template <class V>
+  void fields(V& v) {
+    cls[0].fields(v, "alpha");
+    cls[1].fields(v, "beta");
+    cls[2].fields(v, "gamma");
+  }
+};
+
+/// What the goal check sees at the end of the programme.
+struct GoalView {
+  BaseState body;
+  std::array<FootContact, kLegs> feet;
+  const std::vector<Obstacle>* obstacles;
+};
+
+struct Model {
+  std::string manoeuvre;
+  RobotModel robot;
+  DriveSet drives;
+  ContactParams contact;
+  std::vector<Obstacle> obstacles;
+  SimParams sim;
+  OutcomeParams outcome;
+  PerturbParams perturb;
+  Programme programme;
+  /// Empty string: goal reached (success); otherwise why not (→ timeout).
+  std::function<std::string(const GoalView&)> goal;
+};
+
+}  // namespace hexclimb

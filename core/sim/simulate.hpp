@@ -1,0 +1,63 @@
+#pragma once
+// One run: the step pipeline and the outcome of SPEC §7.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "core/sim/model.hpp"
+
+namespace hexclimb {
+
+struct Event {
+  double t;            ///< [s]
+  std::string kind;    ///< slip, fall, collision, unreachable, numerical, joint_limit, push, timeout
+  std::string stage;
+  int leg = 0;         ///< 1..6, 0 = none
+  std::string link;    ///< "thigh", "shank", "knee", "body", "" = none
+  std::string detail;
+};
+
+/// Everything a run produces (SPEC §7).  Preset to NaN where a value could be
+/// left unwritten, so that a test notices.
+struct SimResult {
+  std::string status = "done";        ///< "done" or "aborted" (wall-clock guard)
+  bool success = false;
+  std::string failure_mode;           ///< "" on success
+  std::string failure_stage;
+  double failure_time_s = NAN;
+  double sim_time_s = 0;
+  double wall_time_s = 0;
+  std::int64_t steps = 0;
+  Eigen::Vector3d body_final = Eigen::Vector3d::Constant(NAN);
+  // Tracking of the body against the programme.
+  double track_pos_rms_m = 0, track_pos_max_m = 0, track_angle_max_deg = 0;
+  // Slip.
+  double slip_total_m = 0;
+  std::array<double, kLegs> slip_per_foot_m{};
+  std::int64_t slip_events = 0;       ///< stick → slide transitions of stance feet
+  double slip_peak_speed_mps = 0;
+  double peak_utilization = 0;        ///< max |F_τ| / (k_f |N|) over standing feet
+  // Drives.
+  std::array<double, kJoints> torque_peak_nm{};   ///< max |M|
+  std::array<double, kJoints> saturation_s{};
+  std::array<double, kJoints> work_j{};           ///< ∫ |M φ̇| dt
+  double max_abs_u_over_umax = 0;                 ///< max |U| / U_max (≤ 1 by construction)
+  std::vector<std::string> stage_names;
+  std::vector<std::array<double, 3>> stage_torque_peak_nm;  ///< per stage: α, β, γ class maxima
+  std::vector<Event> events;
+  double torque_norm_nm = 0;          ///< T_n
+  std::array<double, kLegs> final_normal_n{};  ///< |N| per foot at the end [N]
+};
+
+struct SimOptions {
+  std::uint64_t seed = 0;
+  std::ostream* trace = nullptr;  ///< CSV time series, nullptr = none
+  double wall_limit_s = 0;        ///< 0 = none
+};
+
+SimResult simulate(const Model& model, const SimOptions& opts);
+
+}  // namespace hexclimb

@@ -1,0 +1,132 @@
+#include "experiments/scenario.hpp"
+
+#include <filesystem>
+
+#include <toml++/toml.h>
+
+namespace hexclimb {
+
+namespace fs = std::filesystem;
+
+void declare_walk(ParamSet&);
+void build_walk(const ParamSet&, Model*);
+
+const std::vector<ManoeuvreDef>& manoeuvres() {
+  static const std::vector<ManoeuvreDef> all = {
+      {"walk", &declare_walk, &build_walk},
+  };
+  return all;
+}
+
+namespace {
+
+std::vector<std::string> obstacle_names(const toml::table& t) {
+  std::vector<std::string> names;
+  if (auto obs = t["obstacles"].as_table())
+    for (const auto& [k, v] : *obs) names.emplace_back(k.str());
+  return names;
+}
+
+void declare_obstacle(ParamSet& p, const std::string& name) {
+  const std::string k = "obstacles." + name + ".";
+  p.declare({k + "kind", ParamType::String, std::string("box"), "-", 0, 0, "shape: box, cylinder or corner", false,
+             {"box", "cylinder", "corner"}});
+  p.declare({k + "centre", ParamType::Vec3, Vec3Value{0, 0, 0}, "m", -1e4, 1e4,
+             "box: centre; cylinder: base centre; corner: foot of the edge", false, {}});
+  p.declare({k + "size", ParamType::Vec3, Vec3Value{1, 1, 1}, "m", 0, 1e4,
+             "box: lengths; cylinder: (radius, -, height); corner: (-, -, height)", false, {}});
+  p.declare({k + "heading_deg", ParamType::Real, 0.0, "deg", -360, 360, "corner: direction its edge points to", false, {}});
+  p.declare({k + "friction_top", ParamType::Real, 1.0, "-", 0, 10, "Coulomb friction on its top", false, {}});
+  p.declare({k + "friction_side", ParamType::Real, 1.0, "-", 0, 10, "Coulomb friction on its sides", false, {}});
+}
+
+}  // namespace
+
+void add_declared_obstacles(const ParamSet& p, std::vector<Obstacle>* out) {
+  for (const ParamDecl& d : p.all()) {
+    const std::string suffix = ".kind";
+    if (d.key.rfind("obstacles.", 0) != 0 || d.key.size() < suffix.size() ||
+        d.key.compare(d.key.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const std::string base = d.key.substr(0, d.key.size() - suffix.size());
+    const std::string name = base.substr(std::string("obstacles.").size());
+    const std::string kind = p.string(d.key);
+    const Vec3Value c = p.vec3(base + ".centre"), sz = p.vec3(base + ".size");
+    Obstacle o;
+    o.name = name;
+    o.kind = kind == "box" ? ShapeKind::Box : kind == "cylinder" ? ShapeKind::Cylinder : ShapeKind::Corner;
+    o.centre = Eigen::Vector3d(c[0], c[1], c[2]);
+    o.size = Eigen::Vector3d(sz[0], sz[1], sz[2]);
+    o.heading_rad = p.real(base + ".heading_deg") * M_PI / 180;
+    o.friction_top = p.real(base + ".friction_top");
+    o.friction_side = p.real(base + ".friction_side");
+    out->push_back(o);
+  }
+}
+
+LoadedScenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  LoadedScenario out;
+  out.path = path;
+  if (!fs::exists(path)) throw InputError(path + ": scenario file not found");
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(path + ":" + std::to_string(e.source().begin.line) + ":" +
+                     std::to_string(e.source().begin.column) + ": malformed TOML: " + std::string(e.description()));
+  }
+  auto man = t["manoeuvre"].value<std::string>();
+  if (!man) throw InputError(path + ": key 'manoeuvre' is missing (expected a string such as \"walk\")");
+  const ManoeuvreDef* def = nullptr;
+  for (const auto& m : manoeuvres())
+    if (m.name == *man) def = &m;
+  if (!def) {
+    std::string known;
+    for (const auto& m : manoeuvres()) known += (known.empty() ? "" : ", ") + m.name;
+    throw InputError(path + ": key 'manoeuvre' = \"" + *man + "\" is not known (expected one of: " + known + ")");
+  }
+  out.manoeuvre = def->name;
+  std::string robot_file = t["robot_file"].value_or(std::string("../robot.toml"));
+  const fs::path robot_path = fs::path(path).parent_path() / robot_file;
+
+  ParamSet& p = out.params;
+  declare_fields(p, RobotParams{});
+  declare_fields(p, DriveSet{});
+  declare_fields(p, ContactParams{});
+  p.declare({"contact.friction", ParamType::Real, std::monostate{}, "-", 0, 10,
+             "Coulomb friction of every surface at once (overrides the per-surface keys)", true, {}});
+  declare_fields(p, SimParams{});
+  declare_fields(p, OutcomeParams{});
+  declare_fields(p, PerturbParams{});
+  def->declare(p);
+  for (const auto& name : obstacle_names(t)) declare_obstacle(p, name);
+
+  if (!fs::exists(robot_path))
+    throw InputError(path + ": key 'robot_file': robot parameter file " + robot_path.string() + " not found");
+  apply_toml_file(p, robot_path.string());
+  apply_toml_file(p, path, {"manoeuvre", "robot_file"});
+  for (const auto& o : overrides) p.set_from_text(o, "--set");
+  if (p.is_set("contact.friction")) {
+    const double kf = p.real("contact.friction");
+    std::vector<std::string> keys;
+    for (const auto& d : p.all())
+      if (d.key.rfind("contact.friction_", 0) == 0 ||
+          (d.key.rfind("obstacles.", 0) == 0 && d.key.find(".friction_") != std::string::npos))
+        keys.push_back(d.key);
+    for (const auto& k : keys) p.set(k, kf, "contact.friction");
+  }
+
+  Model& m = out.model;
+  m.manoeuvre = def->name;
+  m.robot = RobotModel(read_fields<RobotParams>(p));
+  m.drives = read_fields<DriveSet>(p);
+  m.contact = read_fields<ContactParams>(p);
+  m.sim = read_fields<SimParams>(p);
+  m.outcome = read_fields<OutcomeParams>(p);
+  m.perturb = read_fields<PerturbParams>(p);
+  def->build(p, &m);
+  add_declared_obstacles(p, &m.obstacles);
+  return out;
+}
+
+}  // namespace hexclimb

@@ -1,0 +1,93 @@
+// The foot contact model against physics facts: a block on a slope sticks
+// below tan θ = k_f and slides above it; a resting block's normal force is its weight.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/physics/contact.hpp"
+
+using namespace hexclimb;
+
+namespace {
+// A 2 kg point block on the ground plane; the slope is modelled by tilting
+// gravity by θ about the y axis (the same physics as a plane tilted by θ).
+struct BlockRun {
+  double slid_m;
+  double normal_n;
+};
+
+BlockRun slide_block(double theta, double kf, double seconds = 2.0) {
+  const double m = 2.0, g = 9.81, dt = 1e-4;
+  const Eigen::Vector3d grav(g * std::sin(theta), 0, -g * std::cos(theta));
+  std::vector<Obstacle> obs{{"ground", ShapeKind::Ground, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, kf, kf}};
+  ContactParams cp;
+  FootContact c;
+  Eigen::Vector3d p(0, 0, -m * g * std::cos(theta) / cp.stiffness), v = Eigen::Vector3d::Zero();
+  double slid = 0;
+  for (int k = 0; k < int(seconds / dt); ++k) {
+    foot_contact(cp, obs, p, v, &c);
+    if (k * dt > 0.5) slid += c.slip_step_m;  // after the loading transient
+    v += dt * (grav + c.world_f / m);
+    p += dt * v;
+  }
+  return {slid, c.normal_n};
+}
+}  // namespace
+
+TEST(Contact, BlockOnSlopeSticksBelowAndSlidesAboveTheFrictionAngle) {
+  for (double kf : {0.3, 0.6, 1.0}) {
+    const double theta_c = std::atan(kf);
+    const BlockRun stick = slide_block(std::atan(0.98 * kf), kf);
+    const BlockRun slide = slide_block(std::atan(1.02 * kf), kf);
+    EXPECT_LT(stick.slid_m, 1e-4) << "k_f " << kf;
+    EXPECT_GT(slide.slid_m, 0.01) << "k_f " << kf;
+    (void)theta_c;
+  }
+}
+
+TEST(Contact, RestingBlockNormalForceEqualsWeight) {
+  const BlockRun r = slide_block(0.0, 0.8);
+  EXPECT_NEAR(r.normal_n, 2.0 * 9.81, 2.0 * 9.81 * 1e-3);
+  EXPECT_LT(r.slid_m, 1e-9);
+}
+
+TEST(Contact, UnilateralReleaseForgetsTheAnchor) {
+  std::vector<Obstacle> obs{{"ground", ShapeKind::Ground, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, 1, 1}};
+  ContactParams cp;
+  FootContact c;
+  foot_contact(cp, obs, Eigen::Vector3d(0, 0, -0.001), Eigen::Vector3d::Zero(), &c);
+  EXPECT_TRUE(c.active);
+  EXPECT_NEAR(c.normal_n, cp.stiffness * 0.001, 1e-9);
+  // Moving up fast: the damping term would pull — the contact releases instead.
+  foot_contact(cp, obs, Eigen::Vector3d(0, 0, -0.0009), Eigen::Vector3d(0, 0, 5.0), &c);
+  EXPECT_FALSE(c.active);
+  EXPECT_EQ(c.normal_n, 0.0);
+  foot_contact(cp, obs, Eigen::Vector3d(0, 0, 0.001), Eigen::Vector3d::Zero(), &c);
+  EXPECT_FALSE(c.active);
+}
+
+TEST(Obstacles, SignedDistancesAndNormals) {
+  Obstacle pole{"pole", ShapeKind::Cylinder, Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0.24, 0, 1.2), 0, 1, 1};
+  SurfaceQuery q = query(pole, Eigen::Vector3d(1 - 0.3, 0, 0.6));
+  EXPECT_NEAR(q.distance, 0.06, 1e-12);
+  EXPECT_NEAR(q.normal.x(), -1, 1e-12);
+  EXPECT_EQ(q.surface, SurfaceKind::Side);
+  q = query(pole, Eigen::Vector3d(1.1, 0, 1.25));
+  EXPECT_NEAR(q.distance, 0.05, 1e-12);
+  EXPECT_EQ(q.surface, SurfaceKind::Top);
+  q = query(pole, Eigen::Vector3d(1.0, 0.2, 1.0));  // inside, nearer the side
+  EXPECT_NEAR(q.distance, -0.04, 1e-12);
+  Obstacle box{"ledge", ShapeKind::Box, Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d(1, 2, 1), 0, 1, 1};
+  q = query(box, Eigen::Vector3d(0.8, 1.3, 1.0));  // outside near a vertical edge
+  EXPECT_NEAR(q.distance, std::hypot(0.3, 0.3), 1e-12);
+  q = query(box, Eigen::Vector3d(0.0, 0.0, 0.95));
+  EXPECT_NEAR(q.distance, -0.05, 1e-12);
+  EXPECT_EQ(q.surface, SurfaceKind::Top);
+  Obstacle corner{"corner", ShapeKind::Corner, Eigen::Vector3d(2, 0, 0), Eigen::Vector3d(0, 0, 3), M_PI, 1, 1};
+  // Edge points towards −x (the approaching robot); faces at ±45°.
+  q = query(corner, Eigen::Vector3d(1.9, 0, 1));
+  EXPECT_NEAR(q.distance, 0.1, 1e-12);
+  q = query(corner, Eigen::Vector3d(2.5, 0.5 + 0.1 * std::sqrt(2.0), 1));  // in front of the +y face
+  EXPECT_NEAR(q.distance, 0.1, 1e-12);
+  EXPECT_LT(query(corner, Eigen::Vector3d(2.5, 0, 1)).distance, 0);
+}

@@ -1,0 +1,90 @@
+// Whole-robot physics facts: Bullet's kinematics agree with ours, a standing
+// robot carries its weight, a passive leg conserves energy, drives stay within U_max.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/kinematics/robot_points.hpp"
+#include "core/physics/multibody.hpp"
+#include "core/sim/simulate.hpp"
+#include "experiments/scenario.hpp"
+
+using namespace hexclimb;
+
+namespace {
+const char* kWalk = "configs/scenarios/walk.toml";
+}
+
+TEST(Multibody, BulletFeetMatchLegForwardKinematics) {
+  RobotModel model{RobotParams{}};
+  Multibody mb(model);
+  BaseState b{Eigen::Vector3d(0.3, -0.2, 0.5),
+              Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized())),
+              Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<double, kJoints> q{}, qd{};
+  for (int j = 0; j < kJoints; ++j) q[j] = 0.1 * (j % 3 + 1) * (j % 2 ? 1 : -1) + (j % 3 == 2 ? 1.5 : 0);
+  mb.set_state(b, q, qd);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const Eigen::Vector3d ql(q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]);
+    const LegPoints lp = leg_points(model, mb.base(), leg, ql, Eigen::Vector3d::Zero());
+    const Eigen::Vector3d tip = mb.link_point_world(3 * leg + 2, mb.shank_tip_local(leg));
+    EXPECT_LT((tip - lp.world_p_foot).norm(), 1e-12) << "leg " << leg + 1;
+    const Eigen::Vector3d knee = mb.link_point_world(3 * leg + 1, Eigen::Vector3d(0, model.side[leg] * model.p.l1 / 2, 0));
+    EXPECT_LT((knee - lp.world_p_knee).norm(), 1e-12);
+  }
+}
+
+TEST(Multibody, PassiveLegPendulumConservesEnergy) {
+  RobotModel model{RobotParams{}};
+  Multibody mb(model, /*fixed_base=*/true);
+  BaseState b{Eigen::Vector3d(0, 0, 1.0), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<double, kJoints> q{}, qd{};
+  q[1] = 0.8;   // leg 1 thigh raised
+  q[2] = 0.5;
+  qd[0] = 1.0;  // and its plane swinging
+  q[10] = -0.3;
+  q[11] = 1.2;
+  mb.set_state(b, q, qd);
+  const double e0 = mb.energy();
+  double lo = e0, hi = e0, swing = 0;
+  // Bullet's integrator is semi-implicit Euler: its energy error is O(dt)
+  // (about 13 % of m g l at 0.5 ms for this whipping double pendulum, 0.6 % at 20 µs).
+  for (int k = 0; k < 250000; ++k) {  // 5 s at 20 µs
+    mb.step(2e-5);
+    const double e = mb.energy();
+    lo = std::min(lo, e);
+    hi = std::max(hi, e);
+    swing = std::max(swing, std::fabs(mb.q(1) - 0.8));
+  }
+  EXPECT_GT(swing, 0.5);  // it really swung
+  // Within 1 % of the energy exchanged between potential and kinetic (scale: m g l of the leg).
+  const double scale = (model.p.thigh_mass + model.p.shank_mass) * kGravity * (model.p.l1 + model.p.l2);
+  EXPECT_LT((hi - lo) / scale, 0.01);
+}
+
+TEST(Robot, StandingRobotCarriesItsWeight) {
+  LoadedScenario sc = load_scenario(kWalk, {});
+  Model& m = sc.model;
+  ProgrammeBuilder pb(m.programme.initial_body, m.programme.initial_feet);
+  pb.stage_path("hold", 3.0, hold_pose(m.programme.initial_body), m.programme.initial_body, {});
+  m.programme = std::move(pb).build();
+  m.goal = nullptr;
+  const SimResult r = simulate(m, {});
+  ASSERT_TRUE(r.success) << r.failure_mode << " " << r.failure_stage;
+  double sum = 0;
+  for (double n : r.final_normal_n) sum += n;
+  const double weight = m.robot.total_mass * kGravity;
+  EXPECT_NEAR(sum, weight, 0.01 * weight);
+  EXPECT_LE(r.max_abs_u_over_umax, 1.0);
+}
+
+TEST(Robot, DrivesNeverExceedUmaxAndPeaksAreFinite) {
+  // Low U_max forces saturation; |U| ≤ U_max must hold at every step.
+  LoadedScenario sc = load_scenario(kWalk, {"drive.beta.u_max=12", "drive.gamma.u_max=12", "walk.distance=0.5"});
+  const SimResult r = simulate(sc.model, {});
+  double sat = 0;
+  for (double s : r.saturation_s) sat += s;
+  EXPECT_GT(sat, 0.0);
+  EXPECT_LE(r.max_abs_u_over_umax, 1.0);
+  for (double t : r.torque_peak_nm) EXPECT_TRUE(std::isfinite(t));
+}

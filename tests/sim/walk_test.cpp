@@ -1,0 +1,128 @@
+// The walk manoeuvre and the run contract (determinism, bad input).
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "experiments/run.hpp"
+#include "core/sim/params.hpp"
+
+using namespace hexclimb;
+
+namespace {
+const char* kWalk = "configs/scenarios/walk.toml";
+
+std::string run_binary(const std::string& args) {
+  const std::string cmd = std::string(HEXCLIMB_BINARY) + " " + args + " 2>&1";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, pipe.get())) out.append(buf, n);
+  return out;
+}
+
+std::string physical(const std::string& json_line) { return physical_part(RunJson::parse(json_line)).dump(); }
+
+// A scenario file outside configs/: it names the robot file by absolute path.
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::string body = text;
+  const auto nl = body.find('\n');
+  body.insert(nl + 1, "robot_file = \"" HEXCLIMB_SOURCE_DIR "/configs/robot.toml\"\n");
+  std::ofstream(path) << body;
+  return path;
+}
+}  // namespace
+
+TEST(Walk, DefaultScenarioWalksThreeMetres) {
+  RunJson r = run_scenario({kWalk, {}, 0, "", 0});
+  EXPECT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"];
+  EXPECT_GE(r["body_final"]["x"].get<double>(), 3.0);
+  EXPECT_TRUE(r["failure_mode"].is_null());
+  for (const auto& e : r["events"]) EXPECT_NE(e["kind"], "collision");
+}
+
+TEST(Walk, SlipperyGroundMakesItFailBySlipOrFall) {
+  RunJson r = run_scenario({kWalk, {"contact.friction=0.05"}, 0, "", 0});
+  EXPECT_FALSE(r["success"].get<bool>());
+  const std::string mode = r["failure_mode"].get<std::string>();
+  EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
+  EXPECT_GT(r["slip"]["total_m"].get<double>(), 0.02);
+  EXPECT_EQ(r["params"]["contact.friction_ground"].get<double>(), 0.05);
+}
+
+TEST(Determinism, SameSeedSameBytesInProcessAndAcrossProcesses) {
+  const std::vector<std::string> perturbed = {"walk.distance=1.0", "perturb.push.force_n=40", "perturb.push.duration_s=0.3",
+                                              "perturb.push.dir=[0,0,0]", "perturb.noise.angle_rad=0.002",
+                                              "perturb.noise.rate_rads=0.02"};
+  const std::string a = physical_part(run_scenario({kWalk, perturbed, 7, "", 0})).dump();
+  const std::string b = physical_part(run_scenario({kWalk, perturbed, 7, "", 0})).dump();
+  EXPECT_EQ(a, b);
+  std::string sets;
+  for (const auto& s : perturbed) sets += " --set " + s;
+  const std::string c = physical(run_binary(std::string("sim ") + kWalk + sets + " --seed 7 --json"));
+  const std::string d = physical(run_binary(std::string("sim ") + kWalk + sets + " --seed 7 --json"));
+  EXPECT_EQ(c, d);
+  EXPECT_EQ(a, c);
+  // A different seed gives a physically different run.
+  RunJson r7 = RunJson::parse(a), r8 = physical_part(run_scenario({kWalk, perturbed, 8, "", 0}));
+  EXPECT_NE(r7["body_final"].dump(), r8["body_final"].dump());
+  EXPECT_NE(r7["slip"].dump(), r8["slip"].dump());
+  EXPECT_NE(r7["torque_peak_nm"].dump(), r8["torque_peak_nm"].dump());
+}
+
+TEST(BadInput, UnknownKeyIsAnErrorNamingTheKey) {
+  try {
+    run_scenario({kWalk, {"walk.stepp_length=0.2"}, 0, "", 0});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("walk.stepp_length"), std::string::npos) << e.what();
+  }
+  const std::string path = write_temp("unknown_key.toml", "manoeuvre = \"walk\"\n[walk]\nspeed = 3\n");
+  try {
+    run_scenario({path, {}, 0, "", 0});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("walk.speed"), std::string::npos) << msg;
+  }
+}
+
+TEST(BadInput, NegativeFrictionIsAnErrorNamingKeyAndRange) {
+  const std::string out = run_binary(std::string("sim ") + kWalk + " --set contact.friction=-0.3");
+  EXPECT_NE(out.find("contact.friction"), std::string::npos) << out;
+  EXPECT_NE(out.find("[0.0, 10.0]"), std::string::npos) << out;
+  const std::string path = write_temp("neg_friction.toml", "manoeuvre = \"walk\"\n[contact]\nfriction_ground = -1.0\n");
+  try {
+    run_scenario({path, {}, 0, "", 0});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("contact.friction_ground"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+TEST(BadInput, MalformedTomlNamesTheFileAndLine) {
+  const std::string path = write_temp("malformed.toml", "manoeuvre = \"walk\"\n[walk\ndistance = 1\n");
+  try {
+    run_scenario({path, {}, 0, "", 0});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":3"), std::string::npos) << e.what();
+  }
+  // The command line exits non-zero with the message on stderr.
+  const std::string out = run_binary("sim " + path + "; echo rc=$?");
+  EXPECT_NE(out.find("rc=2"), std::string::npos) << out;
+}
+
+TEST(BadInput, WrongTypeIsAnError) {
+  try {
+    run_scenario({kWalk, {"sim.max_steps=1.5"}, 0, "", 0});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sim.max_steps"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("integer"), std::string::npos) << e.what();
+  }
+}
