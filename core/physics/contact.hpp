@@ -18,7 +18,7 @@ namespace hexclimb {
 
 struct ContactParams {
   double stiffness = 3.0e4;  ///< c_n [N/m]
-  double damping = 5.0e4;    ///< d_n [N·s/m²] (the damping coefficient is d_n·δ)
+  double damping = 2.0e4;    ///< d_n [N·s/m²] (the damping coefficient is d_n·δ)
 
   template <class V>
   void fields(V& v) {
