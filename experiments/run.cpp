@@ -77,17 +77,30 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
   j["saturation_s"] = {{"total", sat}, {"per_joint", arr(r.saturation_s)}};
   j["work_j"] = {{"total", work}, {"per_joint", arr(r.work_j)}};
   j["max_u_over_umax"] = r.max_abs_u_over_umax;
-  nlohmann::ordered_json stages = nlohmann::ordered_json::object();
+  // Per stage name (stages of one name, e.g. the climbing cycles, are merged by maximum).
+  nlohmann::ordered_json stages = nlohmann::ordered_json::object(), stage_slip = nlohmann::ordered_json::object();
   for (std::size_t k = 0; k < r.stage_names.size(); ++k) {
     const auto& p = r.stage_torque_peak_nm[k];
     if (p[0] == 0 && p[1] == 0 && p[2] == 0) continue;  // stage not reached
-    nlohmann::ordered_json& e = stages[r.stage_names[k]];
+    const std::string& name = r.stage_names[k];
+    const bool first = !stages.contains(name);
+    nlohmann::ordered_json& e = stages[name];
     for (int c = 0; c < 3; ++c) {
       const char* n = c == 0 ? "alpha" : c == 1 ? "beta" : "gamma";
-      e[n] = p[c] / r.torque_norm_nm;
+      const double v = p[c] / r.torque_norm_nm;
+      e[n] = first ? v : std::max(e[n].get<double>(), v);
     }
+    double slip = 0;
+    for (double x : r.stage_stance_slip_m[k]) slip = std::max(slip, x);
+    stage_slip[name] = first ? slip : std::max(stage_slip[name].get<double>(), slip);
   }
   j["stage_torque_peak_norm"] = stages;
+  j["stage_stance_slip_max_m"] = stage_slip;
+  {
+    double fz = 0;
+    for (const auto& f : r.final_force_n) fz += f.z();
+    j["final_contact_force_z_n"] = fz;
+  }
   auto ev = nlohmann::ordered_json::array();
   for (const Event& e : r.events)
     ev.push_back({{"t", e.t},

@@ -63,12 +63,25 @@ ProgrammedState Programme::eval(double t) const {
   return out;
 }
 
+namespace {
+std::array<Eigen::Vector3d, kLegs> no_press() {
+  std::array<Eigen::Vector3d, kLegs> z;
+  for (auto& v : z) v.setZero();
+  return z;
+}
+}  // namespace
+
 ProgrammeBuilder::ProgrammeBuilder(const BodyPose& body, const std::array<Eigen::Vector3d, kLegs>& feet)
-    : body_(body), feet_(feet) {
+    : ProgrammeBuilder(body, feet, no_press()) {}
+
+ProgrammeBuilder::ProgrammeBuilder(const BodyPose& body, const std::array<Eigen::Vector3d, kLegs>& start_feet,
+                                   const std::array<Eigen::Vector3d, kLegs>& press)
+    : body_(body), chord_(start_feet), press_(press) {
   body_.v.setZero();
   body_.w.setZero();
   prog_.initial_body = body_;
-  prog_.initial_feet = feet;
+  prog_.start_feet = start_feet;
+  for (int leg = 0; leg < kLegs; ++leg) prog_.initial_feet[leg] = start_feet[leg] + press[leg];
 }
 
 void ProgrammeBuilder::stage(const std::string& name, double duration, const BodyPose& body_to,
@@ -88,17 +101,20 @@ void ProgrammeBuilder::stage_path(const std::string& name, double duration, Body
   s.t1 = t_ + duration;
   s.body = std::move(path);
   int stance = kLegs;
-  for (int leg = 0; leg < kLegs; ++leg) s.legs[leg].foothold = feet_[leg];
+  for (int leg = 0; leg < kLegs; ++leg) s.legs[leg].foothold = foot(leg);
   for (const Swing& sw : swings) {
     LegPlan& lp = s.legs[sw.leg];
     if (lp.mode == LegMode::Swing) throw std::logic_error("stage " + name + ": a leg swings twice");
     lp.mode = LegMode::Swing;
-    lp.swing = StepCycle{feet_[sw.leg], sw.target, sw.e_n.normalized(), sw.height_m};
+    lp.swing = StepCycle{chord_[sw.leg], sw.target, sw.e_n.normalized(), sw.height_m, press_[sw.leg], sw.press};
     lp.straighten = sw.straighten;
     --stance;
   }
   s.expect_stance = stance > 0;
-  for (const Swing& sw : swings) feet_[sw.leg] = sw.target;
+  for (const Swing& sw : swings) {
+    chord_[sw.leg] = sw.target;
+    press_[sw.leg] = sw.press;
+  }
   prog_.stages.push_back(std::move(s));
   t_ += duration;
   body_ = body_end;

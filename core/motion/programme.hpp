@@ -68,7 +68,11 @@ struct ProgrammedState {
 struct Programme {
   std::vector<Stage> stages;
   BodyPose initial_body;
-  std::array<Eigen::Vector3d, kLegs> initial_feet;  ///< world [m]
+  std::array<Eigen::Vector3d, kLegs> initial_feet;  ///< programmed footholds at t = 0, world [m]
+  /// Where the physical feet start (joint angles at t = 0 come from their IK).
+  /// Equal to initial_feet unless a stance is meant to build up its squeeze
+  /// from the servo error (feet start on the surface, footholds are inside it).
+  std::array<Eigen::Vector3d, kLegs> start_feet;
 
   double end_time() const { return stages.empty() ? 0 : stages.back().t1; }
   /// Stage index at t (the last stage for t past the end).
@@ -81,13 +85,18 @@ struct Programme {
 class ProgrammeBuilder {
  public:
   ProgrammeBuilder(const BodyPose& body, const std::array<Eigen::Vector3d, kLegs>& feet);
+  /// `start_feet`: physical foot positions at t = 0 on the support (see
+  /// Programme::start_feet); the footholds are start_feet + press.
+  ProgrammeBuilder(const BodyPose& body, const std::array<Eigen::Vector3d, kLegs>& start_feet,
+                   const std::array<Eigen::Vector3d, kLegs>& press);
 
   struct Swing {
     int leg;                  ///< 0..5
-    Eigen::Vector3d target;   ///< B, world [m]
+    Eigen::Vector3d target;   ///< B (chord end), world [m]
     Eigen::Vector3d e_n;      ///< step plane orientation
     double height_m;          ///< apex above the chord [m]
     bool straighten = false;
+    Eigen::Vector3d press = Eigen::Vector3d::Zero();  ///< the foot then stands at B + press [m]
   };
 
   /// A stage in which the body moves to `body_to` (λ-blended) while `swings` legs step.
@@ -98,14 +107,17 @@ class ProgrammeBuilder {
 
   double now() const { return t_; }
   const BodyPose& body() const { return body_; }
-  const Eigen::Vector3d& foot(int leg) const { return feet_[leg]; }
+  /// Current stance foothold (chord end + press) and chord end of a leg.
+  Eigen::Vector3d foot(int leg) const { return chord_[leg] + press_[leg]; }
+  const Eigen::Vector3d& chord_end(int leg) const { return chord_[leg]; }
   Programme build() &&;
 
  private:
   Programme prog_;
   double t_ = 0;
   BodyPose body_;
-  std::array<Eigen::Vector3d, kLegs> feet_;
+  std::array<Eigen::Vector3d, kLegs> chord_;  ///< last chord end per leg (on the support) [m]
+  std::array<Eigen::Vector3d, kLegs> press_;  ///< its press [m]
 };
 
 /// Gait schedules as data (SPEC §5): which legs (0-based) swing together, in order.

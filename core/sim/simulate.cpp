@@ -56,7 +56,7 @@ void write_trace_header(std::ostream& os) {
   for (int j = 0; j < kJoints; ++j) os << ",M" << j;
   for (int l = 1; l <= kLegs; ++l)
     os << ",contact" << l << ",fn" << l << ",ft" << l << ",sliding" << l << ",foot" << l << "_x,foot" << l << "_y,foot"
-       << l << "_z";
+       << l << "_z,f" << l << "_x,f" << l << "_y,f" << l << "_z";
   os << "\n";
 }
 
@@ -70,6 +70,7 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
   const Programme& prog = m.programme;
   for (const Stage& st : prog.stages) r.stage_names.push_back(st.name);
   r.stage_torque_peak_nm.assign(prog.stages.size(), {0, 0, 0});
+  r.stage_stance_slip_m.assign(prog.stages.size(), {});
   const double dt = m.sim.dt_s;
   const PerturbParams& pp = m.perturb;
 
@@ -84,7 +85,7 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
   std::array<double, kJoints> q0{}, qd0{};
   for (int leg = 0; leg < kLegs; ++leg) {
     const Eigen::Vector3d body_r =
-        base.world_q.conjugate() * (prog.initial_feet[leg] - base.world_p) - m.robot.body_p_attach[leg];
+        base.world_q.conjugate() * (prog.start_feet[leg] - base.world_p) - m.robot.body_p_attach[leg];
     const IkResult ik = leg_ik(leg_geometry(m.robot, leg), body_r, 0.0);
     if (ik.status != IkStatus::Ok)
       throw InputError("initial stance: foot of leg " + std::to_string(leg + 1) + " is out of reach");
@@ -211,6 +212,7 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
         continue;
       }
       s.stance_slip_m[leg] += c.slip_step_m;
+      r.stage_stance_slip_m[ps.stage][leg] += c.slip_step_m;
       if (c.sliding && !s.was_sliding[leg]) ++r.slip_events;
       s.was_sliding[leg] = c.sliding;
       if (c.active && c.normal_n > m.outcome.stand_force_n && c.friction > 0)
@@ -255,7 +257,8 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
       for (int l = 0; l < kLegs; ++l) {
         const FootContact& c = s.feet[l];
         os << "," << int(c.active) << "," << c.normal_n << "," << c.tangential_n << "," << int(c.sliding) << ","
-           << legs[l].world_p_foot.x() << "," << legs[l].world_p_foot.y() << "," << legs[l].world_p_foot.z();
+           << legs[l].world_p_foot.x() << "," << legs[l].world_p_foot.y() << "," << legs[l].world_p_foot.z() << ","
+           << c.world_f.x() << "," << c.world_f.y() << "," << c.world_f.z();
       }
       os << "\n";
     }
@@ -303,7 +306,10 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
     r.failure_time_s = failure->ev.t;
     r.events.push_back(failure->ev);
   }
-  for (int leg = 0; leg < kLegs; ++leg) r.final_normal_n[leg] = s.feet[leg].normal_n;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    r.final_normal_n[leg] = s.feet[leg].normal_n;
+    r.final_force_n[leg] = s.feet[leg].world_f;
+  }
   const BaseState bf = s.mb.base();
   r.body_final = bf.world_p;
   r.sim_time_s = s.t;

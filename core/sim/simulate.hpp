@@ -50,6 +50,8 @@ struct SimResult {
   std::vector<Event> events;
   double torque_norm_nm = 0;          ///< T_n
   std::array<double, kLegs> final_normal_n{};  ///< |N| per foot at the end [N]
+  std::array<Eigen::Vector3d, kLegs> final_force_n{};  ///< contact force per foot at the end, world [N]
+  std::vector<std::array<double, kLegs>> stage_stance_slip_m;  ///< per stage: slip of each stance foot [m]
 };
 
 struct SimOptions {

@@ -1,0 +1,40 @@
+// Pole: holding still mid-pole by friction alone (issue 4's static fact).
+#include <gtest/gtest.h>
+
+#include "core/sim/params.hpp"
+#include "experiments/run.hpp"
+
+using namespace hexclimb;
+
+namespace {
+const char* kPole = "configs/scenarios/pole_climb.toml";
+}
+
+TEST(Pole, HoldingStillMidPoleCarriesTheWeightWithoutSliding) {
+  // All six feet in stance mid-pole, the drives holding the pose for 2 s.
+  RunJson r = run_scenario({kPole, {"pole.cycles=0", "pole.hold_time=2", "contact.friction=1.0"}, 0, "", 0});
+  ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"];
+  const double weight = 21.0 * 9.81;
+  EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), weight, 0.02 * weight);
+  EXPECT_LT(r["stage_stance_slip_max_m"]["hold"].get<double>(), 0.001);
+  EXPECT_LE(r["max_u_over_umax"].get<double>(), 1.0);
+  for (const auto& t : r["torque_peak_nm"]["per_joint"]) EXPECT_TRUE(std::isfinite(t.get<double>()));
+  // The body hangs beside the pole, not on the ground: the pole carries it.
+  EXPECT_GT(r["body_final"]["z"].get<double>(), 0.35);
+}
+
+TEST(Pole, SlipperyPoleCannotBeHeld) {
+  RunJson r = run_scenario({kPole, {"pole.cycles=0", "pole.hold_time=2", "contact.friction=0.2"}, 0, "", 0});
+  EXPECT_FALSE(r["success"].get<bool>());
+  const std::string mode = r["failure_mode"].get<std::string>();
+  EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
+}
+
+TEST(Pole, TooShortPoleIsRejectedWithTheMinimum) {
+  try {
+    run_scenario({kPole, {"pole.height=0.5"}, 0, "", 0});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs at least"), std::string::npos) << e.what();
+  }
+}
