@@ -45,6 +45,16 @@ list(FILTER EXP_SOURCES EXCLUDE REGEX "experiments/cli/")
 add_library(hexclimb_experiments STATIC ${EXP_SOURCES})
 target_link_libraries(hexclimb_experiments PUBLIC hexclimb_core SQLite::SQLite3 OpenMP::OpenMP_CXX Boost::boost)
 
+# Code version of run keys (git commit, dirty flag, hash of the compiled sources), rewritten at
+# every build when it changes; only experiments/runner/code_version.cpp includes it.
+set(HEXCLIMB_CODE_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/hexclimb/code_version.hpp)
+add_custom_target(hexclimb_code_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${HEXCLIMB_CODE_VERSION_HEADER}
+          -P ${CMAKE_SOURCE_DIR}/cmake/code_version.cmake
+  BYPRODUCTS ${HEXCLIMB_CODE_VERSION_HEADER}
+  COMMENT "Code version (git commit, dirty flag, source hash)")
+add_dependencies(hexclimb_experiments hexclimb_code_version)
+
 file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS experiments/cli/*.cpp)
 add_executable(hexclimb ${CLI_SOURCES})
 target_link_libraries(hexclimb PRIVATE hexclimb_experiments CLI11::CLI11)

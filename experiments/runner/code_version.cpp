@@ -1,0 +1,17 @@
+#include "experiments/runner/code_version.hpp"
+
+#include "hexclimb/code_version.hpp"
+#include "hexclimb/version.hpp"
+
+namespace hexclimb::runner {
+
+std::string CodeVersion::id() const {
+  return git_commit.substr(0, 12) + (git_dirty ? "-dirty" : "") + "+src." + source_sha256.substr(0, 16);
+}
+
+CodeVersion this_code_version() {
+  return CodeVersion{build::code_git_commit, build::code_git_dirty, build::code_source_sha256,
+                     build::version, build::compiler, build::flags};
+}
+
+}  // namespace hexclimb::runner

@@ -1,0 +1,148 @@
+#include "experiments/runner/merge.hpp"
+
+#include <filesystem>
+#include <optional>
+
+#include "experiments/runner/store.hpp"
+
+namespace hexclimb::runner {
+
+namespace {
+
+std::string quote_ident(const std::string& name) {
+  std::string q = "\"";
+  for (char c : name) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+void require_integrity(Db& db, const std::string& schema, const std::string& label) {
+  auto rows = db.rows("PRAGMA " + schema + ".integrity_check");
+  if (rows.size() != 1 || sql_text(rows[0][0]) != "ok")
+    throw InputError(label + ": PRAGMA integrity_check failed: " + (rows.empty() ? "no answer" : sql_text(rows[0][0])));
+}
+
+std::string sql_literal(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+MergeOutcome merge_databases(const std::string& out_path, const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  if (inputs.empty()) throw InputError("merge: expected at least one shard database after " + out_path);
+  for (const auto& in : inputs)
+    if (fs::exists(out_path) && fs::exists(in) && fs::equivalent(out_path, in))
+      throw InputError("merge: " + in + " is the output database itself");
+
+  // Check every input before writing anything.
+  std::optional<SweepRow> ref;
+  std::string ref_from;
+  for (const auto& in : inputs) {
+    Db db = open_store_read_only(in);
+    require_integrity(db, "main", in);
+    auto sweeps = load_sweeps(db);
+    if (sweeps.size() != 1)
+      throw InputError(in + ": expected exactly one sweep (found " + std::to_string(sweeps.size()) +
+                       "); merge combines the shard databases of one sweep");
+    const SweepRow& s = sweeps[0];
+    if (!ref) {
+      ref = s;
+      ref_from = in;
+      continue;
+    }
+    if (s.name != ref->name)
+      throw InputError(in + ": holds sweep '" + s.name + "' but " + ref_from + " holds sweep '" + ref->name + "'");
+    if (s.sweep_hash != ref->sweep_hash)
+      throw InputError(in + ": sweep '" + s.name + "' was run from a different sweep file than in " + ref_from +
+                       " (sha1 " + s.sweep_hash.substr(0, 12) + " vs " + ref->sweep_hash.substr(0, 12) + ")");
+    if (s.code_version != ref->code_version)
+      throw InputError(in + ": sweep '" + s.name + "' was run with code version " + s.code_version + " but " + ref_from +
+                       " with " + ref->code_version);
+    if (s.scenario_hash != ref->scenario_hash)
+      throw InputError(in + ": sweep '" + s.name + "' was run with a different scenario file than in " + ref_from);
+  }
+
+  Db out = open_store_for_writing(out_path);
+  std::int64_t out_id = 0;
+  if (auto existing = latest_sweep_named(out, ref->name)) {
+    if (existing->sweep_hash != ref->sweep_hash || existing->code_version != ref->code_version)
+      throw InputError(out_path + ": already holds sweep '" + ref->name +
+                       "' from a different sweep file or code version than " + ref_from);
+    out_id = existing->id;
+  } else {
+    SweepRow row = *ref;
+    row.finished_at.clear();
+    out_id = insert_sweep(out, row);
+  }
+
+  MergeOutcome res;
+  for (const auto& in : inputs) {
+    out.exec("ATTACH DATABASE " + sql_literal(in) + " AS s");
+    try {
+      const std::int64_t in_id = out.scalar_int("SELECT id FROM s.sweeps");
+      Db::Tx tx(out);
+      // Union of the dynamic columns.
+      std::map<std::string, std::string> have;
+      for (auto& r : out.rows("SELECT name, type FROM main.pragma_table_info('runs')")) have[sql_text(r[0])] = sql_text(r[1]);
+      std::vector<std::string> cols;
+      for (auto& r : out.rows("SELECT name, type FROM s.pragma_table_info('runs') ORDER BY cid")) {
+        const std::string name = sql_text(r[0]), type = sql_text(r[1]);
+        cols.push_back(name);
+        if (!have.count(name)) {
+          out.exec("ALTER TABLE main.runs ADD COLUMN " + quote_ident(name) + (type.empty() ? "" : " " + type));
+          if (name.rfind("p_", 0) == 0)
+            out.exec("CREATE INDEX IF NOT EXISTS main." + quote_ident("runs_by_" + name) + " ON runs(" + quote_ident(name) + ")");
+        }
+      }
+      out.exec("DROP TABLE IF EXISTS temp.take");
+      out.exec(
+          "CREATE TEMP TABLE take AS SELECT r.key AS key FROM s.runs r LEFT JOIN main.runs m ON m.key = r.key "
+          "WHERE m.key IS NULL OR (m.status = 'aborted' AND r.status != 'aborted')");
+      res.runs_added += std::size_t(out.scalar_int("SELECT count(*) FROM temp.take"));
+      res.duplicates += std::size_t(out.scalar_int(
+          "SELECT count(*) FROM s.runs r JOIN main.runs m ON m.key = r.key WHERE r.key NOT IN (SELECT key FROM temp.take)"));
+      res.digest_conflicts += std::size_t(out.scalar_int(
+          "SELECT count(*) FROM s.runs r JOIN main.runs m ON m.key = r.key WHERE r.key NOT IN (SELECT key FROM temp.take) "
+          "AND r.status != 'aborted' AND m.status != 'aborted' AND r.digest != m.digest"));
+      for (const char* t : {"runs", "torque_peaks", "events"})
+        out.exec(std::string("DELETE FROM main.") + t + " WHERE key IN (SELECT key FROM temp.take)");
+      std::string list, select;
+      for (const auto& c : cols) {
+        list += (list.empty() ? "" : ", ") + quote_ident(c);
+        select += (select.empty() ? "" : ", ") + (c == "sweep" ? std::to_string(out_id) : quote_ident(c));
+      }
+      out.exec("INSERT INTO main.runs (" + list + ") SELECT " + select +
+               " FROM s.runs WHERE key IN (SELECT key FROM temp.take) ORDER BY run_index");
+      out.exec(
+          "INSERT INTO main.torque_peaks SELECT key, joint, peak_nm, peak_norm, saturation_s FROM s.torque_peaks "
+          "WHERE key IN (SELECT key FROM temp.take)");
+      out.exec(
+          "INSERT INTO main.events (key, t, kind, stage, leg, link, detail) SELECT key, t, kind, stage, leg, link, detail "
+          "FROM s.events WHERE key IN (SELECT key FROM temp.take) ORDER BY rowid");
+      out.exec("INSERT OR IGNORE INTO main.sweep_runs (sweep, run_index, key) SELECT " + std::to_string(out_id) +
+               ", run_index, key FROM s.sweep_runs WHERE sweep = " + std::to_string(in_id));
+      out.exec(
+          "INSERT INTO main.executions (sweep, started_at, finished_at, host, threads, shard, max_runs, planned, completed, "
+          "outcome, command) SELECT " + std::to_string(out_id) +
+          ", started_at, finished_at, host, threads, shard, max_runs, planned, completed, outcome, command FROM s.executions");
+      out.exec("DROP TABLE temp.take");
+      tx.commit();
+    } catch (...) {
+      sqlite3_exec(out.raw(), "DETACH DATABASE s", nullptr, nullptr, nullptr);
+      throw;
+    }
+    out.exec("DETACH DATABASE s");
+    ++res.inputs;
+  }
+  // The merged sweep is finished when every one of its runs is stored as a result.
+  out.exec("UPDATE sweeps SET finished_at = (SELECT max(r.finished_at) FROM runs r JOIN sweep_runs m ON m.key = r.key "
+           "WHERE m.sweep = sweeps.id) WHERE id = " + std::to_string(out_id) +
+           " AND total_runs = (SELECT count(*) FROM sweep_runs m JOIN runs r ON r.key = m.key WHERE m.sweep = sweeps.id "
+           "AND r.status IN ('done', 'error'))");
+  require_integrity(out, "main", out_path);
+  return res;
+}
+
+}  // namespace hexclimb::runner

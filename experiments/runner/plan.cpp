@@ -1,0 +1,142 @@
+#include "experiments/runner/plan.hpp"
+
+#include <charconv>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "experiments/runner/hash.hpp"
+#include "experiments/runner/samplers.hpp"
+
+namespace hexclimb::runner {
+
+Engine real_engine() { return Engine{run_scenario, list_params}; }
+
+std::string scenario_path_of(const SweepSpec& spec) {
+  std::filesystem::path p(spec.scenario);
+  if (p.is_absolute()) return p.string();
+  return (std::filesystem::path(spec.source).parent_path() / p).lexically_normal().string();
+}
+
+std::vector<std::vector<double>> unit_samples_of(const SweepSpec& spec) {
+  if (spec.sampler == SamplerKind::None) return {};
+  return sample_unit_cube(spec.sampler, spec.seed, spec.ranges.size(), std::uint64_t(spec.sample_count));
+}
+
+PlannedRun plan_run(const SweepSpec& spec, const std::vector<std::vector<double>>& unit_samples, std::uint64_t run_index) {
+  PlannedRun r;
+  r.run_index = run_index;
+  r.point = run_index / std::uint64_t(spec.replicates);
+  r.replicate = run_index % std::uint64_t(spec.replicates);
+  r.seed = derive_run_seed(spec.seed, r.point, r.replicate);
+  const auto keys = spec.varied_keys();
+  const auto values = point_values(spec, unit_samples, r.point);
+  r.overrides = spec.fixed_overrides;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    r.varied.emplace_back(keys[i], values[i]);
+    r.overrides.push_back(keys[i] + "=" + to_text(values[i]));
+  }
+  return r;
+}
+
+std::string run_key(const std::string& code_version, const std::string& scenario_sha1,
+                    const std::vector<ParamRow>& resolved, std::uint64_t seed) {
+  std::string s = "hexclimb-run-key/1\ncode=" + code_version + "\nscenario-sha1=" + scenario_sha1 + "\n";
+  for (const auto& p : resolved) s += p.key + "=" + p.value + "\n";
+  s += "seed=" + std::to_string(seed) + "\n";
+  return sha1_hex(s);
+}
+
+Shard parse_shard(const std::string& text) {
+  auto bad = [&] {
+    throw InputError("--shard: expected K/N with 0 <= K < N (K counted from 0, as SLURM_ARRAY_TASK_ID), got '" + text + "'");
+  };
+  auto slash = text.find('/');
+  if (slash == std::string::npos) bad();
+  Shard s;
+  auto parse = [&](const std::string& part, std::uint64_t& out) {
+    auto [p, ec] = std::from_chars(part.data(), part.data() + part.size(), out);
+    if (ec != std::errc() || p != part.data() + part.size() || part.empty()) bad();
+  };
+  parse(text.substr(0, slash), s.index);
+  parse(text.substr(slash + 1), s.count);
+  if (s.count == 0 || s.index >= s.count) bad();
+  return s;
+}
+
+std::vector<std::uint64_t> select_runs(std::uint64_t total_runs, std::optional<std::uint64_t> max_runs, Shard shard) {
+  const std::uint64_t n = max_runs ? std::min(*max_runs, total_runs) : total_runs;
+  std::vector<std::uint64_t> out;
+  for (std::uint64_t i = shard.index; i < n; i += shard.count) out.push_back(i);
+  return out;
+}
+
+namespace {
+std::string read_file(const std::string& path, const std::string& source) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(source + ": key 'scenario': cannot read scenario file '" + path + "'");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+}  // namespace
+
+SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, const Engine& engine,
+                    const std::vector<std::uint64_t>& selected, int threads) {
+  SweepPlan plan;
+  plan.spec = spec;
+  plan.scenario_path = scenario_path_of(spec);
+  plan.scenario_sha1 = sha1_hex(read_file(plan.scenario_path, spec.source));
+  plan.code_version = code_version;
+
+  auto check = [&](const std::string& where, std::vector<std::string> overrides) {
+    try {
+      engine.resolve(plan.scenario_path, overrides);
+    } catch (const InputError& e) {
+      throw InputError(spec.source + ": key '" + where + "': " + e.what());
+    }
+  };
+  // The fixed overrides, one at a time so that the message names the right key.
+  {
+    std::vector<std::string> prefix;
+    for (const auto& o : spec.fixed_overrides) {
+      prefix.push_back(o);
+      check("set." + o.substr(0, o.find('=')), prefix);
+    }
+  }
+  for (const auto& ax : spec.grid)
+    for (const auto& v : ax.values) {
+      auto o = spec.fixed_overrides;
+      o.push_back(ax.key + "=" + to_text(v));
+      check("grid." + ax.key, o);
+    }
+  for (const auto& r : spec.ranges)
+    for (double v : {r.lo, r.hi}) {
+      auto o = spec.fixed_overrides;
+      o.push_back(r.key + "=" + to_text(v));
+      check("sample.ranges." + r.key, o);
+    }
+
+  const auto unit = unit_samples_of(spec);
+  plan.runs.resize(selected.size());
+  std::vector<std::string> errors(selected.size());
+  const long n = long(selected.size());
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 16)
+  for (long i = 0; i < n; ++i) {
+    try {
+      PlannedRun r = plan_run(spec, unit, selected[std::size_t(i)]);
+      r.key = run_key(code_version, plan.scenario_sha1, engine.resolve(plan.scenario_path, r.overrides), r.seed);
+      plan.runs[std::size_t(i)] = std::move(r);
+    } catch (const std::exception& e) {
+      errors[std::size_t(i)] = e.what();
+    }
+  }
+  for (std::size_t i = 0; i < errors.size(); ++i)
+    if (!errors[i].empty())
+      throw InputError(spec.source + ": run " + std::to_string(selected[i]) + " (point " +
+                       std::to_string(selected[i] / std::uint64_t(spec.replicates)) + "): " + errors[i]);
+  return plan;
+}
+
+}  // namespace hexclimb::runner

@@ -1,0 +1,75 @@
+#pragma once
+// From a sweep spec to the list of runs: canonical order, seeds, overrides, keys,
+// and the slice (--max-runs, --shard) one invocation executes.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiments/run.hpp"
+#include "experiments/runner/sweep_spec.hpp"
+
+namespace hexclimb::runner {
+
+/// What the runner needs from the simulation: run one request, and list the
+/// resolved parameters of (scenario, overrides).  The binary plugs run_scenario
+/// and list_params; tests plug cheap deterministic fakes.
+struct Engine {
+  std::function<RunJson(const RunRequest&)> run;
+  std::function<std::vector<ParamRow>(const std::string& scenario_path, const std::vector<std::string>& overrides)> resolve;
+};
+Engine real_engine();
+
+struct PlannedRun {
+  std::uint64_t run_index = 0;  ///< canonical order: point * replicates + replicate
+  std::uint64_t point = 0;
+  std::uint64_t replicate = 0;
+  std::uint64_t seed = 0;       ///< derive_run_seed(sweep seed, point, replicate)
+  std::vector<std::pair<std::string, ParamValue>> varied;  ///< varied key → value, spec.varied_keys() order
+  std::vector<std::string> overrides;                      ///< fixed overrides, then varied, as "key=value"
+  std::string key;              ///< run key (empty until computed)
+};
+
+/// The scenario path of a sweep: relative paths are taken from the sweep file's directory.
+std::string scenario_path_of(const SweepSpec& spec);
+
+/// Run `run_index` of the sweep (without key).  `unit_samples` as for point_values().
+PlannedRun plan_run(const SweepSpec& spec, const std::vector<std::vector<double>>& unit_samples, std::uint64_t run_index);
+
+/// Stable run key: SHA-1 over the code version, the scenario file's text hash,
+/// every resolved parameter (key=value, in listing order) and the seed.
+std::string run_key(const std::string& code_version, const std::string& scenario_sha1,
+                    const std::vector<ParamRow>& resolved, std::uint64_t seed);
+
+struct Shard {
+  std::uint64_t index = 0;  ///< K, 0-based
+  std::uint64_t count = 1;  ///< N
+};
+/// Parses "K/N" with 0 <= K < N.  @throws InputError naming --shard
+Shard parse_shard(const std::string& text);
+
+/// Canonical indices this invocation runs: the first `max_runs` runs (all if unset),
+/// then every N-th of those starting at K (round-robin: shards get similar mixes of cost).
+std::vector<std::uint64_t> select_runs(std::uint64_t total_runs, std::optional<std::uint64_t> max_runs, Shard shard);
+
+/// Everything an invocation needs, validated before any run starts.
+struct SweepPlan {
+  SweepSpec spec;
+  std::string scenario_path;   ///< resolved file path
+  std::string scenario_sha1;   ///< of the scenario file text
+  std::string code_version;
+  std::vector<PlannedRun> runs;  ///< the selected runs, canonical order, with keys
+};
+
+/// Validates every fixed and varied key and value against the scenario (each
+/// grid value, each range's ends), then plans the selected runs and computes
+/// their keys (in parallel on `threads`).
+/// @throws InputError naming the sweep file and the key (e.g. "grid.contact.friction").
+SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, const Engine& engine,
+                    const std::vector<std::uint64_t>& selected, int threads);
+
+/// Recomputes the planned runs of a stored sweep (verify / replay) from its text.
+std::vector<std::vector<double>> unit_samples_of(const SweepSpec& spec);
+
+}  // namespace hexclimb::runner

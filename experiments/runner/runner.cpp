@@ -1,0 +1,250 @@
+#include "experiments/runner/runner.hpp"
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <filesystem>
+#include <iomanip>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "experiments/runner/hash.hpp"
+#include "experiments/runner/store.hpp"
+
+namespace hexclimb::runner {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string first_difference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool ga = bool(std::getline(sa, la)), gb = bool(std::getline(sb, lb));
+    if (!ga && !gb) return "the texts differ only in line endings";
+    if (!ga) la = "<end of file>";
+    if (!gb) lb = "<end of file>";
+    if (la != lb || !ga || !gb)
+      return "line " + std::to_string(line) + " was \"" + la + "\" and is now \"" + lb + "\"";
+  }
+}
+
+void check_resume(const SweepRow& stored, const SweepPlan& plan, const CodeVersion& code) {
+  std::vector<std::string> diffs;
+  if (stored.sweep_hash != sha1_hex(plan.spec.text))
+    diffs.push_back("the sweep file changed: " + first_difference(stored.sweep_text, plan.spec.text));
+  if (stored.code_version != code.id())
+    diffs.push_back("the code version changed: the sweep was run with " + stored.code_version + ", this binary is " +
+                    code.id());
+  if (stored.scenario_hash != plan.scenario_sha1)
+    diffs.push_back("the scenario file " + plan.scenario_path + " changed (sha1 " + stored.scenario_hash.substr(0, 12) +
+                    " then, " + plan.scenario_sha1.substr(0, 12) + " now)");
+  if (diffs.empty()) return;
+  std::string msg = "refusing to resume sweep '" + stored.name + "' (id " + std::to_string(stored.id) + ", created " +
+                    stored.created_at + "):";
+  for (const auto& d : diffs) msg += "\n  - " + d;
+  msg += "\n  pass --force-new to start a new sweep in the same database, or use another --db";
+  throw InputError(msg);
+}
+
+struct StoredOutcome {
+  std::string status, failure_mode;
+  bool success = false;
+};
+
+std::unordered_map<std::string, StoredOutcome> stored_outcomes(Db& db) {
+  std::unordered_map<std::string, StoredOutcome> out;
+  Stmt s = db.prepare("SELECT key, status, coalesce(success, 0), coalesce(failure_mode, '') FROM runs");
+  while (s.step()) out[s.column_str(0)] = {s.column_str(1), s.column_str(3), s.column_int(2) != 0};
+  return out;
+}
+
+std::string format_duration(double s) {
+  if (!(s >= 0) || s > 1e8) return "?";
+  const long t = long(s + 0.5);
+  std::ostringstream os;
+  if (t >= 3600) os << t / 3600 << "h" << std::setw(2) << std::setfill('0') << (t % 3600) / 60 << "m";
+  else if (t >= 60) os << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
+  else os << t << "s";
+  return os.str();
+}
+
+}  // namespace
+
+SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const CodeVersion& code,
+                       const std::atomic<int>& stop, std::ostream& progress) {
+  // 1. Everything that can be wrong with the input is found here, before any run starts.
+  const SweepSpec spec = load_sweep_file(opts.sweep_path);
+  const auto selected = select_runs(spec.run_count(), opts.max_runs, opts.shard);
+  const SweepPlan plan = make_plan(spec, code.id(), engine, selected, std::max(1, opts.threads));
+
+  Db db = open_store_for_writing(opts.db_path);
+  SweepOutcome out;
+  out.planned = plan.runs.size();
+
+  // 2. Which sweep: resume the latest of this name if nothing differs, else refuse (or --force-new).
+  std::optional<SweepRow> stored = latest_sweep_named(db, spec.name);
+  if (stored && !opts.force_new) check_resume(*stored, plan, code);
+  if (stored && !opts.force_new) {
+    out.sweep_id = stored->id;
+  } else {
+    SweepRow row;
+    row.name = spec.name;
+    row.sweep_path = opts.sweep_path;
+    row.base_dir = std::filesystem::absolute(opts.sweep_path).parent_path().lexically_normal().string();
+    row.sweep_text = spec.text;
+    row.sweep_hash = sha1_hex(spec.text);
+    row.scenario = spec.scenario;
+    row.scenario_hash = plan.scenario_sha1;
+    row.code_version = code.id();
+    row.git_commit = code.git_commit;
+    row.git_dirty = code.git_dirty;
+    row.source_hash = code.source_sha256;
+    row.hexclimb_version = code.hexclimb_version;
+    row.compiler = code.compiler;
+    row.flags = code.flags;
+    row.host = host_name();
+    row.threads = opts.threads;
+    row.total_runs = std::int64_t(spec.run_count());
+    row.created_at = utc_now();
+    out.sweep_id = insert_sweep(db, row);
+  }
+
+  // 3. Resume: runs stored as done (or error, unless --retry-errors) are skipped.
+  const auto outcomes = stored_outcomes(db);
+  std::vector<std::size_t> pending;
+  std::vector<std::pair<std::uint64_t, std::string>> kept;
+  for (std::size_t i = 0; i < plan.runs.size(); ++i) {
+    auto it = outcomes.find(plan.runs[i].key);
+    const bool keep = it != outcomes.end() &&
+                      (it->second.status == "done" || (it->second.status == "error" && !opts.retry_errors));
+    if (!keep) {
+      pending.push_back(i);
+      continue;
+    }
+    kept.emplace_back(plan.runs[i].run_index, plan.runs[i].key);
+    ++out.skipped;
+    if (it->second.success) ++out.successes;
+    else ++out.failures_by_mode[it->second.failure_mode];
+    if (it->second.status == "error") ++out.errors;
+  }
+  add_memberships(db, out.sweep_id, kept);
+
+  ExecutionRow ex;
+  ex.sweep = out.sweep_id;
+  ex.started_at = utc_now();
+  ex.host = host_name();
+  ex.threads = opts.threads;
+  ex.shard = std::to_string(opts.shard.index) + "/" + std::to_string(opts.shard.count);
+  ex.max_runs = opts.max_runs ? std::optional<std::int64_t>(std::int64_t(*opts.max_runs)) : std::nullopt;
+  ex.planned = std::int64_t(plan.runs.size());
+  ex.command = opts.command_line;
+  const std::int64_t execution = begin_execution(db, ex);
+
+  // 4. Workers (OpenMP) produce records; one writer thread commits them in batches.
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<RunRecord> queue;
+  bool workers_done = false;
+  std::atomic<bool> writer_failed{false};
+  std::exception_ptr writer_error;
+  const auto t0 = Clock::now();
+
+  auto print_progress = [&](bool final_line) {
+    const double el = seconds_since(t0);
+    const double per_min = el > 0 ? 60.0 * double(out.executed) / el : 0;
+    const std::uint64_t done = out.skipped + out.executed;
+    const double eta_s = per_min > 0 ? 60.0 * double(out.planned - done) / per_min : -1;
+    std::ostringstream os;
+    os << "sweep " << spec.name << ": " << done << "/" << out.planned << " runs, " << std::fixed << std::setprecision(1)
+       << per_min << " runs/min, ETA " << (done == out.planned ? "0s" : format_duration(eta_s)) << ", success "
+       << out.successes;
+    if (!out.failures_by_mode.empty()) {
+      os << ", failures";
+      for (const auto& [m, n] : out.failures_by_mode) os << " " << (m.empty() ? "?" : m) << ":" << n;
+    }
+    if (out.aborted) os << ", aborted " << out.aborted;
+    if (opts.progress_tty) progress << "\r\033[K" << os.str() << (final_line ? "\n" : "") << std::flush;
+    else progress << os.str() << "\n" << std::flush;
+  };
+
+  std::thread writer([&] {
+    try {
+      RunWriter w(db, out.sweep_id);
+      auto last_commit = Clock::now();
+      auto last_progress = Clock::now();
+      const double progress_period_s = opts.progress_tty ? 0.5 : opts.progress_interval_s;
+      for (;;) {
+        std::vector<RunRecord> batch;
+        bool finished;
+        {
+          std::unique_lock lk(mu);
+          cv.wait_for(lk, std::chrono::milliseconds(100),
+                      [&] { return workers_done || queue.size() >= opts.batch_rows; });
+          finished = workers_done;
+          if (finished || queue.size() >= opts.batch_rows || seconds_since(last_commit) >= opts.batch_interval_s) {
+            batch.assign(std::make_move_iterator(queue.begin()), std::make_move_iterator(queue.end()));
+            queue.clear();
+          }
+        }
+        if (!batch.empty()) {
+          const auto tw = Clock::now();
+          w.write(batch, utc_now());
+          out.db_write_s += seconds_since(tw);
+          last_commit = Clock::now();
+          for (const auto& r : batch) {
+            ++out.executed;
+            if (r.status == RunStatus::Aborted) { ++out.aborted; continue; }
+            if (r.status == RunStatus::Error) ++out.errors;
+            if (r.success) ++out.successes;
+            else ++out.failures_by_mode[r.failure_mode];
+          }
+        }
+        if (seconds_since(last_progress) >= progress_period_s) {
+          print_progress(false);
+          last_progress = Clock::now();
+        }
+        if (finished && batch.empty()) break;
+      }
+    } catch (...) {
+      writer_error = std::current_exception();
+      writer_failed = true;
+    }
+  });
+
+  const long n = long(pending.size());
+  const int threads = std::max(1, opts.threads);
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (long i = 0; i < n; ++i) {
+    if (stop.load() != 0 || writer_failed.load()) continue;
+    const PlannedRun& run = plan.runs[pending[std::size_t(i)]];
+    RunRecord rec = execute_run(engine, plan.scenario_path, spec.scenario, run, opts.wall_limit_s);
+    {
+      std::lock_guard lk(mu);
+      queue.push_back(std::move(rec));
+    }
+    cv.notify_one();
+  }
+  {
+    std::lock_guard lk(mu);
+    workers_done = true;
+  }
+  cv.notify_one();
+  writer.join();
+  out.wall_s = seconds_since(t0);
+  if (writer_error) std::rethrow_exception(writer_error);
+
+  out.interrupted = stop.load() != 0 && out.skipped + out.executed < out.planned;
+  print_progress(true);
+  const bool complete = !out.interrupted && out.aborted == 0;
+  end_execution(db, execution, utc_now(), std::int64_t(out.executed), complete ? "complete"
+                                                                      : out.interrupted ? "interrupted" : "aborted-runs");
+  if (complete) mark_sweep_finished(db, out.sweep_id, utc_now());
+  return out;
+}
+
+}  // namespace hexclimb::runner

@@ -1,0 +1,384 @@
+#include "experiments/runner/store.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <sstream>
+
+namespace hexclimb::runner {
+
+namespace {
+
+// Schema version 1 (analysis/SCHEMA.md).  `runs` gains p_* and metric columns as they first appear.
+const char* kSchemaSql = R"SQL(
+CREATE TABLE sweeps (
+  id               INTEGER PRIMARY KEY,
+  name             TEXT NOT NULL,
+  sweep_path       TEXT NOT NULL,
+  base_dir         TEXT NOT NULL,
+  sweep_text       TEXT NOT NULL,
+  sweep_hash       TEXT NOT NULL,
+  scenario         TEXT NOT NULL,
+  scenario_hash    TEXT NOT NULL,
+  code_version     TEXT NOT NULL,
+  git_commit       TEXT NOT NULL,
+  git_dirty        INTEGER NOT NULL,
+  source_hash      TEXT NOT NULL,
+  hexclimb_version TEXT NOT NULL,
+  compiler         TEXT NOT NULL,
+  flags            TEXT NOT NULL,
+  host             TEXT NOT NULL,
+  threads          INTEGER NOT NULL,
+  total_runs       INTEGER NOT NULL,
+  created_at       TEXT NOT NULL,
+  finished_at      TEXT
+);
+CREATE INDEX sweeps_by_name ON sweeps(name);
+CREATE TABLE executions (
+  id           INTEGER PRIMARY KEY,
+  sweep        INTEGER NOT NULL REFERENCES sweeps(id),
+  started_at   TEXT NOT NULL,
+  finished_at  TEXT,
+  host         TEXT NOT NULL,
+  threads      INTEGER NOT NULL,
+  shard        TEXT NOT NULL,
+  max_runs     INTEGER,
+  planned      INTEGER NOT NULL,
+  completed    INTEGER NOT NULL DEFAULT 0,
+  outcome      TEXT NOT NULL DEFAULT 'running',
+  command      TEXT NOT NULL
+);
+CREATE TABLE runs (
+  key            TEXT PRIMARY KEY,
+  sweep          INTEGER NOT NULL REFERENCES sweeps(id),
+  run_index      INTEGER NOT NULL,
+  point          INTEGER NOT NULL,
+  replicate      INTEGER NOT NULL,
+  scenario       TEXT NOT NULL,
+  manoeuvre      TEXT,
+  seed           INTEGER NOT NULL,
+  overrides      TEXT NOT NULL,
+  status         TEXT NOT NULL CHECK (status IN ('done', 'error', 'aborted')),
+  success        INTEGER,
+  failure_mode   TEXT,
+  failure_stage  TEXT,
+  failure_time_s REAL,
+  error          TEXT,
+  sim_time_s     REAL,
+  wall_time_s    REAL,
+  steps          INTEGER,
+  digest         TEXT NOT NULL,
+  result_json    TEXT,
+  finished_at    TEXT NOT NULL
+);
+CREATE INDEX runs_by_sweep ON runs(sweep, run_index);
+CREATE INDEX runs_by_status ON runs(status);
+CREATE INDEX runs_by_failure_mode ON runs(failure_mode);
+CREATE TABLE sweep_runs (
+  sweep     INTEGER NOT NULL REFERENCES sweeps(id),
+  run_index INTEGER NOT NULL,
+  key       TEXT NOT NULL REFERENCES runs(key),
+  PRIMARY KEY (sweep, run_index)
+) WITHOUT ROWID;
+CREATE INDEX sweep_runs_by_key ON sweep_runs(key);
+CREATE TABLE torque_peaks (
+  key          TEXT NOT NULL REFERENCES runs(key),
+  joint        INTEGER NOT NULL,
+  peak_nm      REAL,
+  peak_norm    REAL,
+  saturation_s REAL,
+  PRIMARY KEY (key, joint)
+) WITHOUT ROWID;
+CREATE TABLE events (
+  key    TEXT NOT NULL REFERENCES runs(key),
+  t      REAL,
+  kind   TEXT,
+  stage  TEXT,
+  leg    INTEGER,
+  link   TEXT,
+  detail TEXT
+);
+CREATE INDEX events_by_key ON events(key);
+CREATE INDEX events_by_kind ON events(kind);
+)SQL";
+
+void check_version(Db& db) {
+  const auto v = db.scalar_int("PRAGMA user_version");
+  if (v != kSchemaVersion)
+    throw InputError(db.path() + ": not a hexclimb result database of schema version " + std::to_string(kSchemaVersion) +
+                     " (PRAGMA user_version = " + std::to_string(v) + ")");
+}
+
+void configure_writer(Db& db) {
+  db.exec("PRAGMA journal_mode=WAL");
+  db.exec("PRAGMA synchronous=NORMAL");
+  db.exec("PRAGMA foreign_keys=OFF");
+}
+
+std::string quote_ident(const std::string& name) {
+  std::string q = "\"";
+  for (char c : name) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+const char* sql_type(const SqlValue& v) {
+  if (std::holds_alternative<std::int64_t>(v)) return "INTEGER";
+  if (std::holds_alternative<double>(v)) return "REAL";
+  if (std::holds_alternative<std::string>(v)) return "TEXT";
+  return "";
+}
+
+SweepRow sweep_from(Stmt& s) {
+  SweepRow r;
+  int i = 0;
+  r.id = s.column_int(i++);
+  r.name = s.column_str(i++);
+  r.sweep_path = s.column_str(i++);
+  r.base_dir = s.column_str(i++);
+  r.sweep_text = s.column_str(i++);
+  r.sweep_hash = s.column_str(i++);
+  r.scenario = s.column_str(i++);
+  r.scenario_hash = s.column_str(i++);
+  r.code_version = s.column_str(i++);
+  r.git_commit = s.column_str(i++);
+  r.git_dirty = s.column_int(i++) != 0;
+  r.source_hash = s.column_str(i++);
+  r.hexclimb_version = s.column_str(i++);
+  r.compiler = s.column_str(i++);
+  r.flags = s.column_str(i++);
+  r.host = s.column_str(i++);
+  r.threads = s.column_int(i++);
+  r.total_runs = s.column_int(i++);
+  r.created_at = s.column_str(i++);
+  r.finished_at = s.column_str(i++);
+  return r;
+}
+const char* kSweepCols =
+    "id, name, sweep_path, base_dir, sweep_text, sweep_hash, scenario, scenario_hash, code_version, git_commit, "
+    "git_dirty, source_hash, hexclimb_version, compiler, flags, host, threads, total_runs, created_at, finished_at";
+
+}  // namespace
+
+Db open_store_for_writing(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (!fs::exists(path)) {
+    const std::string tmp = path + ".creating-" + std::to_string(::getpid());
+    {
+      Db fresh(tmp, Db::Mode::ReadWrite);
+      configure_writer(fresh);
+      Db::Tx tx(fresh);
+      fresh.exec(kSchemaSql);
+      fresh.exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
+      tx.commit();
+    }
+    // Readers polling for the file never see it without its schema.
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    fs::remove(tmp + "-wal", ec);
+    fs::remove(tmp + "-shm", ec);
+  }
+  Db db(path, Db::Mode::ReadWrite);
+  configure_writer(db);
+  check_version(db);
+  return db;
+}
+
+Db open_store_read_only(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such database file");
+  Db db(path, Db::Mode::ReadOnly);
+  check_version(db);
+  return db;
+}
+
+std::vector<SweepRow> load_sweeps(Db& db) {
+  Stmt s = db.prepare(std::string("SELECT ") + kSweepCols + " FROM sweeps ORDER BY id");
+  std::vector<SweepRow> out;
+  while (s.step()) out.push_back(sweep_from(s));
+  return out;
+}
+
+std::optional<SweepRow> latest_sweep_named(Db& db, const std::string& name) {
+  Stmt s = db.prepare(std::string("SELECT ") + kSweepCols + " FROM sweeps WHERE name = ?1 ORDER BY id DESC LIMIT 1");
+  s.bind(1, name);
+  if (s.step()) return sweep_from(s);
+  return std::nullopt;
+}
+
+std::optional<SweepRow> sweep_by_id(Db& db, std::int64_t id) {
+  Stmt s = db.prepare(std::string("SELECT ") + kSweepCols + " FROM sweeps WHERE id = ?1");
+  s.bind(1, id);
+  if (s.step()) return sweep_from(s);
+  return std::nullopt;
+}
+
+std::int64_t insert_sweep(Db& db, const SweepRow& r) {
+  Stmt s = db.prepare(
+      "INSERT INTO sweeps (name, sweep_path, base_dir, sweep_text, sweep_hash, scenario, scenario_hash, code_version, "
+      "git_commit, git_dirty, source_hash, hexclimb_version, compiler, flags, host, threads, total_runs, created_at) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18)");
+  int i = 1;
+  for (const std::string* v : {&r.name, &r.sweep_path, &r.base_dir, &r.sweep_text, &r.sweep_hash, &r.scenario,
+                               &r.scenario_hash, &r.code_version, &r.git_commit})
+    s.bind(i++, *v);
+  s.bind(i++, std::int64_t(r.git_dirty ? 1 : 0));
+  for (const std::string* v : {&r.source_hash, &r.hexclimb_version, &r.compiler, &r.flags, &r.host}) s.bind(i++, *v);
+  s.bind(16, r.threads).bind(17, r.total_runs).bind(18, r.created_at);
+  s.run();
+  return db.last_insert_id();
+}
+
+void mark_sweep_finished(Db& db, std::int64_t sweep, const std::string& at) {
+  Stmt s = db.prepare("UPDATE sweeps SET finished_at = ?2 WHERE id = ?1");
+  s.bind(1, sweep).bind(2, at).run();
+}
+
+std::int64_t begin_execution(Db& db, const ExecutionRow& r) {
+  Stmt s = db.prepare(
+      "INSERT INTO executions (sweep, started_at, host, threads, shard, max_runs, planned, command) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
+  s.bind(1, r.sweep).bind(2, r.started_at).bind(3, r.host).bind(4, r.threads).bind(5, r.shard);
+  s.bind(6, r.max_runs ? SqlValue(*r.max_runs) : SqlValue{}).bind(7, r.planned).bind(8, r.command);
+  s.run();
+  return db.last_insert_id();
+}
+
+void end_execution(Db& db, std::int64_t id, const std::string& finished_at, std::int64_t completed,
+                   const std::string& outcome) {
+  Stmt s = db.prepare("UPDATE executions SET finished_at = ?2, completed = ?3, outcome = ?4 WHERE id = ?1");
+  s.bind(1, id).bind(2, finished_at).bind(3, completed).bind(4, outcome).run();
+}
+
+std::unordered_map<std::string, std::string> stored_statuses(Db& db) {
+  std::unordered_map<std::string, std::string> out;
+  Stmt s = db.prepare("SELECT key, status FROM runs");
+  while (s.step()) out.emplace(s.column_str(0), s.column_str(1));
+  return out;
+}
+
+void add_memberships(Db& db, std::int64_t sweep, const std::vector<std::pair<std::uint64_t, std::string>>& index_key) {
+  if (index_key.empty()) return;
+  Db::Tx tx(db);
+  Stmt s = db.prepare("INSERT OR IGNORE INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)");
+  for (const auto& [i, k] : index_key) s.bind(1, sweep).bind(2, std::int64_t(i)).bind(3, k).run();
+  tx.commit();
+}
+
+std::vector<std::string> run_columns(Db& db) {
+  std::vector<std::string> cols;
+  Stmt s = db.prepare("SELECT name FROM pragma_table_info('runs') ORDER BY cid");
+  while (s.step()) cols.push_back(s.column_str(0));
+  return cols;
+}
+
+RunWriter::RunWriter(Db& db, std::int64_t sweep) : db_(db), sweep_(sweep) {
+  Stmt s = db.prepare("SELECT name, type FROM pragma_table_info('runs')");
+  while (s.step()) column_types_[s.column_str(0)] = s.column_str(1);
+}
+
+void RunWriter::ensure_columns(const RunRecord& r) {
+  for (const auto& c : r.columns) {
+    if (column_types_.count(c.name)) continue;
+    const char* type = sql_type(c.value);
+    db_.exec("ALTER TABLE runs ADD COLUMN " + quote_ident(c.name) + (type[0] ? std::string(" ") + type : ""));
+    if (c.name.rfind("p_", 0) == 0)
+      db_.exec("CREATE INDEX IF NOT EXISTS " + quote_ident("runs_by_" + c.name) + " ON runs(" + quote_ident(c.name) + ")");
+    column_types_[c.name] = type;
+    inserts_.clear();  // statements are re-prepared against the new schema
+  }
+}
+
+void RunWriter::write(const std::vector<RunRecord>& records, const std::string& finished_at) {
+  if (records.empty()) return;
+  Db::Tx tx(db_);
+  for (const auto& r : records) ensure_columns(r);
+  Stmt del_tp = db_.prepare("DELETE FROM torque_peaks WHERE key = ?1");
+  Stmt del_ev = db_.prepare("DELETE FROM events WHERE key = ?1");
+  Stmt ins_tp = db_.prepare(
+      "INSERT INTO torque_peaks (key, joint, peak_nm, peak_norm, saturation_s) VALUES (?1, ?2, ?3, ?4, ?5)");
+  Stmt ins_ev = db_.prepare("INSERT INTO events (key, t, kind, stage, leg, link, detail) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+  Stmt ins_member = db_.prepare("INSERT OR IGNORE INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)");
+  for (const auto& r : records) {
+    std::string cols = "key, sweep, finished_at";
+    for (const auto& c : r.columns) cols += ", " + quote_ident(c.name);
+    auto it = inserts_.find(cols);
+    if (it == inserts_.end()) {
+      std::string sql = "INSERT OR REPLACE INTO runs (" + cols + ") VALUES (?1, ?2, ?3";
+      for (std::size_t i = 0; i < r.columns.size(); ++i) sql += ", ?" + std::to_string(i + 4);
+      it = inserts_.emplace(cols, db_.prepare(sql + ")")).first;
+    }
+    Stmt& ins = it->second;
+    ins.bind(1, r.key).bind(2, sweep_).bind(3, finished_at);
+    for (std::size_t i = 0; i < r.columns.size(); ++i) ins.bind(int(i + 4), r.columns[i].value);
+    ins.run();
+    del_tp.bind(1, r.key).run();
+    del_ev.bind(1, r.key).run();
+    for (const auto& t : r.torque_peaks)
+      ins_tp.bind(1, r.key).bind(2, t.joint).bind(3, t.peak_nm).bind(4, t.peak_norm).bind(5, t.saturation_s).run();
+    for (const auto& e : r.events)
+      ins_ev.bind(1, r.key).bind(2, e.t).bind(3, e.kind).bind(4, e.stage).bind(5, e.leg).bind(6, e.link).bind(7, e.detail).run();
+    std::int64_t run_index = 0;
+    for (const auto& c : r.columns)
+      if (c.name == "run_index") run_index = std::get<std::int64_t>(c.value);
+    ins_member.bind(1, sweep_).bind(2, run_index).bind(3, r.key).run();
+  }
+  tx.commit();
+}
+
+std::optional<StoredRun> load_run(Db& db, const std::string& key) {
+  Stmt s = db.prepare("SELECT * FROM runs WHERE key = ?1");
+  s.bind(1, key);
+  if (!s.step()) return std::nullopt;
+  StoredRun r;
+  r.key = key;
+  for (int i = 0; i < s.columns(); ++i) r.columns[s.column_name(i)] = s.column(i);
+  Stmt t = db.prepare("SELECT joint, peak_nm, peak_norm, saturation_s FROM torque_peaks WHERE key = ?1 ORDER BY joint");
+  t.bind(1, key);
+  while (t.step()) r.torque_peaks.push_back({t.column_int(0), t.column(1), t.column(2), t.column(3)});
+  Stmt e = db.prepare("SELECT t, kind, stage, leg, link, detail FROM events WHERE key = ?1 ORDER BY rowid");
+  e.bind(1, key);
+  while (e.step()) r.events.push_back({e.column(0), e.column(1), e.column(2), e.column(3), e.column(4), e.column(5)});
+  return r;
+}
+
+std::vector<std::string> verifiable_keys(Db& db, std::optional<std::int64_t> sweep) {
+  std::vector<std::string> out;
+  Stmt s = sweep ? db.prepare("SELECT r.key FROM runs r JOIN sweep_runs m ON m.key = r.key WHERE m.sweep = ?1 "
+                              "AND r.status IN ('done', 'error') ORDER BY r.key")
+                 : db.prepare("SELECT key FROM runs WHERE status IN ('done', 'error') ORDER BY key");
+  if (sweep) s.bind(1, *sweep);
+  while (s.step()) out.push_back(s.column_str(0));
+  return out;
+}
+
+std::string resolve_key(Db& db, const std::string& prefix) {
+  Stmt s = db.prepare("SELECT key FROM runs WHERE key >= ?1 AND key < ?1 || 'g' ORDER BY key LIMIT 2");
+  s.bind(1, prefix);
+  std::vector<std::string> found;
+  while (s.step()) found.push_back(s.column_str(0));
+  if (found.empty()) throw InputError(db.path() + ": --run: no stored run has a key starting with '" + prefix + "'");
+  if (found.size() > 1) throw InputError(db.path() + ": --run: key prefix '" + prefix + "' is ambiguous (give more digits)");
+  return found[0];
+}
+
+std::string utc_now() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[40];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  char out[48];
+  std::snprintf(out, sizeof out, "%s.%03dZ", buf, int(ms));
+  return out;
+}
+
+std::string host_name() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+}  // namespace hexclimb::runner

@@ -1,0 +1,95 @@
+#pragma once
+// The result database (schema: analysis/SCHEMA.md): opening/creating it, sweep
+// and execution rows, the batched run writer, and reading stored runs back.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "experiments/runner/code_version.hpp"
+#include "experiments/runner/db.hpp"
+#include "experiments/runner/record.hpp"
+
+namespace hexclimb::runner {
+
+inline constexpr int kSchemaVersion = 1;  ///< PRAGMA user_version of the databases this build writes
+
+/// Opens a result database for writing, creating it (atomically: written under a
+/// temporary name, then renamed) if it does not exist.  WAL mode, busy timeout.
+/// @throws InputError if the file is not a hexclimb database of kSchemaVersion.
+Db open_store_for_writing(const std::string& path);
+/// Opens an existing result database read-only.  @throws InputError
+Db open_store_read_only(const std::string& path);
+
+struct SweepRow {
+  std::int64_t id = 0;
+  std::string name, sweep_path, base_dir, sweep_text, sweep_hash, scenario, scenario_hash;
+  std::string code_version, git_commit;
+  bool git_dirty = false;
+  std::string source_hash, hexclimb_version, compiler, flags, host;
+  std::int64_t threads = 0, total_runs = 0;
+  std::string created_at, finished_at;
+};
+
+std::vector<SweepRow> load_sweeps(Db& db);
+std::optional<SweepRow> latest_sweep_named(Db& db, const std::string& name);
+std::optional<SweepRow> sweep_by_id(Db& db, std::int64_t id);
+std::int64_t insert_sweep(Db& db, const SweepRow& row);  ///< returns the new id
+void mark_sweep_finished(Db& db, std::int64_t sweep, const std::string& at);
+
+struct ExecutionRow {
+  std::int64_t sweep = 0;
+  std::string started_at, host, shard, command;
+  std::int64_t threads = 0, planned = 0;
+  std::optional<std::int64_t> max_runs;
+};
+std::int64_t begin_execution(Db& db, const ExecutionRow& row);
+void end_execution(Db& db, std::int64_t id, const std::string& finished_at, std::int64_t completed,
+                   const std::string& outcome);
+
+/// Status of every stored run (key → "done" | "error" | "aborted").
+std::unordered_map<std::string, std::string> stored_statuses(Db& db);
+
+/// Membership of runs in a sweep (a run computed by one sweep may belong to another
+/// started with --force-new when its key is identical).
+void add_memberships(Db& db, std::int64_t sweep, const std::vector<std::pair<std::uint64_t, std::string>>& index_key);
+
+/// Writes run records in one transaction: the `runs` row (adding any new p_* or
+/// metric column first), its torque peaks and events, and the sweep membership.
+/// Records of a key already stored replace it (aborted or retried runs).
+class RunWriter {
+ public:
+  RunWriter(Db& db, std::int64_t sweep);
+  void write(const std::vector<RunRecord>& records, const std::string& finished_at);
+
+ private:
+  Db& db_;
+  std::int64_t sweep_;
+  std::map<std::string, std::string> column_types_;  ///< current `runs` columns
+  std::map<std::string, Stmt> inserts_;              ///< by column list
+  void ensure_columns(const RunRecord& r);
+};
+
+/// Current columns of `runs` in table order.
+std::vector<std::string> run_columns(Db& db);
+
+/// A stored run as its columns (name → value) plus child rows.
+struct StoredRun {
+  std::string key;
+  std::map<std::string, SqlValue> columns;
+  std::vector<TorquePeakRow> torque_peaks;
+  std::vector<EventRow> events;
+};
+std::optional<StoredRun> load_run(Db& db, const std::string& key);
+/// Keys of stored runs with status 'done' or 'error', optionally of one sweep, in key order.
+std::vector<std::string> verifiable_keys(Db& db, std::optional<std::int64_t> sweep);
+/// Full key from a unique prefix.  @throws InputError if none or several match.
+std::string resolve_key(Db& db, const std::string& prefix);
+
+/// UTC time as ISO-8601 with milliseconds.
+std::string utc_now();
+std::string host_name();
+
+}  // namespace hexclimb::runner

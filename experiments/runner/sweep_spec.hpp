@@ -1,0 +1,75 @@
+#pragma once
+// Sweep files (configs/sweeps/*.toml): what to run, parsed into a plain struct.
+//
+//   name = "walk_friction"              # identifies the sweep inside a database (resume key)
+//   description = "..."                 # optional, free text
+//   scenario = "../scenarios/walk.toml" # relative to the sweep file's directory
+//   seed = 1                            # sweep seed, non-negative integer
+//   replicates = 1                      # runs per point, each with its own derived seed
+//   [set]                               # fixed overrides, applied in file order
+//   "walk.distance" = 0.2
+//   [grid]                              # grid axes: explicit list or start/stop/count
+//   "contact.friction" = [0.3, 0.5, 0.8]
+//   "walk.step_length" = { start = 0.04, stop = 0.10, count = 4 }            # scale = "linear" (default) or "log"
+//   [sample]                            # a sampler over ranges (optional; crossed with the grid)
+//   method = "sobol"                    # "random" | "lhs" | "sobol"
+//   count = 64
+//   [sample.ranges]
+//   "drive.beta.kp" = { lo = 50.0, hi = 400.0, scale = "log", bins = 8 }    # bins: feasibility binning, default 10
+//
+// Parsing checks structure and types only; whether the keys exist in the scenario
+// is checked when the runs are planned (plan.hpp), before any run starts.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/sim/params.hpp"
+
+namespace hexclimb::runner {
+
+enum class AxisScale { Linear, Log };
+enum class SamplerKind { None, Random, Lhs, Sobol };
+
+std::string to_string(AxisScale s);
+std::string to_string(SamplerKind k);
+
+struct GridAxis {
+  std::string key;                 ///< parameter key, e.g. "contact.friction"
+  std::vector<ParamValue> values;  ///< in file order (start/stop/count expanded)
+};
+
+struct SampledRange {
+  std::string key;
+  double lo = 0, hi = 1;  ///< inclusive-exclusive sampling range, in the parameter's unit
+  AxisScale scale = AxisScale::Linear;
+  int bins = 10;          ///< number of equal-width bins (in `scale`) for feasibility tables
+};
+
+struct SweepSpec {
+  std::string source;       ///< file path (or a label) used in error messages
+  std::string text;         ///< full file text, stored in the database and hashed
+  std::string name;
+  std::string description;
+  std::string scenario;     ///< as written in the file
+  std::uint64_t seed = 0;
+  std::int64_t replicates = 1;
+  std::vector<std::string> fixed_overrides;  ///< "key=value", file order
+  std::vector<GridAxis> grid;                ///< first axis varies slowest
+  SamplerKind sampler = SamplerKind::None;
+  std::int64_t sample_count = 0;
+  std::vector<SampledRange> ranges;
+
+  std::uint64_t grid_point_count() const;    ///< product of axis sizes (1 without a grid)
+  std::uint64_t samples_per_grid_point() const;  ///< sample_count, or 1 without a sampler
+  std::uint64_t point_count() const { return grid_point_count() * samples_per_grid_point(); }
+  std::uint64_t run_count() const { return point_count() * std::uint64_t(replicates); }
+  /// Every varied key (grid axes then sampled ranges).
+  std::vector<std::string> varied_keys() const;
+};
+
+/// Reads and parses a sweep file.  @throws InputError naming the file, the key and what was expected.
+SweepSpec load_sweep_file(const std::string& path);
+/// Parses sweep text; `source` names it in errors.  @throws InputError
+SweepSpec parse_sweep_text(const std::string& text, const std::string& source);
+
+}  // namespace hexclimb::runner

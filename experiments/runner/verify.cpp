@@ -1,0 +1,159 @@
+#include "experiments/runner/verify.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "experiments/runner/hash.hpp"
+
+namespace hexclimb::runner {
+
+namespace {
+std::int64_t int_col(const StoredRun& s, const char* name) {
+  auto it = s.columns.find(name);
+  if (it == s.columns.end() || !std::holds_alternative<std::int64_t>(it->second))
+    throw InputError("run " + s.key + ": column '" + std::string(name) + "' is missing or not an integer");
+  return std::get<std::int64_t>(it->second);
+}
+}  // namespace
+
+Reconstructed reconstruct(Db& db, const std::string& key, const std::string& base_dir_override) {
+  Reconstructed r;
+  auto stored = load_run(db, key);
+  if (!stored) throw InputError(db.path() + ": no run with key " + key);
+  r.stored = std::move(*stored);
+  const std::int64_t sweep = int_col(r.stored, "sweep");
+  auto sw = sweep_by_id(db, sweep);
+  if (!sw) throw InputError(db.path() + ": run " + key + " refers to sweep " + std::to_string(sweep) + ", which is not stored");
+  r.sweep = *sw;
+  const SweepSpec spec = parse_sweep_text(r.sweep.sweep_text, r.sweep.sweep_path + " (stored in " + db.path() + ")");
+  r.run = plan_run(spec, unit_samples_of(spec), std::uint64_t(int_col(r.stored, "run_index")));
+  r.run.key = key;
+
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  if (fs::path(spec.scenario).is_absolute()) candidates.push_back(spec.scenario);
+  if (!base_dir_override.empty()) candidates.push_back(fs::path(base_dir_override) / spec.scenario);
+  candidates.push_back(fs::path(r.sweep.base_dir) / spec.scenario);
+  candidates.push_back(fs::path(r.sweep.sweep_path).parent_path() / spec.scenario);
+  for (const auto& c : candidates)
+    if (fs::exists(c)) {
+      r.scenario_path = c.lexically_normal().string();
+      break;
+    }
+  if (r.scenario_path.empty())
+    throw InputError(db.path() + ": sweep '" + r.sweep.name + "': scenario '" + spec.scenario + "' not found under " +
+                     r.sweep.base_dir + " nor relative to the current directory (pass --base-dir DIR, the directory "
+                     "the sweep file was in)");
+  return r;
+}
+
+std::vector<Mismatch> compare(const StoredRun& stored, const RunRecord& rec) {
+  std::vector<Mismatch> out;
+  std::map<std::string, SqlValue> fresh;
+  for (const auto& c : rec.columns) fresh[c.name] = c.value;
+  std::set<std::string> names;
+  for (const auto& [k, v] : stored.columns) names.insert(k);
+  for (const auto& [k, v] : fresh) names.insert(k);
+  for (const auto& name : names) {
+    if (name == "key" || name == "sweep" || is_execution_column(name)) continue;
+    auto s = stored.columns.find(name);
+    auto f = fresh.find(name);
+    const SqlValue sv = s == stored.columns.end() ? SqlValue{} : s->second;
+    const SqlValue fv = f == fresh.end() ? SqlValue{} : f->second;
+    if (s == stored.columns.end()) {
+      out.push_back({stored.key, name, "<no such column>", sql_text(fv)});
+      continue;
+    }
+    if (!same_value(sv, fv)) out.push_back({stored.key, name, sql_text(sv), sql_text(fv)});
+  }
+  // The stored digest must also match the stored result text (catches an edited result_json).
+  auto rj = stored.columns.find("result_json");
+  auto dg = stored.columns.find("digest");
+  if (rj != stored.columns.end() && dg != stored.columns.end() && std::holds_alternative<std::string>(rj->second) &&
+      std::holds_alternative<std::string>(dg->second) &&
+      sha1_hex(std::get<std::string>(rj->second)) != std::get<std::string>(dg->second))
+    out.push_back({stored.key, "digest (of stored result_json)", std::get<std::string>(dg->second),
+                   sha1_hex(std::get<std::string>(rj->second))});
+
+  if (stored.torque_peaks.size() != rec.torque_peaks.size())
+    out.push_back({stored.key, "torque_peaks rows", std::to_string(stored.torque_peaks.size()),
+                   std::to_string(rec.torque_peaks.size())});
+  else
+    for (std::size_t i = 0; i < rec.torque_peaks.size(); ++i) {
+      const auto &a = stored.torque_peaks[i], &b = rec.torque_peaks[i];
+      const std::string j = "torque_peaks[joint " + std::to_string(b.joint) + "].";
+      if (a.joint != b.joint) out.push_back({stored.key, j + "joint", std::to_string(a.joint), std::to_string(b.joint)});
+      if (!same_value(a.peak_nm, b.peak_nm)) out.push_back({stored.key, j + "peak_nm", sql_text(a.peak_nm), sql_text(b.peak_nm)});
+      if (!same_value(a.peak_norm, b.peak_norm))
+        out.push_back({stored.key, j + "peak_norm", sql_text(a.peak_norm), sql_text(b.peak_norm)});
+      if (!same_value(a.saturation_s, b.saturation_s))
+        out.push_back({stored.key, j + "saturation_s", sql_text(a.saturation_s), sql_text(b.saturation_s)});
+    }
+  if (stored.events.size() != rec.events.size())
+    out.push_back({stored.key, "events rows", std::to_string(stored.events.size()), std::to_string(rec.events.size())});
+  else
+    for (std::size_t i = 0; i < rec.events.size(); ++i) {
+      const auto &a = stored.events[i], &b = rec.events[i];
+      const std::pair<const char*, std::pair<const SqlValue*, const SqlValue*>> fields[] = {
+          {"t", {&a.t, &b.t}},         {"kind", {&a.kind, &b.kind}}, {"stage", {&a.stage, &b.stage}},
+          {"leg", {&a.leg, &b.leg}},   {"link", {&a.link, &b.link}}, {"detail", {&a.detail, &b.detail}}};
+      for (const auto& [name, v] : fields)
+        if (!same_value(*v.first, *v.second))
+          out.push_back({stored.key, "events[" + std::to_string(i) + "]." + name, sql_text(*v.first), sql_text(*v.second)});
+    }
+  return out;
+}
+
+VerifyOutcome verify_runs(Db& db, const Engine& engine, const CodeVersion& code, const std::vector<std::string>& keys,
+                          int threads, const std::string& base_dir_override) {
+  VerifyOutcome out;
+  std::vector<Reconstructed> todo;
+  std::set<std::string> other_versions;
+  for (const auto& k : keys) {
+    todo.push_back(reconstruct(db, k, base_dir_override));
+    if (todo.back().sweep.code_version != code.id()) other_versions.insert(todo.back().sweep.code_version);
+  }
+  for (const auto& v : other_versions)
+    out.notes.push_back("runs written by code version " + v + " are re-simulated with " + code.id() +
+                        " (run keys not compared)");
+  std::vector<std::vector<Mismatch>> found(todo.size());
+  const long n = long(todo.size());
+#pragma omp parallel for num_threads(std::max(1, threads)) schedule(dynamic, 1)
+  for (long i = 0; i < n; ++i) {
+    const Reconstructed& r = todo[std::size_t(i)];
+    const auto scenario = r.stored.columns.count("scenario") ? sql_text(r.stored.columns.at("scenario")) : "";
+    RunRecord rec = execute_run(engine, r.scenario_path, scenario, r.run, 0);
+    auto& m = found[std::size_t(i)];
+    m = compare(r.stored, rec);
+    if (r.sweep.code_version == code.id()) {
+      try {
+        std::ifstream in(r.scenario_path, std::ios::binary);
+        std::ostringstream os;
+        os << in.rdbuf();
+        const std::string key = run_key(code.id(), sha1_hex(os.str()), engine.resolve(r.scenario_path, r.run.overrides), r.run.seed);
+        if (key != r.stored.key) m.push_back({r.stored.key, "key (scenario or parameters changed)", r.stored.key, key});
+      } catch (const std::exception& e) {
+        m.push_back({r.stored.key, "key", r.stored.key, std::string("cannot recompute: ") + e.what()});
+      }
+    }
+  }
+  for (auto& f : found) out.mismatches.insert(out.mismatches.end(), f.begin(), f.end());
+  out.checked = todo.size();
+  return out;
+}
+
+std::vector<std::string> sample_keys(const std::vector<std::string>& keys, std::size_t n, std::uint64_t seed) {
+  if (n >= keys.size()) return keys;
+  std::vector<std::pair<std::uint64_t, std::string>> h;
+  for (const auto& k : keys) h.emplace_back(counter_hash(seed, "verify-sample", {std::stoull(sha1_hex(k).substr(0, 16), nullptr, 16)}), k);
+  std::sort(h.begin(), h.end());
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n; ++i) out.push_back(h[i].second);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace hexclimb::runner

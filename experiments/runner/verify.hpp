@@ -1,0 +1,46 @@
+#pragma once
+// `hexclimb verify` and `hexclimb replay`: re-simulating stored runs from what the
+// database holds (sweep text → planned run; scenario relative to the sweep's base dir).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiments/runner/code_version.hpp"
+#include "experiments/runner/plan.hpp"
+#include "experiments/runner/record.hpp"
+#include "experiments/runner/store.hpp"
+
+namespace hexclimb::runner {
+
+struct Mismatch {
+  std::string key, what, stored, recomputed;
+};
+
+/// A stored run turned back into what re-simulates it.
+struct Reconstructed {
+  StoredRun stored;
+  SweepRow sweep;
+  PlannedRun run;
+  std::string scenario_path;
+};
+/// @param base_dir_override directory the sweep's scenario path is relative to ("" = stored base dir,
+///        then the sweep path as given, relative to the current directory)
+Reconstructed reconstruct(Db& db, const std::string& key, const std::string& base_dir_override);
+
+/// Differences between a stored run and a recomputed record, column by column
+/// (all but key, sweep and execution columns), torque peaks, events, digest.
+std::vector<Mismatch> compare(const StoredRun& stored, const RunRecord& recomputed);
+
+struct VerifyOutcome {
+  std::size_t checked = 0;
+  std::vector<Mismatch> mismatches;
+  std::vector<std::string> notes;
+};
+/// Re-simulates `keys` on `threads` threads and compares.
+VerifyOutcome verify_runs(Db& db, const Engine& engine, const CodeVersion& code, const std::vector<std::string>& keys,
+                          int threads, const std::string& base_dir_override);
+
+/// `n` keys chosen deterministically from `keys` by hash order under `seed` (all if n >= size).
+std::vector<std::string> sample_keys(const std::vector<std::string>& keys, std::size_t n, std::uint64_t seed);
+
+}  // namespace hexclimb::runner
