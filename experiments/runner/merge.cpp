@@ -85,9 +85,9 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
       Db::Tx tx(out);
       // Union of the dynamic columns.
       std::map<std::string, std::string> have;
-      for (auto& r : out.rows("SELECT name, type FROM main.pragma_table_info('runs')")) have[sql_text(r[0])] = sql_text(r[1]);
+      for (auto& r : out.rows("SELECT name, type FROM pragma_table_info('runs', 'main')")) have[sql_text(r[0])] = sql_text(r[1]);
       std::vector<std::string> cols;
-      for (auto& r : out.rows("SELECT name, type FROM s.pragma_table_info('runs') ORDER BY cid")) {
+      for (auto& r : out.rows("SELECT name, type FROM pragma_table_info('runs', 's') ORDER BY cid")) {
         const std::string name = sql_text(r[0]), type = sql_text(r[1]);
         cols.push_back(name);
         if (!have.count(name)) {

@@ -106,12 +106,17 @@ const std::set<std::string>& non_metric_keys() {
   return k;
 }
 
+// Scalars at depth 1 (steps) and 2 (slip.total_m), and primitive arrays at depth 2 (slip.per_foot_m →
+// slip_per_foot_m_1..6) become columns.  Deeper objects (stage_torque_peak_norm.{stage}.alpha: keys that
+// depend on the run) stay in result_json only, so the number of columns stays bounded.
 void flatten_metrics(const RunJson& j, const std::string& prefix, const std::string& last_key,
-                     std::vector<Column>& out) {
+                     std::vector<Column>& out, int depth = 0) {
   if (j.is_object()) {
+    if (depth >= 2) return;
     for (auto it = j.begin(); it != j.end(); ++it) {
       if (prefix.empty() && non_metric_keys().count(it.key())) continue;
-      flatten_metrics(it.value(), prefix.empty() ? sanitize(it.key()) : prefix + "_" + sanitize(it.key()), it.key(), out);
+      flatten_metrics(it.value(), prefix.empty() ? sanitize(it.key()) : prefix + "_" + sanitize(it.key()), it.key(), out,
+                      depth + 1);
     }
   } else if (j.is_array()) {
     if (last_key == "per_joint") return;  // torque_peaks table (work_j per joint: result_json)
@@ -148,7 +153,10 @@ void add_params(std::vector<Column>& cols, const PlannedRun& run) {
 RunRecord record_from_result(const PlannedRun& run, const std::string& scenario, const RunJson& result) {
   RunRecord rec;
   rec.key = run.key;
-  const RunJson phys = physical_part(result);
+  RunJson phys = physical_part(result);
+  // The result echoes the scenario path it was given, which depends on the working directory
+  // and on where the sweep file was found; store the path as the sweep file writes it.
+  if (phys.contains("scenario")) phys["scenario"] = scenario;
   const std::string status = result.value("status", std::string("done"));
   rec.status = status == "aborted" ? RunStatus::Aborted : RunStatus::Done;
   rec.success = result.value("success", false);
