@@ -50,4 +50,4 @@ same_rows() {  # same_rows A.sqlite B.sqlite LABEL
 }
 
 integrity_ok() { [ "$(sqlite3 "$1" 'PRAGMA integrity_check')" = ok ] || fail "integrity_check of $1"; }
-count_runs() { sqlite3 "$1" "SELECT count(*) FROM runs WHERE status IN ('done', 'error')" 2>/dev/null || echo 0; }
+count_runs() { [ -e "$1" ] || { echo 0; return; }; sqlite3 "$1" "SELECT count(*) FROM runs WHERE status IN ('done', 'error')" 2>/dev/null || echo 0; }

@@ -181,6 +181,14 @@ Db open_store_for_writing(const std::string& path) {
   }
   Db db(path, Db::Mode::ReadWrite);
   configure_writer(db);
+  // An empty database (e.g. created by a reader such as the sqlite3 shell before the sweep started)
+  // is initialised in place.
+  if (db.scalar_int("PRAGMA user_version") == 0 && db.scalar_int("SELECT count(*) FROM sqlite_schema") == 0) {
+    Db::Tx tx(db);
+    db.exec(kSchemaSql);
+    db.exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
+    tx.commit();
+  }
   check_version(db);
   return db;
 }

@@ -119,11 +119,12 @@ void check_keys(const Ctx& c, const std::string& where, const toml::table& t, co
   }
 }
 
-bool looks_like(const toml::table& t, const std::set<std::string>& spec_keys, const char* anchor) {
-  if (!t.contains(anchor)) return false;
-  for (const auto& [k, v] : t)
-    if (!spec_keys.count(std::string(k.str()))) return false;
-  return true;
+// A table is an axis/range specification (rather than one level of an unquoted dotted
+// key) when its anchor key ("start", "values", "lo", "hi") holds a value, not a table.
+// Unknown keys next to the anchor are then reported by check_keys().
+bool looks_like(const toml::table& t, const std::set<std::string>&, const char* anchor) {
+  const toml::node* a = t.get(anchor);
+  return a && !a->is_table();
 }
 
 std::vector<ParamValue> expand_axis(const Ctx& c, const std::string& where, const toml::table& t) {
@@ -187,7 +188,7 @@ void parse_ranges(const Ctx& c, const toml::table& t, const std::string& prefix,
     const std::string where = "sample.ranges." + key;
     auto sub = node->as_table();
     if (!sub) c.fail(where, "expected { lo, hi[, scale][, bins] }, got " + node_kind(*node));
-    if (!looks_like(*sub, spec, "lo") && !sub->contains("hi")) {
+    if (!looks_like(*sub, spec, "lo") && !looks_like(*sub, spec, "hi")) {
       parse_ranges(c, *sub, key, s);
       continue;
     }
