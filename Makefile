@@ -22,6 +22,10 @@ demo: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# Only the cluster test: a private SLURM cluster on loopback (installs SLURM + munge).
+test-cluster: build
+	cd $(BUILD) && ctest -R '^cluster$$' --output-on-failure
+
 bench: build
 	$(BUILD)/hexclimb-bench
 
