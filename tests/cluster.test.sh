@@ -228,14 +228,16 @@ same_as_local() {  # same_as_local DB LABEL
   log "$2: $nruns runs identical to the local sweep"
 }
 
-# The program as seen by the jobs: the real one, except that a task of the shard
-# named by HEXCLIMB_TEST_STALL_SHARD (exported by the failure case only) stalls
-# before running, so that it is certainly running when it is cancelled.
+# The program as seen by the jobs: the real one, except that while the file
+# $tmp/stall-shard exists (failure case only), a task of the shard it names
+# stalls instead of running, so that it is certainly running when cancelled.
+# (A file, not `sbatch --export=ALL,VAR=...`: as root that makes slurmd fetch
+# the user's login environment with `su -`, seconds per task.)
 wrapper=$tmp/hexclimb
 cat > "$wrapper" <<EOF
 #!/usr/bin/env bash
 set -euo pipefail
-if [ "\${1:-}" = sweep ] && [ -n "\${HEXCLIMB_TEST_STALL_SHARD:-}" ] && [[ " \$* " == *" --shard \$HEXCLIMB_TEST_STALL_SHARD/"* ]]; then
+if [ "\${1:-}" = sweep ] && [ -f "$tmp/stall-shard" ] && [[ " \$* " == *" --shard \$(cat "$tmp/stall-shard")/"* ]]; then
   echo "\${SLURM_ARRAY_JOB_ID}_\${SLURM_ARRAY_TASK_ID}" > "$tmp/stalled.tmp" && mv "$tmp/stalled.tmp" "$tmp/stalled"
   sleep 120
   exit 1
@@ -264,15 +266,17 @@ log "case 1 took $((SECONDS - s1))s"
 stall=1
 log "case 2: scancel array task $stall while the array runs"
 s2=$SECONDS
-timeout 60 scripts/slurm-array.sh "$sweep_file" "$tmp/cut.sqlite" "$ntasks" --time=5 \
-  --export=ALL,HEXCLIMB_TEST_STALL_SHARD=$stall > "$tmp/cut.out" 2> "$tmp/cut.err" &
+echo "$stall" > "$tmp/stall-shard"
+timeout 60 scripts/slurm-array.sh "$sweep_file" "$tmp/cut.sqlite" "$ntasks" --time=5 > "$tmp/cut.out" 2> "$tmp/cut.err" &
 bg_pid=$!
 wait_for 30 "array task $stall to start" test -f "$tmp/stalled"
 task=$(cat "$tmp/stalled")
 [[ $task == *_"$stall" ]] || fail "stalled task is '$task', expected array task $stall"
+s_cancel=$SECONDS
 scancel "$task"
 set +e; wait "$bg_pid"; rc=$?; set -e
 bg_pid=""
+log "slurm-array.sh returned $rc, $((SECONDS - s_cancel))s after the scancel"
 cat "$tmp/cut.err"
 [ "$rc" -ne 0 ] || fail "slurm-array.sh exited 0 although array task $task was cancelled"
 [ "$rc" -eq 1 ] || fail "slurm-array.sh exited $rc after a cancelled task; expected 1 (a shard failed)"
@@ -287,7 +291,7 @@ for k in $(seq 0 $((ntasks - 1))); do
 done
 
 log "re-running only shard $stall (--only $stall)"
-rm -f "$tmp/stalled"
+rm -f "$tmp/stalled" "$tmp/stall-shard"
 timeout 60 scripts/slurm-array.sh --only "$stall" "$sweep_file" "$tmp/cut.sqlite" "$ntasks" --time=5 \
   > "$tmp/redo.out" 2> "$tmp/redo.err" \
   || { cat "$tmp/redo.out" "$tmp/redo.err" >&2; fail "re-running only shard $stall failed"; }
