@@ -195,13 +195,14 @@ log "cluster up (ports $ctld_port/$slurmd_port, $cpus CPUs, SLURM_CONF=$SLURM_CO
   || { cat "$tmp/local.out" >&2; fail "local sweep failed"; }
 log "local sweep done"
 
-# Comparable columns: every column of `runs` except wall time, timestamps,
-# host and thread count (discovered, not hard-coded, so new metrics count).
+# Comparable columns: every column of `runs` except wall time (and the
+# real-time factor derived from it), timestamps, host and thread count;
+# discovered, not hard-coded, so that every new metric column is compared.
 mapfile -t all_cols < <(sqlite3 "$tmp/local.sqlite" "SELECT name FROM pragma_table_info('runs') ORDER BY cid;")
 [ ${#all_cols[@]} -gt 0 ] || fail "local database has no runs table"
 cmp_cols=() skip_cols=()
 for c in "${all_cols[@]}"; do
-  if [[ ${c,,} =~ (^|_)wall|timestamp|(^|_)(started|finished|created|updated|start|end)(_at|_time|_utc)?$|_at$|(^|_)host|thread ]]; then
+  if [[ ${c,,} =~ (^|_)wall|realtime|timestamp|(^|_)(started|finished|created|updated|start|end)(_at|_time|_utc)?$|_at$|(^|_)host|thread ]]; then
     skip_cols+=("$c")
   else
     cmp_cols+=("$c")
@@ -245,12 +246,29 @@ fi
 exec $(printf '%q' "$prog") "\$@"
 EOF
 chmod +x "$wrapper"
-export HEXCLIMB=$wrapper
+
+# ---- 0. usage errors (exit 2, nothing submitted) ------------------------------
+usage_error() {  # usage_error EXPECTED-MESSAGE-PART ARGS...
+  local want=$1 rc=0; shift
+  HEXCLIMB=$wrapper scripts/slurm-array.sh "$@" > "$tmp/usage.out" 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] || { cat "$tmp/usage.out" >&2; fail "slurm-array.sh $* exited $rc, expected 2"; }
+  grep -qF -- "$want" "$tmp/usage.out" || { cat "$tmp/usage.out" >&2; fail "slurm-array.sh $*: message lacks '$want'"; }
+}
+usage_error "N_TASKS must be a positive integer" "$sweep_file" "$tmp/u.sqlite" 0
+usage_error "do not pass --array" "$sweep_file" "$tmp/u.sqlite" 3 --array=0-2
+usage_error "has none" --only 1 "$sweep_file" "$tmp/u.sqlite" 3
+usage_error "not found" "$tmp/no-such-sweep.toml" "$tmp/u.sqlite" 3
+touch "$tmp/exists.sqlite"
+usage_error "already exists" "$sweep_file" "$tmp/exists.sqlite" 3
+[ -z "$(squeue -h -o %i)" ] || fail "a usage error submitted a job"
+log "usage errors rejected"
 
 # ---- 1. the whole array -------------------------------------------------------
 log "case 1: $ntasks array tasks through scripts/slurm-array.sh"
 s1=$SECONDS
-timeout 60 scripts/slurm-array.sh "$sweep_file" "$tmp/ok.sqlite" "$ntasks" --time=5 > "$tmp/ok.out" 2> "$tmp/ok.err" \
+# the program found as `hexclimb` on PATH here ($HEXCLIMB in case 2)
+timeout 60 env -u HEXCLIMB PATH="$tmp:$PATH" \
+  scripts/slurm-array.sh "$sweep_file" "$tmp/ok.sqlite" "$ntasks" --time=5 > "$tmp/ok.out" 2> "$tmp/ok.err" \
   || { cat "$tmp/ok.out" "$tmp/ok.err" >&2; fail "slurm-array.sh failed on an undisturbed array"; }
 cat "$tmp/ok.err" "$tmp/ok.out"
 for k in $(seq 0 $((ntasks - 1))); do
@@ -259,6 +277,8 @@ for k in $(seq 0 $((ntasks - 1))); do
     || fail "shard $k did not run as a SLURM array task (no log line)"
 done
 [ -s "$tmp/ok.out" ] || fail "no summary printed"
+grep -qF "HEXCLIMB_BIN=$wrapper" "$tmp/ok.sqlite.shards/job-$ntasks.sh" || fail "the job did not use hexclimb from PATH"
+export HEXCLIMB=$wrapper
 same_as_local "$tmp/ok.sqlite" "case1"
 log "case 1 took $((SECONDS - s1))s"
 
