@@ -94,7 +94,7 @@ command -v sbatch >/dev/null 2>&1 || die "sbatch not found: this needs the SLURM
 
 # ---- shard folder and its record of N ---------------------------------------
 mkdir -p "$shard_dir"
-meta=$shard_dir/array.conf
+meta=$shard_dir/array.conf new_meta=0
 if [ -f "$meta" ]; then
   old_n=$(sed -n 's/^ntasks=//p' "$meta")
   old_sha=$(sed -n 's/^sweep_sha256=//p' "$meta")
@@ -106,7 +106,7 @@ if [ -f "$meta" ]; then
 else
   [ -z "$only" ] || die "--only re-runs shards of an earlier submission, but $shard_dir has none (no $meta)"
   ntasks=${ntasks:-$default_tasks}
-  printf 'ntasks=%s\nsweep=%s\nsweep_sha256=%s\n' "$ntasks" "$sweep" "$sweep_sha" > "$meta"
+  new_meta=1
 fi
 last=$((ntasks - 1))
 
@@ -152,15 +152,25 @@ JOB
 } > "$job"
 chmod +x "$job"
 
+sbatch_args=(--job-name="hexclimb-$sweep_name" --array="$array_spec"
+             --output="$shard_dir/shard-%a-of-$ntasks.log" --open-mode=append --chdir="$shard_dir"
+             "${sbatch_opts[@]}")
+# Let the controller validate the options first, so that a refused submission
+# is reported as such and not as N failed shards.
+if ! msg=$(sbatch --test-only "${sbatch_args[@]}" "$job" 2>&1); then
+  die "sbatch refuses the job array: ${msg//$'\n'/; }"
+fi
+if [ "$new_meta" = 1 ]; then
+  printf 'ntasks=%s\nsweep=%s\nsweep_sha256=%s\n' "$ntasks" "$sweep" "$sweep_sha" > "$meta"
+fi
+
 for k in "${submit[@]}"; do rm -f "$(shard_done "$k")"; done
 
 trap 'echo "$prog: interrupted; the job array may still be running (squeue --name=hexclimb-$sweep_name; scancel --name=hexclimb-$sweep_name)" >&2; exit 130' INT TERM
 
 echo "$prog: submitting $sweep_name as --array=$array_spec of N=$ntasks shards (shards in $shard_dir)" >&2
 set +e
-sbatch --wait --job-name="hexclimb-$sweep_name" --array="$array_spec" \
-  --output="$shard_dir/shard-%a-of-$ntasks.log" --open-mode=append --chdir="$shard_dir" \
-  "${sbatch_opts[@]}" "$job" >&2
+sbatch --wait "${sbatch_args[@]}" "$job" >&2
 sbatch_rc=$?
 set -e
 trap - INT TERM

@@ -256,8 +256,10 @@ usage_error() {  # usage_error EXPECTED-MESSAGE-PART ARGS...
 }
 usage_error "N_TASKS must be a positive integer" "$sweep_file" "$tmp/u.sqlite" 0
 usage_error "do not pass --array" "$sweep_file" "$tmp/u.sqlite" 3 --array=0-2
-usage_error "has none" --only 1 "$sweep_file" "$tmp/u.sqlite" 3
+usage_error "has none" --only 1 "$sweep_file" "$tmp/u1.sqlite" 3
 usage_error "not found" "$tmp/no-such-sweep.toml" "$tmp/u.sqlite" 3
+usage_error "sbatch refuses the job array" "$sweep_file" "$tmp/u.sqlite" 3 --partition=nosuchpartition
+[ ! -e "$tmp/u.sqlite.shards/array.conf" ] || fail "a refused submission recorded N in its shard folder"
 touch "$tmp/exists.sqlite"
 usage_error "already exists" "$sweep_file" "$tmp/exists.sqlite" 3
 [ -z "$(squeue -h -o %i)" ] || fail "a usage error submitted a job"
