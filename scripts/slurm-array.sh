@@ -189,17 +189,19 @@ for k in $(seq 0 "$last"); do
     why="database $db is missing"
   elif ! integ=$(sqlite3 -readonly "$db" 'PRAGMA integrity_check;' 2>&1) || [ "$integ" != ok ]; then
     why="database $db fails the integrity check: ${integ//$'\n'/; }"
-  elif ! runs=$(sqlite3 -readonly "$db" 'SELECT count(*) FROM runs;' 2>&1); then
-    why="database $db has no readable runs table: $runs"
+  elif ! facts=$(sqlite3 -readonly -separator ' ' "$db" "
+      SELECT (SELECT count(*) FROM runs),
+             (SELECT count(*) FROM runs WHERE status NOT IN ('done', 'error')),
+             coalesce((SELECT outcome FROM executions WHERE shard = '$k/$ntasks' ORDER BY id DESC LIMIT 1), '-');" 2>&1); then
+    why="database $db is not a hexclimb sweep database: ${facts//$'\n'/; }"
   else
-    # runs that were in flight or stopped by the wall-clock guard are not results
-    cols=$(sqlite3 -readonly "$db" "SELECT name FROM pragma_table_info('runs');")
-    unfinished=0
-    if grep -qx status <<< "$cols"; then
-      unfinished=$(sqlite3 -readonly "$db" "SELECT count(*) FROM runs WHERE status NOT IN ('done','error');")
-    fi
+    # runs: rows; unfinished: runs in flight or stopped by the wall-clock guard
+    # (not results); outcome: how the last `hexclimb sweep --shard K/N` ended
+    read -r runs unfinished outcome <<< "$facts"
     if [ "$unfinished" -ne 0 ]; then
       why="database $db has $unfinished unfinished run(s) (status other than done/error)"
+    elif [ "$outcome" != complete ]; then
+      why="database $db: the last execution of shard $k/$ntasks ended '$outcome', not 'complete'"
     else
       total_runs=$((total_runs + runs))
     fi

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The cluster path against a real SLURM scheduler (issue 6).
 #   bash tests/cluster.test.sh [path/to/hexclimb]      (cwd = source root)
-# $HEXCLIMB, if set, overrides the program argument.
+# $HEXCLIMB, if set, overrides the program argument; CLUSTER_TEST_SWEEP the
+# sweep file (default tests/data/cluster_sweep.toml, 12 short walks).
 #
 # Installs slurmctld/slurmd/slurm-client/munge through scripts/install-deps.sh
 # --cluster, starts a private single-node cluster on loopback (state, logs,
@@ -9,7 +10,8 @@
 # SLURM_CONF pointing at its own slurm.conf; nothing system-wide), then:
 #   1. runs a small sweep through scripts/slurm-array.sh with 3 array tasks and
 #      checks the merged database equals the same sweep run locally (every
-#      `runs` column except wall time, timestamps, host, thread count);
+#      `runs` column except wall time, timestamps, host, thread count, and
+#      the torque_peaks and events rows);
 #   2. cancels one running array task with scancel: the script must exit
 #      non-zero naming that shard and print the --only resubmission; re-running
 #      only that shard merges a database equal to the local one;
@@ -214,11 +216,16 @@ done
 printf '%s\n' "${skip_cols[@]}" | grep -qx wall_time_s || fail "wall_time_s not among the skipped columns (${skip_cols[*]})"
 log "comparing ${#cmp_cols[@]} runs columns; skipping: ${skip_cols[*]}"
 select_list=$(printf 'quote("%s"),' "${cmp_cols[@]}"); select_list=${select_list%,}
-dump() {  # dump DB > sorted rows of the comparable columns
+dump() {  # dump DB > rows of the comparable runs columns, in key order, then
+          # the per-run child tables (torque peaks, events), sorted
   sqlite3 -readonly "$1" "SELECT $select_list FROM runs ORDER BY key;"
+  sqlite3 -readonly "$1" "SELECT 'torque_peaks', quote(key), quote(joint), quote(peak_nm), quote(peak_norm),
+                            quote(saturation_s) FROM torque_peaks;" | LC_ALL=C sort
+  sqlite3 -readonly "$1" "SELECT 'events', quote(key), quote(t), quote(kind), quote(stage), quote(leg),
+                            quote(link), quote(detail) FROM events;" | LC_ALL=C sort
 }
 dump "$tmp/local.sqlite" > "$tmp/local.rows"
-nruns=$(wc -l < "$tmp/local.rows")
+nruns=$(sqlite3 "$tmp/local.sqlite" "SELECT count(*) FROM runs;")
 [ "$nruns" -ge "$ntasks" ] || fail "test sweep has $nruns runs; need at least $ntasks (one per array task)"
 same_as_local() {  # same_as_local DB LABEL
   dump "$1" > "$tmp/$2.rows"
@@ -226,7 +233,7 @@ same_as_local() {  # same_as_local DB LABEL
     head -n 40 "$tmp/$2.diff" >&2
     fail "$2: merged database differs from the local sweep (see diff above)"
   fi
-  log "$2: $nruns runs identical to the local sweep"
+  log "$2: $nruns runs (+ $(($(wc -l < "$tmp/local.rows") - nruns)) torque-peak/event rows) identical to the local sweep"
 }
 
 # The program as seen by the jobs: the real one, except that while the file
