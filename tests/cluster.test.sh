@@ -87,7 +87,10 @@ teardown() {
       [ -z "$(squeue -h -o %i 2>/dev/null)" ] && break
       sleep 0.1
     done
-    [ -n "$(squeue -h -o %i 2>/dev/null)" ] && echo "teardown: jobs still listed after 30 s: $(squeue -h 2>&1)" >&2
+    if [ -n "$(squeue -h -o %i 2>/dev/null)" ]; then
+      echo "FAIL: teardown: jobs still listed 30 s after scancel: $(squeue -h 2>&1)" >&2
+      rc=1
+    fi
   fi
   stop_pid slurmd "$slurmd_pid"
   stop_pid slurmctld "$slurmctld_pid"
