@@ -12,7 +12,7 @@
 namespace hexclimb {
 
 struct DriveParams {
-  double kp = 600.0;   ///< χ1 [N·m/rad]
+  double kp = 1200.0;   ///< χ1 [N·m/rad]
   double kd = 6.0;     ///< χ2 [N·m·s/rad]
   double u_max = 50.0; ///< U_max [N·m]
   double c_e = 0.5;    ///< back-EMF coefficient [N·m·s/rad]

@@ -36,7 +36,7 @@ int Programme::stage_at(double t) const {
   return int(it - stages.begin());
 }
 
-ProgrammedState Programme::eval(double t) const {
+ProgrammedState Programme::eval(double t, const std::array<std::optional<Eigen::Vector3d>, kLegs>* stand) const {
   ProgrammedState out;
   out.stage = stage_at(t);
   const Stage& s = stages[out.stage];
@@ -51,11 +51,14 @@ ProgrammedState Programme::eval(double t) const {
     ProgrammedLeg& pl = out.legs[leg];
     pl.mode = lp.mode;
     pl.straighten = lp.straighten;
+    const std::optional<Eigen::Vector3d>* sensed = stand ? &(*stand)[leg] : nullptr;
     if (lp.mode == LegMode::Stance) {
-      pl.world_p = lp.foothold;
+      pl.world_p = (sensed && sensed->has_value()) ? Eigen::Vector3d(**sensed + lp.press) : lp.foothold;
       pl.world_v.setZero();
     } else {
-      const PointMotion m = step_cycle(lp.swing, tc, s.t0, s.t1 - s.t0);
+      StepCycle cycle = lp.swing;
+      if (sensed && sensed->has_value()) cycle.A = **sensed;
+      const PointMotion m = step_cycle(cycle, tc, s.t0, s.t1 - s.t0);
       pl.world_p = m.p;
       pl.world_v = t > s.t1 ? Eigen::Vector3d::Zero() : m.v;
     }
@@ -101,12 +104,16 @@ void ProgrammeBuilder::stage_path(const std::string& name, double duration, Body
   s.t1 = t_ + duration;
   s.body = std::move(path);
   int stance = kLegs;
-  for (int leg = 0; leg < kLegs; ++leg) s.legs[leg].foothold = foot(leg);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    s.legs[leg].foothold = foot(leg);
+    s.legs[leg].press = press_[leg];
+  }
   for (const Swing& sw : swings) {
     LegPlan& lp = s.legs[sw.leg];
     if (lp.mode == LegMode::Swing) throw std::logic_error("stage " + name + ": a leg swings twice");
     lp.mode = LegMode::Swing;
-    lp.swing = StepCycle{chord_[sw.leg], sw.target, sw.e_n.normalized(), sw.height_m, press_[sw.leg], sw.press};
+    lp.swing = StepCycle{chord_[sw.leg], sw.target, sw.e_n.normalized(), sw.height_m, press_[sw.leg], sw.press,
+                         sw.press_fraction, sw.chord_window};
     lp.straighten = sw.straighten;
     --stance;
   }

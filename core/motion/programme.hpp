@@ -8,6 +8,7 @@
 // A Programme is built once per run and never changes (part of the model).
 #include <array>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,8 @@ enum class LegMode { Stance, Swing };
 
 struct LegPlan {
   LegMode mode = LegMode::Stance;
-  Eigen::Vector3d foothold = Eigen::Vector3d::Zero();  ///< stance: fixed world point [m]
+  Eigen::Vector3d foothold = Eigen::Vector3d::Zero();  ///< stance: fixed world point (support point + press) [m]
+  Eigen::Vector3d press = Eigen::Vector3d::Zero();     ///< stance: its press into the support [m]
   StepCycle swing{};                                   ///< swing: A → B
   bool straighten = false;  ///< swing target may be out of reach on purpose (SPEC §4)
 };
@@ -77,7 +79,11 @@ struct Programme {
   double end_time() const { return stages.empty() ? 0 : stages.back().t1; }
   /// Stage index at t (the last stage for t past the end).
   int stage_at(double t) const;
-  ProgrammedState eval(double t) const;
+  /// The programme at t.  `stand` (optional): where each foot actually stands on
+  /// its support, as sensed at the start of the stage; a leg with a value stands
+  /// there (plus its press) instead of at its programmed point, and a swing
+  /// starts from there.
+  ProgrammedState eval(double t, const std::array<std::optional<Eigen::Vector3d>, kLegs>* stand = nullptr) const;
 };
 
 /// Builds a programme stage by stage, keeping track of the body pose and of
@@ -97,6 +103,8 @@ class ProgrammeBuilder {
     double height_m;          ///< apex above the chord [m]
     bool straighten = false;
     Eigen::Vector3d press = Eigen::Vector3d::Zero();  ///< the foot then stands at B + press [m]
+    double chord_window = 0;    ///< see StepCycle::chord_window
+    double press_fraction = 0;  ///< see StepCycle::press_fraction
   };
 
   /// A stage in which the body moves to `body_to` (λ-blended) while `swings` legs step.

@@ -1,14 +1,19 @@
 #pragma once
 // The step cycle (paper Fig. 2, SPEC §4): a swing foot moves on a half-ellipse
 // over the chord A → B, in the plane spanned by ρ = B − A and the part of e_n
-// orthogonal to ρ:  x' = −|ρ|/2 · cos φ,  y' = (d_y + y_s) sin φ − y_s,  φ = π λ(t).
+// orthogonal to ρ:  x' = −|ρ|/2 · cos φ,  y' = d_y sin φ,  φ = π λ(t).
 // It leaves and lands with zero velocity (λ̇ = 0 at both ends).
 //
-// The paper's y_s presses the chord's end points into the support: the foot
-// stands at A + press_A before and at B + press_B after the swing, with the
-// press blended in and out as −y_s (1 − sin φ).  The press is a vector here
-// (the paper's −y_s·e_y is the special case along the step plane), so that a
-// manoeuvre can shape the servo error of a squeezing stance (pole_climb).
+// Pressed stances (pole_climb): a stance foot may stand at its chord end plus a
+// press vector (B + press_B), i.e. inside the surface, so that the servo error
+// squeezes it.  The swing then runs in three sub-phases, each blended with λ:
+// release (A + press_A → A, still on the surface), the half-ellipse A → B, and
+// press (B → B + press_B, after touch-down).  The press is thus applied only to
+// a foot already anchored at B, and comes out as the force the press vector was
+// shaped for.  `chord_window` keeps the foot moving only along the step plane's
+// normal over that fraction of the ellipse at each end, so a foot leaves and
+// meets the surface without being dragged along it.  With no press and no
+// window this is exactly the paper's half-ellipse.
 #include <cmath>
 
 #include <Eigen/Core>
@@ -19,11 +24,13 @@
 namespace hexclimb {
 
 struct StepCycle {
-  Eigen::Vector3d A, B;   ///< lift-off and touch-down points, world [m]
+  Eigen::Vector3d A, B;   ///< lift-off and touch-down points on the support, world [m]
   Eigen::Vector3d e_n;    ///< orientation of the step plane (unit; up for walking)
   double height_m;        ///< apex height above the chord [m] (d_y)
-  Eigen::Vector3d press_A = Eigen::Vector3d::Zero();  ///< foot at lift-off = A + press_A [m]
-  Eigen::Vector3d press_B = Eigen::Vector3d::Zero();  ///< foot at touch-down = B + press_B [m]
+  Eigen::Vector3d press_A = Eigen::Vector3d::Zero();  ///< the foot stood at A + press_A [m]
+  Eigen::Vector3d press_B = Eigen::Vector3d::Zero();  ///< it will stand at B + press_B [m]
+  double press_fraction = 0;  ///< share of the swing time for release and for press, each [-]
+  double chord_window = 0;    ///< share of the ellipse at each end without chord motion [-]
 };
 
 struct PointMotion {
@@ -32,7 +39,22 @@ struct PointMotion {
 };
 
 inline PointMotion step_cycle(const StepCycle& c, double t, double t0, double duration) {
-  const Blend b = blend(t, t0, duration);
+  const double wp = c.press_fraction;
+  const double te0 = t0 + wp * duration, te = (1 - 2 * wp) * duration;  // the ellipse sub-phase
+  PointMotion m;
+  if (wp > 0 && t < te0) {  // release the press
+    const Blend r = blend(t, t0, wp * duration);
+    m.p = c.A + c.press_A * (1 - r.lambda);
+    m.v = -c.press_A * r.lambda_dot;
+    return m;
+  }
+  if (wp > 0 && t >= te0 + te) {  // press after touch-down
+    const Blend r = blend(t, te0 + te, wp * duration);
+    m.p = c.B + c.press_B * r.lambda;
+    m.v = c.press_B * r.lambda_dot;
+    return m;
+  }
+  const Blend b = blend(t, te0, te);
   const Eigen::Vector3d rho = c.B - c.A;
   const double len = rho.norm();
   Eigen::Vector3d ex = len > 1e-12 ? Eigen::Vector3d(rho / len) : Eigen::Vector3d::Zero();
@@ -40,14 +62,12 @@ inline PointMotion step_cycle(const StepCycle& c, double t, double t0, double du
   const double ny = ey.norm();
   ey = ny > 1e-12 ? Eigen::Vector3d(ey / ny) : Eigen::Vector3d::Zero();
   const double phi = M_PI * b.lambda, phi_dot = M_PI * b.lambda_dot;
+  const Blend bx = c.chord_window > 0 ? blend(t, te0 + c.chord_window * te, (1 - 2 * c.chord_window) * te) : b;
+  const double psi = M_PI * bx.lambda, psi_dot = M_PI * bx.lambda_dot;
   const Eigen::Vector3d centre = (c.A + c.B) / 2;
   const double dx = len / 2;
-  PointMotion m;
-  m.p = centre - dx * std::cos(phi) * ex + c.height_m * std::sin(phi) * ey;
-  m.v = (dx * std::sin(phi) * ex + c.height_m * std::cos(phi) * ey) * phi_dot;
-  const Eigen::Vector3d& press = phi < M_PI / 2 ? c.press_A : c.press_B;
-  m.p += press * (1 - std::sin(phi));
-  m.v -= press * std::cos(phi) * phi_dot;
+  m.p = centre - dx * std::cos(psi) * ex + c.height_m * std::sin(phi) * ey;
+  m.v = dx * std::sin(psi) * psi_dot * ex + c.height_m * std::cos(phi) * phi_dot * ey;
   return m;
 }
 

@@ -23,6 +23,7 @@ struct SimParams {
   std::int64_t max_steps = 5000000;  ///< step budget: exceeding it is a timeout
   double trace_hz = 100;             ///< --trace sampling rate [Hz]
   double collision_check_s = 0.005;  ///< period of the non-foot collision check [s]
+  bool relatch_footholds = true;     ///< stance feet stand where they are sensed at each stage start
 
   template <class V>
   void fields(V& v) {
@@ -30,6 +31,8 @@ struct SimParams {
     v("sim.max_steps", max_steps, "-", 1, 1e12, "step budget; a run that exceeds it is a timeout");
     v("sim.trace_hz", trace_hz, "Hz", 1, 1e5, "sampling rate of --trace");
     v("sim.collision_check_s", collision_check_s, "s", 1e-5, 0.1, "period of the geometric collision check");
+    v("control.relatch_footholds", relatch_footholds,
+      "at each stage start, stance footholds move to where the feet are sensed (adaptive step cycles)");
   }
 };
 

@@ -26,6 +26,8 @@ struct RunState {
   std::int64_t step = 0;
   std::array<FootContact, kLegs> feet{};
   std::array<double, kLegs> alpha_hint{};         ///< last programmed α per leg [rad]
+  int stage = -1;                                 ///< stage of the previous step
+  std::array<std::optional<Eigen::Vector3d>, kLegs> stand{};  ///< sensed support point per foot, latched per stage [m]
   std::array<double, kLegs> stance_slip_m{};      ///< slip within the current stance phase [m]
   std::array<LegMode, kLegs> last_mode{};
   std::array<bool, kLegs> was_sliding{};
@@ -120,7 +122,24 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
       q[j] = s.mb.q(j);
       qd[j] = s.mb.qd(j);
     }
-    const ProgrammedState ps = prog.eval(s.t);
+    // Adaptive footholds: at the start of each stage, every foot in contact
+    // stands where it actually is (the surface point under the sensed foot).
+    const int stage_now = prog.stage_at(s.t);
+    if (m.sim.relatch_footholds && stage_now != s.stage) {
+      for (int leg = 0; leg < kLegs; ++leg) {
+        const FootContact& c = s.feet[leg];
+        if (!c.active) {
+          s.stand[leg].reset();
+          continue;
+        }
+        const LegPoints lp = leg_points(m.robot, b, leg, Eigen::Vector3d(q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]),
+                                        Eigen::Vector3d::Zero());
+        const SurfaceQuery sq = query(m.obstacles[c.obstacle], lp.world_p_foot);
+        s.stand[leg] = lp.world_p_foot - sq.distance * sq.normal;
+      }
+    }
+    s.stage = stage_now;
+    const ProgrammedState ps = prog.eval(s.t, m.sim.relatch_footholds ? &s.stand : nullptr);
     const std::string& stage_name = prog.stages[ps.stage].name;
     auto event = [&](const std::string& kind, int leg, const std::string& link, const std::string& detail) {
       return Event{s.t, kind, stage_name, leg, link, detail};

@@ -25,14 +25,18 @@ namespace {
 struct PoleParams {
   double radius = 0.24;       ///< r [m]
   double height = 1.2;        ///< h [m]
-  double inset_m = 0.02;      ///< footholds at x_f = r − inset [m]
+  double inset_m = 0.015;      ///< footholds at x_f = r − inset [m]
   double rim_margin_m = 0.04; ///< front feet stop this far below the rim [m]
   double d = 0.30;            ///< body centre to pole axis when on the pole [m]
   double h0 = 0.15;           ///< height of the body's edges on the ground [m]
   double x_star = 0.03;       ///< x*: half the nominal step [m]
   double stage_time = 0.8;    ///< t* [s]
   double step_height = 0.05;  ///< apex of the step cycle, away from the surface [m]
-  double middle_gap = 0.20;   ///< middle feet land this far from the feet of the pair moving next [m]
+  double middle_gap = 0.0;   ///< middle feet land this far from the feet of the pair moving next [m]
+  double wrap_front_deg = 0;  ///< front feet this far round to the pole's far side [deg]
+  double wrap_rear_deg = 7;   ///< rear feet this far round to its near side [deg]
+  double chord_window = 0.2;  ///< part of a swing at each end spent lifting off / setting down only [-]
+  double press_fraction = 0.2; ///< part of a swing for releasing and for applying the press, each [-]
   std::string start = "pole"; ///< "pole": start in the gallop stance on the pole
   double start_height = 0.6;  ///< start = pole: body centre height [m]
   std::int64_t cycles = 2;    ///< start = pole: climbing cycles (0 = hold only)
@@ -51,6 +55,10 @@ struct PoleParams {
     v("pole.x_star", x_star, "m", 0.005, 0.5, "x*, half the nominal step");
     v("pole.stage_time", stage_time, "s", 0.05, 100, "t*, duration of a stage");
     v("pole.step_height", step_height, "m", 0.0, 0.5, "apex of the step cycle away from the surface");
+    v("pole.wrap_front_deg", wrap_front_deg, "deg", -45, 45, "front footholds wrap this far round to the pole's far side");
+    v("pole.wrap_rear_deg", wrap_rear_deg, "deg", -45, 45, "rear footholds wrap this far round to the pole's near side");
+    v("pole.chord_window", chord_window, "-", 0.0, 0.45, "fraction of a swing at each end that only lifts off / sets down");
+    v("pole.press_fraction", press_fraction, "-", 0.0, 0.3, "fraction of a swing spent releasing, and applying, the press");
     v("pole.middle_gap", middle_gap, "m", 0.0, 1.0, "middle feet land this far from the feet of the pair that moves next");
     v("pole.start", start, "where the robot starts", {"pole", "ground"});
     v("pole.start_height", start_height, "m", 0.0, 20, "start = pole: height of the body centre");
@@ -76,8 +84,22 @@ struct PoleFrame {
     b.q = vertical();
     return b;
   }
+  /// Polar position of a leg's foothold on the pole, from the lateral generatrix,
+  /// positive towards the robot: front feet wrap to the far side, rear feet to the
+  /// near side (pole.wrap_front_deg, pole.wrap_rear_deg; 0 = the paper's opposite
+  /// generatrices).  Wrapping turns part of the squeeze into the couple that holds
+  /// the hanging body upright: upper normal forces pull it towards the pole, lower
+  /// ones push it away.
+  double polar(int leg) const {
+    return leg >= 4 ? -p.wrap_front_deg * M_PI / 180 : leg <= 1 ? p.wrap_rear_deg * M_PI / 180 : 0.0;
+  }
+  Eigen::Vector3d normal(int leg) const {
+    return Eigen::Vector3d(-std::sin(polar(leg)), robot.side[leg] * std::cos(polar(leg)), 0);
+  }
   /// Point of the pole side on the leg's generatrix at height z.
-  Eigen::Vector3d side_point(int leg, double z) const { return Eigen::Vector3d(D, robot.side[leg] * p.radius, z); }
+  Eigen::Vector3d side_point(int leg, double z) const {
+    return Eigen::Vector3d(D, 0, z) + p.radius * normal(leg);
+  }
   /// Foothold for a leg standing on the pole side at height z while the body is at `body`:
   /// the surface point moved inside the pole so that its normal depth is the inset.
   /// The direction is shaped by the leg's compliance (Δ ∝ J Jᵀ n for equal joint
@@ -85,7 +107,7 @@ struct PoleFrame {
   /// the squeeze does not spend the friction budget on parasitic tangential force.
   Eigen::Vector3d side_press(int leg, double z, const BodyPose& body) const {
     const Eigen::Vector3d surf = side_point(leg, z);
-    const Eigen::Vector3d n_in(0, -robot.side[leg], 0);  // into the pole, world
+    const Eigen::Vector3d n_in = -normal(leg);  // into the pole, world
     const Eigen::Matrix3d R = body.q.toRotationMatrix();
     const Eigen::Vector3d rel = R.transpose() * (surf - body.p) - robot.body_p_attach[leg];
     const LegGeometry g = leg_geometry(robot, leg);
@@ -95,7 +117,7 @@ struct PoleFrame {
     const Eigen::Vector3d dir = J * J.transpose() * n_in;
     return p.inset_m * dir / n_in.dot(dir);
   }
-  Eigen::Vector3d away(int leg) const { return Eigen::Vector3d(0, robot.side[leg], 0); }
+  Eigen::Vector3d away(int leg) const { return normal(leg); }
   /// Height of a leg's attachment when the body (vertical) is at zc.
   double attach_z(int leg, double zc) const { return zc + robot.body_p_attach[leg].x(); }
 };
@@ -121,7 +143,9 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   const double xs = pp.x_star, dur = pp.stage_time;
   // Gallop start stance on the pole: front feet x* below their attachments, middle level, rear x* above.
   const double zc0 = pp.start_height;
-  auto gallop_offset = [&](int leg) { return leg >= 4 ? -xs : leg <= 1 ? xs : 0.0; };
+  // Climbing stance: front and rear feet x* below their attachments, so that each end pair
+  // ranges over [−x*, +x*] about its attachment during a cycle; middle level.
+  auto gallop_offset = [&](int leg) { return leg >= 4 || leg <= 1 ? -xs : 0.0; };
   std::array<Eigen::Vector3d, kLegs> press, start;
   for (int leg = 0; leg < kLegs; ++leg) {
     const double z = f.attach_z(leg, zc0) + gallop_offset(leg);
@@ -142,7 +166,8 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     std::vector<ProgrammeBuilder::Swing> sw;
     for (int leg : legs) {
       const double z = b.chord_end(leg).z() + dz;
-      sw.push_back({leg, f.side_point(leg, z), f.away(leg), pp.step_height, false, f.side_press(leg, z, b.body())});
+      sw.push_back({leg, f.side_point(leg, z), f.away(leg), pp.step_height, false, f.side_press(leg, z, b.body()),
+                    pp.chord_window, pp.press_fraction});
     }
     b.stage(name, dur, b.body(), sw);
   };
@@ -151,9 +176,12 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   // role of the pair that moves next, so the lever between upper and lower supports stays long.
   auto middle_to = [&](double z) { step_pair("climb", {2, 3}, z - b.chord_end(2).z()); };
   for (int k = 1; k <= pp.cycles; ++k) {
-    middle_to(b.chord_end(4).z() - pp.middle_gap);
+    // middle_gap = 0: the middle pair steps x* twice, without seeking the next pair.
+    if (pp.middle_gap > 0) middle_to(b.chord_end(4).z() - pp.middle_gap);
+    else step_pair("climb", {2, 3}, xs);
     step_pair("climb", {4, 5}, 2 * xs);
-    middle_to(b.chord_end(0).z() + pp.middle_gap);
+    if (pp.middle_gap > 0) middle_to(b.chord_end(0).z() + pp.middle_gap);
+    else step_pair("climb", {2, 3}, xs);
     step_pair("climb", {0, 1}, 2 * xs);
     zc += 2 * xs;
     b.stage("climb", dur, f.on_pole(zc), {});
