@@ -37,6 +37,9 @@ struct PoleParams {
   double wrap_rear_deg = 7;   ///< rear feet this far round to its near side [deg]
   double chord_window = 0.2;  ///< part of a swing at each end spent lifting off / setting down only [-]
   double press_fraction = 0.2; ///< part of a swing for releasing and for applying the press, each [-]
+  double x_star_transition = 0.05; ///< x* of the ground → pole footholds (h_k of SPEC §6.2) [m]
+  double foot_span = 0.22;    ///< lateral distance foot–attachment in the ground stance [m]
+  double rise_sigma = 0.125;  ///< share of the transition spent accelerating (and decelerating) the body [-]
   std::string start = "pole"; ///< "pole": start in the gallop stance on the pole
   double start_height = 0.6;  ///< start = pole: body centre height [m]
   std::int64_t cycles = 2;    ///< start = pole: climbing cycles (0 = hold only)
@@ -60,6 +63,9 @@ struct PoleParams {
     v("pole.chord_window", chord_window, "-", 0.0, 0.45, "fraction of a swing at each end that only lifts off / sets down");
     v("pole.press_fraction", press_fraction, "-", 0.0, 0.3, "fraction of a swing spent releasing, and applying, the press");
     v("pole.middle_gap", middle_gap, "m", 0.0, 1.0, "middle feet land this far from the feet of the pair that moves next");
+    v("pole.x_star_transition", x_star_transition, "m", 0.005, 0.5, "x* of the ground-to-pole footholds h_k");
+    v("pole.foot_span", foot_span, "m", 0.02, 1.0, "lateral distance of each foot from its attachment on the ground");
+    v("pole.rise_sigma", rise_sigma, "-", 0.01, 0.5, "share of the ground-to-pole transition spent accelerating the body");
     v("pole.start", start, "where the robot starts", {"pole", "ground"});
     v("pole.start_height", start_height, "m", 0.0, 20, "start = pole: height of the body centre");
     v("pole.cycles", cycles, "-", 0, 1000, "start = pole: climbing cycles before the hold");
@@ -122,6 +128,45 @@ struct PoleFrame {
   double attach_z(int leg, double zc) const { return zc + robot.body_p_attach[leg].x(); }
 };
 
+/// λ(t) over [t0, t0 + T) like core/motion/blend.hpp but with the ramp σ = sigma·T.
+Blend blend_sigma(double t, double t0, double T, double sigma_frac) {
+  const double tau = t - t0;
+  if (tau <= 0) return {0.0, 0.0};
+  const double sigma = sigma_frac * T, t1 = 0.98 * T, w = 1.0 / (sigma * (t1 - sigma));
+  if (tau < sigma) return {w * tau * tau / 2, w * tau};
+  if (tau < t1 - sigma) return {w * sigma * sigma / 2 + w * sigma * (tau - sigma), w * sigma};
+  if (tau < t1) {
+    const double u = tau - t1 + sigma;
+    return {w * sigma * sigma / 2 + w * sigma * (tau - sigma) - w * u * u / 2, w * sigma - w * u};
+  }
+  return {1.0, 0.0};
+}
+
+/// Ground → pole body law (SPEC §6.2): the front edge rises vertically at η = d,
+/// ζ_f = h0 + s, while the rear edge slides along the ground, η_r = d + sqrt(a² − s²),
+/// ζ_r = h0; s = a·λ over the four stages.  Velocities by central differences.
+BodyPath ground_to_pole_path(const PoleFrame& f, double t0, double T) {
+  const double a = f.robot.p.a, d = f.p.d, h0 = f.p.h0, D = f.D, sig = f.p.rise_sigma;
+  auto pose = [=](double t) {
+    const double s = a * std::min(1.0, blend_sigma(t, t0, T, sig).lambda);
+    const double c = std::sqrt(std::max(0.0, a * a - s * s));
+    const Eigen::Vector3d F(D - d, 0, h0 + s), R(D - d - c, 0, h0);
+    BodyPose b;
+    b.p = (F + R) / 2;
+    b.q = Eigen::Quaterniond(Eigen::AngleAxisd(-std::atan2(s, c), Eigen::Vector3d::UnitY()));
+    return b;
+  };
+  return [pose](double t) {
+    const double h = 1e-6;
+    BodyPose b = pose(t);
+    const BodyPose p1 = pose(t + h), p0 = pose(t - h);
+    b.v = (p1.p - p0.p) / (2 * h);
+    const Eigen::AngleAxisd dq(p1.q * p0.q.conjugate());
+    b.w = dq.angle() * dq.axis() / (2 * h);
+    return b;
+  };
+}
+
 }  // namespace
 
 void declare_pole_climb(ParamSet& p) { declare_fields(p, PoleParams{}); }
@@ -138,39 +183,68 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
                           pp.friction_ground, pp.friction_ground});
   m->obstacles.push_back({"pole", ShapeKind::Cylinder, Eigen::Vector3d(f.D, 0, 0), Eigen::Vector3d(pp.radius, 0, pp.height),
                           0, pp.friction_pole_top, pp.friction_pole_side});
-  if (pp.start != "pole") throw InputError("pole.start = \"ground\": the ground → pole transition is not implemented yet");
-
   const double xs = pp.x_star, dur = pp.stage_time;
-  // Gallop start stance on the pole: front feet x* below their attachments, middle level, rear x* above.
-  const double zc0 = pp.start_height;
+  const double a = r.p.a;
   // Climbing stance: front and rear feet x* below their attachments, so that each end pair
   // ranges over [−x*, +x*] about its attachment during a cycle; middle level.
   auto gallop_offset = [&](int leg) { return leg >= 4 || leg <= 1 ? -xs : 0.0; };
+  const bool from_ground = pp.start == "ground";
+  const double zc0 = from_ground ? pp.h0 + a / 2 : pp.start_height;
   std::array<Eigen::Vector3d, kLegs> press, start;
-  for (int leg = 0; leg < kLegs; ++leg) {
-    const double z = f.attach_z(leg, zc0) + gallop_offset(leg);
-    press[leg] = f.side_press(leg, z, f.on_pole(zc0));
-    start[leg] = f.side_point(leg, z);
+  BodyPose body;
+  if (from_ground) {
+    // Gallop start stance on the ground: front feet x* behind, rear x* ahead of their attachments.
+    body.p = Eigen::Vector3d(0, 0, pp.h0);
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const double off = leg >= 4 ? -pp.x_star_transition : leg <= 1 ? pp.x_star_transition : 0.0;
+      start[leg] = Eigen::Vector3d(r.body_p_attach[leg].x() + off, r.side[leg] * (r.p.b / 2 + pp.foot_span), 0);
+      press[leg].setZero();
+    }
+  } else {
+    body = f.on_pole(zc0);
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const double z = f.attach_z(leg, zc0) + gallop_offset(leg);
+      press[leg] = f.side_press(leg, z, body);
+      start[leg] = f.side_point(leg, z);
+    }
+    const double lowest = f.attach_z(0, zc0) + gallop_offset(0);
+    if (lowest < 0.05) throw InputError("pole.start_height: the rear feet would stand below the ground");
   }
-  const double lowest = f.attach_z(0, zc0) + gallop_offset(0);
-  if (lowest < 0.05) throw InputError("pole.start_height: the rear feet would stand below the ground");
   const double top_needed = f.attach_z(4, zc0) + gallop_offset(4) + pp.cycles * 2 * xs + 2 * xs + pp.rim_margin_m;
   if (top_needed > pp.height)
     throw InputError("pole.height = " + format_double(pp.height) + " m is too short for pole.start_height and pole.cycles (needs at least " +
                      format_double(top_needed) + " m)");
 
-  BodyPose body = f.on_pole(zc0);
   ProgrammeBuilder b(body, start, press);
   if (pp.settle_time > 0) b.stage_path("settle", pp.settle_time, hold_pose(body), body, {});
+  // A swing onto the pole side at height z, pressed for the body pose `at` (where it lands).
+  auto onto_pole = [&](int leg, double z, const BodyPose& at) {
+    return ProgrammeBuilder::Swing{leg, f.side_point(leg, z), f.away(leg), pp.step_height, false,
+                                   f.side_press(leg, z, at), pp.chord_window, pp.press_fraction};
+  };
   auto step_pair = [&](const std::string& name, std::vector<int> legs, double dz) {
     std::vector<ProgrammeBuilder::Swing> sw;
-    for (int leg : legs) {
-      const double z = b.chord_end(leg).z() + dz;
-      sw.push_back({leg, f.side_point(leg, z), f.away(leg), pp.step_height, false, f.side_press(leg, z, b.body()),
-                    pp.chord_window, pp.press_fraction});
-    }
+    for (int leg : legs) sw.push_back(onto_pole(leg, b.chord_end(leg).z() + dz, b.body()));
     b.stage(name, dur, b.body(), sw);
   };
+  if (from_ground) {
+    // Ground → pole (SPEC §6.2): four stages under one body law; footholds
+    // r_i(t_k) = (±x_f, 0, h0 + h_k): h_1 = a − 5x*, h_3 = a/2 − 4x*, h_4 = −3x*.
+    const double xt = pp.x_star_transition, t0 = b.now(), T = 4 * dur;
+    const BodyPath path = ground_to_pole_path(f, t0, T);
+    auto end_of = [&](int k) { BodyPose e = path(t0 + k * dur); return e; };
+    b.stage_path("ground_to_pole.1", dur, path, end_of(1), {onto_pole(4, pp.h0 + a - 5 * xt, end_of(1)), onto_pole(5, pp.h0 + a - 5 * xt, end_of(1))});
+    std::vector<ProgrammeBuilder::Swing> rear;
+    for (int leg : {0, 1})
+      rear.push_back({leg, b.chord_end(leg) + Eigen::Vector3d(2 * xt, 0, 0), Eigen::Vector3d::UnitZ(), pp.step_height});
+    b.stage_path("ground_to_pole.2", dur, path, end_of(2), rear);
+    b.stage_path("ground_to_pole.3", dur, path, end_of(3), {onto_pole(2, pp.h0 + a / 2 - 4 * xt, end_of(3)), onto_pole(3, pp.h0 + a / 2 - 4 * xt, end_of(3))});
+    BodyPose vertical = f.on_pole(zc0);
+    b.stage_path("ground_to_pole.4", dur, path, vertical, {onto_pole(0, pp.h0 - 3 * xt, vertical), onto_pole(1, pp.h0 - 3 * xt, vertical)});
+    // Three pair transfers up bring the feet into the climbing stance.
+    for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}})
+      step_pair("climb", pair, f.attach_z(pair[0], zc0) + gallop_offset(pair[0]) - b.chord_end(pair[0]).z());
+  }
   double zc = zc0;
   // Middle pair to `gap` below the front feet (or above the rear feet): it takes over the
   // role of the pair that moves next, so the lever between upper and lower supports stays long.
