@@ -38,3 +38,20 @@ TEST(Pole, TooShortPoleIsRejectedWithTheMinimum) {
     EXPECT_NE(std::string(e.what()).find("needs at least"), std::string::npos) << e.what();
   }
 }
+
+TEST(Pole, ClimbsTwoCyclesAtFrictionOne) {
+  RunJson r = run_scenario({kPole, {"contact.friction=1.0"}, 0, "", 0});
+  ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
+  // Two cycles raise the body by 4 x* = 0.12 m, carried by friction on the pole side alone.
+  EXPECT_NEAR(r["body_final"]["z"].get<double>(), 0.45 + 0.12, 0.03);
+  EXPECT_LE(r["max_u_over_umax"].get<double>(), 1.0);
+  EXPECT_TRUE(r["stage_torque_peak_norm"].contains("climb"));
+}
+
+TEST(Pole, LowFrictionFailsOnThePoleBySlipOrFall) {
+  RunJson r = run_scenario({kPole, {"contact.friction=0.4"}, 0, "", 0});
+  EXPECT_FALSE(r["success"].get<bool>());
+  const std::string mode = r["failure_mode"].get<std::string>();
+  EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
+  EXPECT_NE(r["failure_stage"].get<std::string>(), "ground_to_pole.1");
+}
