@@ -6,7 +6,7 @@
 namespace hexclimb::runner {
 
 std::string CodeVersion::id() const {
-  return git_commit.substr(0, 12) + (git_dirty ? "-dirty" : "") + "+src." + source_sha256.substr(0, 16);
+  return hexclimb_version + "+src." + source_sha256.substr(0, 16);
 }
 
 CodeVersion this_code_version() {

@@ -11,7 +11,9 @@ struct CodeVersion {
   std::string source_sha256;
   std::string hexclimb_version, compiler, flags;
 
-  /// "<commit 12>[-dirty]+src.<sha256 16>", the string hashed into run keys.
+  /// "<version>+src.<sha256 16>", the string hashed into run keys: what was
+  /// compiled, not which commit it came from (a docs-only commit keeps every key;
+  /// the commit and dirty flag are stored with each sweep for provenance).
   std::string id() const;
 };
 
