@@ -126,3 +126,25 @@ TEST(BadInput, WrongTypeIsAnError) {
     EXPECT_NE(std::string(e.what()).find("integer"), std::string::npos) << e.what();
   }
 }
+
+TEST(Walk, BodyOnTheGroundIsACollisionNamingLinkAndObstacle) {
+  // A body programmed 2 cm above the ground: its thighs (and box) touch it.
+  RunJson r = run_scenario({kWalk, {"walk.body_height=0.02", "walk.foot_span=0.2"}, 0, "", 0});
+  EXPECT_FALSE(r["success"].get<bool>());
+  EXPECT_EQ(r["failure_mode"], "collision");
+  const auto& e = r["events"].back();
+  EXPECT_EQ(e["kind"], "collision");
+  EXPECT_TRUE(e["link"] == "thigh" || e["link"] == "body") << e.dump();
+  EXPECT_NE(e["detail"].get<std::string>().find("ground"), std::string::npos) << e["detail"];
+}
+
+TEST(Walk, LegsCrossingIsACollisionBetweenLegs) {
+  // Steps too long for the leg spacing: a rear leg swings into the middle leg.
+  RunJson r = run_scenario({kWalk, {"walk.step_length=0.6", "walk.distance=1.0"}, 0, "", 0});
+  EXPECT_EQ(r["failure_mode"], "collision");
+  EXPECT_FALSE(r["success"].get<bool>());
+  bool legs = false;
+  for (const auto& e : r["events"])
+    if (e["kind"] == "collision" && e["detail"].get<std::string>().find("leg ") != std::string::npos) legs = true;
+  EXPECT_TRUE(legs) << r["events"].dump();
+}
