@@ -39,6 +39,9 @@ struct PoleParams {
   double press_fraction = 0.2; ///< part of a swing for releasing and for applying the press, each [-]
   double x_star_transition = 0.05; ///< x* of the ground → pole footholds (h_k of SPEC §6.2) [m]
   double foot_span = 0.22;    ///< lateral distance foot–attachment in the ground stance [m]
+  double ground_middle_ahead = 0.08; ///< middle feet this far ahead of their attachments on the ground [m]
+  double transition_polar_deg = 35;  ///< ground → pole: front footholds round towards the robot [deg]
+  double transition_polar_middle_deg = 15;  ///< ground → pole: middle footholds round towards the robot [deg]
   double rise_sigma = 0.125;  ///< share of the transition spent accelerating (and decelerating) the body [-]
   std::string start = "pole"; ///< "pole": start in the gallop stance on the pole
   double start_height = 0.6;  ///< start = pole: body centre height [m]
@@ -65,6 +68,11 @@ struct PoleParams {
     v("pole.middle_gap", middle_gap, "m", 0.0, 1.0, "middle feet land this far from the feet of the pair that moves next");
     v("pole.x_star_transition", x_star_transition, "m", 0.005, 0.5, "x* of the ground-to-pole footholds h_k");
     v("pole.foot_span", foot_span, "m", 0.02, 1.0, "lateral distance of each foot from its attachment on the ground");
+    v("pole.ground_middle_ahead", ground_middle_ahead, "m", -0.3, 0.3,
+      "middle feet ahead of their attachments in the ground stance (static stability while the front pair moves)");
+    v("pole.transition_polar_deg", transition_polar_deg, "deg", -60, 80, "ground-to-pole: front footholds round towards the robot");
+    v("pole.transition_polar_middle_deg", transition_polar_middle_deg, "deg", -60, 80,
+      "ground-to-pole: middle footholds round towards the robot");
     v("pole.rise_sigma", rise_sigma, "-", 0.01, 0.5, "share of the ground-to-pole transition spent accelerating the body");
     v("pole.start", start, "where the robot starts", {"pole", "ground"});
     v("pole.start_height", start_height, "m", 0.0, 20, "start = pole: height of the body centre");
@@ -99,21 +107,23 @@ struct PoleFrame {
   double polar(int leg) const {
     return leg >= 4 ? -p.wrap_front_deg * M_PI / 180 : leg <= 1 ? p.wrap_rear_deg * M_PI / 180 : 0.0;
   }
-  Eigen::Vector3d normal(int leg) const {
-    return Eigen::Vector3d(-std::sin(polar(leg)), robot.side[leg] * std::cos(polar(leg)), 0);
+  Eigen::Vector3d normal(int leg) const { return normal_at(leg, polar(leg)); }
+  Eigen::Vector3d normal_at(int leg, double polar_rad) const {
+    return Eigen::Vector3d(-std::sin(polar_rad), robot.side[leg] * std::cos(polar_rad), 0);
   }
-  /// Point of the pole side on the leg's generatrix at height z.
-  Eigen::Vector3d side_point(int leg, double z) const {
-    return Eigen::Vector3d(D, 0, z) + p.radius * normal(leg);
+  /// Point of the pole side at height z and polar position `polar_rad`.
+  Eigen::Vector3d side_point(int leg, double z, double polar_rad) const {
+    return Eigen::Vector3d(D, 0, z) + p.radius * normal_at(leg, polar_rad);
   }
-  /// Foothold for a leg standing on the pole side at height z while the body is at `body`:
+  Eigen::Vector3d side_point(int leg, double z) const { return side_point(leg, z, polar(leg)); }
+  /// Press for a leg standing on the pole side at (z, polar) while the body is at `body`:
   /// the surface point moved inside the pole so that its normal depth is the inset.
   /// The direction is shaped by the leg's compliance (Δ ∝ J Jᵀ n for equal joint
   /// gains): a blocked foot's servo error then pushes along the normal only, so
   /// the squeeze does not spend the friction budget on parasitic tangential force.
-  Eigen::Vector3d side_press(int leg, double z, const BodyPose& body) const {
-    const Eigen::Vector3d surf = side_point(leg, z);
-    const Eigen::Vector3d n_in = -normal(leg);  // into the pole, world
+  Eigen::Vector3d side_press(int leg, double z, double polar_rad, const BodyPose& body) const {
+    const Eigen::Vector3d surf = side_point(leg, z, polar_rad);
+    const Eigen::Vector3d n_in = -normal_at(leg, polar_rad);  // into the pole, world
     const Eigen::Matrix3d R = body.q.toRotationMatrix();
     const Eigen::Vector3d rel = R.transpose() * (surf - body.p) - robot.body_p_attach[leg];
     const LegGeometry g = leg_geometry(robot, leg);
@@ -123,6 +133,7 @@ struct PoleFrame {
     const Eigen::Vector3d dir = J * J.transpose() * n_in;
     return p.inset_m * dir / n_in.dot(dir);
   }
+  Eigen::Vector3d side_press(int leg, double z, const BodyPose& body) const { return side_press(leg, z, polar(leg), body); }
   Eigen::Vector3d away(int leg) const { return normal(leg); }
   /// Height of a leg's attachment when the body (vertical) is at zc.
   double attach_z(int leg, double zc) const { return zc + robot.body_p_attach[leg].x(); }
@@ -196,7 +207,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     // Gallop start stance on the ground: front feet x* behind, rear x* ahead of their attachments.
     body.p = Eigen::Vector3d(0, 0, pp.h0);
     for (int leg = 0; leg < kLegs; ++leg) {
-      const double off = leg >= 4 ? -pp.x_star_transition : leg <= 1 ? pp.x_star_transition : 0.0;
+      const double off = leg >= 4 ? -pp.x_star_transition : leg <= 1 ? pp.x_star_transition : pp.ground_middle_ahead;
       start[leg] = Eigen::Vector3d(r.body_p_attach[leg].x() + off, r.side[leg] * (r.p.b / 2 + pp.foot_span), 0);
       press[leg].setZero();
     }
@@ -218,10 +229,11 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   ProgrammeBuilder b(body, start, press);
   if (pp.settle_time > 0) b.stage_path("settle", pp.settle_time, hold_pose(body), body, {});
   // A swing onto the pole side at height z, pressed for the body pose `at` (where it lands).
-  auto onto_pole = [&](int leg, double z, const BodyPose& at) {
-    return ProgrammeBuilder::Swing{leg, f.side_point(leg, z), f.away(leg), pp.step_height, false,
-                                   f.side_press(leg, z, at), pp.chord_window, pp.press_fraction};
+  auto onto_pole_at = [&](int leg, double z, double polar_rad, const BodyPose& at) {
+    return ProgrammeBuilder::Swing{leg, f.side_point(leg, z, polar_rad), f.normal_at(leg, polar_rad), pp.step_height,
+                                   false, f.side_press(leg, z, polar_rad, at), pp.chord_window, pp.press_fraction};
   };
+  auto onto_pole = [&](int leg, double z, const BodyPose& at) { return onto_pole_at(leg, z, f.polar(leg), at); };
   auto step_pair = [&](const std::string& name, std::vector<int> legs, double dz) {
     std::vector<ProgrammeBuilder::Swing> sw;
     for (int leg : legs) sw.push_back(onto_pole(leg, b.chord_end(leg).z() + dz, b.body()));
@@ -233,12 +245,19 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     const double xt = pp.x_star_transition, t0 = b.now(), T = 4 * dur;
     const BodyPath path = ground_to_pole_path(f, t0, T);
     auto end_of = [&](int k) { BodyPose e = path(t0 + k * dur); return e; };
-    b.stage_path("ground_to_pole.1", dur, path, end_of(1), {onto_pole(4, pp.h0 + a - 5 * xt, end_of(1)), onto_pole(5, pp.h0 + a - 5 * xt, end_of(1))});
+    // While the body is still low its leg planes are nearly vertical: a plane through a
+    // hip and the pole's lateral generatrix cuts the pole, so the first footholds sit
+    // round towards the robot (pole.transition_polar_deg), where the legs clear it.
+    const double pol = pp.transition_polar_deg * M_PI / 180;
+    b.stage_path("ground_to_pole.1", dur, path, end_of(1),
+                 {onto_pole_at(4, pp.h0 + a - 5 * xt, pol, end_of(1)), onto_pole_at(5, pp.h0 + a - 5 * xt, pol, end_of(1))});
     std::vector<ProgrammeBuilder::Swing> rear;
     for (int leg : {0, 1})
       rear.push_back({leg, b.chord_end(leg) + Eigen::Vector3d(2 * xt, 0, 0), Eigen::Vector3d::UnitZ(), pp.step_height});
     b.stage_path("ground_to_pole.2", dur, path, end_of(2), rear);
-    b.stage_path("ground_to_pole.3", dur, path, end_of(3), {onto_pole(2, pp.h0 + a / 2 - 4 * xt, end_of(3)), onto_pole(3, pp.h0 + a / 2 - 4 * xt, end_of(3))});
+    const double pol3 = pp.transition_polar_middle_deg * M_PI / 180;
+    b.stage_path("ground_to_pole.3", dur, path, end_of(3),
+                 {onto_pole_at(2, pp.h0 + a / 2 - 4 * xt, pol3, end_of(3)), onto_pole_at(3, pp.h0 + a / 2 - 4 * xt, pol3, end_of(3))});
     BodyPose vertical = f.on_pole(zc0);
     b.stage_path("ground_to_pole.4", dur, path, vertical, {onto_pole(0, pp.h0 - 3 * xt, vertical), onto_pole(1, pp.h0 - 3 * xt, vertical)});
     // Three pair transfers up bring the feet into the climbing stance.
