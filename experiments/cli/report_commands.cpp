@@ -1,6 +1,46 @@
+// hexclimb report
+#include <iostream>
+
+#include "analysis/report.hpp"
+#include "core/sim/params.hpp"
 #include "experiments/cli/commands.hpp"
 
 namespace hexclimb::cli {
-// `hexclimb report` registers here.
-void register_report_commands(CLI::App&, int&) {}
+
+void register_report_commands(CLI::App& app, int& exit_code) {
+  struct Opts {
+    std::string db, sweep, sweep_b, x, y, out;
+    std::vector<std::string> compare;
+    int min_runs = analysis::kDefaultMinRuns;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c = app.add_subcommand("report",
+                               "write an offline HTML feasibility report (DIR/index.html) of a sweep, or compare two");
+  c->add_option("--db", o->db, "result database written by `hexclimb sweep`");
+  c->add_option("--sweep", o->sweep, "sweep name or id (default: the latest sweep); with --compare: sweep of A");
+  c->add_option("--sweep-b", o->sweep_b, "with --compare: sweep name or id in B (default: the latest)");
+  c->add_option("--x", o->x, "parameter key of the map's x axis (default: the first varied key)");
+  c->add_option("--y", o->y, "parameter key of the map's y axis (default: the second varied key)");
+  c->add_option("--out", o->out, "output directory (default: results/<sweep>/report)");
+  c->add_option("--min-runs", o->min_runs, "cells with fewer counted runs are hatched (default 3)");
+  c->add_option("--compare", o->compare, "A.sqlite B.sqlite: difference of success rates B − A per cell "
+                                         "(the same file twice with --sweep/--sweep-b compares two sweeps in it)")
+      ->expected(2);
+  c->callback([o, &exit_code] {
+    std::filesystem::path out;
+    if (!o->compare.empty()) {
+      if (!o->db.empty()) throw InputError("report: give either --db FILE or --compare A.sqlite B.sqlite, not both");
+      analysis::CompareOptions opt{o->compare[0], o->compare[1], o->sweep, o->sweep_b, o->x, o->y, o->out, o->min_runs};
+      out = analysis::write_compare(opt);
+    } else {
+      if (o->db.empty()) throw InputError("report: --db FILE is required (or --compare A.sqlite B.sqlite)");
+      if (!o->sweep_b.empty()) throw InputError("report: --sweep-b only applies with --compare");
+      analysis::ReportOptions opt{o->db, o->sweep, o->x, o->y, o->out, o->min_runs};
+      out = analysis::write_report(opt);
+    }
+    std::cout << "report: " << out.string() << "\n";
+    exit_code = 0;
+  });
+}
+
 }  // namespace hexclimb::cli

@@ -1,0 +1,1043 @@
+#include "analysis/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "analysis/svg.hpp"
+#include "experiments/run.hpp"
+#include "experiments/runner/code_version.hpp"
+#include "experiments/runner/record.hpp"
+
+namespace hexclimb::analysis {
+
+using runner::SqlValue;
+namespace fs = std::filesystem;
+
+// Where the feasibility map sits on the page, in CSS px: below a header of fixed
+// height, at a fixed left padding.  The browser test reads these back from the
+// page (data-page-left / data-page-top) and checks the screenshot's pixels there.
+inline constexpr int kHeaderHeightPx = 44;
+inline constexpr int kPagePadPx = 16;
+inline constexpr int kMapTopGapPx = 8;
+
+namespace {
+
+// ------------------------------------------------------------------ helpers
+
+std::string fmt(const char* f, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, x);
+  return buf;
+}
+std::string pct(double x) { return fmt("%.1f", 100.0 * x) + " %"; }
+std::string pct0(double x) { return fmt("%.0f", 100.0 * x) + " %"; }
+std::string g4(double x) { return fmt("%.4g", x); }
+std::string esc(const std::string& s) { return svg::escape(s); }
+
+double as_real(const SqlValue& v, double fallback = std::numeric_limits<double>::quiet_NaN()) {
+  if (auto d = std::get_if<double>(&v)) return *d;
+  if (auto i = std::get_if<std::int64_t>(&v)) return double(*i);
+  return fallback;
+}
+std::string as_text(const SqlValue& v) {
+  if (std::holds_alternative<std::monostate>(v)) return "";
+  return runner::sql_text(v);
+}
+
+/// Failure modes in the order the page lists them (SPEC §7), then any other alphabetically.
+const std::vector<std::string>& known_modes() {
+  static const std::vector<std::string> m{"slip", "fall", "collision", "unreachable", "timeout", "numerical", "error"};
+  return m;
+}
+std::vector<std::string> modes_present(const std::vector<ReportRun>& runs) {
+  std::set<std::string> seen;
+  for (const auto& r : runs)
+    if (!r.success) seen.insert(r.outcome);
+  std::vector<std::string> out;
+  for (const auto& m : known_modes())
+    if (seen.erase(m)) out.push_back(m);
+  for (const auto& m : seen) out.push_back(m);
+  return out;
+}
+
+/// Seconds since the epoch of "YYYY-MM-DDTHH:MM:SS(.mmm)Z"; NaN if it does not parse.
+double parse_utc(const std::string& s) {
+  int Y, M, D, h, m;
+  double sec;
+  if (std::sscanf(s.c_str(), "%d-%d-%dT%d:%d:%lfZ", &Y, &M, &D, &h, &m, &sec) != 6)
+    return std::numeric_limits<double>::quiet_NaN();
+  std::tm tm{};
+  tm.tm_year = Y - 1900;
+  tm.tm_mon = M - 1;
+  tm.tm_mday = D;
+  tm.tm_hour = h;
+  tm.tm_min = m;
+  return double(timegm(&tm)) + sec;
+}
+
+std::string duration_text(double s) {
+  if (!std::isfinite(s)) return "–";
+  if (s < 120) return fmt("%.1f s", s);
+  if (s < 7200) return fmt("%.1f min", s / 60);
+  return fmt("%.2f h", s / 3600);
+}
+
+// Per-cell statistics of a value over the successful runs of the cell.
+struct Stat {
+  std::size_t n = 0;
+  double sum = 0, min = std::numeric_limits<double>::infinity(), max = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    if (!std::isfinite(v)) return;
+    ++n;
+    sum += v;
+    min = std::min(min, v);
+    max = std::max(max, v);
+  }
+  double mean() const { return n ? sum / double(n) : std::numeric_limits<double>::quiet_NaN(); }
+};
+
+struct CellAgg {
+  std::uint64_t runs = 0, successes = 0;
+  std::map<std::string, std::uint64_t> failures;  // mode → count
+  std::map<std::string, std::uint64_t> stages;    // first-failure stage → count
+  Stat torque[3], slip, saturation;               // over successful runs
+};
+
+/// Index of a varied key in data.varied.  @pre the key is varied (binning_for checked it)
+std::size_t varied_index(const SweepData& d, const std::string& key) {
+  for (std::size_t i = 0; i < d.varied.size(); ++i)
+    if (d.varied[i] == key) return i;
+  throw std::logic_error("report: key '" + key + "' missing from the varied keys");
+}
+
+/// Per-cell aggregates over the feasibility table's cells, binned by the table's own
+/// AxisBinning::bin_of.  Checks that its counts equal the table's (one binning, one count).
+std::vector<CellAgg> aggregate(const SweepData& d, const FeasibilityTable& t) {
+  const int nx = t.x.bin_count(), ny = t.y.bin_count();
+  std::vector<CellAgg> agg(std::size_t(nx * ny));
+  const std::size_t ix = varied_index(d, t.x.key), iy = varied_index(d, t.y.key);
+  for (const auto& r : d.runs) {
+    const int bx = t.x.bin_of(r.params[ix]), by = t.y.bin_of(r.params[iy]);
+    if (bx < 0 || by < 0) continue;
+    CellAgg& a = agg[std::size_t(bx * ny + by)];
+    ++a.runs;
+    if (r.success) {
+      ++a.successes;
+      for (int k = 0; k < 3; ++k) a.torque[k].add(r.torque_peak_norm[k]);
+      a.slip.add(r.slip_total_m);
+      a.saturation.add(r.saturation_s);
+    } else {
+      ++a.failures[r.outcome];
+      ++a.stages[r.failure_stage.empty() ? "(none)" : r.failure_stage];
+    }
+  }
+  for (const auto& c : t.cells) {
+    const CellAgg& a = agg[std::size_t(c.x_bin * ny + c.y_bin)];
+    if (a.runs != c.runs || a.successes != c.successes)
+      throw std::logic_error("report: cell (" + c.x_label + ", " + c.y_label + ") counts " + std::to_string(a.runs) +
+                             "/" + std::to_string(a.successes) + " runs but feasibility() counts " +
+                             std::to_string(c.runs) + "/" + std::to_string(c.successes));
+  }
+  return agg;
+}
+
+std::vector<std::string> bin_labels(const AxisBinning& b) {
+  std::vector<std::string> out;
+  for (int i = 0; i < b.bin_count(); ++i) out.push_back(b.label(i));
+  return out;
+}
+
+std::string unit_of(const SweepData& d, const std::string& key) {
+  auto it = d.units.find(key);
+  return it == d.units.end() ? known_unit(key) : it->second;
+}
+
+svg::MapSpec base_map(const SweepData& d, const FeasibilityTable& t, const std::string& id, const std::string& title) {
+  svg::MapSpec m;
+  m.id = id;
+  m.title = title;
+  m.x_title = axis_title(t.x.key, unit_of(d, t.x.key));
+  m.y_title = axis_title(t.y.key, unit_of(d, t.y.key));
+  m.x_labels = bin_labels(t.x);
+  m.y_labels = bin_labels(t.y);
+  return m;
+}
+
+std::string cell_where(const FeasibilityTable& t, const FeasibilityCell& c) {
+  return t.x.key + " = " + c.x_label + ", " + t.y.key + " = " + c.y_label;
+}
+
+std::string failures_text(const CellAgg& a, const std::vector<std::string>& modes) {
+  std::string s;
+  for (const auto& m : modes) {
+    auto it = a.failures.find(m);
+    if (it != a.failures.end()) s += (s.empty() ? "" : ", ") + m + " " + std::to_string(it->second);
+  }
+  return s.empty() ? "none" : s;
+}
+
+/// The 50 % contour of a table's success rates (cells without runs excluded).
+std::vector<svg::Segment> contour_50(const FeasibilityTable& t) {
+  const int nx = t.x.bin_count(), ny = t.y.bin_count();
+  std::vector<double> v(std::size_t(nx * ny), 0.0);
+  std::vector<bool> ok(std::size_t(nx * ny), false);
+  for (const auto& c : t.cells) {
+    v[std::size_t(c.x_bin * ny + c.y_bin)] = c.success_rate;
+    ok[std::size_t(c.x_bin * ny + c.y_bin)] = c.runs > 0;
+  }
+  return svg::marching_squares(v, ok, nx, ny, 0.5);
+}
+
+svg::Legend rate_legend() {
+  svg::Legend lg;
+  lg.title = "success rate";
+  lg.lo = 0;
+  lg.hi = 1;
+  lg.tick_format = "%.0f";
+  lg.tick_scale = 100;
+  lg.tick_suffix = " %";
+  lg.scale = &svg::viridis;
+  lg.marks = {0.5};
+  return lg;
+}
+
+std::string feasibility_map(const SweepData& d, const FeasibilityTable& t, const std::vector<CellAgg>& agg,
+                            int min_runs, const std::string& id) {
+  svg::MapSpec m = base_map(d, t, id, "Feasibility: success rate per cell over " + t.x.key + " and " + t.y.key);
+  const int ny = t.y.bin_count();
+  const auto modes = modes_present(d.runs);
+  for (const auto& c : t.cells) {
+    const CellAgg& a = agg[std::size_t(c.x_bin * ny + c.y_bin)];
+    svg::MapCell mc;
+    mc.x_bin = c.x_bin;
+    mc.y_bin = c.y_bin;
+    mc.empty = c.runs == 0;
+    mc.few = c.runs > 0 && c.runs < std::uint64_t(min_runs);
+    mc.fill = svg::viridis(c.success_rate);
+    if (!mc.empty) mc.text = pct0(c.success_rate) + "\n" + std::to_string(c.successes) + "/" + std::to_string(c.runs);
+    mc.tooltip = cell_where(t, c) + "\n" +
+                 (c.runs ? "success " + std::to_string(c.successes) + " of " + std::to_string(c.runs) + " runs = " +
+                               pct(c.success_rate) + "\n95 % Wilson interval [" + pct(c.ci95.lo) + ", " +
+                               pct(c.ci95.hi) + "]\nfailures: " + failures_text(a, modes) +
+                               (mc.few ? "\nfewer than " + std::to_string(min_runs) + " runs" : "")
+                         : std::string("no runs"));
+    mc.data = {{"x", c.x_label},
+               {"y", c.y_label},
+               {"x-bin", std::to_string(c.x_bin)},
+               {"y-bin", std::to_string(c.y_bin)},
+               {"n", std::to_string(c.runs)},
+               {"k", std::to_string(c.successes)},
+               {"rate", c.runs ? format_double(c.success_rate) : ""},
+               {"ci-lo", format_double(c.ci95.lo)},
+               {"ci-hi", format_double(c.ci95.hi)},
+               {"few", mc.few ? "1" : "0"},
+               {"fill", svg::hex(mc.fill)}};
+    m.cells.push_back(std::move(mc));
+  }
+  m.contour = contour_50(t);
+  m.contour_title = "50 % success contour (marching squares over cell centres)";
+  m.legend = rate_legend();
+  return svg::render_map(m);
+}
+
+/// Short name of a mode for cell text.
+std::string short_mode(const std::string& m) { return m.size() > 6 ? m.substr(0, 5) + "." : m; }
+
+std::string dominant_mode_map(const SweepData& d, const FeasibilityTable& t, const std::vector<CellAgg>& agg,
+                              int min_runs) {
+  svg::MapSpec m = base_map(d, t, "failure-mode-map", "Dominant failure mode per cell");
+  const auto modes = modes_present(d.runs);
+  const svg::Rgb none{0xe8, 0xe8, 0xe8};
+  const int ny = t.y.bin_count();
+  for (const auto& c : t.cells) {
+    const CellAgg& a = agg[std::size_t(c.x_bin * ny + c.y_bin)];
+    svg::MapCell mc;
+    mc.x_bin = c.x_bin;
+    mc.y_bin = c.y_bin;
+    mc.empty = a.runs == 0;
+    mc.few = a.runs > 0 && a.runs < std::uint64_t(min_runs);
+    std::string dom;
+    std::uint64_t best = 0;
+    for (const auto& mode : modes) {  // ties: the first in the listed order
+      auto it = a.failures.find(mode);
+      if (it != a.failures.end() && it->second > best) {
+        best = it->second;
+        dom = mode;
+      }
+    }
+    mc.fill = dom.empty() ? none : svg::outcome_colour(dom);
+    const std::uint64_t failed = a.runs - a.successes;
+    if (!mc.empty) mc.text = dom.empty() ? "none" : short_mode(dom) + "\n" + std::to_string(best) + "/" + std::to_string(failed);
+    mc.tooltip = cell_where(t, c) + "\n" +
+                 (a.runs ? std::to_string(failed) + " of " + std::to_string(a.runs) + " runs failed" +
+                               (dom.empty() ? "" : "; dominant: " + dom + " (" + std::to_string(best) + ")") +
+                               "\nfailures: " + failures_text(a, modes)
+                         : std::string("no runs"));
+    mc.data = {{"x", c.x_label}, {"y", c.y_label}, {"n", std::to_string(a.runs)}, {"mode", dom}};
+    m.cells.push_back(std::move(mc));
+  }
+  m.legend.continuous = false;
+  m.legend.title = "dominant failure";
+  for (const auto& mode : modes) m.legend.categories.push_back({mode, svg::outcome_colour(mode)});
+  m.legend.categories.push_back({"no failure", none});
+  return svg::render_map(m);
+}
+
+std::string breakdown_map(const SweepData& d, const FeasibilityTable& t, const std::vector<CellAgg>& agg,
+                          int min_runs) {
+  svg::MapSpec m = base_map(d, t, "failure-breakdown-map", "Outcome breakdown per cell (stacked, left to right)");
+  const auto modes = modes_present(d.runs);
+  const int ny = t.y.bin_count();
+  for (const auto& c : t.cells) {
+    const CellAgg& a = agg[std::size_t(c.x_bin * ny + c.y_bin)];
+    svg::MapCell mc;
+    mc.x_bin = c.x_bin;
+    mc.y_bin = c.y_bin;
+    mc.empty = a.runs == 0;
+    mc.few = a.runs > 0 && a.runs < std::uint64_t(min_runs);
+    mc.fill = svg::outcome_colour("success");
+    std::string counts = "success " + std::to_string(a.successes);
+    if (a.runs) {
+      mc.stack.push_back({double(a.successes) / double(a.runs), svg::outcome_colour("success")});
+      for (const auto& mode : modes) {
+        auto it = a.failures.find(mode);
+        if (it == a.failures.end()) continue;
+        mc.stack.push_back({double(it->second) / double(a.runs), svg::outcome_colour(mode)});
+        counts += ", " + mode + " " + std::to_string(it->second);
+      }
+    }
+    mc.tooltip = cell_where(t, c) + "\n" + (a.runs ? counts + " (of " + std::to_string(a.runs) + ")" : "no runs");
+    mc.data = {{"x", c.x_label}, {"y", c.y_label}, {"n", std::to_string(a.runs)}};
+    m.cells.push_back(std::move(mc));
+  }
+  m.legend.continuous = false;
+  m.legend.title = "outcome";
+  m.legend.categories.push_back({"success", svg::outcome_colour("success")});
+  for (const auto& mode : modes) m.legend.categories.push_back({mode, svg::outcome_colour(mode)});
+  return svg::render_map(m);
+}
+
+/// First-failure stages in chronological order (earliest failure time first).
+std::vector<std::string> stage_order(const std::vector<ReportRun>& runs) {
+  std::map<std::string, double> first;
+  for (const auto& r : runs) {
+    if (r.success) continue;
+    const std::string s = r.failure_stage.empty() ? "(none)" : r.failure_stage;
+    const double t = std::isfinite(r.failure_time_s) ? r.failure_time_s : std::numeric_limits<double>::infinity();
+    auto it = first.find(s);
+    if (it == first.end() || t < it->second) first[s] = t;
+  }
+  std::vector<std::pair<double, std::string>> v;
+  for (const auto& [s, t] : first) v.push_back({t, s});
+  std::sort(v.begin(), v.end());
+  std::vector<std::string> out;
+  for (const auto& p : v) out.push_back(p.second);
+  return out;
+}
+
+std::string stage_chart(const SweepData& d) {
+  svg::StackedChart ch;
+  ch.id = "failure-stage-chart";
+  ch.title = "Stage of the first failure, by failure mode";
+  ch.x_title = "failed runs (count)";
+  const auto modes = modes_present(d.runs);
+  for (const auto& stage : stage_order(d.runs)) {
+    svg::StackedRow row;
+    row.label = stage;
+    for (const auto& mode : modes) {
+      std::int64_t n = 0;
+      for (const auto& r : d.runs)
+        if (!r.success && r.outcome == mode && (r.failure_stage.empty() ? "(none)" : r.failure_stage) == stage) ++n;
+      row.segments.push_back({mode, n});
+    }
+    ch.rows.push_back(std::move(row));
+  }
+  for (const auto& mode : modes) ch.categories.push_back({mode, svg::outcome_colour(mode)});
+  return svg::render_stacked_chart(ch);
+}
+
+std::string stage_map(const SweepData& d, const FeasibilityTable& t, const std::vector<CellAgg>& agg, int min_runs) {
+  svg::MapSpec m = base_map(d, t, "failure-stage-map", "Most frequent first-failure stage per cell");
+  const auto order = stage_order(d.runs);
+  const svg::Rgb none{0xe8, 0xe8, 0xe8};
+  auto colour_of = [&](const std::string& s) {
+    for (std::size_t i = 0; i < order.size(); ++i)
+      if (order[i] == s) return svg::viridis(order.size() == 1 ? 0.5 : double(i) / double(order.size() - 1));
+    return none;
+  };
+  const int ny = t.y.bin_count();
+  for (const auto& c : t.cells) {
+    const CellAgg& a = agg[std::size_t(c.x_bin * ny + c.y_bin)];
+    svg::MapCell mc;
+    mc.x_bin = c.x_bin;
+    mc.y_bin = c.y_bin;
+    mc.empty = a.runs == 0;
+    mc.few = a.runs > 0 && a.runs < std::uint64_t(min_runs);
+    std::string best;
+    std::uint64_t bn = 0;
+    for (const auto& s : order) {
+      auto it = a.stages.find(s);
+      if (it != a.stages.end() && it->second > bn) {
+        bn = it->second;
+        best = s;
+      }
+    }
+    mc.fill = best.empty() ? none : colour_of(best);
+    if (!mc.empty) mc.text = best.empty() ? "none" : best;
+    std::string all;
+    for (const auto& s : order) {
+      auto it = a.stages.find(s);
+      if (it != a.stages.end()) all += (all.empty() ? "" : ", ") + s + " " + std::to_string(it->second);
+    }
+    mc.tooltip = cell_where(t, c) + "\n" + (a.runs ? "first failures: " + (all.empty() ? "none" : all) : "no runs");
+    mc.data = {{"x", c.x_label}, {"y", c.y_label}, {"stage", best}};
+    m.cells.push_back(std::move(mc));
+  }
+  m.legend.continuous = false;
+  m.legend.title = "stage (early → late)";
+  for (const auto& s : order) m.legend.categories.push_back({s, colour_of(s)});
+  m.legend.categories.push_back({"no failure", none});
+  return svg::render_map(m);
+}
+
+/// A cost map: the maximum over the successful runs of each cell.
+std::string cost_map(const SweepData& d, const FeasibilityTable& t, const std::vector<CellAgg>& agg, int min_runs,
+                     const std::string& id, const std::string& title, const std::string& legend_title,
+                     const Stat CellAgg::*stat, int torque_class, double floor_hi, const std::string& unit_text) {
+  svg::MapSpec m = base_map(d, t, id, title);
+  const int ny = t.y.bin_count();
+  auto get = [&](const CellAgg& a) -> const Stat& { return torque_class >= 0 ? a.torque[torque_class] : a.*stat; };
+  double hi = floor_hi;
+  for (const auto& a : agg)
+    if (get(a).n) hi = std::max(hi, get(a).max);
+  if (!(hi > 0)) hi = 1;
+  for (const auto& c : t.cells) {
+    const CellAgg& a = agg[std::size_t(c.x_bin * ny + c.y_bin)];
+    const Stat& s = get(a);
+    svg::MapCell mc;
+    mc.x_bin = c.x_bin;
+    mc.y_bin = c.y_bin;
+    mc.empty = s.n == 0;
+    mc.few = !mc.empty && a.runs < std::uint64_t(min_runs);
+    mc.fill = svg::viridis(mc.empty ? 0 : s.max / hi);
+    if (!mc.empty) mc.text = fmt("%.3g", s.max);
+    mc.tooltip = cell_where(t, c) + "\n" +
+                 (mc.empty ? std::string(a.runs ? "no successful run" : "no runs")
+                           : "max " + g4(s.max) + unit_text + ", mean " + g4(s.mean()) + unit_text + ", min " +
+                                 g4(s.min) + unit_text + " over " + std::to_string(s.n) + " successful run" +
+                                 (s.n == 1 ? "" : "s"));
+    mc.data = {{"x", c.x_label}, {"y", c.y_label}, {"max", mc.empty ? "" : format_double(s.max)},
+               {"n-success", std::to_string(s.n)}};
+    m.cells.push_back(std::move(mc));
+  }
+  m.legend.title = legend_title;
+  m.legend.lo = 0;
+  m.legend.hi = hi;
+  m.legend.scale = &svg::viridis;
+  if (floor_hi == 1) m.legend.marks = {1.0};
+  m.target_width_px = 300;
+  m.target_height_px = 230;
+  return svg::render_map(m);
+}
+
+std::string one_parameter_chart(const SweepData& d, const std::string& key) {
+  const AxisBinning b = binning_for(d.spec, key);
+  const std::size_t ix = varied_index(d, b.key);
+  std::vector<std::uint64_t> n(std::size_t(b.bin_count()), 0), k(std::size_t(b.bin_count()), 0);
+  for (const auto& r : d.runs) {
+    const int bin = b.bin_of(r.params[ix]);
+    if (bin < 0) continue;
+    ++n[std::size_t(bin)];
+    if (r.success) ++k[std::size_t(bin)];
+  }
+  svg::IntervalChart ch;
+  ch.id = "one-param-" + runner::param_column(b.key).substr(2);
+  ch.title = "Success rate against " + b.key + " with 95 % Wilson intervals";
+  ch.x_title = axis_title(b.key, unit_of(d, b.key));
+  ch.y_title = "success rate";
+  for (int i = 0; i < b.bin_count(); ++i) {
+    svg::IntervalPoint p;
+    p.label = b.label(i);
+    const auto ci = wilson_interval(k[std::size_t(i)], n[std::size_t(i)]);
+    p.lo = ci.lo;
+    p.hi = ci.hi;
+    if (n[std::size_t(i)]) p.value = double(k[std::size_t(i)]) / double(n[std::size_t(i)]);
+    p.tooltip = b.key + " = " + p.label + "\n" +
+                (p.value ? "success " + std::to_string(k[std::size_t(i)]) + " of " + std::to_string(n[std::size_t(i)]) +
+                               " = " + pct(*p.value) + "\n95 % Wilson interval [" + pct(ci.lo) + ", " + pct(ci.hi) + "]"
+                         : std::string("no runs"));
+    p.data = {{"value", p.label}, {"n", std::to_string(n[std::size_t(i)])}, {"k", std::to_string(k[std::size_t(i)])}};
+    ch.points.push_back(std::move(p));
+  }
+  return svg::render_interval_chart(ch);
+}
+
+// ------------------------------------------------------------------ page
+
+const char* kCss = R"CSS(
+*{box-sizing:border-box}
+body{margin:0;font:14px/1.45 "DejaVu Sans","Liberation Sans",Arial,Helvetica,sans-serif;color:#111;background:#fff}
+header.top{height:44px;padding:0 16px;overflow:hidden;white-space:nowrap;display:flex;align-items:center;gap:18px;
+  background:#f3f3f3;border-bottom:1px solid #bbb}
+header.top h1{font-size:17px;margin:0}
+header.top .facts{color:#333;font-size:13px}
+#map-block{margin:0;padding:8px 16px 0 16px}
+#map-block svg{display:block}
+main{padding:0 16px 32px 16px;max-width:1200px}
+h2{font-size:18px;margin:28px 0 8px 0;border-bottom:1px solid #ccc;padding-bottom:2px}
+h3{font-size:15px;margin:18px 0 6px 0}
+p.caption,p.note{margin:4px 0 10px 0;max-width:900px;color:#222}
+.row{display:flex;flex-wrap:wrap;gap:18px;align-items:flex-start}
+figure{margin:0}
+figcaption{font-size:13px;margin:2px 0 0 0}
+svg text{font-family:"DejaVu Sans","Liberation Sans",Arial,Helvetica,sans-serif}
+svg .tick{font-size:11px;fill:#222}
+svg .axis-title{font-size:13px;fill:#000}
+svg .legend-title{font-size:12px;font-weight:bold;fill:#000}
+svg .cell-text{font-size:10px;fill:#000}
+svg .cell-text.on-dark{fill:#fff}
+svg rect.cell:hover{stroke:#000;stroke-width:2}
+table.facts{border-collapse:collapse;font-size:13px}
+table.facts td,table.facts th{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top}
+table.facts th{background:#f3f3f3}
+table.facts td.num{text-align:right;font-variant-numeric:tabular-nums}
+pre{background:#f6f6f6;border:1px solid #ddd;padding:8px;overflow:auto;font-size:12px;max-width:1000px}
+code{font-size:12px}
+.warn{color:#7a3d00}
+@media print{header.top{background:none} svg rect.cell:hover{stroke:none}}
+)CSS";
+
+std::string page_head(const std::string& title) {
+  return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+         "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+         "<meta name=\"generator\" content=\"hexclimb report\">\n<title>" +
+         esc(title) + "</title>\n<style>" + kCss + "</style>\n</head>\n<body>\n";
+}
+
+std::string kv_row(const std::string& k, const std::string& v_html) {
+  return "<tr><th>" + esc(k) + "</th><td>" + v_html + "</td></tr>\n";
+}
+
+std::uint64_t count_success(const std::vector<ReportRun>& runs) {
+  std::uint64_t k = 0;
+  for (const auto& r : runs) k += r.success ? 1 : 0;
+  return k;
+}
+
+std::string sweep_facts_table(const SweepData& d) {
+  const auto& s = d.sweep;
+  const std::uint64_t n = d.runs.size(), k = count_success(d.runs);
+  const auto ci = wilson_interval(k, n);
+  double wall_sum = 0;
+  for (const auto& r : d.runs) wall_sum += std::isfinite(r.wall_time_s) ? r.wall_time_s : 0;
+  const double elapsed = parse_utc(s.finished_at) - parse_utc(s.created_at);
+  std::map<std::string, std::uint64_t> fails;
+  for (const auto& r : d.runs)
+    if (!r.success) ++fails[r.outcome];
+  std::string fail_text;
+  for (const auto& m : modes_present(d.runs))
+    fail_text += (fail_text.empty() ? "" : ", ") + m + " " + std::to_string(fails[m]);
+  std::string varied;
+  for (const auto& key : d.varied) varied += (varied.empty() ? "" : ", ") + axis_title(key, unit_of(d, key));
+  std::ostringstream o;
+  o << "<table class=\"facts\">\n";
+  o << kv_row("sweep", esc(s.name) + " (id " + std::to_string(s.id) + ")" +
+                           (s.finished_at.empty() ? " <span class=\"warn\">— not finished (running or interrupted)</span>" : ""));
+  o << kv_row("database", "<code>" + esc(d.db_path) + "</code>");
+  o << kv_row("scenario", "<code>" + esc(s.scenario) + "</code> (sha1 " + esc(s.scenario_hash.substr(0, 12)) + ")");
+  o << kv_row("varied", esc(varied));
+  o << kv_row("runs", "<span id=\"summary-runs\">" + std::to_string(n) + "</span> counted of " +
+                          std::to_string(s.total_runs) + " planned (stored: " + std::to_string(d.stored_done) +
+                          " done, " + std::to_string(d.stored_error) + " error, " + std::to_string(d.stored_aborted) +
+                          " aborted; aborted runs never count)");
+  o << kv_row("success rate", "<span id=\"summary-rate\" data-k=\"" + std::to_string(k) + "\" data-n=\"" +
+                                  std::to_string(n) + "\">" + std::to_string(k) + " / " + std::to_string(n) + " = " +
+                                  (n ? pct(double(k) / double(n)) : std::string("–")) + "</span>, 95 % Wilson interval [" +
+                                  pct(ci.lo) + ", " + pct(ci.hi) + "]");
+  o << kv_row("failures", esc(fail_text.empty() ? "none" : fail_text));
+  o << kv_row("wall time", duration_text(wall_sum) + " summed over runs; " + duration_text(elapsed) +
+                               " from creation to finish, " + std::to_string(s.threads) + " thread" +
+                               (s.threads == 1 ? "" : "s"));
+  o << kv_row("created / finished", esc(s.created_at) + " / " + esc(s.finished_at.empty() ? "–" : s.finished_at));
+  o << kv_row("git commit", "<code>" + esc(s.git_commit) + "</code>" +
+                                (s.git_dirty ? " <span class=\"warn\">(dirty working tree)</span>" : ""));
+  o << kv_row("code version", "<code>" + esc(s.code_version) + "</code>");
+  o << kv_row("hexclimb version", esc(s.hexclimb_version));
+  o << kv_row("compiler / flags", esc(s.compiler) + " / <code>" + esc(s.flags) + "</code>");
+  o << kv_row("host", esc(s.host));
+  o << kv_row("sweep seed / replicates", std::to_string(d.spec.seed) + " / " + std::to_string(d.spec.replicates));
+  o << kv_row("sampler", esc(runner::to_string(d.spec.sampler)) +
+                             (d.spec.sampler == runner::SamplerKind::None ? "" : ", " + std::to_string(d.spec.sample_count) + " samples"));
+  o << "</table>\n";
+  return o.str();
+}
+
+std::string reproduce_section(const SweepData& d) {
+  const auto& s = d.sweep;
+  std::ostringstream o;
+  o << "<h2 id=\"reproduce\">Reproduce</h2>\n";
+  o << "<p class=\"note\">Check out commit <code>" << esc(s.git_commit) << "</code>, build, then:</p>\n<pre>"
+    << esc("hexclimb sweep " + s.sweep_path + " --db " + d.db_path + " -j " + std::to_string(s.threads) + "\n" +
+           "hexclimb verify --db " + d.db_path + " --sweep " + std::to_string(s.id) + " --sample 20\n" +
+           "hexclimb report --db " + d.db_path + " --sweep " + s.name)
+    << "</pre>\n";
+  o << "<h3>Sweep file <code>" << esc(s.sweep_path) << "</code> (sha1 " << esc(s.sweep_hash.substr(0, 12))
+    << ")</h3>\n<pre id=\"sweep-file\">" << esc(s.sweep_text) << "</pre>\n";
+  if (!d.executions.empty()) {
+    o << "<h3>Executions</h3>\n<table class=\"facts\" id=\"executions\"><tr><th>started</th><th>finished</th><th>host</th>"
+         "<th>threads</th><th>shard</th><th>max runs</th><th>completed</th><th>outcome</th><th>command</th></tr>\n";
+    for (const auto& e : d.executions) {
+      o << "<tr>";
+      for (std::size_t i = 0; i < e.size(); ++i)
+        o << "<td" << (i == 3 || i == 5 || i == 6 ? " class=\"num\"" : "") << ">" << (i == 8 ? "<code>" : "")
+          << esc(e[i]) << (i == 8 ? "</code>" : "") << "</td>";
+      o << "</tr>\n";
+    }
+    o << "</table>\n";
+  }
+  return o.str();
+}
+
+std::string method_notes(const SweepData& d, const std::optional<FeasibilityTable>& t, int min_runs) {
+  std::ostringstream o;
+  o << "<h2 id=\"notes\">How to read this page</h2>\n<ul>\n";
+  o << "<li>Counted runs: status <code>done</code> (a physics outcome) or <code>error</code> (the run threw; "
+       "counted as a failure with mode <em>error</em>). Runs stopped by the wall-clock guard (<code>aborted</code>) "
+       "are never counted.</li>\n";
+  o << "<li>Cells: the binning of <code>hexclimb query --feasibility</code> (analysis/feasibility.hpp): one cell per grid "
+       "value; a sampled range (random, LHS, Sobol) is cut into its declared number of equal-width bins (equal in "
+       "log for <code>scale = \"log\"</code>), labelled [lo, hi).</li>\n";
+  o << "<li>Intervals: 95 % Wilson score intervals. Hatched cells hold fewer than " << min_runs
+    << " runs (<code>--min-runs</code>); a crossed white cell holds none.</li>\n";
+  o << "<li>The dashed black line is the 50 % contour of the success rate, drawn by marching squares between cell "
+       "centres (cells without runs are left out).</li>\n";
+  o << "<li>Colours: viridis (sampled at 9 fixed stops) for quantities — monotonic in lightness, so it prints in "
+       "grey, and readable with colour-vision deficiencies; the Okabe–Ito palette for outcomes, with the mode "
+       "written in the cell. Hover a cell for its exact numbers.</li>\n";
+  o << "<li>Costs are the maximum over the <em>successful</em> runs of a cell (what a feasible run needed); the "
+       "tooltip also gives mean and minimum. Torque: peak |M| / T<sub>n</sub> per joint class over the six legs "
+       "(table <code>torque_peaks</code>, joint = 3(leg−1)+k).</li>\n";
+  o << "<li>Units: " << esc(d.units_source) << ".</li>\n";
+  if (t && (!t->x.exact || !t->y.exact))
+    o << "<li>This sweep samples a continuous range: its runs are binned as listed above.</li>\n";
+  o << "</ul>\n";
+  return o.str();
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ public
+
+std::string known_unit(const std::string& key) {
+  // Keys of the parameter set (core/sim/params.hpp) whose unit the report needs when
+  // it cannot load the scenario; `hexclimb params SCENARIO.toml` lists the full set.
+  static const std::vector<std::pair<std::string, std::string>> exact{
+      {"contact.friction", "-"},      {"contact.stiffness", "N/m"},  {"contact.damping", "N*s/m^2"},
+      {"walk.distance", "m"},         {"walk.step_length", "m"},     {"walk.step_height", "m"},
+      {"walk.stage_time", "s"},       {"walk.body_height", "m"},     {"walk.foot_span", "m"},
+      {"walk.settle_time", "s"},      {"walk.hold_time", "s"},       {"sim.dt_s", "s"},
+      {"perturb.noise.rate_rads", "rad/s"}, {"perturb.drive.factor", "-"}, {"perturb.drive.joint", "-"}};
+  for (const auto& [k, u] : exact)
+    if (k == key) return u;
+  auto ends = [&](const std::string& suf) {
+    return key.size() >= suf.size() && key.compare(key.size() - suf.size(), suf.size(), suf) == 0;
+  };
+  if (key.find("friction") != std::string::npos || key.find("ratio") != std::string::npos) return "-";
+  if (ends(".kp")) return "N*m/rad";
+  if (ends(".kd") || ends(".c_e")) return "N*m*s/rad";
+  if (ends(".u_max")) return "N*m";
+  if (ends("_mass")) return "kg";
+  if (ends("_m") || ends("_radius") || ends("height") || ends("width")) return "m";
+  if (ends("_s") || ends("_time")) return "s";
+  if (ends("_deg")) return "deg";
+  if (ends("_rad")) return "rad";
+  if (ends("_n")) return "N";
+  if (ends("_mps")) return "m/s";
+  return "";
+}
+
+std::string axis_title(const std::string& key, const std::string& unit) {
+  if (unit == "-") return key + " [–]";
+  if (unit.empty()) return key;
+  std::string u;
+  for (char c : unit) u += c == '*' ? std::string("·") : std::string(1, c);
+  return key + " [" + u + "]";
+}
+
+std::optional<std::pair<std::string, std::string>> default_axes(const std::vector<std::string>& varied) {
+  if (varied.size() < 2) return std::nullopt;
+  std::string ratio, friction;
+  for (const auto& k : varied) {
+    if (ratio.empty() && k.find("height_ratio") != std::string::npos) ratio = k;
+    if (friction.empty() && k.find("friction") != std::string::npos) friction = k;
+  }
+  if (!ratio.empty() && !friction.empty()) return std::make_pair(ratio, friction);
+  return std::make_pair(varied[0], varied[1]);
+}
+
+runner::SweepRow select_sweep(runner::Db& db, const std::string& selector) {
+  const auto sweeps = runner::load_sweeps(db);
+  if (sweeps.empty()) throw InputError(db.path() + ": the database holds no sweep (run `hexclimb sweep` into it first)");
+  if (selector.empty()) return sweeps.back();
+  const bool numeric = std::all_of(selector.begin(), selector.end(), [](char c) { return c >= '0' && c <= '9'; });
+  if (numeric)
+    for (const auto& s : sweeps)
+      if (std::to_string(s.id) == selector) return s;
+  if (auto s = runner::latest_sweep_named(db, selector)) return *s;
+  std::string have;
+  for (const auto& s : sweeps) have += (have.empty() ? "" : ", ") + s.name + " (id " + std::to_string(s.id) + ")";
+  throw InputError(db.path() + ": no sweep named or numbered '" + selector + "' (sweeps: " + have + ")");
+}
+
+SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
+  SweepData d;
+  d.db_path = db.path();
+  d.sweep = sweep;
+  d.spec = runner::parse_sweep_text(sweep.sweep_text, "sweep '" + sweep.name + "' in " + db.path());
+  d.varied = d.spec.varied_keys();
+
+  // Units: ask the scenario's own parameter set; fall back to the known-unit table.
+  try {
+    fs::path scen = sweep.scenario;
+    if (scen.is_relative()) scen = fs::path(sweep.base_dir) / scen;
+    const auto rows = list_params(scen.string(), {});
+    for (const auto& key : d.varied)
+      for (const auto& r : rows)
+        if (r.key == key) d.units[key] = r.unit;
+    d.units_source = "from the parameter set of the scenario " + scen.lexically_normal().string() + " (as `hexclimb params` lists them)";
+  } catch (const std::exception& e) {
+    d.units_source = "from the report's table of known keys (the scenario could not be loaded: " + std::string(e.what()) + ")";
+  }
+  for (const auto& key : d.varied)
+    if (!d.units.count(key)) d.units[key] = known_unit(key);
+
+  for (const auto& row : db.rows("SELECT r.status, count(*) FROM runs r JOIN sweep_runs m ON m.key = r.key "
+                                 "WHERE m.sweep = ?1 GROUP BY r.status",
+                                 {sweep.id})) {
+    const std::string st = as_text(row[0]);
+    const std::int64_t n = std::get<std::int64_t>(row[1]);
+    if (st == "done") d.stored_done = n;
+    else if (st == "error") d.stored_error = n;
+    else if (st == "aborted") d.stored_aborted = n;
+  }
+
+  const auto cols = runner::run_columns(db);
+  auto has = [&](const std::string& c) { return std::find(cols.begin(), cols.end(), c) != cols.end(); };
+  d.has_slip = has("slip_total_m");
+  d.has_saturation = has("saturation_s_total");
+  std::string sel = "SELECT r.key, r.status, r.success, r.failure_mode, r.failure_stage, r.failure_time_s, r.wall_time_s, " +
+                    std::string(d.has_slip ? "r.slip_total_m" : "NULL") + ", " +
+                    (d.has_saturation ? "r.saturation_s_total" : "NULL");
+  for (const auto& key : d.varied) {
+    const std::string c = runner::param_column(key);
+    if (!has(c))
+      throw InputError(db.path() + ": sweep '" + sweep.name + "' varies '" + key + "' but table runs has no column " + c);
+    sel += ", r.\"" + c + "\"";
+  }
+  sel += " FROM runs r JOIN sweep_runs m ON m.key = r.key WHERE m.sweep = ?1 AND r.status IN ('done', 'error') "
+         "ORDER BY m.run_index";
+  std::map<std::string, std::size_t> index;
+  for (const auto& row : db.rows(sel, {sweep.id})) {
+    ReportRun r;
+    r.key = as_text(row[0]);
+    const std::string status = as_text(row[1]);
+    r.success = status == "done" && as_real(row[2], 0) == 1;  // as feasibility(): success = 1
+    r.outcome = r.success ? "success" : status == "error" ? "error" : as_text(row[3]);
+    if (r.outcome.empty()) r.outcome = "unknown";
+    r.failure_stage = r.success ? "" : as_text(row[4]);
+    r.failure_time_s = as_real(row[5]);
+    r.wall_time_s = as_real(row[6]);
+    r.slip_total_m = as_real(row[7]);
+    r.saturation_s = as_real(row[8]);
+    for (std::size_t i = 0; i < d.varied.size(); ++i) r.params.push_back(row[9 + i]);
+    for (double& t : r.torque_peak_norm) t = std::numeric_limits<double>::quiet_NaN();
+    index[r.key] = d.runs.size();
+    d.runs.push_back(std::move(r));
+  }
+  if (d.runs.empty())
+    throw InputError(db.path() + ": sweep '" + sweep.name + "' (id " + std::to_string(sweep.id) +
+                     ") has no finished run yet (0 of " + std::to_string(sweep.total_runs) +
+                     " planned runs with status done or error): nothing to report");
+
+  // Torque peaks per joint class, and saturation when runs has no total column.
+  std::vector<double> sat_sum(d.runs.size(), 0.0);
+  for (const auto& row : db.rows("SELECT t.key, t.joint % 3, max(t.peak_norm), sum(t.saturation_s) FROM torque_peaks t "
+                                 "JOIN sweep_runs m ON m.key = t.key WHERE m.sweep = ?1 GROUP BY t.key, t.joint % 3",
+                                 {sweep.id})) {
+    auto it = index.find(as_text(row[0]));
+    if (it == index.end()) continue;
+    const auto cls = std::get<std::int64_t>(row[1]);
+    if (cls < 0 || cls > 2) continue;
+    d.runs[it->second].torque_peak_norm[cls] = as_real(row[2]);
+    sat_sum[it->second] += as_real(row[3], 0);
+    d.has_torque = true;
+  }
+  if (!d.has_saturation && d.has_torque) {
+    for (std::size_t i = 0; i < d.runs.size(); ++i) d.runs[i].saturation_s = sat_sum[i];
+    d.has_saturation = true;
+  }
+
+  for (const auto& row : db.rows("SELECT started_at, finished_at, host, threads, shard, max_runs, completed, outcome, "
+                                 "command FROM executions WHERE sweep = ?1 ORDER BY id",
+                                 {sweep.id})) {
+    std::vector<std::string> e;
+    for (const auto& v : row) e.push_back(as_text(v));
+    d.executions.push_back(std::move(e));
+  }
+  return d;
+}
+
+std::string render_report_html(const ReportInput& in) {
+  const SweepData& d = in.data;
+  const std::uint64_t n = d.runs.size(), k = count_success(d.runs);
+  std::ostringstream o;
+  o << page_head("hexclimb report — " + d.sweep.name);
+  o << "<header class=\"top\"><h1>Feasibility report — sweep " << esc(d.sweep.name) << "</h1><span class=\"facts\">"
+    << n << " runs, " << (n ? pct(double(k) / double(n)) : std::string("–")) << " success · "
+    << esc(d.sweep.scenario) << " · " << esc(d.sweep.git_commit.substr(0, 12)) << "</span></header>\n";
+
+  std::optional<std::vector<CellAgg>> agg;
+  if (in.table) agg = aggregate(d, *in.table);
+
+  o << "<section id=\"map-block\" data-page-left=\"" << kPagePadPx << "\" data-page-top=\""
+    << kHeaderHeightPx + kMapTopGapPx << "\">\n";
+  if (in.table) {
+    const auto& t = *in.table;
+    o << feasibility_map(d, t, *agg, in.min_runs, "feasibility-map") << "\n";
+    o << "<p class=\"caption\"><strong>Feasibility map.</strong> Success rate per cell over <code>" << esc(t.x.key)
+      << "</code> and <code>" << esc(t.y.key) << "</code>: percentage and successes/runs in each cell, hatched when "
+      << "fewer than " << in.min_runs << " runs, dashed line at 50 %. Same cells and numbers as <code>hexclimb query --db "
+      << esc(d.db_path) << " --feasibility " << esc(t.x.key) << " " << esc(t.y.key) << " --sweep " << d.sweep.id
+      << "</code>.</p>\n";
+  } else {
+    o << "<p class=\"note\" id=\"no-map\">This sweep varies a single parameter (" << esc(d.varied.empty() ? "none" : d.varied[0])
+      << "): no two-parameter map; see the one-parameter view below.</p>\n";
+  }
+  o << "</section>\n<main>\n";
+
+  o << "<h2 id=\"summary\">Summary</h2>\n" << sweep_facts_table(d);
+
+  if (in.table) {
+    const auto& t = *in.table;
+    o << "<h2 id=\"why\">Why it fails</h2>\n<div class=\"row\">\n<figure>" << dominant_mode_map(d, t, *agg, in.min_runs)
+      << "<figcaption>Dominant failure mode per cell (most frequent among the failed runs).</figcaption></figure>\n"
+      << "<figure>" << breakdown_map(d, t, *agg, in.min_runs)
+      << "<figcaption>Stacked breakdown per cell: the cell's width split by outcome, success first.</figcaption>"
+         "</figure>\n</div>\n";
+    o << "<div class=\"row\">\n<figure>" << stage_map(d, t, *agg, in.min_runs)
+      << "<figcaption>Most frequent stage of the first failure per cell.</figcaption></figure>\n";
+  } else {
+    o << "<h2 id=\"why\">Why it fails</h2>\n<div class=\"row\">\n";
+  }
+  o << "<figure>" << stage_chart(d)
+    << "<figcaption>Stage in which the first failure happened (all failed runs), stages in order of their earliest "
+       "failure time.</figcaption></figure>\n</div>\n";
+
+  if (in.table) {
+    const auto& t = *in.table;
+    o << "<h2 id=\"costs\">What it costs</h2>\n<p class=\"note\">Maximum over the successful runs of each cell; "
+         "crossed cells have no successful run.</p>\n";
+    if (d.has_torque) {
+      o << "<div class=\"row\">\n";
+      const char* names[3] = {"alpha", "beta", "gamma"};
+      const char* greek[3] = {"α", "β", "γ"};
+      for (int c = 0; c < 3; ++c)
+        o << "<figure>"
+          << cost_map(d, t, *agg, in.min_runs, std::string("torque-") + names[c] + "-map",
+                      std::string("Peak normalised torque, ") + greek[c] + " joints",
+                      std::string("|M|/Tn ") + greek[c], nullptr, c, 1.0, "")
+          << "<figcaption>Peak |M| / T<sub>n</sub> of the " << greek[c] << " joints.</figcaption></figure>\n";
+      o << "</div>\n";
+    } else {
+      o << "<p class=\"note\">The database holds no torque peaks for this sweep.</p>\n";
+    }
+    o << "<div class=\"row\">\n";
+    if (d.has_slip)
+      o << "<figure>"
+        << cost_map(d, t, *agg, in.min_runs, "slip-map", "Total slip distance", "slip [m]", &CellAgg::slip, -1, 0, " m")
+        << "<figcaption>Total slip distance of the feet (m).</figcaption></figure>\n";
+    if (d.has_saturation)
+      o << "<figure>"
+        << cost_map(d, t, *agg, in.min_runs, "saturation-map", "Time at saturation", "saturation [s]",
+                    &CellAgg::saturation, -1, 0, " s")
+        << "<figcaption>Time at drive saturation, summed over the joints (s).</figcaption></figure>\n";
+    o << "</div>\n";
+  }
+
+  o << "<h2 id=\"one-parameter\">One parameter at a time</h2>\n<p class=\"note\">Success rate against each varied "
+       "parameter over all other values, with 95 % Wilson intervals.</p>\n<div class=\"row\">\n";
+  for (const auto& key : d.varied) o << "<figure>" << one_parameter_chart(d, key) << "</figure>\n";
+  o << "</div>\n";
+
+  o << reproduce_section(d);
+  o << method_notes(d, in.table, in.min_runs);
+  o << "<p class=\"note\">Generated " << esc(in.generated_at) << " by " << esc(in.generator) << ".</p>\n";
+  o << "</main>\n</body>\n</html>\n";
+  return o.str();
+}
+
+std::string render_compare_html(const CompareInput& in) {
+  const auto &ta = in.ta, &tb = in.tb;
+  if (ta.x.key != tb.x.key || ta.y.key != tb.y.key)
+    throw InputError("report --compare: the sweeps are binned over different keys (" + ta.x.key + " × " + ta.y.key +
+                     " vs " + tb.x.key + " × " + tb.y.key + ")");
+  if (bin_labels(ta.x) != bin_labels(tb.x) || bin_labels(ta.y) != bin_labels(tb.y))
+    throw InputError("report --compare: sweep '" + in.a.sweep.name + "' and sweep '" + in.b.sweep.name +
+                     "' have different cells over " + ta.x.key + " × " + ta.y.key +
+                     " (their grid values or sampled ranges and bins differ)");
+  const auto agg_a = aggregate(in.a, ta), agg_b = aggregate(in.b, tb);
+  std::ostringstream o;
+  const std::string name = in.a.sweep.name + " vs " + in.b.sweep.name;
+  o << page_head("hexclimb comparison — " + name);
+  o << "<header class=\"top\"><h1>Comparison — B − A: " << esc(name) << "</h1><span class=\"facts\">A: "
+    << esc(in.a.db_path) << " · B: " << esc(in.b.db_path) << "</span></header>\n";
+  svg::MapSpec m = base_map(in.a, ta, "difference-map", "Difference of success rates B − A per cell");
+  for (std::size_t i = 0; i < ta.cells.size(); ++i) {
+    const auto &ca = ta.cells[i], &cb = tb.cells[i];
+    svg::MapCell mc;
+    mc.x_bin = ca.x_bin;
+    mc.y_bin = ca.y_bin;
+    mc.empty = ca.runs == 0 || cb.runs == 0;
+    mc.few = !mc.empty && (ca.runs < std::uint64_t(in.min_runs) || cb.runs < std::uint64_t(in.min_runs));
+    const double diff = cb.success_rate - ca.success_rate;
+    // Intervals that do not overlap: the difference is unlikely to be chance.
+    const bool clear = !mc.empty && (cb.ci95.lo > ca.ci95.hi || ca.ci95.lo > cb.ci95.hi);
+    mc.fill = svg::diverging(mc.empty ? 0 : diff);
+    if (!mc.empty) mc.text = fmt("%+.0f", 100 * diff) + (clear ? " *" : "");
+    auto side = [](const char* nm, const FeasibilityCell& c) {
+      return std::string(nm) + ": " +
+             (c.runs ? std::to_string(c.successes) + "/" + std::to_string(c.runs) + " = " + pct(c.success_rate) +
+                           " [" + pct(c.ci95.lo) + ", " + pct(c.ci95.hi) + "]"
+                     : std::string("no runs"));
+    };
+    mc.tooltip = cell_where(ta, ca) + "\n" + side("A", ca) + "\n" + side("B", cb) +
+                 (mc.empty ? "" : "\nB − A = " + fmt("%+.1f", 100 * diff) + " percentage points" +
+                                      (clear ? " (95 % intervals do not overlap)" : ""));
+    mc.data = {{"x", ca.x_label},
+               {"y", ca.y_label},
+               {"n-a", std::to_string(ca.runs)},
+               {"n-b", std::to_string(cb.runs)},
+               {"rate-a", ca.runs ? format_double(ca.success_rate) : ""},
+               {"rate-b", cb.runs ? format_double(cb.success_rate) : ""},
+               {"diff", mc.empty ? "" : format_double(diff)},
+               {"clear", clear ? "1" : "0"}};
+    m.cells.push_back(std::move(mc));
+  }
+  m.legend.title = "B − A";
+  m.legend.lo = -1;
+  m.legend.hi = 1;
+  m.legend.tick_format = "%+.0f";
+  m.legend.tick_scale = 100;
+  m.legend.tick_suffix = " pp";
+  m.legend.scale = &svg::diverging;
+  m.legend.diverging = true;
+  m.legend.marks = {0};
+  o << "<section id=\"map-block\" data-page-left=\"" << kPagePadPx << "\" data-page-top=\""
+    << kHeaderHeightPx + kMapTopGapPx << "\">\n"
+    << svg::render_map(m)
+    << "<p class=\"caption\"><strong>Difference map.</strong> Success rate of B minus that of A per cell, in "
+       "percentage points (purple: B better, orange: A better); * marks cells whose 95 % Wilson intervals do not "
+       "overlap. Crossed cells lack runs in A or B; hatched cells have fewer than "
+    << in.min_runs << " runs in A or B.</p>\n</section>\n<main>\n";
+  o << "<h2>A and B</h2>\n<div class=\"row\">\n<figure>" << feasibility_map(in.a, ta, agg_a, in.min_runs, "feasibility-map-a")
+    << "<figcaption>A: sweep " << esc(in.a.sweep.name) << " in <code>" << esc(in.a.db_path)
+    << "</code></figcaption></figure>\n<figure>" << feasibility_map(in.b, tb, agg_b, in.min_runs, "feasibility-map-b")
+    << "<figcaption>B: sweep " << esc(in.b.sweep.name) << " in <code>" << esc(in.b.db_path)
+    << "</code></figcaption></figure>\n</div>\n";
+  o << "<h2>Summary of A</h2>\n" << sweep_facts_table(in.a) << "<h2>Summary of B</h2>\n" << sweep_facts_table(in.b);
+  o << "<h3>Sweep file of A</h3><pre>" << esc(in.a.sweep.sweep_text) << "</pre>\n";
+  o << "<h3>Sweep file of B</h3><pre>" << esc(in.b.sweep.sweep_text) << "</pre>\n";
+  o << "<p class=\"note\">Generated " << esc(in.generated_at) << " by " << esc(in.generator) << ".</p>\n";
+  o << "</main>\n</body>\n</html>\n";
+  return o.str();
+}
+
+namespace {
+
+std::string generator_text() {
+  const runner::CodeVersion v = runner::this_code_version();
+  return "hexclimb report " + v.hexclimb_version + " (code version " + v.id() + ")";
+}
+
+void write_file(const fs::path& dir, const std::string& html, fs::path* out) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir.string() + ": cannot create the output directory (" + ec.message() + ")");
+  const fs::path file = dir / "index.html", tmp = dir / "index.html.tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw InputError(tmp.string() + ": cannot write the report");
+    f << html;
+    if (!f) throw InputError(tmp.string() + ": write failed");
+  }
+  fs::rename(tmp, file, ec);
+  if (ec) throw InputError(file.string() + ": cannot write the report (" + ec.message() + ")");
+  *out = file;
+}
+
+FeasibilityTable table_for(runner::Db& db, const SweepData& d, const std::string& x, const std::string& y) {
+  if (x == y) throw InputError("report: --x and --y are the same key '" + x + "'");
+  return feasibility(db, d.sweep.id, x, y);
+}
+
+std::pair<std::string, std::string> axes_for(const SweepData& d, const std::string& x, const std::string& y) {
+  if (x.empty() != y.empty()) throw InputError("report: give both --x and --y, or neither");
+  if (!x.empty()) return {x, y};
+  auto def = default_axes(d.varied);
+  if (!def) return {"", ""};
+  return *def;
+}
+
+}  // namespace
+
+fs::path write_report(const ReportOptions& opt) {
+  if (opt.min_runs < 1) throw InputError("report: --min-runs must be at least 1 (got " + std::to_string(opt.min_runs) + ")");
+  runner::Db db = runner::open_store_read_only(opt.db_path);
+  const runner::SweepRow sweep = select_sweep(db, opt.sweep);
+  ReportInput in;
+  in.data = load_sweep_data(db, sweep);
+  const auto [x, y] = axes_for(in.data, opt.x_key, opt.y_key);
+  if (!x.empty()) in.table = table_for(db, in.data, x, y);
+  in.min_runs = opt.min_runs;
+  in.generated_at = runner::utc_now();
+  in.generator = generator_text();
+  const fs::path dir = opt.out_dir.empty() ? fs::path("results") / sweep.name / "report" : fs::path(opt.out_dir);
+  fs::path out;
+  write_file(dir, render_report_html(in), &out);
+  return out;
+}
+
+fs::path write_compare(const CompareOptions& opt) {
+  if (opt.min_runs < 1) throw InputError("report: --min-runs must be at least 1 (got " + std::to_string(opt.min_runs) + ")");
+  runner::Db da = runner::open_store_read_only(opt.db_a);
+  runner::Db db = runner::open_store_read_only(opt.db_b);
+  CompareInput in;
+  in.a = load_sweep_data(da, select_sweep(da, opt.sweep_a));
+  in.b = load_sweep_data(db, select_sweep(db, opt.sweep_b));
+  if (opt.db_a == opt.db_b && in.a.sweep.id == in.b.sweep.id)
+    throw InputError("report --compare: A and B are the same sweep '" + in.a.sweep.name + "' of " + opt.db_a +
+                     " (choose two with --sweep and --sweep-b)");
+  const auto [x, y] = axes_for(in.a, opt.x_key, opt.y_key);
+  if (x.empty())
+    throw InputError("report --compare: sweep '" + in.a.sweep.name + "' varies fewer than two keys; nothing to map");
+  in.ta = table_for(da, in.a, x, y);
+  in.tb = table_for(db, in.b, x, y);
+  in.min_runs = opt.min_runs;
+  in.generated_at = runner::utc_now();
+  in.generator = generator_text();
+  const std::string html = render_compare_html(in);
+  const fs::path dir = opt.out_dir.empty()
+                           ? fs::path("results") / ("compare_" + in.a.sweep.name + "_vs_" + in.b.sweep.name) / "report"
+                           : fs::path(opt.out_dir);
+  fs::path out;
+  write_file(dir, html, &out);
+  return out;
+}
+
+}  // namespace hexclimb::analysis
