@@ -1,0 +1,431 @@
+// The report generator on small hand-made result databases (runner schema, made
+// with the runner's own store functions): cells and counts equal feasibility(),
+// failure and cost maps, continuous samplers, comparison, and bad input.
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "analysis/feasibility.hpp"
+#include "analysis/report.hpp"
+#include "experiments/runner/record.hpp"
+#include "experiments/runner/store.hpp"
+
+using namespace hexclimb;
+using namespace hexclimb::analysis;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct FakeRun {
+  FakeRun(double x_, double y_) : x(x_), y(y_) {}
+  double x, y;
+  std::string status = "done";  // done | error | aborted
+  bool success = true;
+  std::string mode, stage;
+  double fail_t = 0;
+  double slip_m = 0.01;
+  double torque_norm[3] = {0.2, 0.4, 0.3};
+};
+
+const char* kGridSweep = R"(name = "fx_grid"
+scenario = "no_such_dir/walk.toml"
+seed = 1
+replicates = 3
+[grid]
+"contact.friction" = [0.2, 0.5, 1.0]
+"walk.step_length" = [0.1, 0.3]
+)";
+
+const char* kSobolSweep = R"(name = "fx_sobol"
+scenario = "no_such_dir/walk.toml"
+seed = 1
+[sample]
+method = "sobol"
+count = 8
+[sample.ranges]
+"contact.friction" = { lo = 0.1, hi = 1.0, bins = 3 }
+"walk.step_length" = { lo = 0.1, hi = 0.4, bins = 2 }
+)";
+
+const char* kOneKeySweep = R"(name = "fx_one"
+scenario = "no_such_dir/walk.toml"
+seed = 1
+[grid]
+"contact.friction" = [0.2, 0.5]
+)";
+
+/// Adds a sweep and its runs to a database, as the runner would store them.
+std::int64_t add_sweep(runner::Db& db, const std::string& text, const std::vector<FakeRun>& runs,
+                       const std::string& name_override = "") {
+  const auto spec = runner::parse_sweep_text(text, "fixture");
+  runner::SweepRow row;
+  row.name = name_override.empty() ? spec.name : name_override;
+  row.sweep_path = "fixture.toml";
+  row.base_dir = ::testing::TempDir();
+  row.sweep_text = text;
+  row.sweep_hash = "0";
+  row.scenario = spec.scenario;
+  row.scenario_hash = "0";
+  row.code_version = "test";
+  row.git_commit = "0123456789abcdef";
+  row.source_hash = row.hexclimb_version = row.compiler = row.flags = row.host = "test";
+  row.threads = 1;
+  row.total_runs = std::int64_t(runs.size());
+  row.created_at = "2026-01-01T00:00:00.000Z";
+  const std::int64_t id = runner::insert_sweep(db, row);
+  runner::mark_sweep_finished(db, id, "2026-01-01T00:01:30.000Z");
+  const auto cols = runner::run_columns(db);
+  for (const std::string c : {"p_contact_friction", "p_walk_step_length", "slip_total_m", "saturation_s_total"})
+    if (std::find(cols.begin(), cols.end(), c) == cols.end()) db.exec("ALTER TABLE runs ADD COLUMN " + c + " REAL");
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const FakeRun& r = runs[i];
+    const std::string key = row.name + "-" + std::to_string(id) + "-" + std::to_string(i);
+    runner::Stmt s = db.prepare(
+        "INSERT INTO runs (key, sweep, run_index, point, replicate, scenario, seed, overrides, status, success, "
+        "failure_mode, failure_stage, failure_time_s, wall_time_s, digest, finished_at, p_contact_friction, "
+        "p_walk_step_length, slip_total_m, saturation_s_total) VALUES (?1, ?2, ?3, ?3, 0, 'walk', 0, '', ?4, ?5, ?6, "
+        "?7, ?8, 0.5, 'd', 'now', ?9, ?10, ?11, 0.0)");
+    s.bind(1, key).bind(2, id).bind(3, std::int64_t(i)).bind(4, r.status);
+    s.bind(5, r.status == "done" ? runner::SqlValue(std::int64_t(r.success)) : runner::SqlValue{});
+    s.bind(6, r.success ? runner::SqlValue{} : runner::SqlValue(r.mode));
+    s.bind(7, r.success ? runner::SqlValue{} : runner::SqlValue(r.stage));
+    s.bind(8, r.success ? runner::SqlValue{} : runner::SqlValue(r.fail_t));
+    s.bind(9, r.x).bind(10, r.y).bind(11, r.slip_m);
+    s.run();
+    runner::Stmt m = db.prepare("INSERT INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)");
+    m.bind(1, id).bind(2, std::int64_t(i)).bind(3, key).run();
+    for (int j = 0; j < 18; ++j) {
+      runner::Stmt t = db.prepare("INSERT INTO torque_peaks (key, joint, peak_nm, peak_norm, saturation_s) "
+                                  "VALUES (?1, ?2, ?3, ?4, 0.0)");
+      const double norm = r.torque_norm[j % 3] * (j / 3 == 2 ? 1.0 : 0.5);  // leg 3 holds the class peak
+      t.bind(1, key).bind(2, std::int64_t(j)).bind(3, norm * 60).bind(4, norm).run();
+    }
+  }
+  return id;
+}
+
+std::string fresh_db(const std::string& name) {
+  const std::string path = ::testing::TempDir() + "report_" + name + ".sqlite";
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(path + suffix);
+  return path;
+}
+
+/// 3 × 2 grid, 3 runs per cell except (1.0, 0.3) with 1 run; friction 0.2 slips, (0.5, 0.3) falls once;
+/// plus one aborted run that must never count.
+std::vector<FakeRun> grid_runs() {
+  std::vector<FakeRun> v;
+  for (double x : {0.2, 0.5, 1.0})
+    for (double y : {0.1, 0.3}) {
+      const int n = (x == 1.0 && y == 0.3) ? 1 : 3;
+      for (int k = 0; k < n; ++k) {
+        FakeRun r{x, y};
+        if (x == 0.2) {
+          r.success = false;
+          r.mode = "slip";
+          r.stage = k == 0 ? "step.2" : "step.1";
+          r.fail_t = k == 0 ? 1.2 : 0.6;
+        } else if (x == 0.5 && y == 0.3 && k == 0) {
+          r.success = false;
+          r.mode = "fall";
+          r.stage = "step.3";
+          r.fail_t = 1.8;
+        }
+        r.torque_norm[1] = 0.3 + x * y;
+        v.push_back(r);
+      }
+    }
+  FakeRun aborted{0.5, 0.1};
+  aborted.status = "aborted";
+  aborted.success = false;
+  v.push_back(aborted);
+  FakeRun error{1.0, 0.1};
+  error.status = "error";
+  error.success = false;
+  v.push_back(error);
+  return v;
+}
+
+std::string svg_by_id(const std::string& html, const std::string& id) {
+  const auto p = html.find("<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"" + id + "\"");
+  if (p == std::string::npos) return "";
+  return html.substr(p, html.find("</svg>", p) - p);
+}
+
+/// data-* attributes of every cell rect of an SVG, in document order.
+std::vector<std::map<std::string, std::string>> cells_of(const std::string& svg) {
+  std::vector<std::map<std::string, std::string>> out;
+  const std::regex rect("<rect class=\"cell[^\"]*\"[^>]*>");
+  const std::regex attr(" data-([a-z-]+)=\"([^\"]*)\"");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), rect); it != std::sregex_iterator(); ++it) {
+    std::map<std::string, std::string> a;
+    const std::string tag = it->str();
+    for (auto jt = std::sregex_iterator(tag.begin(), tag.end(), attr); jt != std::sregex_iterator(); ++jt)
+      a[(*jt)[1]] = (*jt)[2];
+    out.push_back(a);
+  }
+  return out;
+}
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
+
+ReportInput input_for(runner::Db& db, std::int64_t sweep, const std::string& x, const std::string& y) {
+  ReportInput in;
+  in.data = load_sweep_data(db, *runner::sweep_by_id(db, sweep));
+  if (!x.empty()) in.table = feasibility(db, sweep, x, y);
+  in.generated_at = "fixed";
+  in.generator = "test";
+  return in;
+}
+
+}  // namespace
+
+TEST(Report, FeasibilityMapCellsEqualTheFeasibilityTable) {
+  const std::string path = fresh_db("grid");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto id = add_sweep(db, kGridSweep, grid_runs());
+  const ReportInput in = input_for(db, id, "contact.friction", "walk.step_length");
+  const std::string html = render_report_html(in);
+  EXPECT_EQ(count(html, "id=\"feasibility-map\""), 1u);
+  const auto cells = cells_of(svg_by_id(html, "feasibility-map"));
+  const FeasibilityTable t = feasibility(db, id, "contact.friction", "walk.step_length");
+  ASSERT_EQ(cells.size(), 6u);
+  ASSERT_EQ(t.cells.size(), 6u);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    EXPECT_EQ(cells[i].at("x"), t.cells[i].x_label);
+    EXPECT_EQ(cells[i].at("y"), t.cells[i].y_label);
+    EXPECT_EQ(cells[i].at("n"), std::to_string(t.cells[i].runs));
+    EXPECT_EQ(cells[i].at("k"), std::to_string(t.cells[i].successes));
+    EXPECT_EQ(std::stod(cells[i].at("rate")), t.cells[i].success_rate);
+    EXPECT_EQ(std::stod(cells[i].at("ci-lo")), t.cells[i].ci95.lo);
+  }
+  // The aborted run never counts; the error run counts as a failure: (1.0, 0.1) has 3 done + 1 error.
+  EXPECT_EQ(cells[0].at("n"), "3");
+  EXPECT_EQ(std::stod(cells[0].at("rate")), 0.0);
+  EXPECT_EQ(cells[2].at("n"), "3");
+  EXPECT_EQ(cells[4].at("n"), "4");
+  EXPECT_EQ(cells[4].at("k"), "3");
+  // Too few runs: (1.0, 0.3) holds one run < 3.
+  EXPECT_EQ(cells[5].at("few"), "1");
+  EXPECT_EQ(cells[0].at("few"), "0");
+  EXPECT_EQ(count(svg_by_id(html, "feasibility-map"), "few-runs"), 1u);
+  // The 50 % line separates friction 0.2 from the rest.
+  EXPECT_NE(svg_by_id(html, "feasibility-map").find("contour-line"), std::string::npos);
+  // Summary block.
+  EXPECT_NE(html.find("<span id=\"summary-runs\">17</span>"), std::string::npos);
+  EXPECT_NE(html.find("data-k=\"9\" data-n=\"17\""), std::string::npos);
+  EXPECT_NE(html.find("0123456789abcdef"), std::string::npos);
+  EXPECT_NE(html.find("replicates = 3"), std::string::npos);  // the sweep file text
+  EXPECT_NE(html.find("90.0 s from creation to finish"), std::string::npos);
+  // Axis titles carry units (the scenario is missing here, so from the known-unit table).
+  EXPECT_NE(html.find("contact.friction [–]"), std::string::npos);
+  EXPECT_NE(html.find("walk.step_length [m]"), std::string::npos);
+}
+
+TEST(Report, FailureAndCostMapsReadTheRunsOfEachCell) {
+  const std::string path = fresh_db("grid2");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto id = add_sweep(db, kGridSweep, grid_runs());
+  const std::string html = render_report_html(input_for(db, id, "contact.friction", "walk.step_length"));
+  const auto modes = cells_of(svg_by_id(html, "failure-mode-map"));
+  ASSERT_EQ(modes.size(), 6u);
+  EXPECT_EQ(modes[0].at("mode"), "slip");
+  EXPECT_EQ(modes[1].at("mode"), "slip");
+  EXPECT_EQ(modes[2].at("mode"), "");
+  EXPECT_EQ(modes[3].at("mode"), "fall");
+  EXPECT_EQ(modes[4].at("mode"), "error");
+  const auto stages = cells_of(svg_by_id(html, "failure-stage-map"));
+  EXPECT_EQ(stages[0].at("stage"), "step.1");  // two of three first failures in step.1
+  EXPECT_EQ(stages[3].at("stage"), "step.3");
+  // Stage chart lists stages by earliest failure time: step.1 (0.6 s) before step.2 (1.2 s) before step.3.
+  const std::string chart = svg_by_id(html, "failure-stage-chart");
+  ASSERT_FALSE(chart.empty());
+  EXPECT_LT(chart.find(">step.1<"), chart.find(">step.2<"));
+  EXPECT_LT(chart.find(">step.2<"), chart.find(">step.3<"));
+  // β torque: max over the successful runs of the cell of max over its joints = 0.3 + x·y.
+  const auto beta = cells_of(svg_by_id(html, "torque-beta-map"));
+  ASSERT_EQ(beta.size(), 6u);
+  EXPECT_EQ(beta[0].at("max"), "");  // friction 0.2: no successful run
+  EXPECT_DOUBLE_EQ(std::stod(beta[2].at("max")), 0.3 + 0.5 * 0.1);
+  EXPECT_EQ(beta[3].at("n-success"), "2");
+  EXPECT_FALSE(svg_by_id(html, "torque-alpha-map").empty());
+  EXPECT_FALSE(svg_by_id(html, "torque-gamma-map").empty());
+  EXPECT_FALSE(svg_by_id(html, "slip-map").empty());
+  EXPECT_FALSE(svg_by_id(html, "saturation-map").empty());
+  // One-parameter views with Wilson intervals for each varied key.
+  const std::string one = svg_by_id(html, "one-param-contact_friction");
+  ASSERT_FALSE(one.empty());
+  EXPECT_NE(one.find("data-value=\"0.2\" data-n=\"6\" data-k=\"0\""), std::string::npos);
+  EXPECT_FALSE(svg_by_id(html, "one-param-walk_step_length").empty());
+}
+
+TEST(Report, IsAPureFunctionOfItsInput) {
+  const std::string path = fresh_db("pure");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto id = add_sweep(db, kGridSweep, grid_runs());
+  const auto in = input_for(db, id, "contact.friction", "walk.step_length");
+  EXPECT_EQ(render_report_html(in), render_report_html(in));
+}
+
+TEST(Report, ContinuousSamplerIsBinnedByTheDeclaredRanges) {
+  const std::string path = fresh_db("sobol");
+  runner::Db db = runner::open_store_for_writing(path);
+  // Bins: friction [0.1, 0.4) [0.4, 0.7) [0.7, 1.0); step length [0.1, 0.25) [0.25, 0.4).
+  std::vector<FakeRun> runs{{0.15, 0.12}, {0.35, 0.2}, {0.5, 0.3}, {0.95, 0.39}, {0.72, 0.26}};
+  runs[0].success = false;
+  runs[0].mode = "slip";
+  runs[0].stage = "step.1";
+  const auto id = add_sweep(db, kSobolSweep, runs);
+  const std::string html = render_report_html(input_for(db, id, "contact.friction", "walk.step_length"));
+  const auto cells = cells_of(svg_by_id(html, "feasibility-map"));
+  ASSERT_EQ(cells.size(), 6u);
+  EXPECT_EQ(cells[0].at("x"), "[0.1, 0.4)");
+  EXPECT_EQ(cells[0].at("y"), "[0.1, 0.25)");
+  EXPECT_EQ(cells[0].at("n"), "2");
+  EXPECT_EQ(cells[0].at("k"), "1");
+  EXPECT_EQ(cells[3].at("n"), "1");  // [0.4, 0.7) × [0.25, 0.4)
+  EXPECT_EQ(cells[5].at("n"), "2");
+  EXPECT_EQ(cells[1].at("n"), "0");
+  EXPECT_EQ(cells[1].at("rate"), "");
+}
+
+TEST(Report, SingleVariedKeyGivesNoMapButTheOneParameterView) {
+  const std::string path = fresh_db("one");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto id = add_sweep(db, kOneKeySweep, {{0.2, 0.25}, {0.5, 0.25}});
+  const std::string html = render_report_html(input_for(db, id, "", ""));
+  EXPECT_EQ(html.find("id=\"feasibility-map\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"no-map\""), std::string::npos);
+  EXPECT_FALSE(svg_by_id(html, "one-param-contact_friction").empty());
+}
+
+TEST(Report, CompareShowsTheDifferenceOfRatesPerCell) {
+  const std::string path = fresh_db("compare");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto ia = add_sweep(db, kGridSweep, grid_runs(), "A");
+  auto better = grid_runs();
+  for (auto& r : better)
+    if (r.x == 0.2 && r.y == 0.1) r.success = true;  // B fixes one cell
+  const auto ib = add_sweep(db, kGridSweep, better, "B");
+  CompareInput in;
+  in.a = load_sweep_data(db, *runner::sweep_by_id(db, ia));
+  in.b = load_sweep_data(db, *runner::sweep_by_id(db, ib));
+  in.ta = feasibility(db, ia, "contact.friction", "walk.step_length");
+  in.tb = feasibility(db, ib, "contact.friction", "walk.step_length");
+  const std::string html = render_compare_html(in);
+  const auto cells = cells_of(svg_by_id(html, "difference-map"));
+  ASSERT_EQ(cells.size(), 6u);
+  EXPECT_EQ(std::stod(cells[0].at("diff")), 1.0);
+  EXPECT_EQ(cells[0].at("clear"), "0");  // 0/3 vs 3/3: Wilson [0, 56.1 %] and [43.9 %, 100 %] still overlap
+  EXPECT_EQ(std::stod(cells[1].at("diff")), 0.0);
+  EXPECT_EQ(std::stod(cells[2].at("diff")), 0.0);
+  EXPECT_NE(svg_by_id(html, "feasibility-map-a").find("data-n=\"3\""), std::string::npos);
+  // Sweeps with different cells are refused, naming both.
+  std::string other = kGridSweep;
+  other.replace(other.find("[0.2, 0.5, 1.0]"), 15, "[0.2, 0.5]");
+  std::vector<FakeRun> few;
+  for (const auto& r : grid_runs())
+    if (r.x != 1.0) few.push_back(r);
+  const auto ic = add_sweep(db, other, few, "C");
+  in.b = load_sweep_data(db, *runner::sweep_by_id(db, ic));
+  in.tb = feasibility(db, ic, "contact.friction", "walk.step_length");
+  try {
+    render_compare_html(in);
+    FAIL() << "different cells accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'A' and sweep 'C' have different cells"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+std::string error_of(const ReportOptions& opt) {
+  try {
+    write_report(opt);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ReportErrors, ADatabaseThatIsNotHexclimbsIsRefused) {
+  const std::string path = fresh_db("foreign");
+  {
+    runner::Db db(path, runner::Db::Mode::ReadWrite);
+    db.exec("CREATE TABLE t (a INTEGER)");
+  }
+  const std::string out = ::testing::TempDir() + "report_foreign_out";
+  fs::remove_all(out);
+  EXPECT_NE(error_of({path, "", "", "", out, 3}).find("not a hexclimb result database"), std::string::npos);
+  const std::string text = ::testing::TempDir() + "report_not_sqlite.sqlite";
+  std::ofstream(text) << "this is not a database, it is a text file of some length to be sure\n";
+  EXPECT_NE(error_of({text, "", "", "", out, 3}).find(text), std::string::npos);
+  EXPECT_NE(error_of({::testing::TempDir() + "missing.sqlite", "", "", "", out, 3}).find("no such database"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(out + "/index.html"));
+}
+
+TEST(ReportErrors, EmptySweepUnknownSweepAndUnvariedKeyAreClearErrors) {
+  const std::string path = fresh_db("errors");
+  {
+    runner::Db db = runner::open_store_for_writing(path);
+  }
+  const std::string out = ::testing::TempDir() + "report_errors_out";
+  fs::remove_all(out);
+  EXPECT_NE(error_of({path, "", "", "", out, 3}).find("holds no sweep"), std::string::npos);
+  {
+    runner::Db db = runner::open_store_for_writing(path);
+    add_sweep(db, kGridSweep, {});
+  }
+  const std::string empty = error_of({path, "", "", "", out, 3});
+  EXPECT_NE(empty.find("sweep 'fx_grid' (id 1) has no finished run"), std::string::npos) << empty;
+  {
+    runner::Db db = runner::open_store_for_writing(path);
+    add_sweep(db, kGridSweep, grid_runs(), "full");
+  }
+  const std::string unknown = error_of({path, "nope", "", "", out, 3});
+  EXPECT_NE(unknown.find("no sweep named or numbered 'nope' (sweeps: fx_grid (id 1), full (id 2))"), std::string::npos)
+      << unknown;
+  const std::string unvaried = error_of({path, "full", "sim.dt_s", "contact.friction", out, 3});
+  EXPECT_NE(unvaried.find("key 'sim.dt_s' is not varied by sweep 'fx_grid'"), std::string::npos) << unvaried;
+  EXPECT_NE(unvaried.find("varied: contact.friction, walk.step_length"), std::string::npos) << unvaried;
+  EXPECT_NE(error_of({path, "full", "contact.friction", "", out, 3}).find("both --x and --y"), std::string::npos);
+  EXPECT_NE(error_of({path, "full", "contact.friction", "contact.friction", out, 3}).find("the same key"),
+            std::string::npos);
+  EXPECT_NE(error_of({path, "full", "", "", out, 0}).find("--min-runs"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out + "/index.html"));
+  // And the good call writes the page.
+  EXPECT_EQ(error_of({path, "2", "", "", out, 3}), "");
+  EXPECT_TRUE(fs::exists(out + "/index.html"));
+}
+
+TEST(ReportAxes, DefaultsToHeightRatioAndFrictionElseTheFirstTwoKeys) {
+  EXPECT_EQ(default_axes({"a.x", "b.y", "c.z"}), std::make_pair(std::string("a.x"), std::string("b.y")));
+  EXPECT_EQ(default_axes({"drive.kp", "contact.friction", "pole.height_ratio"}),
+            std::make_pair(std::string("pole.height_ratio"), std::string("contact.friction")));
+  EXPECT_FALSE(default_axes({"contact.friction"}));
+  EXPECT_EQ(axis_title("walk.step_length", "m"), "walk.step_length [m]");
+  EXPECT_EQ(axis_title("drive.beta.kp", "N*m/rad"), "drive.beta.kp [N·m/rad]");
+  EXPECT_EQ(axis_title("contact.friction", "-"), "contact.friction [–]");
+  EXPECT_EQ(axis_title("x.unknown", ""), "x.unknown");
+  EXPECT_EQ(known_unit("drive.gamma.u_max"), "N*m");
+  EXPECT_EQ(known_unit("obstacles.pole.friction_side"), "-");
+  EXPECT_EQ(known_unit("walk.stage_time"), "s");
+}
+
+TEST(ReportUnits, ComeFromTheScenarioParameterSetWhenItLoads) {
+  const std::string path = fresh_db("units");
+  runner::Db db = runner::open_store_for_writing(path);
+  std::string text = kGridSweep;
+  text.replace(text.find("no_such_dir/walk.toml"), 21, HEXCLIMB_SOURCE_DIR "/configs/scenarios/walk.toml");
+  const auto id = add_sweep(db, text, grid_runs());
+  const SweepData d = load_sweep_data(db, *runner::sweep_by_id(db, id));
+  EXPECT_EQ(d.units.at("walk.step_length"), "m");
+  EXPECT_EQ(d.units.at("contact.friction"), "-");
+  EXPECT_NE(d.units_source.find("parameter set of the scenario"), std::string::npos) << d.units_source;
+}
