@@ -530,7 +530,7 @@ std::uint64_t count_success(const std::vector<ReportRun>& runs) {
   return k;
 }
 
-std::string sweep_facts_table(const SweepData& d) {
+std::string sweep_facts_table(const SweepData& d, const std::string& id_prefix = "") {
   const auto& s = d.sweep;
   const std::uint64_t n = d.runs.size(), k = count_success(d.runs);
   const auto ci = wilson_interval(k, n);
@@ -552,11 +552,11 @@ std::string sweep_facts_table(const SweepData& d) {
   o << kv_row("database", "<code>" + esc(d.db_path) + "</code>");
   o << kv_row("scenario", "<code>" + esc(s.scenario) + "</code> (sha1 " + esc(s.scenario_hash.substr(0, 12)) + ")");
   o << kv_row("varied", esc(varied));
-  o << kv_row("runs", "<span id=\"summary-runs\">" + std::to_string(n) + "</span> counted of " +
+  o << kv_row("runs", "<span id=\"" + id_prefix + "summary-runs\">" + std::to_string(n) + "</span> counted of " +
                           std::to_string(s.total_runs) + " planned (stored: " + std::to_string(d.stored_done) +
                           " done, " + std::to_string(d.stored_error) + " error, " + std::to_string(d.stored_aborted) +
                           " aborted; aborted runs never count)");
-  o << kv_row("success rate", "<span id=\"summary-rate\" data-k=\"" + std::to_string(k) + "\" data-n=\"" +
+  o << kv_row("success rate", "<span id=\"" + id_prefix + "summary-rate\" data-k=\"" + std::to_string(k) + "\" data-n=\"" +
                                   std::to_string(n) + "\">" + std::to_string(k) + " / " + std::to_string(n) + " = " +
                                   (n ? pct(double(k) / double(n)) : std::string("–")) + "</span>, 95 % Wilson interval [" +
                                   pct(ci.lo) + ", " + pct(ci.hi) + "]");
@@ -695,6 +695,14 @@ runner::SweepRow select_sweep(runner::Db& db, const std::string& selector) {
   throw InputError(db.path() + ": no sweep named or numbered '" + selector + "' (sweeps: " + have + ")");
 }
 
+namespace {
+InputError no_runs_error(runner::Db& db, const runner::SweepRow& sweep) {
+  return InputError(db.path() + ": sweep '" + sweep.name + "' (id " + std::to_string(sweep.id) +
+                    ") has no finished run yet (0 of " + std::to_string(sweep.total_runs) +
+                    " planned runs with status done or error): nothing to report");
+}
+}  // namespace
+
 SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
   SweepData d;
   d.db_path = db.path();
@@ -726,6 +734,8 @@ SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
     else if (st == "error") d.stored_error = n;
     else if (st == "aborted") d.stored_aborted = n;
   }
+
+  if (d.stored_done + d.stored_error == 0) throw no_runs_error(db, sweep);
 
   const auto cols = runner::run_columns(db);
   auto has = [&](const std::string& c) { return std::find(cols.begin(), cols.end(), c) != cols.end(); };
@@ -760,10 +770,7 @@ SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
     index[r.key] = d.runs.size();
     d.runs.push_back(std::move(r));
   }
-  if (d.runs.empty())
-    throw InputError(db.path() + ": sweep '" + sweep.name + "' (id " + std::to_string(sweep.id) +
-                     ") has no finished run yet (0 of " + std::to_string(sweep.total_runs) +
-                     " planned runs with status done or error): nothing to report");
+  if (d.runs.empty()) throw no_runs_error(db, sweep);
 
   // Torque peaks per joint class, and saturation when runs has no total column.
   std::vector<double> sat_sum(d.runs.size(), 0.0);
@@ -950,7 +957,7 @@ std::string render_compare_html(const CompareInput& in) {
     << "</code></figcaption></figure>\n<figure>" << feasibility_map(in.b, tb, agg_b, in.min_runs, "feasibility-map-b")
     << "<figcaption>B: sweep " << esc(in.b.sweep.name) << " in <code>" << esc(in.b.db_path)
     << "</code></figcaption></figure>\n</div>\n";
-  o << "<h2>Summary of A</h2>\n" << sweep_facts_table(in.a) << "<h2>Summary of B</h2>\n" << sweep_facts_table(in.b);
+  o << "<h2>Summary of A</h2>\n" << sweep_facts_table(in.a, "a-") << "<h2>Summary of B</h2>\n" << sweep_facts_table(in.b, "b-");
   o << "<h3>Sweep file of A</h3><pre>" << esc(in.a.sweep.sweep_text) << "</pre>\n";
   o << "<h3>Sweep file of B</h3><pre>" << esc(in.b.sweep.sweep_text) << "</pre>\n";
   o << "<p class=\"note\">Generated " << esc(in.generated_at) << " by " << esc(in.generator) << ".</p>\n";

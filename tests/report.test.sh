@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# hexclimb report on a database made by a real short sweep (tests/data/report_tiny.toml):
+# the page is well-formed and self-contained, holds one feasibility map whose cells
+# equal `hexclimb query --feasibility`; --compare gives B − A per cell; bad inputs
+# (a database that is not hexclimb's, an empty sweep, a key that was not varied)
+# are clear errors with a non-zero exit and no page written.
+# Usage: bash tests/report.test.sh path/to/hexclimb   (from the source root; ctest does this)
+set -euo pipefail
+HEXCLIMB=$(realpath "${1:?usage: report.test.sh HEXCLIMB}")
+cd "$(dirname "$0")/.."
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+X=contact.friction Y=walk.step_length
+
+"$HEXCLIMB" sweep tests/data/report_tiny.toml --db "$T/a.sqlite" -j 2 --progress-interval 60 2>"$T/sweep.log"
+"$HEXCLIMB" report --db "$T/a.sqlite" --out "$T/report" >"$T/out.txt"
+grep -q "report: $T/report/index.html" "$T/out.txt"
+"$HEXCLIMB" query --db "$T/a.sqlite" --feasibility $X $Y --csv >"$T/a.csv"
+python3 tests/report_check.py page "$T/report/index.html" "$T/a.csv"
+
+# Axes given explicitly, swapped: the map follows, still equal to query.
+"$HEXCLIMB" report --db "$T/a.sqlite" --sweep report_tiny --x $Y --y $X --out "$T/swapped" >/dev/null
+"$HEXCLIMB" query --db "$T/a.sqlite" --feasibility $Y $X --csv >"$T/swapped.csv"
+python3 tests/report_check.py page "$T/swapped/index.html" "$T/swapped.csv"
+
+# Comparison: the same grid with three times the sensor noise (a different
+# fixed override), two sweeps in two files.
+sed -e 's/^name = .*/name = "report_tiny_b"/' \
+    -e "s|^scenario = .*|scenario = \"$PWD/configs/scenarios/walk.toml\"|" \
+    -e 's/"perturb.noise.angle_rad" = 0.004/"perturb.noise.angle_rad" = 0.012/' \
+    tests/data/report_tiny.toml >"$T/b.toml"
+"$HEXCLIMB" sweep "$T/b.toml" --db "$T/b.sqlite" -j 2 --progress-interval 60 2>>"$T/sweep.log"
+"$HEXCLIMB" query --db "$T/b.sqlite" --feasibility $X $Y --csv >"$T/b.csv"
+"$HEXCLIMB" report --compare "$T/a.sqlite" "$T/b.sqlite" --out "$T/compare" >/dev/null
+python3 tests/report_check.py compare "$T/compare/index.html" "$T/a.csv" "$T/b.csv"
+
+# Bad inputs: exit status 2, a message naming the culprit, no page.
+expect_error() {  # expect_error "message part" args...
+  local want=$1; shift
+  rm -rf "$T/bad"
+  if "$HEXCLIMB" report "$@" --out "$T/bad" >"$T/bad.out" 2>"$T/bad.err"; then
+    echo "FAIL: report $* succeeded, expected an error containing: $want" >&2; exit 1
+  fi
+  if ! grep -qF -- "$want" "$T/bad.err"; then
+    echo "FAIL: report $*: error does not contain '$want':" >&2; cat "$T/bad.err" >&2; exit 1
+  fi
+  if [ -e "$T/bad/index.html" ]; then echo "FAIL: report $* wrote a page despite the error" >&2; exit 1; fi
+  echo "ok: report $* -> $(head -c 200 "$T/bad.err")"
+}
+echo "just some text, not a database at all" >"$T/text.sqlite"
+expect_error "$T/text.sqlite" --db "$T/text.sqlite"
+sqlite3 "$T/foreign.sqlite" "CREATE TABLE measurements (t REAL, v REAL); INSERT INTO measurements VALUES (0, 1);"
+expect_error "$T/foreign.sqlite: not a hexclimb result database" --db "$T/foreign.sqlite"
+expect_error "$T/missing.sqlite: no such database file" --db "$T/missing.sqlite"
+"$HEXCLIMB" sweep tests/data/report_tiny.toml --db "$T/empty.sqlite" --max-runs 0 2>>"$T/sweep.log"
+expect_error "sweep 'report_tiny' (id 1) has no finished run yet" --db "$T/empty.sqlite"
+expect_error "key 'sim.dt_s' is not varied by sweep 'report_tiny' (varied: contact.friction, walk.step_length)" \
+  --db "$T/a.sqlite" --x sim.dt_s --y $X
+expect_error "no sweep named or numbered 'nope'" --db "$T/a.sqlite" --sweep nope
+expect_error "give both --x and --y" --db "$T/a.sqlite" --x $X
+echo "report.test.sh: all checks passed"
