@@ -147,9 +147,24 @@ std::vector<CellAgg> aggregate(const SweepData& d, const FeasibilityTable& t) {
   return agg;
 }
 
+/// Label of a bin as shown on axes and in tooltips: numeric grid values to 6 significant
+/// digits (0.36000000000000004 shows as 0.36); data-* attributes keep the exact label().
+std::string display_label(const AxisBinning& b, int bin) {
+  if (b.exact) {
+    const SqlValue& v = b.values[std::size_t(bin)];
+    if (std::holds_alternative<double>(v)) return fmt("%.6g", std::get<double>(v));
+  }
+  return b.label(bin);
+}
+
 std::vector<std::string> bin_labels(const AxisBinning& b) {
   std::vector<std::string> out;
   for (int i = 0; i < b.bin_count(); ++i) out.push_back(b.label(i));
+  return out;
+}
+std::vector<std::string> display_labels(const AxisBinning& b) {
+  std::vector<std::string> out;
+  for (int i = 0; i < b.bin_count(); ++i) out.push_back(display_label(b, i));
   return out;
 }
 
@@ -164,13 +179,13 @@ svg::MapSpec base_map(const SweepData& d, const FeasibilityTable& t, const std::
   m.title = title;
   m.x_title = axis_title(t.x.key, unit_of(d, t.x.key));
   m.y_title = axis_title(t.y.key, unit_of(d, t.y.key));
-  m.x_labels = bin_labels(t.x);
-  m.y_labels = bin_labels(t.y);
+  m.x_labels = display_labels(t.x);
+  m.y_labels = display_labels(t.y);
   return m;
 }
 
 std::string cell_where(const FeasibilityTable& t, const FeasibilityCell& c) {
-  return t.x.key + " = " + c.x_label + ", " + t.y.key + " = " + c.y_label;
+  return t.x.key + " = " + display_label(t.x, c.x_bin) + ", " + t.y.key + " = " + display_label(t.y, c.y_bin);
 }
 
 std::string failures_text(const CellAgg& a, const std::vector<std::string>& modes) {
@@ -463,7 +478,7 @@ std::string one_parameter_chart(const SweepData& d, const std::string& key) {
   ch.y_title = "success rate";
   for (int i = 0; i < b.bin_count(); ++i) {
     svg::IntervalPoint p;
-    p.label = b.label(i);
+    p.label = display_label(b, i);
     const auto ci = wilson_interval(k[std::size_t(i)], n[std::size_t(i)]);
     p.lo = ci.lo;
     p.hi = ci.hi;
@@ -472,7 +487,7 @@ std::string one_parameter_chart(const SweepData& d, const std::string& key) {
                 (p.value ? "success " + std::to_string(k[std::size_t(i)]) + " of " + std::to_string(n[std::size_t(i)]) +
                                " = " + pct(*p.value) + "\n95 % Wilson interval [" + pct(ci.lo) + ", " + pct(ci.hi) + "]"
                          : std::string("no runs"));
-    p.data = {{"value", p.label}, {"n", std::to_string(n[std::size_t(i)])}, {"k", std::to_string(k[std::size_t(i)])}};
+    p.data = {{"value", b.label(i)}, {"n", std::to_string(n[std::size_t(i)])}, {"k", std::to_string(k[std::size_t(i)])}};
     ch.points.push_back(std::move(p));
   }
   return svg::render_interval_chart(ch);

@@ -275,6 +275,8 @@ std::string render_map(const MapSpec& spec) {
           << num(L.cell_h) << "\" fill=\"" << hex(col) << "\" pointer-events=\"none\"/>";
         xx += w;
       }
+      o << "<rect x=\"" << num(x) << "\" y=\"" << num(y) << "\" width=\"" << num(L.cell_w) << "\" height=\""
+        << num(L.cell_h) << "\" fill=\"none\" stroke=\"#fff\" stroke-width=\"1.5\" pointer-events=\"none\"/>";
     }
     if (c.empty) {
       o << "<path d=\"M" << num(x + 3) << " " << num(y + 3) << "L" << num(x + L.cell_w - 3) << " "
