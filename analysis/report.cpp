@@ -50,6 +50,12 @@ std::string as_text(const SqlValue& v) {
   return runner::sql_text(v);
 }
 
+std::uint64_t count_success(const std::vector<ReportRun>& runs) {
+  std::uint64_t k = 0;
+  for (const auto& r : runs) k += r.success ? 1 : 0;
+  return k;
+}
+
 /// Failure modes in the order the page lists them (SPEC §7), then any other alphabetically.
 const std::vector<std::string>& known_modes() {
   static const std::vector<std::string> m{"slip", "fall", "collision", "unreachable", "timeout", "numerical", "error"};
@@ -493,6 +499,47 @@ std::string one_parameter_chart(const SweepData& d, const std::string& key) {
   return svg::render_interval_chart(ch);
 }
 
+/// Runs as points over the map's axes, for sweeps that sample a continuous range.
+/// Grid axes with numeric values are placed by value.  Empty when an axis is not numeric.
+std::string scatter_of_runs(const SweepData& d, const FeasibilityTable& t) {
+  auto axis = [&](const AxisBinning& b, svg::ScatterAxis* a) {
+    a->title = axis_title(b.key, unit_of(d, b.key));
+    if (!b.exact) {
+      a->lo = b.lo;
+      a->hi = b.hi;
+      a->log = b.scale == runner::AxisScale::Log;
+      return true;
+    }
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& v : b.values) {
+      const double x = as_real(v);
+      if (!std::isfinite(x)) return false;
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    const double pad = hi > lo ? 0.05 * (hi - lo) : 0.5;
+    a->lo = lo - pad;
+    a->hi = hi + pad;
+    return true;
+  };
+  svg::ScatterChart ch;
+  ch.id = "runs-scatter";
+  ch.title = "Every run at its sampled parameters, by outcome";
+  if (!axis(t.x, &ch.x) || !axis(t.y, &ch.y)) return "";
+  const std::size_t ix = varied_index(d, t.x.key), iy = varied_index(d, t.y.key);
+  for (const auto& r : d.runs) {
+    const double x = as_real(r.params[ix]), y = as_real(r.params[iy]);
+    if (!std::isfinite(x) || !std::isfinite(y)) continue;
+    ch.points.push_back({x, y, r.outcome,
+                         t.x.key + " = " + g4(x) + ", " + t.y.key + " = " + g4(y) + "\n" + r.outcome +
+                             (r.success ? "" : " in " + (r.failure_stage.empty() ? std::string("?") : r.failure_stage)) +
+                             "\nrun " + r.key.substr(0, 12)});
+  }
+  if (count_success(d.runs)) ch.outcomes.push_back("success");
+  for (const auto& m : modes_present(d.runs)) ch.outcomes.push_back(m);
+  return svg::render_scatter(ch);
+}
+
 // ------------------------------------------------------------------ page
 
 const char* kCss = R"CSS(
@@ -537,12 +584,6 @@ std::string page_head(const std::string& title) {
 
 std::string kv_row(const std::string& k, const std::string& v_html) {
   return "<tr><th>" + esc(k) + "</th><td>" + v_html + "</td></tr>\n";
-}
-
-std::uint64_t count_success(const std::vector<ReportRun>& runs) {
-  std::uint64_t k = 0;
-  for (const auto& r : runs) k += r.success ? 1 : 0;
-  return k;
 }
 
 std::string sweep_facts_table(const SweepData& d, const std::string& id_prefix = "") {
@@ -842,6 +883,14 @@ std::string render_report_html(const ReportInput& in) {
       << "): no two-parameter map; see the one-parameter view below.</p>\n";
   }
   o << "</section>\n<main>\n";
+
+  if (in.table && (!in.table->x.exact || !in.table->y.exact)) {
+    const std::string sc = scatter_of_runs(d, *in.table);
+    if (!sc.empty())
+      o << "<h2 id=\"runs\">Runs as sampled</h2>\n<figure>" << sc
+        << "<figcaption>Every counted run at its sampled parameter values (the map above bins them).</figcaption>"
+           "</figure>\n";
+  }
 
   o << "<h2 id=\"summary\">Summary</h2>\n" << sweep_facts_table(d);
 

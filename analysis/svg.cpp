@@ -228,8 +228,8 @@ double legend_width(const Legend& lg) {
 MapLayout layout_of(const MapSpec& spec) {
   const int nx = std::max<int>(1, int(spec.x_labels.size())), ny = std::max<int>(1, int(spec.y_labels.size()));
   MapLayout L{};
-  L.cell_w = std::clamp(std::floor(double(spec.target_width_px) / nx), 10.0, 72.0);
-  L.cell_h = std::clamp(std::floor(double(spec.target_height_px) / ny), 10.0, 56.0);
+  L.cell_w = std::clamp(std::floor(double(spec.target_width_px) / nx), 10.0, 96.0);
+  L.cell_h = std::clamp(std::floor(double(spec.target_height_px) / ny), 10.0, 64.0);
   L.left = std::ceil(std::max(60.0, max_text_width(spec.y_labels) + 36.0));
   L.top = 24;
   const bool rot = rotate_x_labels(spec.x_labels, L.cell_w);
@@ -463,6 +463,61 @@ std::string render_stacked_chart(const StackedChart& ch) {
   lg.continuous = false;
   lg.categories = ch.categories;
   o << render_legend(lg, legend_x, top + 4, 0);
+  o << "</svg>";
+  return o.str();
+}
+
+std::string render_scatter(const ScatterChart& ch) {
+  const double left = 64, top = 16, pw = 420, ph = 300;
+  auto t = [](const ScatterAxis& a, double v) {
+    if (a.log) return (std::log(v) - std::log(a.lo)) / (std::log(a.hi) - std::log(a.lo));
+    return (v - a.lo) / (a.hi - a.lo);
+  };
+  auto px = [&](double v) { return left + pw * t(ch.x, v); };
+  auto py = [&](double v) { return top + ph * (1 - t(ch.y, v)); };
+  Legend lg;
+  lg.continuous = false;
+  lg.title = "outcome";
+  for (const auto& o : ch.outcomes) lg.categories.push_back({o == "success" ? "success (●)" : o + " (×)", outcome_colour(o)});
+  const double W = left + pw + 30 + legend_width(lg), H = top + ph + 54;
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"" << escape(ch.id) << "\" class=\"chart\" width=\"" << num(W)
+    << "\" height=\"" << num(H) << "\" role=\"img\"><title>" << escape(ch.title) << "</title>";
+  o << "<rect x=\"" << num(left) << "\" y=\"" << num(top) << "\" width=\"" << num(pw) << "\" height=\"" << num(ph)
+    << "\" fill=\"#fff\" stroke=\"#333\"/>";
+  for (int k = 0; k <= 4; ++k) {
+    auto value = [&](const ScatterAxis& a) {
+      return a.log ? std::exp(std::log(a.lo) + (std::log(a.hi) - std::log(a.lo)) * k / 4.0) : a.lo + (a.hi - a.lo) * k / 4.0;
+    };
+    char buf[32];
+    const double vx = value(ch.x), vy = value(ch.y);
+    std::snprintf(buf, sizeof buf, "%.3g", vx);
+    o << "<line x1=\"" << num(px(vx)) << "\" y1=\"" << num(top + ph) << "\" x2=\"" << num(px(vx)) << "\" y2=\""
+      << num(top + ph + 4) << "\" stroke=\"#333\"/><text class=\"tick\" text-anchor=\"middle\" x=\"" << num(px(vx))
+      << "\" y=\"" << num(top + ph + 16) << "\">" << buf << "</text>";
+    std::snprintf(buf, sizeof buf, "%.3g", vy);
+    o << "<line x1=\"" << num(left - 4) << "\" y1=\"" << num(py(vy)) << "\" x2=\"" << num(left) << "\" y2=\""
+      << num(py(vy)) << "\" stroke=\"#333\"/><text class=\"tick\" text-anchor=\"end\" x=\"" << num(left - 6)
+      << "\" y=\"" << num(py(vy) + 4) << "\">" << buf << "</text>";
+  }
+  for (const auto& p : ch.points) {
+    const double x = px(p.x), y = py(p.y);
+    const std::string c = hex(outcome_colour(p.outcome));
+    o << "<g class=\"run\" data-outcome=\"" << escape(p.outcome) << "\"><title>" << escape(p.tooltip) << "</title>";
+    if (p.outcome == "success")
+      o << "<circle cx=\"" << num(x) << "\" cy=\"" << num(y) << "\" r=\"3.5\" fill=\"" << c
+        << "\" stroke=\"#000\" stroke-width=\"0.5\"/>";
+    else
+      o << "<path d=\"M" << num(x - 3.5) << " " << num(y - 3.5) << "L" << num(x + 3.5) << " " << num(y + 3.5) << "M"
+        << num(x + 3.5) << " " << num(y - 3.5) << "L" << num(x - 3.5) << " " << num(y + 3.5) << "\" stroke=\"" << c
+        << "\" stroke-width=\"2\"/>";
+    o << "</g>";
+  }
+  o << "<text class=\"axis-title\" text-anchor=\"middle\" x=\"" << num(left + pw / 2) << "\" y=\"" << num(top + ph + 38)
+    << "\">" << escape(ch.x.title) << "</text>";
+  o << "<text class=\"axis-title\" text-anchor=\"middle\" transform=\"translate(14," << num(top + ph / 2)
+    << ") rotate(-90)\">" << escape(ch.y.title) << "</text>";
+  o << render_legend(lg, left + pw + 30, top + 14, 0);
   o << "</svg>";
   return o.str();
 }

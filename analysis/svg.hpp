@@ -119,4 +119,24 @@ struct StackedChart {
 };
 std::string render_stacked_chart(const StackedChart& chart);
 
+/// Runs as points over two continuous axes: successes as filled circles, failures as
+/// crosses (the shape tells them apart in grey), both in their outcome colour.
+struct ScatterPoint {
+  double x = 0, y = 0;
+  std::string outcome;                ///< "success" or the failure mode
+  std::string tooltip;
+};
+struct ScatterAxis {
+  std::string title;
+  double lo = 0, hi = 1;
+  bool log = false;
+};
+struct ScatterChart {
+  std::string id, title;
+  ScatterAxis x, y;
+  std::vector<ScatterPoint> points;
+  std::vector<std::string> outcomes;  ///< legend order
+};
+std::string render_scatter(const ScatterChart& chart);
+
 }  // namespace hexclimb::analysis::svg

@@ -23,6 +23,13 @@ python3 tests/report_check.py page "$T/report/index.html" "$T/a.csv"
 "$HEXCLIMB" query --db "$T/a.sqlite" --feasibility $Y $X --csv >"$T/swapped.csv"
 python3 tests/report_check.py page "$T/swapped/index.html" "$T/swapped.csv"
 
+# A Sobol sampler: continuous ranges binned as query bins them, and the runs as points.
+"$HEXCLIMB" sweep tests/data/report_sobol.toml --db "$T/s.sqlite" -j 2 --progress-interval 60 2>>"$T/sweep.log"
+"$HEXCLIMB" report --db "$T/s.sqlite" --out "$T/sobol" >/dev/null
+"$HEXCLIMB" query --db "$T/s.sqlite" --feasibility $X $Y --csv >"$T/s.csv"
+python3 tests/report_check.py page "$T/sobol/index.html" "$T/s.csv"
+[ "$(grep -o '<g class="run"' "$T/sobol/index.html" | wc -l)" -eq 16 ] || { echo "FAIL: sobol page: not 16 run points" >&2; exit 1; }
+
 # Comparison: the same grid with three times the sensor noise (a different
 # fixed override), two sweeps in two files.
 sed -e 's/^name = .*/name = "report_tiny_b"/' \

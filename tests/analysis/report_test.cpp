@@ -216,6 +216,7 @@ TEST(Report, FeasibilityMapCellsEqualTheFeasibilityTable) {
   EXPECT_EQ(count(svg_by_id(html, "feasibility-map"), "few-runs"), 1u);
   // The 50 % line separates friction 0.2 from the rest.
   EXPECT_NE(svg_by_id(html, "feasibility-map").find("contour-line"), std::string::npos);
+  EXPECT_EQ(html.find("id=\"runs-scatter\""), std::string::npos);  // grids need no scatter
   // Summary block.
   EXPECT_NE(html.find("<span id=\"summary-runs\">17</span>"), std::string::npos);
   EXPECT_NE(html.find("data-k=\"9\" data-n=\"17\""), std::string::npos);
@@ -292,6 +293,10 @@ TEST(Report, ContinuousSamplerIsBinnedByTheDeclaredRanges) {
   EXPECT_EQ(cells[5].at("n"), "2");
   EXPECT_EQ(cells[1].at("n"), "0");
   EXPECT_EQ(cells[1].at("rate"), "");
+  // And every run as a point at its sampled values, failures apart from successes.
+  const std::string sc = svg_by_id(html, "runs-scatter");
+  EXPECT_EQ(count(sc, "<g class=\"run\""), 5u);
+  EXPECT_EQ(count(sc, "data-outcome=\"slip\""), 1u);
 }
 
 TEST(Report, SingleVariedKeyGivesNoMapButTheOneParameterView) {
