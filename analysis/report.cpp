@@ -728,11 +728,15 @@ std::string axis_title(const std::string& key, const std::string& unit) {
 
 std::optional<std::pair<std::string, std::string>> default_axes(const std::vector<std::string>& varied) {
   if (varied.size() < 2) return std::nullopt;
-  std::string ratio, friction;
+  // The paper's map: height (ratio) on x, friction on y.  An obstacle height
+  // ("pole.height", "ledge.height") stands in for the ratio when no ratio is varied.
+  std::string ratio, height, friction;
   for (const auto& k : varied) {
     if (ratio.empty() && k.find("height_ratio") != std::string::npos) ratio = k;
+    if (height.empty() && k.size() > 7 && k.compare(k.size() - 7, 7, ".height") == 0) height = k;
     if (friction.empty() && k.find("friction") != std::string::npos) friction = k;
   }
+  if (ratio.empty()) ratio = height;
   if (!ratio.empty() && !friction.empty()) return std::make_pair(ratio, friction);
   return std::make_pair(varied[0], varied[1]);
 }

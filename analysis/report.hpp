@@ -59,8 +59,8 @@ runner::SweepRow select_sweep(runner::Db& db, const std::string& selector);
 /// Reads a sweep's runs and facts.  @throws InputError if the sweep has no counted run yet
 SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep);
 
-/// The default map axes: (height ratio, friction) when the sweep varies both, else its
-/// first two varied keys.  Returns nullopt when it varies fewer than two keys.
+/// The default map axes: (height ratio, friction) when the sweep varies both — an
+/// obstacle height key "*.height" stands in for the ratio — else its first two varied keys.  Returns nullopt when it varies fewer than two keys.
 std::optional<std::pair<std::string, std::string>> default_axes(const std::vector<std::string>& varied);
 
 /// Unit of a parameter key from the built-in table of known keys ("" if unknown).

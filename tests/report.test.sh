@@ -18,6 +18,16 @@ grep -q "report: $T/report/index.html" "$T/out.txt"
 "$HEXCLIMB" query --db "$T/a.sqlite" --feasibility $X $Y --csv >"$T/a.csv"
 python3 tests/report_check.py page "$T/report/index.html" "$T/a.csv"
 
+# The checker itself rejects a page whose numbers or markup are off.
+sed '0,/data-n="3"/s//data-n="2"/' "$T/report/index.html" >"$T/wrong_n.html"
+if python3 tests/report_check.py page "$T/wrong_n.html" "$T/a.csv" 2>/dev/null; then
+  echo "FAIL: report_check accepted a cell whose run count differs from query" >&2; exit 1
+fi
+sed '0,/<\/g>/s///' "$T/report/index.html" >"$T/broken.html"
+if python3 tests/report_check.py page "$T/broken.html" "$T/a.csv" 2>/dev/null; then
+  echo "FAIL: report_check accepted a page with an unclosed element" >&2; exit 1
+fi
+
 # Axes given explicitly, swapped: the map follows, still equal to query.
 "$HEXCLIMB" report --db "$T/a.sqlite" --sweep report_tiny --x $Y --y $X --out "$T/swapped" >/dev/null
 "$HEXCLIMB" query --db "$T/a.sqlite" --feasibility $Y $X --csv >"$T/swapped.csv"

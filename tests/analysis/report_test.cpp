@@ -413,6 +413,10 @@ TEST(ReportAxes, DefaultsToHeightRatioAndFrictionElseTheFirstTwoKeys) {
   EXPECT_EQ(default_axes({"a.x", "b.y", "c.z"}), std::make_pair(std::string("a.x"), std::string("b.y")));
   EXPECT_EQ(default_axes({"drive.kp", "contact.friction", "pole.height_ratio"}),
             std::make_pair(std::string("pole.height_ratio"), std::string("contact.friction")));
+  EXPECT_EQ(default_axes({"contact.friction", "walk.body_height", "pole.height"}),
+            std::make_pair(std::string("pole.height"), std::string("contact.friction")));
+  EXPECT_EQ(default_axes({"walk.step_length", "walk.body_height", "contact.friction"}),
+            std::make_pair(std::string("walk.step_length"), std::string("walk.body_height")));
   EXPECT_FALSE(default_axes({"contact.friction"}));
   EXPECT_EQ(axis_title("walk.step_length", "m"), "walk.step_length [m]");
   EXPECT_EQ(axis_title("drive.beta.kp", "N*m/rad"), "drive.beta.kp [N·m/rad]");
