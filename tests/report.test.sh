@@ -50,6 +50,12 @@ sed -e 's/^name = .*/name = "report_tiny_b"/' \
 "$HEXCLIMB" query --db "$T/b.sqlite" --feasibility $X $Y --csv >"$T/b.csv"
 "$HEXCLIMB" report --compare "$T/a.sqlite" "$T/b.sqlite" --out "$T/compare" >/dev/null
 python3 tests/report_check.py compare "$T/compare/index.html" "$T/a.csv" "$T/b.csv"
+# Two sweeps in one file.
+sqlite3 "$T/a.sqlite" ".backup '$T/ab.sqlite'"
+"$HEXCLIMB" sweep "$T/b.toml" --db "$T/ab.sqlite" -j 2 --progress-interval 60 2>>"$T/sweep.log"
+"$HEXCLIMB" report --compare "$T/ab.sqlite" "$T/ab.sqlite" --sweep report_tiny --sweep-b report_tiny_b \
+  --out "$T/compare_one_file" >/dev/null
+python3 tests/report_check.py compare "$T/compare_one_file/index.html" "$T/a.csv" "$T/b.csv"
 
 # Bad inputs: exit status 2, a message naming the culprit, no page.
 expect_error() {  # expect_error "message part" args...
@@ -75,4 +81,5 @@ expect_error "key 'sim.dt_s' is not varied by sweep 'report_tiny' (varied: conta
   --db "$T/a.sqlite" --x sim.dt_s --y $X
 expect_error "no sweep named or numbered 'nope'" --db "$T/a.sqlite" --sweep nope
 expect_error "give both --x and --y" --db "$T/a.sqlite" --x $X
+expect_error "A and B are the same sweep 'report_tiny'" --compare "$T/a.sqlite" "$T/a.sqlite"
 echo "report.test.sh: all checks passed"
