@@ -1056,6 +1056,25 @@ void write_file(const fs::path& dir, const std::string& html, fs::path* out) {
   *out = file;
 }
 
+/// One read transaction: every query of a report sees the same snapshot of the
+/// database, also while a sweep is writing it (WAL), so the map's counts and the
+/// per-cell aggregates agree.
+class ReadSnapshot {
+ public:
+  explicit ReadSnapshot(runner::Db& db) : db_(db) { db_.exec("BEGIN"); }
+  ~ReadSnapshot() {
+    try {
+      db_.exec("COMMIT");
+    } catch (...) {
+    }
+  }
+  ReadSnapshot(const ReadSnapshot&) = delete;
+  ReadSnapshot& operator=(const ReadSnapshot&) = delete;
+
+ private:
+  runner::Db& db_;
+};
+
 FeasibilityTable table_for(runner::Db& db, const SweepData& d, const std::string& x, const std::string& y) {
   if (x == y) throw InputError("report: --x and --y are the same key '" + x + "'");
   return feasibility(db, d.sweep.id, x, y);
@@ -1074,11 +1093,13 @@ std::pair<std::string, std::string> axes_for(const SweepData& d, const std::stri
 fs::path write_report(const ReportOptions& opt) {
   if (opt.min_runs < 1) throw InputError("report: --min-runs must be at least 1 (got " + std::to_string(opt.min_runs) + ")");
   runner::Db db = runner::open_store_read_only(opt.db_path);
+  std::optional<ReadSnapshot> snapshot(std::in_place, db);
   const runner::SweepRow sweep = select_sweep(db, opt.sweep);
   ReportInput in;
   in.data = load_sweep_data(db, sweep);
   const auto [x, y] = axes_for(in.data, opt.x_key, opt.y_key);
   if (!x.empty()) in.table = table_for(db, in.data, x, y);
+  snapshot.reset();
   in.min_runs = opt.min_runs;
   in.generated_at = runner::utc_now();
   in.generator = generator_text();
@@ -1092,6 +1113,7 @@ fs::path write_compare(const CompareOptions& opt) {
   if (opt.min_runs < 1) throw InputError("report: --min-runs must be at least 1 (got " + std::to_string(opt.min_runs) + ")");
   runner::Db da = runner::open_store_read_only(opt.db_a);
   runner::Db db = runner::open_store_read_only(opt.db_b);
+  ReadSnapshot snap_a(da), snap_b(db);
   CompareInput in;
   in.a = load_sweep_data(da, select_sweep(da, opt.sweep_a));
   in.b = load_sweep_data(db, select_sweep(db, opt.sweep_b));

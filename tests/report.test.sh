@@ -57,6 +57,29 @@ sqlite3 "$T/a.sqlite" ".backup '$T/ab.sqlite'"
   --out "$T/compare_one_file" >/dev/null
 python3 tests/report_check.py compare "$T/compare_one_file/index.html" "$T/a.csv" "$T/b.csv"
 
+# While a sweep writes the database (WAL), reports succeed and stay consistent: every
+# query of one report reads one snapshot (else the map and the per-cell aggregates
+# could disagree, an internal error).
+sed -e 's/^name = .*/name = "report_live"/' -e "s|^scenario = .*|scenario = \"$PWD/configs/scenarios/walk.toml\"|" \
+    -e 's/^replicates = 3/replicates = 30/' -e 's/"walk.distance" = 0.3/"walk.distance" = 0.6/' \
+    tests/data/report_tiny.toml >"$T/live.toml"
+"$HEXCLIMB" sweep "$T/live.toml" --db "$T/live.sqlite" -j 2 --progress-interval 60 2>>"$T/sweep.log" &
+SWEEP_PID=$!
+reports=0
+while kill -0 $SWEEP_PID 2>/dev/null; do
+  if [ -f "$T/live.sqlite" ]; then
+    if "$HEXCLIMB" report --db "$T/live.sqlite" --out "$T/live" >/dev/null 2>"$T/live.err"; then
+      reports=$((reports + 1))
+    elif ! grep -q "has no finished run yet" "$T/live.err"; then
+      echo "FAIL: report during the sweep:" >&2; cat "$T/live.err" >&2; kill $SWEEP_PID; exit 1
+    fi
+  fi
+  sleep 0.1
+done
+wait $SWEEP_PID
+[ "$reports" -ge 1 ] || echo "note: the sweep finished before a report could run during it"
+echo "ok: $reports reports while the sweep was writing"
+
 # Bad inputs: exit status 2, a message naming the culprit, no page.
 expect_error() {  # expect_error "message part" args...
   local want=$1; shift
