@@ -257,6 +257,13 @@ std::string render_map(const MapSpec& spec) {
        "<line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"6\" stroke=\"#fff\" stroke-width=\"2.2\" stroke-opacity=\"0.85\"/>"
        "<line x1=\"3\" y1=\"0\" x2=\"3\" y2=\"6\" stroke=\"#000\" stroke-width=\"1\" stroke-opacity=\"0.55\"/>"
        "</pattern></defs>";
+  // Cell texts: all or none, so that a missing number never looks like a missing value.
+  bool texts_fit = true;
+  for (const auto& c : spec.cells) {
+    const auto lines = split_lines(c.text);
+    for (const auto& l : lines) texts_fit &= text_width(l) * 10.0 / 11.0 <= L.cell_w - 4;
+    texts_fit &= 12.0 * double(lines.size()) <= L.cell_h - 2;
+  }
   // Cells.
   o << "<g class=\"cells\">";
   for (const auto& c : spec.cells) {
@@ -288,9 +295,7 @@ std::string render_map(const MapSpec& spec) {
         << num(L.cell_h) << "\" fill=\"url(#" << escape(hatch) << ")\" pointer-events=\"none\"/>";
     const auto lines = split_lines(c.text);
     const double line_h = 12;
-    double longest = 0;
-    for (const auto& l : lines) longest = std::max(longest, text_width(l) * 10.0 / 11.0);
-    if (!lines.empty() && longest <= L.cell_w - 4 && line_h * double(lines.size()) <= L.cell_h - 2) {
+    if (texts_fit && !lines.empty()) {
       const bool dark = c.empty || !c.stack.empty() ? false : luminance(c.fill) < 0.28;
       const double y0 = y + L.cell_h / 2 - line_h * (double(lines.size()) - 1) / 2 + 3.5;
       o << "<text class=\"cell-text" << (dark ? " on-dark" : "") << "\" x=\"" << num(x + L.cell_w / 2) << "\" y=\""

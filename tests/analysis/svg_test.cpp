@@ -134,3 +134,21 @@ TEST(Svg, MapHasOneRectPerCellWithItsDataTooltipAndMarks) {
   EXPECT_DOUBLE_EQ(std::stod(mt[1]), L.left);
   EXPECT_DOUBLE_EQ(std::stod(mt[2]), L.top + L.cell_h);
 }
+
+TEST(Svg, CellTextsAreDrawnForAllCellsOrForNone) {
+  MapSpec m;
+  m.id = "t";
+  m.x_labels = {"1", "2"};
+  m.y_labels = {"a"};
+  m.target_width_px = 2 * 40;  // 40 px cells
+  m.legend.scale = &viridis;
+  for (int i = 0; i < 2; ++i) {
+    MapCell c;
+    c.x_bin = i;
+    c.text = "12";
+    m.cells.push_back(c);
+  }
+  EXPECT_EQ(count(render_map(m), "class=\"cell-text"), 2u);
+  m.cells[1].text = "a much longer text than fits";
+  EXPECT_EQ(count(render_map(m), "class=\"cell-text"), 0u);
+}
