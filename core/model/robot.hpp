@@ -34,6 +34,7 @@ struct RobotParams {
   double shank_radius = 0.018; ///< shank collision capsule radius [m]
   double body_margin = 0.005;  ///< collision margin around the body box [m]
   double foot_length = 0.02;   ///< shank tip length that counts as foot [m]
+  double foot_radius = 0.015;  ///< the foot is a ball of this radius centred at the shank tip [m]
   // Joint limits (a real leg's stops); passing one is recorded as an event.
   double alpha_min = -1.4, alpha_max = 1.4;  ///< [rad]
   double beta_min = -1.8, beta_max = 1.8;    ///< [rad]
@@ -55,6 +56,7 @@ struct RobotParams {
     v("robot.shank_radius", shank_radius, "m", 1e-4, 1, "shank collision radius");
     v("robot.body_margin", body_margin, "m", 1e-4, 1, "collision margin around the body box");
     v("robot.foot_length", foot_length, "m", 1e-4, 1, "length of the shank tip that belongs to the foot");
+    v("robot.foot_radius", foot_radius, "m", 1e-4, 0.2, "radius of the ball foot centred at the shank tip");
     v("limits.alpha_min", alpha_min, "rad", -3.2, 0, "α lower stop");
     v("limits.alpha_max", alpha_max, "rad", 0, 3.2, "α upper stop");
     v("limits.beta_min", beta_min, "rad", -3.2, 0, "β lower stop");

@@ -4,18 +4,18 @@
 
 namespace hexclimb {
 
-void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& r_C,
-                  const Eigen::Vector3d& v_C, FootContact* c) {
+void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& centre,
+                  const Eigen::Vector3d& v_C, double radius, FootContact* c) {
   // The foot keeps the surface it is anchored to; otherwise it touches the deepest one.
   int best = -1;
   SurfaceQuery q{};
   if (c->active) {
     best = c->obstacle;
-    q = query(obstacles[best], r_C);
+    q = query(obstacles[best], centre);
   } else {
     for (int k = 0; k < int(obstacles.size()); ++k) {
-      SurfaceQuery qk = query(obstacles[k], r_C);
-      if (qk.distance < 0 && (best < 0 || qk.distance < q.distance)) {
+      SurfaceQuery qk = query(obstacles[k], centre);
+      if (qk.distance < radius && (best < 0 || qk.distance < q.distance)) {
         best = k;
         q = qk;
       }
@@ -23,12 +23,13 @@ void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles
   }
   c->slip_step_m = 0;
   c->sliding = false;
-  const double delta = -q.distance;
+  const double delta = radius - q.distance;
   if (best < 0 || delta <= 0) {
     *c = FootContact{};
     return;
   }
   const Eigen::Vector3d n = q.normal;
+  const Eigen::Vector3d r_C = centre - radius * n;  // the ball's point towards the surface
   if (!c->active) {
     // First touch: the anchor is the surface point under the foot.
     c->active = true;
@@ -62,6 +63,7 @@ void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles
   c->normal_n = fn;
   c->tangential_n = Ft.norm();
   c->world_f = N + Ft;
+  c->world_p_contact = r_C;
 }
 
 }  // namespace hexclimb

@@ -1,5 +1,7 @@
 #pragma once
-// The paper's foot contact model (SPEC §3), for a foot point against analytic obstacles:
+// The paper's foot contact model (SPEC §3), for a ball foot (centre at the shank
+// tip, radius ρ_f) against analytic obstacles; r_C is the ball's lowest point
+// towards the surface, δ = ρ_f − (signed distance of the centre):
 //
 //   F' = c_n (r_T − r_C) − d_n δ v_C          r_T anchor (first touch), r_C foot, δ depth
 //   N  = n (F'·n),  F'_τ = F' − N
@@ -40,11 +42,13 @@ struct FootContact {
   double friction = 0;            ///< k_f of the surface in contact [-]
   double slip_step_m = 0;         ///< anchor displacement this step [m]
   Eigen::Vector3d world_f = Eigen::Vector3d::Zero();  ///< force on the foot [N]
+  Eigen::Vector3d world_p_contact = Eigen::Vector3d::Zero();  ///< r_C, where the force acts [m]
 };
 
-/// Computes the contact force on one foot and updates its memory.
-/// @pre obstacles non-empty.
+/// Computes the contact force on one foot (ball of radius `foot_radius_m` centred
+/// at `world_p_foot`) and updates its memory.
+/// @pre obstacles non-empty, foot_radius_m ≥ 0.
 void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& world_p_foot,
-                  const Eigen::Vector3d& world_v_foot, FootContact* c);
+                  const Eigen::Vector3d& world_v_foot, double foot_radius_m, FootContact* c);
 
 }  // namespace hexclimb

@@ -123,7 +123,7 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
       qd[j] = s.mb.qd(j);
     }
     // Adaptive footholds: at the start of each stage, every foot in contact
-    // stands where it actually is (the surface point under the sensed foot).
+    // stands where it actually is (its centre just touching the surface under it).
     const int stage_now = prog.stage_at(s.t);
     if (m.sim.relatch_footholds && stage_now != s.stage) {
       for (int leg = 0; leg < kLegs; ++leg) {
@@ -135,7 +135,8 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
         const LegPoints lp = leg_points(m.robot, b, leg, Eigen::Vector3d(q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]),
                                         Eigen::Vector3d::Zero());
         const SurfaceQuery sq = query(m.obstacles[c.obstacle], lp.world_p_foot);
-        s.stand[leg] = lp.world_p_foot - sq.distance * sq.normal;
+        // The foot centre where the ball would just touch the surface.
+        s.stand[leg] = lp.world_p_foot - (sq.distance - m.robot.p.foot_radius) * sq.normal;
       }
     }
     s.stage = stage_now;
@@ -209,10 +210,10 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
     int in_contact = 0;
     for (int leg = 0; leg < kLegs; ++leg) {
       FootContact& c = s.feet[leg];
-      foot_contact(m.contact, m.obstacles, legs[leg].world_p_foot, legs[leg].world_v_foot, &c);
+      foot_contact(m.contact, m.obstacles, legs[leg].world_p_foot, legs[leg].world_v_foot, m.robot.p.foot_radius, &c);
       if (!c.active) continue;
       ++in_contact;
-      s.mb.add_link_force_at(3 * leg + 2, c.world_f, legs[leg].world_p_foot, legs[leg].world_p_shank_com);
+      s.mb.add_link_force_at(3 * leg + 2, c.world_f, c.world_p_contact, legs[leg].world_p_shank_com);
       if (c.depth_m > m.outcome.max_penetration_m)
         fail(0, "numerical", event("numerical", leg + 1, "foot", "foot deeper than outcome.max_penetration_m"));
     }

@@ -13,6 +13,7 @@
 // x* (the middle legs step twice as often, each time landing nearer the pair
 // that moves next) — then the body rises by 2x* with all six feet standing.
 // Four feet always stand while a pair swings.
+#include <algorithm>
 #include <cmath>
 
 #include "core/kinematics/robot_points.hpp"
@@ -43,6 +44,8 @@ struct PoleParams {
   double transition_polar_deg = 35;  ///< ground → pole: front footholds round towards the robot [deg]
   double transition_polar_middle_deg = 15;  ///< ground → pole: middle footholds round towards the robot [deg]
   double rise_sigma = 0.125;  ///< share of the transition spent accelerating (and decelerating) the body [-]
+  bool onto_top = false;      ///< climb until the front edge reaches h − x*_top, then onto the top
+  double x_star_top = 0.06;   ///< x* of the onto-top footholds (SPEC §6.2) [m]
   std::string start = "pole"; ///< "pole": start in the gallop stance on the pole
   double start_height = 0.6;  ///< start = pole: body centre height [m]
   std::int64_t cycles = 2;    ///< start = pole: climbing cycles (0 = hold only)
@@ -74,6 +77,8 @@ struct PoleParams {
     v("pole.transition_polar_middle_deg", transition_polar_middle_deg, "deg", -60, 80,
       "ground-to-pole: middle footholds round towards the robot");
     v("pole.rise_sigma", rise_sigma, "-", 0.01, 0.5, "share of the ground-to-pole transition spent accelerating the body");
+    v("pole.onto_top", onto_top, "climb to the top (pole.cycles is then derived from pole.height) and onto the top disc");
+    v("pole.x_star_top", x_star_top, "m", 0.005, 0.5, "x* of the onto-top footholds");
     v("pole.start", start, "where the robot starts", {"pole", "ground"});
     v("pole.start_height", start_height, "m", 0.0, 20, "start = pole: height of the body centre");
     v("pole.cycles", cycles, "-", 0, 1000, "start = pole: climbing cycles before the hold");
@@ -111,9 +116,9 @@ struct PoleFrame {
   Eigen::Vector3d normal_at(int leg, double polar_rad) const {
     return Eigen::Vector3d(-std::sin(polar_rad), robot.side[leg] * std::cos(polar_rad), 0);
   }
-  /// Point of the pole side at height z and polar position `polar_rad`.
+  /// Foot centre touching the pole side at height z and polar position `polar_rad`.
   Eigen::Vector3d side_point(int leg, double z, double polar_rad) const {
-    return Eigen::Vector3d(D, 0, z) + p.radius * normal_at(leg, polar_rad);
+    return Eigen::Vector3d(D, 0, z) + (p.radius + robot.p.foot_radius) * normal_at(leg, polar_rad);
   }
   Eigen::Vector3d side_point(int leg, double z) const { return side_point(leg, z, polar(leg)); }
   /// Press for a leg standing on the pole side at (z, polar) while the body is at `body`:
@@ -208,7 +213,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     body.p = Eigen::Vector3d(0, 0, pp.h0);
     for (int leg = 0; leg < kLegs; ++leg) {
       const double off = leg >= 4 ? -pp.x_star_transition : leg <= 1 ? pp.x_star_transition : pp.ground_middle_ahead;
-      start[leg] = Eigen::Vector3d(r.body_p_attach[leg].x() + off, r.side[leg] * (r.p.b / 2 + pp.foot_span), 0);
+      start[leg] = Eigen::Vector3d(r.body_p_attach[leg].x() + off, r.side[leg] * (r.p.b / 2 + pp.foot_span), r.p.foot_radius);
       press[leg].setZero();
     }
   } else {
@@ -221,7 +226,8 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     const double lowest = f.attach_z(0, zc0) + gallop_offset(0);
     if (lowest < 0.05) throw InputError("pole.start_height: the rear feet would stand below the ground");
   }
-  const double top_needed = f.attach_z(4, zc0) + gallop_offset(4) + pp.cycles * 2 * xs + 2 * xs + pp.rim_margin_m;
+  const double top_needed = pp.onto_top ? zc0 + a / 2 + pp.x_star_top + 2 * xs
+                                         : f.attach_z(4, zc0) + gallop_offset(4) + pp.cycles * 2 * xs + 2 * xs + pp.rim_margin_m;
   if (top_needed > pp.height)
     throw InputError("pole.height = " + format_double(pp.height) + " m is too short for pole.start_height and pole.cycles (needs at least " +
                      format_double(top_needed) + " m)");
@@ -268,7 +274,11 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   // Middle pair to `gap` below the front feet (or above the rear feet): it takes over the
   // role of the pair that moves next, so the lever between upper and lower supports stays long.
   auto middle_to = [&](double z) { step_pair("climb", {2, 3}, z - b.chord_end(2).z()); };
-  for (int k = 1; k <= pp.cycles; ++k) {
+  // Onto the top: the climb ends where the front edge reaches h − x*_top.
+  const double xtop = pp.x_star_top, h = pp.height;
+  const double zt = h - xtop - a / 2;  // ζ_C(t0) of the onto-top stages
+  const std::int64_t cycles = pp.onto_top ? std::int64_t(std::floor((zt - zc0) / (2 * xs) + 1e-9)) : pp.cycles;
+  for (int k = 1; k <= cycles; ++k) {
     // middle_gap = 0: the middle pair steps x* twice, without seeking the next pair.
     if (pp.middle_gap > 0) middle_to(b.chord_end(4).z() - pp.middle_gap);
     else step_pair("climb", {2, 3}, xs);
@@ -279,16 +289,92 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     zc += 2 * xs;
     b.stage("climb", dur, f.on_pole(zc), {});
   }
+  if (pp.onto_top) {
+    // The last part of the climb: the body rises to ζ_C(t0) = h − x*_top − a/2, then the
+    // feet re-arrange into the onto-top gallop stance on the generatrices.
+    if (zt > zc + 1e-9) {
+      zc = zt;
+      b.stage("climb", dur, f.on_pole(zc), {});
+    }
+    auto paper = [&](double xi, double eta, double zeta) { return Eigen::Vector3d(f.D - eta, xi, zeta); };
+    const double xf = pp.radius - pp.inset_m;
+    auto side_at = [&](int leg, double zeta, double eta_over_r) {  // the paper's (±sqrt(x_f² − η²), η, ζ)
+      const double eta = eta_over_r * pp.radius;
+      return onto_pole_at(leg, zeta, std::asin(std::clamp(eta / xf, -1.0, 1.0)), b.body());
+    };
+    const std::array<double, kLegs> z0 = {zt - a / 2 + xtop, zt - a / 2 + xtop, zt, zt, zt + a / 2 - xtop, zt + a / 2 - xtop};
+    for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}})
+      if (std::fabs(b.chord_end(pair[0]).z() - z0[pair[0]]) > 1e-3)
+        b.stage("climb", dur, b.body(), {onto_pole(pair[0], z0[pair[0]], b.body()), onto_pole(pair[1], z0[pair[1]], b.body())});
+    // Stages 1–3: feet re-placed while the body centre rises to the rim, ζ_C(t3) = h.
+    const double t0 = b.now();
+    const BodyPose rim = f.on_pole(h);
+    const BodyPath rise = blended_move(b.body(), rim, t0, 3 * dur);
+    auto at = [&](double t) { BodyPose e = rise(t); e.v.setZero(); e.w.setZero(); return e; };
+    b.stage_path("onto_top.1", dur, rise, at(t0 + dur),
+                 {onto_pole_at(4, h - pp.rim_margin_m, 0.0, at(t0 + dur)), onto_pole_at(5, h - pp.rim_margin_m, 0.0, at(t0 + dur))});
+    b.stage_path("onto_top.2", dur, rise, at(t0 + 2 * dur),
+                 {side_at(2, z0[2] + 2.1 * 2 * xtop, -0.37), side_at(3, z0[3] + 2.1 * 2 * xtop, -0.37)});
+    b.stage_path("onto_top.3", dur, rise, rim, {side_at(0, z0[0] + 2.85 * 2 * xtop, 0.59), side_at(1, z0[1] + 2.85 * 2 * xtop, 0.59)});
+    // Stage 4: the body turns horizontal over the top, its centre on
+    // η_C = d cos τ, ζ_C = h + 0.67 h0 sin τ, rotated by τ = (π/2) λ; the front feet go onto the top.
+    const double t3 = b.now(), d = pp.d, h0 = pp.h0;
+    auto turn_pose = [=](double t) {
+      const double tau = M_PI / 2 * blend(t, t3, dur).lambda;
+      BodyPose e;
+      e.p = Eigen::Vector3d(f.D - d * std::cos(tau), 0, h + 0.67 * h0 * std::sin(tau));
+      e.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - tau), Eigen::Vector3d::UnitY()));
+      return e;
+    };
+    const BodyPath turn = [turn_pose](double t) {
+      const double hh = 1e-6;
+      BodyPose e = turn_pose(t);
+      const BodyPose p1 = turn_pose(t + hh), p0 = turn_pose(t - hh);
+      e.v = (p1.p - p0.p) / (2 * hh);
+      const Eigen::AngleAxisd dq(p1.q * p0.q.conjugate());
+      e.w = dq.angle() * dq.axis() / (2 * hh);
+      return e;
+    };
+    const double rp = 0.875 * pp.radius;  // r′: keeps the feet off the top's edge
+    const Eigen::Vector3d up(0, 0, 1);
+    auto on_top = [&](int leg, double xi, double eta) {
+      return ProgrammeBuilder::Swing{leg, paper(r.side[leg] * xi, eta, h + r.p.foot_radius), up, pp.step_height, false,
+                                     Eigen::Vector3d::Zero(), pp.chord_window, pp.press_fraction};
+    };
+    const double xi_fr = 0.625 * pp.radius, eta_fr = std::sqrt(rp * rp - xi_fr * xi_fr);
+    BodyPose level = turn_pose(t3 + dur);
+    b.stage_path("onto_top.4", dur, turn, level, {on_top(4, xi_fr, -eta_fr), on_top(5, xi_fr, -eta_fr)});
+    // Stages 5–7: middle, rear (the body rising to h + 1.25 h0 from t5 + t*/8), middle to the final stance.
+    b.stage("onto_top.5", dur, level, {on_top(2, rp, 0.175 * pp.radius), on_top(3, rp, 0.175 * pp.radius)});
+    BodyPose high = level;
+    high.p.z() = h + 1.25 * h0;
+    const double t5 = b.now();
+    const BodyPath lift = blended_move(level, high, t5 + dur / 8, dur * 7 / 8);
+    b.stage_path("onto_top.6", dur, [lift, level, t5, dur](double t) { return t < t5 + dur / 8 ? level : lift(t); }, high,
+                 {on_top(0, xi_fr, eta_fr), on_top(1, xi_fr, eta_fr)});
+    b.stage("onto_top.7", dur, high, {on_top(2, rp, 0.0), on_top(3, rp, 0.0)});
+    zc = high.p.z();
+  }
   if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
   m->programme = std::move(b).build();
 
   const double stand_n = m->outcome.stand_force_n;
   const double goal_z = zc;
-  m->goal = [stand_n, goal_z](const GoalView& g) -> std::string {
+  const bool top = pp.onto_top;
+  const double top_z = pp.height;
+  m->goal = [stand_n, goal_z, top, top_z](const GoalView& g) -> std::string {
     if (std::fabs(g.body.world_p.z() - goal_z) > 0.05) return "body not at its final height";
-    for (int leg = 0; leg < kLegs; ++leg)
-      if (!g.feet[leg].active || g.feet[leg].normal_n <= stand_n)
-        return "foot " + std::to_string(leg + 1) + " is not standing at the end";
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const FootContact& c = g.feet[leg];
+      if (!c.active || c.normal_n <= stand_n) return "foot " + std::to_string(leg + 1) + " is not standing at the end";
+      if (top && ((*g.obstacles)[c.obstacle].name != "pole" || c.surface != SurfaceKind::Top))
+        return "foot " + std::to_string(leg + 1) + " is not on the top of the pole";
+    }
+    if (top) {
+      if (g.body.world_p.z() <= top_z) return "body not above the top";
+      const Eigen::Vector3d body_z = g.body.world_q * Eigen::Vector3d::UnitZ();
+      if (std::acos(std::clamp(body_z.z(), -1.0, 1.0)) > 10 * M_PI / 180) return "body not horizontal within 10 deg";
+    }
     return "";
   };
 }

@@ -53,8 +53,10 @@ void build_walk(const ParamSet& ps, Model* m) {
   std::array<Eigen::Vector3d, kLegs> nominal;  // foot relative to the body centre, horizontal
   for (int leg = 0; leg < kLegs; ++leg)
     nominal[leg] = r.body_p_attach[leg] + Eigen::Vector3d(0, r.side[leg] * w.foot_span, 0);
+  // Foot centres stand one foot radius above the ground.
+  const double zf = r.p.foot_radius;
   std::array<Eigen::Vector3d, kLegs> feet;
-  for (int leg = 0; leg < kLegs; ++leg) feet[leg] = Eigen::Vector3d(nominal[leg].x(), nominal[leg].y(), 0);
+  for (int leg = 0; leg < kLegs; ++leg) feet[leg] = Eigen::Vector3d(nominal[leg].x(), nominal[leg].y(), zf);
 
   ProgrammeBuilder b(body, feet);
   const double dur = w.stage_time;
@@ -75,7 +77,7 @@ void build_walk(const ParamSet& ps, Model* m) {
     std::vector<ProgrammeBuilder::Swing> swings;
     const double land_x = (X[k] + X[k + 1]) / 2;
     for (int leg : group)
-      swings.push_back({leg, Eigen::Vector3d(nominal[leg].x() + land_x, nominal[leg].y(), 0), up, w.step_height});
+      swings.push_back({leg, Eigen::Vector3d(nominal[leg].x() + land_x, nominal[leg].y(), zf), up, w.step_height});
     BodyPose to = body;
     to.p.x() = X[k];
     b.stage("step." + std::to_string(k), dur, to, swings);
@@ -84,7 +86,7 @@ void build_walk(const ParamSet& ps, Model* m) {
     const auto& group = gait.groups[K % gait.groups.size()];
     std::vector<ProgrammeBuilder::Swing> swings;
     for (int leg : group)
-      swings.push_back({leg, Eigen::Vector3d(nominal[leg].x() + X[K], nominal[leg].y(), 0), up, w.step_height});
+      swings.push_back({leg, Eigen::Vector3d(nominal[leg].x() + X[K], nominal[leg].y(), zf), up, w.step_height});
     BodyPose to = body;
     to.p.x() = X[K];
     b.stage("close", dur, to, swings);

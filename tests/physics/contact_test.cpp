@@ -25,7 +25,7 @@ BlockRun slide_block(double theta, double kf, double seconds = 2.0) {
   Eigen::Vector3d p(0, 0, -m * g * std::cos(theta) / cp.stiffness), v = Eigen::Vector3d::Zero();
   double slid = 0;
   for (int k = 0; k < int(seconds / dt); ++k) {
-    foot_contact(cp, obs, p, v, &c);
+    foot_contact(cp, obs, p, v, 0.0, &c);
     if (k * dt > 0.5) slid += c.slip_step_m;  // after the loading transient
     v += dt * (grav + c.world_f / m);
     p += dt * v;
@@ -55,14 +55,15 @@ TEST(Contact, UnilateralReleaseForgetsTheAnchor) {
   std::vector<Obstacle> obs{{"ground", ShapeKind::Ground, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, 1, 1}};
   ContactParams cp;
   FootContact c;
-  foot_contact(cp, obs, Eigen::Vector3d(0, 0, -0.001), Eigen::Vector3d::Zero(), &c);
-  EXPECT_TRUE(c.active);
-  EXPECT_NEAR(c.normal_n, cp.stiffness * 0.001, 1e-9);
+  foot_contact(cp, obs, Eigen::Vector3d(0, 0, 0.019), Eigen::Vector3d::Zero(), 0.02, &c);
+  EXPECT_TRUE(c.active);  // a 2 cm ball foot 1 mm into the ground
+  EXPECT_NEAR(c.normal_n, cp.stiffness * 0.001, 1e-6);
+  EXPECT_NEAR(c.world_p_contact.z(), -0.001, 1e-12);
   // Moving up fast: the damping term would pull — the contact releases instead.
-  foot_contact(cp, obs, Eigen::Vector3d(0, 0, -0.0009), Eigen::Vector3d(0, 0, 5.0), &c);
+  foot_contact(cp, obs, Eigen::Vector3d(0, 0, 0.0191), Eigen::Vector3d(0, 0, 5.0), 0.02, &c);
   EXPECT_FALSE(c.active);
   EXPECT_EQ(c.normal_n, 0.0);
-  foot_contact(cp, obs, Eigen::Vector3d(0, 0, 0.001), Eigen::Vector3d::Zero(), &c);
+  foot_contact(cp, obs, Eigen::Vector3d(0, 0, 0.021), Eigen::Vector3d::Zero(), 0.02, &c);
   EXPECT_FALSE(c.active);
 }
 
