@@ -98,9 +98,11 @@ SurfaceQuery query(const Obstacle& o, const Eigen::Vector3d& p) {
   return {1e9, Eigen::Vector3d(0, 0, 1), SurfaceKind::Top};
 }
 
-double segment_distance(const Obstacle& o, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1) {
+double segment_distance(const Obstacle& o, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double stop_above) {
   auto f = [&](double u) { return query(o, p0 + u * (p1 - p0)).distance; };
   if (o.kind == ShapeKind::Ground) return std::min(f(0), f(1));
+  const double bound = f(0.5) - 0.5 * (p1 - p0).norm();
+  if (bound > stop_above) return bound;
   // Signed distance of a convex set is convex along a line: golden-section search.
   const double g = 0.5 * (std::sqrt(5.0) - 1);
   double lo = 0, hi = 1;

@@ -2,6 +2,7 @@
 // Analytic obstacles with exact signed distance and outward normal (SPEC §3).
 // All are placed in the world frame (z up).  Each obstacle has a friction
 // coefficient per surface kind (its top, its sides).
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -37,8 +38,12 @@ double friction_of(const Obstacle& o, SurfaceKind s);
 const char* surface_name(SurfaceKind s);
 
 /// Smallest signed distance from the segment [p0, p1] to the obstacle (convex
-/// shapes: minimised along the segment).
-double segment_distance(const Obstacle& o, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1);
+/// shapes: minimised along the segment).  When the distance is certainly above
+/// `stop_above` (a signed distance is 1-Lipschitz, so it is at least the
+/// midpoint's minus half the length), that lower bound is returned instead:
+/// callers that only compare with `stop_above` get the same answer, cheaply.
+double segment_distance(const Obstacle& o, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                        double stop_above = INFINITY);
 
 /// Representative edges of an obstacle that could poke into a body without any
 /// of the body's own edges touching it (box edges, the cylinder's top rim, the

@@ -68,7 +68,7 @@ std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState&
   // Links against obstacles.
   for (const Obstacle& o : obstacles)
     for (const Capsule& c : caps) {
-      const double d = segment_distance(o, c.a, c.b) - c.radius;
+      const double d = segment_distance(o, c.a, c.b, c.radius) - c.radius;
       if (d < 0) return CollisionHit{c.leg, c.link, o.name, d};
     }
   // The body box against obstacles: its edges against the shape, the shape's edges against the box.
@@ -81,11 +81,13 @@ std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState&
     for (int k = 0; k < 8; ++k)
       for (int bit : {1, 2, 4})
         if (!(k & bit)) {
-          const double d = segment_distance(o, corner[k], corner[k | bit]) - m.p.body_margin;
+          const double d = segment_distance(o, corner[k], corner[k | bit], m.p.body_margin) - m.p.body_margin;
           if (d < 0) return CollisionHit{0, "body", o.name, d};
         }
     for (const auto& [a, b] : feature_edges(o)) {
-      // Minimise the (convex) box distance along the obstacle edge.
+      // Minimise the (convex) box distance along the obstacle edge; skip edges
+      // certainly clear of the box (1-Lipschitz bound from the midpoint).
+      if (body_box_distance(m, body, (a + b) / 2) - (b - a).norm() / 2 > m.p.body_margin) continue;
       double best = 1e9;
       for (int s = 0; s <= 16; ++s) best = std::min(best, body_box_distance(m, body, a + (b - a) * (s / 16.0)));
       if (best - m.p.body_margin < 0) return CollisionHit{0, "body", o.name, best - m.p.body_margin};
