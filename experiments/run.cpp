@@ -57,7 +57,6 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
   j["failure_time_s"] = r.failure_mode.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.failure_time_s);
   j["sim_time_s"] = r.sim_time_s;
   j["wall_time_s"] = wall_s;
-  j["realtime_factor"] = wall_s > 0 ? r.sim_time_s / wall_s : 0.0;
   j["steps"] = r.steps;
   j["body_final"] = {{"x", r.body_final.x()}, {"y", r.body_final.y()}, {"z", r.body_final.z()}};
   j["tracking"] = {{"pos_rms_m", r.track_pos_rms_m}, {"pos_max_m", r.track_pos_max_m}, {"angle_max_deg", r.track_angle_max_deg}};
@@ -149,7 +148,6 @@ std::vector<ParamRow> list_params(const std::string& path, const std::vector<std
 RunJson physical_part(const RunJson& r) {
   RunJson out = r;
   out.erase("wall_time_s");
-  out.erase("realtime_factor");
   return out;
 }
 

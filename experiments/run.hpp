@@ -25,7 +25,7 @@ struct RunRequest {
 ///
 /// Keys: scenario, manoeuvre, seed, params{dotted key: value}, status ("done",
 /// "aborted"), success, failure_mode, failure_stage, failure_time_s,
-/// sim_time_s, wall_time_s, steps, realtime_factor, body_final{x,y,z},
+/// sim_time_s, wall_time_s (sim_time_s / wall_time_s is the speed against real time), steps, body_final{x,y,z},
 /// tracking{...}, slip{total_m, events, peak_speed_mps, peak_utilization, per_foot_m[6]},
 /// torque_peak_nm{alpha,beta,gamma,per_joint[18]}, torque_peak_norm{...},
 /// saturation_s{total, per_joint[18]}, work_j{total, per_joint[18]},
@@ -45,7 +45,7 @@ struct ParamRow {
 };
 std::vector<ParamRow> list_params(const std::string& scenario_path, const std::vector<std::string>& overrides);
 
-/// Same JSON without wall-clock fields (wall_time_s, realtime_factor): the
+/// Same JSON without its wall-clock field (wall_time_s): the
 /// part of a result that must be bit-identical across runs.
 RunJson physical_part(const RunJson& result);
 

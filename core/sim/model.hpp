@@ -46,6 +46,7 @@ struct OutcomeParams {
   double max_penetration_m = 0.05; ///< numerical: a foot deeper than this [m]
   double max_speed_mps = 20;       ///< numerical: a body speed above this [m/s]
   double settle_speed_mps = 0.01;  ///< success needs the body slower than this at the end [m/s]
+  double settle_window_s = 0.2;    ///< ... as its mean speed over this last part of the programme [s]
 
   template <class V>
   void fields(V& v) {
@@ -56,7 +57,8 @@ struct OutcomeParams {
     v("outcome.stand_force_n", stand_force_n, "N", 0, 1e4, "normal force above which a foot stands on a surface");
     v("outcome.max_penetration_m", max_penetration_m, "m", 1e-4, 1, "numerical: foot penetration bound");
     v("outcome.max_speed_mps", max_speed_mps, "m/s", 0.1, 1e4, "numerical: body speed bound");
-    v("outcome.settle_speed_mps", settle_speed_mps, "m/s", 1e-5, 10, "success: body speed at the end");
+    v("outcome.settle_speed_mps", settle_speed_mps, "m/s", 1e-5, 10, "success: mean body speed at the end");
+    v("outcome.settle_window_s", settle_window_s, "s", 1e-3, 10, "success: window of that mean speed, ending with the programme");
   }
 };
 

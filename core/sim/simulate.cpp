@@ -33,6 +33,7 @@ struct RunState {
   std::array<bool, kLegs> was_sliding{};
   std::array<bool, kJoints> past_limit{};
   double no_contact_s = 0;
+  std::optional<Eigen::Vector3d> settle_from;     ///< body position at the start of the settle window [m]
   double push_start_s = 0;
   Eigen::Vector3d push_dir = Eigen::Vector3d::UnitX();
   double next_collision_check_s = 0;
@@ -58,7 +59,7 @@ void write_trace_header(std::ostream& os) {
   for (int j = 0; j < kJoints; ++j) os << ",M" << j;
   for (int l = 1; l <= kLegs; ++l)
     os << ",contact" << l << ",fn" << l << ",ft" << l << ",sliding" << l << ",foot" << l << "_x,foot" << l << "_y,foot"
-       << l << "_z,f" << l << "_x,f" << l << "_y,f" << l << "_z";
+       << l << "_z,f" << l << "_x,f" << l << "_y,f" << l << "_z,surface" << l;
   os << "\n";
 }
 
@@ -268,6 +269,7 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
     if (opts.trace && s.t >= s.next_trace_s) {
       s.next_trace_s += 1.0 / m.sim.trace_hz;
       std::ostream& os = *opts.trace;
+      os << std::setprecision(17);
       os << format_double(s.t) << "," << stage_name << "," << b.world_p.x() << "," << b.world_p.y() << ","
          << b.world_p.z() << "," << b.world_q.w() << "," << b.world_q.x() << "," << b.world_q.y() << ","
          << b.world_q.z() << "," << ps.body.p.x() << "," << ps.body.p.y() << "," << ps.body.p.z();
@@ -278,7 +280,8 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
         const FootContact& c = s.feet[l];
         os << "," << int(c.active) << "," << c.normal_n << "," << c.tangential_n << "," << int(c.sliding) << ","
            << legs[l].world_p_foot.x() << "," << legs[l].world_p_foot.y() << "," << legs[l].world_p_foot.z() << ","
-           << c.world_f.x() << "," << c.world_f.y() << "," << c.world_f.z();
+           << c.world_f.x() << "," << c.world_f.y() << "," << c.world_f.z() << ","
+           << (c.active ? m.obstacles[c.obstacle].name + "." + surface_name(c.surface) : std::string());
       }
       os << "\n";
     }
@@ -286,11 +289,15 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
     if (failure) break;
 
     // ---------------- end of programme: goal
+    if (!s.settle_from && s.t >= end_t - std::min(m.outcome.settle_window_s, end_t)) s.settle_from = b.world_p;
     if (s.t >= end_t) {
       GoalView gv{b, s.feet, &m.obstacles};
       std::string why = m.goal ? m.goal(gv) : std::string();
-      if (why.empty() && b.world_v.norm() > m.outcome.settle_speed_mps)
-        why = "body still moving at " + std::to_string(b.world_v.norm()) + " m/s";
+      // Mean speed over the last window: sensor noise makes the instantaneous speed jitter.
+      const double window = std::min(m.outcome.settle_window_s, end_t);
+      const double mean_speed = s.settle_from ? (b.world_p - *s.settle_from).norm() / window : b.world_v.norm();
+      if (why.empty() && mean_speed > m.outcome.settle_speed_mps)
+        why = "body still moving at " + std::to_string(mean_speed) + " m/s (mean over outcome.settle_window_s)";
       if (why.empty()) {
         r.success = true;
       } else {

@@ -36,7 +36,8 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
                 << "\n"
                 << "simulated     " << r["sim_time_s"].get<double>() << " s in " << r["steps"].get<long>() << " steps, "
                 << r["wall_time_s"].get<double>() << " s wall (" << std::fixed << std::setprecision(0)
-                << r["realtime_factor"].get<double>() << "x real time)\n" << std::defaultfloat << std::setprecision(6)
+                << (r["wall_time_s"].get<double>() > 0 ? r["sim_time_s"].get<double>() / r["wall_time_s"].get<double>() : 0.0)
+                << "x real time)\n" << std::defaultfloat << std::setprecision(6)
                 << "body final    x " << r["body_final"]["x"].get<double>() << "  y " << r["body_final"]["y"].get<double>()
                 << "  z " << r["body_final"]["z"].get<double>() << " m\n"
                 << "slip          " << r["slip"]["total_m"].get<double>() << " m total, peak utilisation "

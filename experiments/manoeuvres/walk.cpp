@@ -23,6 +23,7 @@ struct WalkParams {
   double foot_span = 0.24;    ///< lateral distance foot–attachment in the stance [m]
   double settle_time = 0.5;   ///< [s]
   double hold_time = 1.0;     ///< [s]
+  double chord_window = 0.0;  ///< share of each swing end that only lifts / sets down [-]
   double friction_ground = 1.0;
 
   template <class V>
@@ -35,6 +36,7 @@ struct WalkParams {
     v("walk.foot_span", foot_span, "m", 0.02, 1.0, "lateral distance of each foot from its attachment");
     v("walk.settle_time", settle_time, "s", 0.0, 100, "standing still before the first step");
     v("walk.hold_time", hold_time, "s", 0.0, 100, "standing still after the last step (hold)");
+    v("walk.chord_window", chord_window, "-", 0.0, 0.45, "share of each swing end that only lifts off / sets down (0: the paper's half-ellipse)");
     v("contact.friction_ground", friction_ground, "-", 0.0, 10, "Coulomb friction of the ground");
   }
 };
@@ -77,7 +79,8 @@ void build_walk(const ParamSet& ps, Model* m) {
     std::vector<ProgrammeBuilder::Swing> swings;
     const double land_x = (X[k] + X[k + 1]) / 2;
     for (int leg : group)
-      swings.push_back({leg, Eigen::Vector3d(nominal[leg].x() + land_x, nominal[leg].y(), zf), up, w.step_height});
+      swings.push_back({leg, Eigen::Vector3d(nominal[leg].x() + land_x, nominal[leg].y(), zf), up, w.step_height, false,
+                        Eigen::Vector3d::Zero(), w.chord_window});
     BodyPose to = body;
     to.p.x() = X[k];
     b.stage("step." + std::to_string(k), dur, to, swings);
@@ -86,7 +89,8 @@ void build_walk(const ParamSet& ps, Model* m) {
     const auto& group = gait.groups[K % gait.groups.size()];
     std::vector<ProgrammeBuilder::Swing> swings;
     for (int leg : group)
-      swings.push_back({leg, Eigen::Vector3d(nominal[leg].x() + X[K], nominal[leg].y(), zf), up, w.step_height});
+      swings.push_back({leg, Eigen::Vector3d(nominal[leg].x() + X[K], nominal[leg].y(), zf), up, w.step_height, false,
+                        Eigen::Vector3d::Zero(), w.chord_window});
     BodyPose to = body;
     to.p.x() = X[K];
     b.stage("close", dur, to, swings);
