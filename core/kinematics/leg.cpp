@@ -33,6 +33,21 @@ Eigen::Matrix3d leg_jacobian(const LegGeometry& g, const Eigen::Vector3d& q) {
   return J;
 }
 
+LegKinematics leg_kinematics(const LegGeometry& g, const Eigen::Vector3d& q) {
+  const double sa = std::sin(q[0]), ca = std::cos(q[0]);
+  const double sb = std::sin(q[1]), cb = std::cos(q[1]);
+  const double sbc = std::sin(q[1] - q[2]), cbc = std::cos(q[1] - q[2]);
+  const double s = g.side;
+  const double rho = g.l1 * cb + g.l2 * cbc, z = g.l1 * sb + g.l2 * sbc;
+  LegKinematics k;
+  k.foot = {rho * sa, s * rho * ca, z};
+  k.knee = {g.l1 * cb * sa, s * g.l1 * cb * ca, g.l1 * sb};
+  k.J.col(0) << rho * ca, -s * rho * sa, 0.0;
+  k.J.col(1) << -z * sa, -s * z * ca, rho;
+  k.J.col(2) << g.l2 * sbc * sa, s * g.l2 * sbc * ca, -g.l2 * cbc;
+  return k;
+}
+
 IkResult leg_ik(const LegGeometry& g, const Eigen::Vector3d& r, double alpha_hint, bool straighten) {
   IkResult out;
   const double s = g.side;
@@ -71,7 +86,11 @@ IkResult leg_ik(const LegGeometry& g, const Eigen::Vector3d& r, double alpha_hin
 
 Eigen::Vector3d leg_rates(const LegGeometry& g, const Eigen::Vector3d& q, const Eigen::Vector3d& v) {
   const Eigen::Matrix3d J = leg_jacobian(g, q);
-  constexpr double mu2 = 1e-8;  // [m²]: negligible except at singular poses
+  // Away from singular poses the exact inverse (closed form for 3×3); near them
+  // damped least squares, which stays bounded (straight leg, foot under the hip).
+  const double det = J.determinant();
+  if (std::fabs(det) > 1e-5) return J.inverse() * v;  // [m³]: well-conditioned
+  constexpr double mu2 = 1e-8;  // [m²]
   const Eigen::Matrix3d A = J.transpose() * J + mu2 * Eigen::Matrix3d::Identity();
   return A.ldlt().solve(J.transpose() * v);
 }

@@ -35,6 +35,14 @@ Eigen::Vector3d leg_knee(const LegGeometry& g, const Eigen::Vector3d& q);
 /// ∂foot/∂q (columns α, β, γ), body frame [m/rad].
 Eigen::Matrix3d leg_jacobian(const LegGeometry& g, const Eigen::Vector3d& q);
 
+/// Foot, knee and Jacobian together (one set of sines and cosines), body frame.
+struct LegKinematics {
+  Eigen::Vector3d foot;  ///< [m], relative to the attachment
+  Eigen::Vector3d knee;  ///< [m]
+  Eigen::Matrix3d J;     ///< ∂foot/∂q [m/rad]
+};
+LegKinematics leg_kinematics(const LegGeometry& g, const Eigen::Vector3d& q);
+
 enum class IkStatus { Ok, Unreachable };
 
 struct IkResult {

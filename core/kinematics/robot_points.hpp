@@ -26,14 +26,15 @@ inline LegPoints leg_points(const RobotModel& m, const BaseState& b, int leg, co
                             const Eigen::Vector3d& qd) {
   const LegGeometry g = leg_geometry(m, leg);
   const Eigen::Matrix3d R = b.world_q.toRotationMatrix();
-  const Eigen::Vector3d body_r_foot = m.body_p_attach[leg] + leg_fk(g, q);
-  const Eigen::Vector3d body_r_knee = m.body_p_attach[leg] + leg_knee(g, q);
+  const LegKinematics k = leg_kinematics(g, q);
+  const Eigen::Vector3d body_r_foot = m.body_p_attach[leg] + k.foot;
+  const Eigen::Vector3d body_r_knee = m.body_p_attach[leg] + k.knee;
   LegPoints out;
   out.world_p_hip = b.world_p + R * m.body_p_attach[leg];
   out.world_p_knee = b.world_p + R * body_r_knee;
   out.world_p_foot = b.world_p + R * body_r_foot;
   out.world_p_shank_com = (out.world_p_knee + out.world_p_foot) / 2;
-  out.world_v_foot = b.world_v + b.world_w.cross(R * body_r_foot) + R * (leg_jacobian(g, q) * qd);
+  out.world_v_foot = b.world_v + b.world_w.cross(R * body_r_foot) + R * (k.J * qd);
   return out;
 }
 

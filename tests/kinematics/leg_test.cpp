@@ -70,3 +70,17 @@ TEST(LegKinematics, OutOfReachIsUnreachableUnlessStraighten) {
   EXPECT_NEAR(s.q[2], 0.0, 1e-12);
   EXPECT_NEAR(leg_fk(g, s.q).normalized().dot(far.normalized()), 1.0, 1e-12);
 }
+
+TEST(LegKinematics, CombinedKinematicsEqualsTheSeparateFunctions) {
+  for (int side : {-1, +1}) {
+    const LegGeometry g = geom(side);
+    const Eigen::Vector3d q(0.4, -0.3, 1.9);
+    const LegKinematics k = leg_kinematics(g, q);
+    EXPECT_LT((k.foot - leg_fk(g, q)).norm(), 1e-15);
+    EXPECT_LT((k.knee - leg_knee(g, q)).norm(), 1e-15);
+    EXPECT_LT((k.J - leg_jacobian(g, q)).norm(), 1e-15);
+    // Rates reproduce a foot velocity through the Jacobian.
+    const Eigen::Vector3d v(0.1, -0.2, 0.05);
+    EXPECT_LT((k.J * leg_rates(g, q, v) - v).norm(), 1e-12);
+  }
+}
