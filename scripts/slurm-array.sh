@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs a hexclimb sweep as a SLURM job array, then merges the shards.
 #
-#   scripts/slurm-array.sh [--only K[,K...]] [--shard-dir DIR] SWEEP.toml OUT.sqlite [N_TASKS] [sbatch options...]
+#   scripts/slurm-array.sh [--only K[,K...] | --array=K[,K...]] [--shard-dir DIR] SWEEP.toml OUT.sqlite [N_TASKS] [sbatch options...]
 #
 # Submits `--array=0-(N-1)`; task K runs `hexclimb sweep SWEEP --shard K/N` into
 # its own database DIR/shard-K-of-N.sqlite (DIR defaults to OUT.sqlite.shards).
@@ -42,6 +42,7 @@ while [ $# -gt 0 ]; do
     --only) [ $# -ge 2 ] || die "--only needs a shard list, e.g. --only 2 or --only 1,3"
             only=$2; shift 2 ;;
     --only=*) only=${1#--only=}; shift ;;
+    --array=*) only=${1#--array=}; shift ;;   # before SWEEP.toml: the same as --only (re-submit shard K: --array=K)
     --shard-dir) [ $# -ge 2 ] || die "--shard-dir needs a folder"
                  shard_dir=$2; shift 2 ;;
     --shard-dir=*) shard_dir=${1#--shard-dir=}; shift ;;
