@@ -16,7 +16,11 @@ Interval wilson_interval(std::uint64_t successes, std::uint64_t n, double z) {
   const double denom = 1.0 + z2 / nn;
   const double centre = (p + z2 / (2.0 * nn)) / denom;
   const double half = z * std::sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn)) / denom;
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+  // At k = 0 (k = n) the exact lower (upper) bound is 0 (1); centre − half (+ half)
+  // only reaches it up to rounding (e.g. 5.55e-17), so those ends are set exactly.
+  const double lo = successes == 0 ? 0.0 : std::max(0.0, centre - half);
+  const double hi = successes >= n ? 1.0 : std::min(1.0, centre + half);
+  return {lo, hi};
 }
 
 namespace {
@@ -72,7 +76,8 @@ double AxisBinning::bin_center(int b) const {
 }
 std::string AxisBinning::label(int b) const {
   if (exact) return runner::sql_text(values[std::size_t(b)]);
-  return "[" + g4(bin_lo(b)) + ", " + g4(bin_hi(b)) + ")";
+  // bin_of() puts v == hi in the last bin: that bin is closed on the right.
+  return "[" + g4(bin_lo(b)) + ", " + g4(bin_hi(b)) + (b == bins - 1 ? "]" : ")");
 }
 
 AxisBinning binning_for(const runner::SweepSpec& spec, const std::string& key) {

@@ -6,7 +6,8 @@
 //   - a sampled range (random / lhs / sobol): `bins` equal-width bins over the
 //     declared [lo, hi) — equal in log(value) for scale = "log" — where a value v
 //     falls in bin floor(bins · (t(v) − t(lo)) / (t(hi) − t(lo))), clamped to
-//     [0, bins − 1], with t = identity or log.
+//     [0, bins − 1], with t = identity or log.  So v == hi is in the last bin,
+//     which is labelled "[lo_b, hi]" (closed); every other bin "[lo_b, hi_b)".
 // Counted runs: status 'done' or 'error' (an error is a failure); 'aborted' never counts.
 #include <cstdint>
 #include <optional>
@@ -38,7 +39,7 @@ struct AxisBinning {
   double bin_lo(int b) const;      ///< exact: the value itself (numeric axes)
   double bin_hi(int b) const;
   double bin_center(int b) const;  ///< log axes: geometric centre
-  std::string label(int b) const;  ///< exact: the value; range: "[lo, hi)"
+  std::string label(int b) const;  ///< exact: the value; range: "[lo, hi)", the last bin "[lo, hi]"
 };
 
 /// Binning of a varied key of a sweep.  @throws InputError if `key` is not varied in it.

@@ -668,7 +668,8 @@ std::string method_notes(const SweepData& d, const std::optional<FeasibilityTabl
        "are never counted.</li>\n";
   o << "<li>Cells: the binning of <code>hexclimb query --feasibility</code> (analysis/feasibility.hpp): one cell per grid "
        "value; a sampled range (random, LHS, Sobol) is cut into its declared number of equal-width bins (equal in "
-       "log for <code>scale = \"log\"</code>), labelled [lo, hi).</li>\n";
+       "log for <code>scale = \"log\"</code>), labelled [lo, hi), the last one [lo, hi] (it holds the "
+       "range's upper end).</li>\n";
   o << "<li>Intervals: 95 % Wilson score intervals. Hatched cells hold fewer than " << min_runs
     << " runs (<code>--min-runs</code>); a crossed white cell holds none.</li>\n";
   o << "<li>The dashed black line is the 50 % contour of the success rate, drawn by marching squares between cell "
