@@ -67,9 +67,10 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
   Db out = open_store_for_writing(out_path);
   std::int64_t out_id = 0;
   if (auto existing = latest_sweep_named(out, ref->name)) {
-    if (existing->sweep_hash != ref->sweep_hash || existing->code_version != ref->code_version)
+    if (existing->sweep_hash != ref->sweep_hash || existing->code_version != ref->code_version ||
+        existing->scenario_hash != ref->scenario_hash)
       throw InputError(out_path + ": already holds sweep '" + ref->name +
-                       "' from a different sweep file or code version than " + ref_from);
+                       "' from a different sweep file, scenario file or code version than " + ref_from);
     out_id = existing->id;
   } else {
     SweepRow row = *ref;
@@ -128,6 +129,11 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
           "outcome, command) SELECT " + std::to_string(out_id) +
           ", started_at, finished_at, host, threads, shard, max_runs, planned, completed, outcome, command FROM s.executions");
       out.exec("DROP TABLE temp.take");
+      // Units, ranges and scales of the varied parameters (absent in a shard of schema version 1).
+      if (out.scalar_int("SELECT count(*) FROM s.sqlite_schema WHERE type = 'table' AND name = 'sweep_params'"))
+        out.exec("INSERT OR IGNORE INTO main.sweep_params (sweep, key, position, kind, unit, lo, hi, scale, doc) SELECT " +
+                 std::to_string(out_id) + ", key, position, kind, unit, lo, hi, scale, doc FROM s.sweep_params WHERE sweep = " +
+                 std::to_string(in_id));
       tx.commit();
     } catch (...) {
       sqlite3_exec(out.raw(), "DETACH DATABASE s", nullptr, nullptr, nullptr);

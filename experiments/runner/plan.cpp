@@ -92,7 +92,7 @@ SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, cons
 
   auto check = [&](const std::string& where, std::vector<std::string> overrides) {
     try {
-      engine.resolve(plan.scenario_path, overrides);
+      return engine.resolve(plan.scenario_path, overrides);
     } catch (const InputError& e) {
       throw InputError(spec.source + ": key '" + where + "': " + e.what());
     }
@@ -104,6 +104,7 @@ SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, cons
       prefix.push_back(o);
       check("set." + o.substr(0, o.find('=')), prefix);
     }
+    plan.base_params = check("scenario", prefix);
   }
   for (const auto& ax : spec.grid)
     for (const auto& v : ax.values) {

@@ -59,6 +59,7 @@ struct SweepPlan {
   std::string scenario_path;   ///< resolved file path
   std::string scenario_sha1;   ///< of the scenario file text
   std::string code_version;
+  std::vector<ParamRow> base_params;  ///< resolved parameters of the scenario with the fixed overrides (units, ranges)
   std::vector<PlannedRun> runs;  ///< the selected runs, canonical order, with keys
 };
 

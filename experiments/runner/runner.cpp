@@ -111,7 +111,17 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
     row.threads = opts.threads;
     row.total_runs = std::int64_t(spec.run_count());
     row.created_at = utc_now();
+    Db::Tx tx(db);  // a reader never sees a sweep without its parameter rows
     out.sweep_id = insert_sweep(db, row);
+    insert_sweep_params(db, out.sweep_id, sweep_params_of(spec, plan.base_params));
+    tx.commit();
+  }
+  // A sweep resumed from a database of schema version 1 gets its rows now (the same sweep
+  // file and scenario, as check_resume() made sure).
+  if (auto rows = load_sweep_params(db, out.sweep_id); rows && rows->empty()) {
+    Db::Tx tx(db);
+    insert_sweep_params(db, out.sweep_id, sweep_params_of(spec, plan.base_params));
+    tx.commit();
   }
 
   // 3. Resume: runs stored as done (or error, unless --retry-errors) are skipped.

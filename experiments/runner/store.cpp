@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <sstream>
@@ -11,7 +12,23 @@ namespace hexclimb::runner {
 
 namespace {
 
-// Schema version 1 (analysis/SCHEMA.md).  `runs` gains p_* and metric columns as they first appear.
+// Added in schema version 2 (also the upgrade of a version-1 database).
+const char* kSweepParamsSql = R"SQL(
+CREATE TABLE sweep_params (
+  sweep    INTEGER NOT NULL REFERENCES sweeps(id),
+  key      TEXT NOT NULL,
+  position INTEGER NOT NULL,
+  kind     TEXT NOT NULL CHECK (kind IN ('grid', 'grid-range', 'sample')),
+  unit     TEXT NOT NULL,
+  lo       REAL,
+  hi       REAL,
+  scale    TEXT NOT NULL CHECK (scale IN ('linear', 'log')),
+  doc      TEXT NOT NULL,
+  PRIMARY KEY (sweep, key)
+) WITHOUT ROWID;
+)SQL";
+
+// Schema version 2 (analysis/SCHEMA.md).  `runs` gains p_* and metric columns as they first appear.
 const char* kSchemaSql = R"SQL(
 CREATE TABLE sweeps (
   id               INTEGER PRIMARY KEY,
@@ -106,9 +123,31 @@ CREATE INDEX events_by_kind ON events(kind);
 
 void check_version(Db& db) {
   const auto v = db.scalar_int("PRAGMA user_version");
-  if (v != kSchemaVersion)
-    throw InputError(db.path() + ": not a hexclimb result database of schema version " + std::to_string(kSchemaVersion) +
+  if (v > kSchemaVersion)
+    throw InputError(db.path() + ": result database of schema version " + std::to_string(v) +
+                     ", newer than this hexclimb reads (" + std::to_string(kOldestReadableSchema) + " to " +
+                     std::to_string(kSchemaVersion) + "): use a newer hexclimb");
+  if (v < kOldestReadableSchema)
+    throw InputError(db.path() + ": not a hexclimb result database of schema version " +
+                     std::to_string(kOldestReadableSchema) + " to " + std::to_string(kSchemaVersion) +
                      " (PRAGMA user_version = " + std::to_string(v) + ")");
+}
+
+void create_schema(Db& db) {
+  db.exec(kSchemaSql);
+  db.exec(kSweepParamsSql);
+  db.exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
+}
+
+/// Version 1 → 2: adds `sweep_params` (empty: rows are written when a sweep is created or resumed).
+void upgrade(Db& db) {
+  Db::Tx tx(db);
+  const auto v = db.scalar_int("PRAGMA user_version");  // re-read inside the write lock
+  if (v == 1) {
+    db.exec(kSweepParamsSql);
+    db.exec("PRAGMA user_version=2");
+  }
+  tx.commit();
 }
 
 void configure_writer(Db& db) {
@@ -169,8 +208,7 @@ Db open_store_for_writing(const std::string& path) {
       Db fresh(tmp, Db::Mode::ReadWrite);
       configure_writer(fresh);
       Db::Tx tx(fresh);
-      fresh.exec(kSchemaSql);
-      fresh.exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
+      create_schema(fresh);
       tx.commit();
     }
     // Readers polling for the file never see it without its schema.
@@ -185,19 +223,98 @@ Db open_store_for_writing(const std::string& path) {
   // is initialised in place.
   if (db.scalar_int("PRAGMA user_version") == 0 && db.scalar_int("SELECT count(*) FROM sqlite_schema") == 0) {
     Db::Tx tx(db);
-    db.exec(kSchemaSql);
-    db.exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
+    create_schema(db);
     tx.commit();
   }
   check_version(db);
+  if (schema_version(db) < kSchemaVersion) upgrade(db);
   return db;
 }
+
+int schema_version(Db& db) { return int(db.scalar_int("PRAGMA user_version")); }
 
 Db open_store_read_only(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such database file");
   Db db(path, Db::Mode::ReadOnly);
   check_version(db);
   return db;
+}
+
+std::optional<std::pair<double, double>> parse_range_text(const std::string& text) {
+  double lo = 0, hi = 0;
+  char close = 0;
+  int used = 0;
+  if (std::sscanf(text.c_str(), " [ %lf , %lf %c%n", &lo, &hi, &close, &used) != 3 || close != ']') return std::nullopt;
+  if (text.find_first_not_of(" \t", std::size_t(used)) != std::string::npos) return std::nullopt;
+  return std::make_pair(lo, hi);
+}
+
+std::vector<SweepParamRow> sweep_params_of(const SweepSpec& spec, const std::vector<ParamRow>& resolved) {
+  std::vector<SweepParamRow> out;
+  auto fill = [&](SweepParamRow r) {
+    r.position = std::int64_t(out.size());
+    for (const auto& p : resolved)
+      if (p.key == r.key) {
+        r.unit = p.unit;
+        r.doc = p.doc;
+        if (auto range = parse_range_text(p.range)) {  // ±1e300: the parameter set's "unbounded"
+          if (range->first > -1e300) r.lo = range->first;
+          if (range->second < 1e300) r.hi = range->second;
+        }
+      }
+    out.push_back(std::move(r));
+  };
+  for (const auto& a : spec.grid) {
+    SweepParamRow r;
+    r.key = a.key;
+    r.kind = a.expanded ? "grid-range" : "grid";
+    r.scale = to_string(a.scale);
+    fill(std::move(r));
+  }
+  for (const auto& g : spec.ranges) {
+    SweepParamRow r;
+    r.key = g.key;
+    r.kind = "sample";
+    r.scale = to_string(g.scale);
+    fill(std::move(r));
+  }
+  return out;
+}
+
+void insert_sweep_params(Db& db, std::int64_t sweep, const std::vector<SweepParamRow>& rows) {
+  Stmt s = db.prepare(
+      "INSERT OR IGNORE INTO sweep_params (sweep, key, position, kind, unit, lo, hi, scale, doc) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+  for (const auto& r : rows) {
+    s.bind(1, sweep).bind(2, r.key).bind(3, r.position).bind(4, r.kind).bind(5, r.unit);
+    s.bind(6, r.lo ? SqlValue(*r.lo) : SqlValue{}).bind(7, r.hi ? SqlValue(*r.hi) : SqlValue{});
+    s.bind(8, r.scale).bind(9, r.doc).run();
+  }
+}
+
+std::optional<std::vector<SweepParamRow>> load_sweep_params(Db& db, std::int64_t sweep) {
+  if (db.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'sweep_params'") == 0)
+    return std::nullopt;
+  std::vector<SweepParamRow> out;
+  Stmt s = db.prepare("SELECT key, position, kind, unit, lo, hi, scale, doc FROM sweep_params WHERE sweep = ?1 "
+                      "ORDER BY position");
+  s.bind(1, sweep);
+  while (s.step()) {
+    SweepParamRow r;
+    r.key = s.column_str(0);
+    r.position = s.column_int(1);
+    r.kind = s.column_str(2);
+    r.unit = s.column_str(3);
+    const SqlValue lo = s.column(4), hi = s.column(5);
+    if (auto d = std::get_if<double>(&lo)) r.lo = *d;
+    else if (auto i = std::get_if<std::int64_t>(&lo)) r.lo = double(*i);
+    if (auto d = std::get_if<double>(&hi)) r.hi = *d;
+    else if (auto i = std::get_if<std::int64_t>(&hi)) r.hi = double(*i);
+    r.scale = s.column_str(6);
+    r.doc = s.column_str(7);
+    out.push_back(std::move(r));
+  }
+  return out;
 }
 
 std::vector<SweepRow> load_sweeps(Db& db) {

@@ -14,14 +14,20 @@
 
 namespace hexclimb::runner {
 
-inline constexpr int kSchemaVersion = 1;  ///< PRAGMA user_version of the databases this build writes
+inline constexpr int kSchemaVersion = 2;        ///< PRAGMA user_version of the databases this build writes
+inline constexpr int kOldestReadableSchema = 1;  ///< older versions this build still reads (and upgrades on write)
 
 /// Opens a result database for writing, creating it (atomically: written under a
 /// temporary name, then renamed) if it does not exist.  WAL mode, busy timeout.
-/// @throws InputError if the file is not a hexclimb database of kSchemaVersion.
+/// A database of schema version 1 is upgraded in place (adds `sweep_params`; its
+/// sweeps get their rows when resumed).
+/// @throws InputError if the file is not a hexclimb database, or is of a newer schema version.
 Db open_store_for_writing(const std::string& path);
-/// Opens an existing result database read-only.  @throws InputError
+/// Opens an existing result database read-only (schema kOldestReadableSchema … kSchemaVersion).
+/// @throws InputError
 Db open_store_read_only(const std::string& path);
+/// PRAGMA user_version of an open result database.
+int schema_version(Db& db);
 
 struct SweepRow {
   std::int64_t id = 0;
@@ -32,6 +38,28 @@ struct SweepRow {
   std::int64_t threads = 0, total_runs = 0;
   std::string created_at, finished_at;
 };
+
+/// One varied parameter of a sweep (table `sweep_params`): what the report needs to
+/// label and scale its axes without the scenario file.
+struct SweepParamRow {
+  std::string key;                ///< as in the sweep file, e.g. "contact.friction"
+  std::int64_t position = 0;      ///< index in SweepSpec::varied_keys() (grid axes, then sampled ranges)
+  std::string kind;               ///< "grid" (explicit list), "grid-range" (start/stop/count) or "sample"
+  std::string unit;               ///< of the parameter set ("-" dimensionless; "" unknown)
+  std::optional<double> lo, hi;   ///< the parameter's allowed range (`hexclimb params`); none: unbounded or not numeric
+  std::string scale;              ///< "linear" | "log": the grid axis' or sampled range's scale
+  std::string doc;                ///< one line of documentation of the parameter
+};
+/// Rows of every varied key of `spec`, units/ranges/doc from `resolved` (list_params of the
+/// scenario with the fixed overrides); a key missing from it gets unit "" and no range.
+std::vector<SweepParamRow> sweep_params_of(const SweepSpec& spec, const std::vector<ParamRow>& resolved);
+/// Parses a `hexclimb params` range text "[lo, hi]"; nullopt for anything else (choices, none).
+std::optional<std::pair<double, double>> parse_range_text(const std::string& text);
+/// Inserts the rows of a sweep (existing rows of the same key are kept).
+void insert_sweep_params(Db& db, std::int64_t sweep, const std::vector<SweepParamRow>& rows);
+/// The rows of a sweep in position order; nullopt if the database has no `sweep_params`
+/// table (schema version 1), empty if the sweep has no rows.
+std::optional<std::vector<SweepParamRow>> load_sweep_params(Db& db, std::int64_t sweep);
 
 std::vector<SweepRow> load_sweeps(Db& db);
 std::optional<SweepRow> latest_sweep_named(Db& db, const std::string& name);

@@ -127,17 +127,25 @@ bool looks_like(const toml::table& t, const std::set<std::string>&, const char* 
   return a && !a->is_table();
 }
 
-std::vector<ParamValue> expand_axis(const Ctx& c, const std::string& where, const toml::table& t) {
+GridAxis expand_axis(const Ctx& c, const std::string& key, const std::string& where, const toml::table& t) {
   check_keys(c, where, t, {"start", "stop", "count", "scale", "values"});
+  GridAxis ax{key, {}};
   if (auto v = t.get("values")) {
     if (t.contains("start") || t.contains("stop") || t.contains("count"))
       c.fail(where, "give either values = [...] or start/stop/count, not both");
     auto a = v->as_array();
     if (!a) c.fail(where + ".values", "expected an array of values, got " + node_kind(*v));
     if (a->empty()) c.fail(where + ".values", "empty list (expected at least one value)");
-    std::vector<ParamValue> out;
-    for (const auto& e : *a) out.push_back(scalar_value(c, where + ".values", e));
-    return out;
+    for (const auto& e : *a) ax.values.push_back(scalar_value(c, where + ".values", e));
+    // `scale` next to an explicit list says how to draw the axis (the values are used as given).
+    ax.scale = scale_of(c, where + ".scale", t.get("scale"));
+    if (ax.scale == AxisScale::Log)
+      for (const auto& v : ax.values) {
+        const double* d = std::get_if<double>(&v);
+        const std::int64_t* i = std::get_if<std::int64_t>(&v);
+        if (!(d && *d > 0) && !(i && *i > 0)) c.fail(where + ".scale", "log scale expects every value to be a number > 0");
+      }
+    return ax;
   }
   const double start = number(c, where + ".start", t.get("start"));
   const double stop = number(c, where + ".stop", t.get("stop"));
@@ -147,7 +155,9 @@ std::vector<ParamValue> expand_axis(const Ctx& c, const std::string& where, cons
   if (count > 1 && start == stop) c.fail(where, "empty range: start == stop with count > 1 (expected start != stop)");
   if (scale == AxisScale::Log && (start <= 0 || stop <= 0))
     c.fail(where + ".scale", "log scale expects start > 0 and stop > 0");
-  std::vector<ParamValue> out;
+  ax.scale = scale;
+  ax.expanded = true;
+  std::vector<ParamValue>& out = ax.values;
   for (std::int64_t i = 0; i < count; ++i) {
     if (count == 1) { out.push_back(start); break; }
     const double t01 = double(i) / double(count - 1);
@@ -157,7 +167,7 @@ std::vector<ParamValue> expand_axis(const Ctx& c, const std::string& where, cons
     if (i == count - 1) x = stop;
     out.push_back(x);
   }
-  return out;
+  return ax;
 }
 
 void parse_grid(const Ctx& c, const toml::table& t, const std::string& prefix, SweepSpec& s) {
@@ -172,7 +182,7 @@ void parse_grid(const Ctx& c, const toml::table& t, const std::string& prefix, S
     } else if (auto sub = node->as_table()) {
       if (looks_like(*sub, {"start", "stop", "count", "scale", "values"}, "start") ||
           looks_like(*sub, {"start", "stop", "count", "scale", "values"}, "values"))
-        s.grid.push_back({key, expand_axis(c, where, *sub)});
+        s.grid.push_back(expand_axis(c, key, where, *sub));
       else
         parse_grid(c, *sub, key, s);  // unquoted dotted key: contact.friction = [...]
     } else {

@@ -11,6 +11,7 @@
 //   [grid]                              # grid axes: explicit list or start/stop/count
 //   "contact.friction" = [0.3, 0.5, 0.8]
 //   "walk.step_length" = { start = 0.04, stop = 0.10, count = 4 }            # scale = "linear" (default) or "log"
+//   "contact.stiffness" = { values = [1e4, 1e5, 1e6], scale = "log" }    # a list, used as given; scale: how reports draw it
 //   [sample]                            # a sampler over ranges (optional; crossed with the grid)
 //   method = "sobol"                    # "random" | "lhs" | "sobol"
 //   count = 64
@@ -36,6 +37,8 @@ std::string to_string(SamplerKind k);
 struct GridAxis {
   std::string key;                 ///< parameter key, e.g. "contact.friction"
   std::vector<ParamValue> values;  ///< in file order (start/stop/count expanded)
+  AxisScale scale = AxisScale::Linear;  ///< start/stop/count: its `scale`; an explicit list: Linear
+  bool expanded = false;           ///< given as { start, stop, count[, scale] } (else an explicit list)
 };
 
 struct SampledRange {

@@ -23,7 +23,12 @@ inline runner::Engine fake_engine() {
   e.resolve = [](const std::string&, const std::vector<std::string>& overrides) {
     std::vector<ParamRow> rows;
     ParamSet p = fake_params(overrides);
-    for (const auto& d : p.all()) rows.push_back({d.key, to_text(d.value), d.unit, "", d.doc});
+    for (const auto& d : p.all()) {  // range text as list_params() writes it
+      std::string range;
+      if (d.type == ParamType::Real) range = "[" + format_double(d.lo) + ", " + format_double(d.hi) + "]";
+      for (const auto& c : d.choices) range += (range.empty() ? "" : "|") + c;
+      rows.push_back({d.key, to_text(d.value), d.unit, range, d.doc});
+    }
     return rows;
   };
   e.run = [](const RunRequest& req) {

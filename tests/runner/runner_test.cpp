@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -218,4 +219,133 @@ TEST(Runner, KillNineLeavesAConsistentResumableDatabase) {
   const auto ref = (d.path / "ref.sqlite").string();
   sweep(f, ref, 1);
   EXPECT_EQ(dump(ref), dump(db));
+}
+
+namespace {
+// One sweep_params row as text: key|position|kind|unit|lo|hi|scale|doc.
+std::vector<std::string> sweep_params_text(const std::string& path, std::int64_t sweep) {
+  Db db = open_store_read_only(path);
+  std::vector<std::string> out;
+  for (const auto& r : db.rows("SELECT key, position, kind, unit, lo, hi, scale, doc FROM sweep_params WHERE sweep = ?1 "
+                               "ORDER BY position",
+                               {sweep})) {
+    std::string s;
+    for (const auto& v : r) s += (s.empty() ? "" : "|") + sql_text(v);
+    out.push_back(s);
+  }
+  return out;
+}
+const char* kLogBody =
+    "[grid]\n\"fake.b\" = { start = 0.01, stop = 1.0, count = 3, scale = \"log\" }\n\"fake.a\" = [0.5, 2.0]\n"
+    "[sample]\nmethod = \"lhs\"\ncount = 2\n[sample.ranges]\n\"fake.c\" = { lo = 1.0, hi = 2.0 }\n";
+Engine engine_with_c() {  // the fake engine plus a sampled key fake.c (unit "s", range [0.5, 5])
+  Engine e = test::fake_engine();
+  auto resolve = e.resolve;
+  auto strip = [](std::vector<std::string> o) {
+    o.erase(std::remove_if(o.begin(), o.end(), [](const std::string& s) { return s.rfind("fake.c=", 0) == 0; }), o.end());
+    return o;
+  };
+  e.resolve = [resolve, strip](const std::string& s, const std::vector<std::string>& o) {
+    auto rows = resolve(s, strip(o));
+    std::string c = "1";
+    for (const auto& x : o)
+      if (x.rfind("fake.c=", 0) == 0) c = x.substr(7);
+    rows.push_back({"fake.c", c, "s", "[0.5, 5]", "c"});
+    return rows;
+  };
+  auto run = e.run;
+  e.run = [run, strip](const RunRequest& r) {
+    RunRequest q = r;
+    q.overrides = strip(r.overrides);
+    return run(q);
+  };
+  return e;
+}
+}  // namespace
+
+TEST(SweepParams, UnitsRangesAndScalesAreStoredWithTheSweepAndMerged) {
+  TempDir d;
+  const auto f = write_sweep(d.path, kLogBody);
+  const auto db = (d.path / "p.sqlite").string();
+  const auto out = sweep(f, db, 2, engine_with_c());
+  EXPECT_EQ(out.executed, 12u);
+  const std::vector<std::string> want{"fake.b|0|grid-range|m|0.001|100.0|log|b", "fake.a|1|grid|-|0.0|10.0|linear|a",
+                                      "fake.c|2|sample|s|0.5|5.0|linear|c"};
+  EXPECT_EQ(sweep_params_text(db, out.sweep_id), want);
+  {
+    Db r = open_store_read_only(db);
+    EXPECT_EQ(schema_version(r), kSchemaVersion);
+    EXPECT_EQ(kSchemaVersion, 2);
+    auto rows = load_sweep_params(r, out.sweep_id);
+    ASSERT_TRUE(rows);
+    ASSERT_EQ(rows->size(), 3u);
+    EXPECT_EQ((*rows)[0].scale, "log");
+    EXPECT_EQ(*(*rows)[0].lo, 0.001);
+  }
+  // Shards merged: the output carries the table (one set of rows for the merged sweep).
+  std::vector<std::string> shards;
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    shards.push_back((d.path / ("s" + std::to_string(k) + ".sqlite")).string());
+    sweep(f, shards.back(), 1, engine_with_c(), std::nullopt, {k, 3});
+  }
+  const auto merged = (d.path / "m.sqlite").string();
+  merge_databases(merged, shards);
+  EXPECT_EQ(sweep_params_text(merged, 1), want);
+  Db m = open_store_read_only(merged);
+  EXPECT_EQ(m.scalar_int("SELECT count(*) FROM sweep_params"), 3);
+}
+
+TEST(SweepParams, RangeTextParsing) {
+  EXPECT_EQ(parse_range_text("[0.5, 5]"), std::make_pair(0.5, 5.0));
+  EXPECT_EQ(parse_range_text("[-1e+300, 1e+300]"), std::make_pair(-1e300, 1e300));
+  EXPECT_FALSE(parse_range_text("ok|throw|abort"));
+  EXPECT_FALSE(parse_range_text(""));
+  EXPECT_FALSE(parse_range_text("[1, 2] extra"));
+  // The parameter set's "unbounded" (±1e300) is stored as NULL.
+  const auto spec = parse_sweep_text("name = \"n\"\nscenario = \"s\"\nseed = 1\n[grid]\n\"k\" = [1.0]\n", "n.toml");
+  const auto rows = sweep_params_of(spec, {{"k", "1", "m", "[0, 1e+300]", "doc"}});
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].lo, 0.0);
+  EXPECT_FALSE(rows[0].hi);
+}
+
+TEST(SweepParams, AVersionOneDatabaseIsReadUpgradedOnWriteAndANewerOneRefused) {
+  TempDir d;
+  const auto f = write_sweep(d.path, kBody);
+  const auto db = (d.path / "old.sqlite").string();
+  sweep(f, db, 1, test::fake_engine(), 5);
+  {  // what hexclimb of schema version 1 wrote: no sweep_params
+    Db w(db, Db::Mode::ReadWrite);
+    w.exec("DROP TABLE sweep_params");
+    w.exec("PRAGMA user_version = 1");
+  }
+  {
+    Db r = open_store_read_only(db);  // still readable ...
+    EXPECT_EQ(schema_version(r), 1);
+    EXPECT_FALSE(load_sweep_params(r, 1));  // ... without the table
+  }
+  auto resumed = sweep(f, db, 1);  // writing upgrades it; the resumed sweep gets its rows
+  EXPECT_EQ(resumed.skipped, 5u);
+  {
+    Db r = open_store_read_only(db);
+    EXPECT_EQ(schema_version(r), 2);
+    auto rows = load_sweep_params(r, resumed.sweep_id);
+    ASSERT_TRUE(rows);
+    EXPECT_EQ(rows->size(), 2u);
+  }
+  {
+    Db w(db, Db::Mode::ReadWrite);
+    w.exec("PRAGMA user_version = 3");
+  }
+  for (int mode = 0; mode < 2; ++mode) {
+    try {
+      if (mode == 0) open_store_read_only(db);
+      else open_store_for_writing(db);
+      FAIL() << "a database of a newer schema version was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("schema version 3, newer than this hexclimb reads (1 to 2)"),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }

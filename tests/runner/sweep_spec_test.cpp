@@ -170,3 +170,26 @@ TEST(Feasibility, BinningExactForGridEqualWidthForRanges) {
   EXPECT_NEAR(r.bin_center(0), std::sqrt(10.0), 1e-12);
   EXPECT_THROW(analysis::binning_for(s, "fake.mode"), InputError);
 }
+
+TEST(SweepSpec, GridAxesKeepTheirScale) {
+  SweepSpec s = parse_sweep_text(kGrid, "g.toml");
+  ASSERT_EQ(s.grid.size(), 2u);
+  EXPECT_EQ(s.grid[0].key, "fake.b");
+  EXPECT_EQ(s.grid[0].scale, AxisScale::Log);  // { start, stop, count, scale = "log" }
+  EXPECT_TRUE(s.grid[0].expanded);
+  EXPECT_EQ(s.grid[1].scale, AxisScale::Linear);  // an explicit list
+  EXPECT_FALSE(s.grid[1].expanded);
+  // A list may say how it is drawn; log needs positive numbers.
+  SweepSpec l = parse_sweep_text("name = \"l\"\nscenario = \"s\"\nseed = 1\n[grid]\n"
+                                 "\"fake.b\" = { values = [1.0, 3, 100.0], scale = \"log\" }\n", "l.toml");
+  EXPECT_EQ(l.grid[0].scale, AxisScale::Log);
+  EXPECT_FALSE(l.grid[0].expanded);
+  EXPECT_EQ(l.grid[0].values.size(), 3u);
+  const std::string e = expect_error("name = \"l\"\nscenario = \"s\"\nseed = 1\n[grid]\n"
+                                     "\"fake.b\" = { values = [1.0, 0.0], scale = \"log\" }\n");
+  EXPECT_NE(e.find("key 'grid.fake.b.scale': log scale expects every value to be a number > 0"), std::string::npos) << e;
+  // The feasibility binning keeps it too (cells stay one per grid value).
+  const auto b = analysis::binning_for(s, "fake.b");
+  EXPECT_EQ(b.scale, AxisScale::Log);
+  EXPECT_EQ(b.bin_count(), 3);
+}
