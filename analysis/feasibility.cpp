@@ -86,6 +86,7 @@ AxisBinning binning_for(const runner::SweepSpec& spec, const std::string& key) {
       AxisBinning b;
       b.key = a.key;
       b.exact = true;
+      b.scale = a.scale;
       for (const auto& v : a.values) b.values.push_back(sql_of(v));
       return b;
     }

@@ -30,7 +30,7 @@ struct AxisBinning {
   bool exact = true;                      ///< grid axis
   std::vector<runner::SqlValue> values;   ///< exact: the grid values
   double lo = 0, hi = 1;                  ///< range: declared [lo, hi)
-  runner::AxisScale scale = runner::AxisScale::Linear;
+  runner::AxisScale scale = runner::AxisScale::Linear;  ///< range: of the bins; grid: of the axis (display only)
   int bins = 1;
 
   int bin_count() const { return exact ? int(values.size()) : bins; }

@@ -178,6 +178,10 @@ std::string unit_of(const SweepData& d, const std::string& key) {
   auto it = d.units.find(key);
   return it == d.units.end() ? known_unit(key) : it->second;
 }
+runner::AxisScale scale_of(const SweepData& d, const std::string& key) {
+  auto it = d.scales.find(key);
+  return it == d.scales.end() ? runner::AxisScale::Linear : it->second;
+}
 
 svg::MapSpec base_map(const SweepData& d, const FeasibilityTable& t, const std::string& id, const std::string& title) {
   svg::MapSpec m;
@@ -226,6 +230,24 @@ svg::Legend rate_legend() {
   lg.scale = &svg::viridis;
   lg.marks = {0.5};
   return lg;
+}
+
+/// Note under the maps when an axis is a log grid axis: cells stay one per grid value.
+std::string log_grid_note(const SweepData& d, const FeasibilityTable& t) {
+  std::string keys;
+  bool all_expanded = true;
+  for (const AxisBinning* b : {&t.x, &t.y}) {
+    if (!b->exact || scale_of(d, b->key) != runner::AxisScale::Log) continue;
+    keys += std::string(keys.empty() ? "" : " and ") + "<code>" + esc(b->key) + "</code>";
+    for (const auto& a : d.spec.grid)
+      if (a.key == b->key) all_expanded = all_expanded && a.expanded;
+  }
+  if (keys.empty()) return "";
+  return "<p class=\"note\" id=\"log-grid-note\">Log axis " + keys +
+         ": the maps draw its grid values equally spaced, one column (row) per value — " +
+         (all_expanded ? std::string("to scale in log, as the values were given by start/stop/count with scale = \"log\"")
+                       : std::string("not to scale, as the values were given as a list")) +
+         ". Its one-parameter view below uses a log axis.</p>\n";
 }
 
 std::string feasibility_map(const SweepData& d, const FeasibilityTable& t, const std::vector<CellAgg>& agg,
@@ -482,9 +504,28 @@ std::string one_parameter_chart(const SweepData& d, const std::string& key) {
   ch.title = "Success rate against " + b.key + " with 95 % Wilson intervals";
   ch.x_title = axis_title(b.key, unit_of(d, b.key));
   ch.y_title = "success rate";
+  // A log axis (scale = "log" in the sweep file, stored in sweep_params.scale) is drawn to
+  // scale: grid values at their values, sampled bins at their geometric centres.
+  if (scale_of(d, b.key) == runner::AxisScale::Log) {
+    svg::NumericAxis ax{std::numeric_limits<double>::infinity(), 0, true};
+    for (int i = 0; i < b.bin_count(); ++i) {
+      const double lo = b.exact ? b.bin_center(i) : b.bin_lo(i), hi = b.exact ? b.bin_center(i) : b.bin_hi(i);
+      ax.lo = std::min(ax.lo, lo);
+      ax.hi = std::max(ax.hi, hi);
+    }
+    if (ax.lo > 0 && std::isfinite(ax.hi)) {
+      if (!(ax.hi > ax.lo)) {  // a single value
+        ax.lo /= 2;
+        ax.hi *= 2;
+      }
+      ch.numeric = ax;
+      ch.x_title += " (log scale)";
+    }
+  }
   for (int i = 0; i < b.bin_count(); ++i) {
     svg::IntervalPoint p;
     p.label = display_label(b, i);
+    p.x = b.bin_center(i);
     const auto ci = wilson_interval(k[std::size_t(i)], n[std::size_t(i)]);
     p.lo = ci.lo;
     p.hi = ci.hi;
@@ -516,6 +557,13 @@ std::string scatter_of_runs(const SweepData& d, const FeasibilityTable& t) {
       if (!std::isfinite(x)) return false;
       lo = std::min(lo, x);
       hi = std::max(hi, x);
+    }
+    if (scale_of(d, b.key) == runner::AxisScale::Log && lo > 0) {
+      const double f = hi > lo ? std::pow(hi / lo, 0.05) : 2.0;
+      a->log = true;
+      a->lo = lo / f;
+      a->hi = hi * f;
+      return true;
     }
     const double pad = hi > lo ? 0.05 * (hi - lo) : 0.5;
     a->lo = lo - pad;
@@ -586,6 +634,35 @@ std::string kv_row(const std::string& k, const std::string& v_html) {
   return "<tr><th>" + esc(k) + "</th><td>" + v_html + "</td></tr>\n";
 }
 
+/// The varied parameters: how each was varied, its unit, scale and allowed range.
+std::string varied_table(const SweepData& d, const std::string& id_prefix) {
+  std::ostringstream o;
+  o << "<h3>Varied parameters</h3>\n<table class=\"facts\" id=\"" << id_prefix
+    << "varied-params\"><tr><th>key</th><th>varied as</th><th>scale</th><th>unit</th><th>allowed range</th>"
+       "<th>meaning</th></tr>\n";
+  for (const auto& key : d.varied) {
+    std::string how, range = "–", doc;
+    for (const auto& a : d.spec.grid)
+      if (a.key == key) how = std::to_string(a.values.size()) + " grid values" + (a.expanded ? " (start/stop/count)" : "");
+    for (const auto& r : d.spec.ranges)
+      if (r.key == key)
+        how = runner::to_string(d.spec.sampler) + " over [" + g4(r.lo) + ", " + g4(r.hi) + "), " +
+              std::to_string(r.bins) + " bins";
+    for (const auto& p : d.params)
+      if (p.key == key) {
+        if (p.lo || p.hi) range = "[" + (p.lo ? g4(*p.lo) : std::string("−∞")) + ", " + (p.hi ? g4(*p.hi) : std::string("∞")) + "]";
+        doc = p.doc;
+      }
+    const std::string unit = unit_of(d, key);
+    o << "<tr data-key=\"" << esc(key) << "\" data-scale=\"" << runner::to_string(scale_of(d, key)) << "\" data-unit=\""
+      << esc(unit) << "\"><td><code>" << esc(key) << "</code></td><td>" << esc(how) << "</td><td>"
+      << runner::to_string(scale_of(d, key)) << "</td><td>" << esc(unit.empty() ? "?" : unit == "-" ? "–" : unit)
+      << "</td><td>" << esc(range) << "</td><td>" << esc(doc) << "</td></tr>\n";
+  }
+  o << "</table>\n";
+  return o.str();
+}
+
 std::string sweep_facts_table(const SweepData& d, const std::string& id_prefix = "") {
   const auto& s = d.sweep;
   const std::uint64_t n = d.runs.size(), k = count_success(d.runs);
@@ -631,6 +708,7 @@ std::string sweep_facts_table(const SweepData& d, const std::string& id_prefix =
   o << kv_row("sampler", esc(runner::to_string(d.spec.sampler)) +
                              (d.spec.sampler == runner::SamplerKind::None ? "" : ", " + std::to_string(d.spec.sample_count) + " samples"));
   o << "</table>\n";
+  o << varied_table(d, id_prefix);
   return o.str();
 }
 
@@ -681,6 +759,8 @@ std::string method_notes(const SweepData& d, const std::optional<FeasibilityTabl
        "tooltip also gives mean and minimum. Torque: peak |M| / T<sub>n</sub> per joint class over the six legs "
        "(table <code>torque_peaks</code>, joint = 3(leg−1)+k).</li>\n";
   o << "<li>Units: " << esc(d.units_source) << ".</li>\n";
+  o << "<li>Axes: the maps draw one column (row) per grid value or bin, equally spaced, also for a log axis; the "
+       "one-parameter views of log axes (<code>scale = \"log\"</code>) use a log x axis.</li>\n";
   if (t && (!t->x.exact || !t->y.exact))
     o << "<li>This sweep samples a continuous range: its runs are binned as listed above.</li>\n";
   o << "</ul>\n";
@@ -771,20 +851,45 @@ SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
   d.spec = runner::parse_sweep_text(sweep.sweep_text, "sweep '" + sweep.name + "' in " + db.path());
   d.varied = d.spec.varied_keys();
 
-  // Units: ask the scenario's own parameter set; fall back to the known-unit table.
-  try {
-    fs::path scen = sweep.scenario;
-    if (scen.is_relative()) scen = fs::path(sweep.base_dir) / scen;
-    const auto rows = list_params(scen.string(), {});
-    for (const auto& key : d.varied)
-      for (const auto& r : rows)
-        if (r.key == key) d.units[key] = r.unit;
-    d.units_source = "from the parameter set of the scenario " + scen.lexically_normal().string() + " (as `hexclimb params` lists them)";
-  } catch (const std::exception& e) {
-    d.units_source = "from the report's table of known keys (the scenario could not be loaded: " + std::string(e.what()) + ")";
+  // Units and scales: stored with the sweep (table sweep_params, schema version 2).
+  const auto stored = runner::load_sweep_params(db, sweep.id);
+  bool complete = stored && !stored->empty();
+  for (const auto& key : d.varied) {
+    bool found = false;
+    if (stored)
+      for (const auto& r : *stored) found |= r.key == key;
+    complete = complete && found;
   }
-  for (const auto& key : d.varied)
-    if (!d.units.count(key)) d.units[key] = known_unit(key);
+  for (const auto& a : d.spec.grid) d.scales[a.key] = a.scale;
+  for (const auto& r : d.spec.ranges) d.scales[r.key] = r.scale;
+  if (complete) {
+    d.params = *stored;
+    for (const auto& r : d.params) {
+      d.units[r.key] = r.unit;
+      d.scales[r.key] = r.scale == "log" ? runner::AxisScale::Log : runner::AxisScale::Linear;
+    }
+    d.units_source = "stored with the sweep (table sweep_params: the scenario's parameter set when the sweep was created)";
+  } else {
+    // An older database: ask the scenario's own parameter set if its file is still there, else the known-unit table.
+    const std::string why = !stored ? "this database (schema version " + std::to_string(runner::schema_version(db)) +
+                                          ") predates table sweep_params"
+                                    : "table sweep_params holds no rows for this sweep";
+    try {
+      fs::path scen = sweep.scenario;
+      if (scen.is_relative()) scen = fs::path(sweep.base_dir) / scen;
+      const auto rows = list_params(scen.string(), {});
+      for (const auto& key : d.varied)
+        for (const auto& r : rows)
+          if (r.key == key) d.units[key] = r.unit;
+      d.units_source = why + "; units from the parameter set of the scenario " + scen.lexically_normal().string() +
+                       " as it is now (as `hexclimb params` lists them)";
+    } catch (const std::exception& e) {
+      d.units_source = why + "; units from the report's table of known keys (the scenario could not be loaded: " +
+                       std::string(e.what()) + ")";
+    }
+    for (const auto& key : d.varied)
+      if (!d.units.count(key)) d.units[key] = known_unit(key);
+  }
 
   for (const auto& row : db.rows("SELECT r.status, count(*) FROM runs r JOIN sweep_runs m ON m.key = r.key "
                                  "WHERE m.sweep = ?1 GROUP BY r.status",
@@ -882,7 +987,7 @@ std::string render_report_html(const ReportInput& in) {
       << "</code> and <code>" << esc(t.y.key) << "</code>: percentage and successes/runs in each cell, hatched when "
       << "fewer than " << in.min_runs << " runs, dashed line at 50 %. Same cells and numbers as <code>hexclimb query --db "
       << esc(d.db_path) << " --feasibility " << esc(t.x.key) << " " << esc(t.y.key) << " --sweep " << d.sweep.id
-      << "</code>.</p>\n";
+      << "</code>.</p>\n" << log_grid_note(d, t);
   } else {
     o << "<p class=\"note\" id=\"no-map\">This sweep varies a single parameter (" << esc(d.varied.empty() ? "none" : d.varied[0])
       << "): no two-parameter map; see the one-parameter view below.</p>\n";

@@ -46,6 +46,10 @@ struct SweepData {
   std::vector<std::string> varied;       ///< spec.varied_keys()
   std::map<std::string, std::string> units;  ///< varied key → unit ("-" dimensionless, "" unknown)
   std::string units_source;              ///< where the units came from (for the notes)
+  /// Rows of table sweep_params for this sweep (units, allowed ranges, scales, docs), in varied
+  /// order; empty when the database predates the table (schema 1) or holds no rows for the sweep.
+  std::vector<runner::SweepParamRow> params;
+  std::map<std::string, runner::AxisScale> scales;  ///< varied key → axis scale (sweep_params, else the sweep file)
   std::vector<ReportRun> runs;           ///< counted runs, in run_index order
   std::int64_t stored_done = 0, stored_error = 0, stored_aborted = 0;  ///< rows by status
   std::vector<std::vector<std::string>> executions;  ///< started, finished, host, threads, shard, max_runs, completed, outcome, command
@@ -64,7 +68,8 @@ SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep);
 std::optional<std::pair<std::string, std::string>> default_axes(const std::vector<std::string>& varied);
 
 /// Unit of a parameter key from the built-in table of known keys ("" if unknown).
-/// Used when the sweep's scenario file cannot be loaded to ask the parameter set itself.
+/// Only for databases without sweep_params rows (schema version 1) whose scenario file
+/// cannot be loaded to ask the parameter set itself.
 std::string known_unit(const std::string& key);
 /// Axis title: "key [unit]"; "-" shows as "[–]" (dimensionless), unknown units show nothing.
 std::string axis_title(const std::string& key, const std::string& unit);

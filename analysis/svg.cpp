@@ -358,20 +358,68 @@ std::string render_map(const MapSpec& spec) {
   return o.str();
 }
 
+std::vector<double> log_ticks(double lo, double hi) {
+  if (!(lo > 0) || !(hi > lo)) return {lo, hi};
+  const int e0 = int(std::floor(std::log10(lo))), e1 = int(std::ceil(std::log10(hi)));
+  const std::vector<std::vector<double>> mantissas{{1}, {1, 2, 5}, {1, 2, 3, 4, 5, 6, 7, 8, 9}};
+  for (const auto& ms : mantissas) {
+    std::vector<double> t;
+    for (int e = e0; e <= e1; ++e)
+      for (double m : ms) {
+        const double v = m * std::pow(10.0, e);
+        if (v >= lo * (1 - 1e-9) && v <= hi * (1 + 1e-9)) t.push_back(v);
+      }
+    if (t.size() > 9) {  // many decades: every k-th one
+      std::vector<double> thin;
+      const std::size_t k = (t.size() + 8) / 9;
+      for (std::size_t i = 0; i < t.size(); i += k) thin.push_back(t[i]);
+      return thin;
+    }
+    if (t.size() >= 3) return t;
+  }
+  return {lo, hi};
+}
+
 std::string render_interval_chart(const IntervalChart& ch) {
   const int n = int(ch.points.size());
   const double left = 56, top = 16, plot_h = 180;
+  const bool numeric = ch.numeric.has_value();
   const double step = std::clamp(std::floor(480.0 / std::max(1, n)), 14.0, 64.0);
-  const double plot_w = step * std::max(1, n);
+  const double plot_w = numeric ? 420 : step * std::max(1, n);
+  // Numeric axis: position of a value, 14 px inside each end of the plot.
+  auto t_of = [&](double v) {
+    const NumericAxis& a = *ch.numeric;
+    if (a.log) return (std::log(v) - std::log(a.lo)) / (std::log(a.hi) - std::log(a.lo));
+    return (v - a.lo) / (a.hi - a.lo);
+  };
+  const double inset = 14;
+  auto px = [&](double v) { return left + inset + (plot_w - 2 * inset) * t_of(v); };
+  std::vector<std::pair<double, std::string>> ticks;  // numeric: (value, label)
+  if (numeric) {
+    const NumericAxis& a = *ch.numeric;
+    std::vector<double> tv;
+    if (a.log) tv = log_ticks(a.lo, a.hi);
+    else
+      for (int k = 0; k <= 4; ++k) tv.push_back(a.lo + (a.hi - a.lo) * k / 4.0);
+    for (double v : tv) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.3g", v);
+      ticks.emplace_back(v, buf);
+    }
+  }
   double maxw = 0;
-  for (const auto& p : ch.points) maxw = std::max(maxw, text_width(p.label));
-  const bool rot = maxw > step - 4;
+  if (numeric)
+    for (const auto& t : ticks) maxw = std::max(maxw, text_width(t.second));
+  else
+    for (const auto& p : ch.points) maxw = std::max(maxw, text_width(p.label));
+  const bool rot = numeric ? false : maxw > step - 4;
   const double bottom = (rot ? 0.72 * maxw + 18 : 20) + 30;
   const double W = std::ceil(left + plot_w + 20), H = std::ceil(top + plot_h + bottom);
   auto py = [&](double v) { return top + plot_h * (1 - v); };
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"" << escape(ch.id) << "\" class=\"chart\" width=\"" << num(W)
-    << "\" height=\"" << num(H) << "\" role=\"img\"><title>" << escape(ch.title) << "</title>";
+    << "\" height=\"" << num(H) << "\" role=\"img\" data-x-scale=\""
+    << (numeric ? (ch.numeric->log ? "log" : "linear") : "categorical") << "\"><title>" << escape(ch.title) << "</title>";
   for (int k = 0; k <= 4; ++k) {
     const double v = k / 4.0;
     o << "<line x1=\"" << num(left) << "\" y1=\"" << num(py(v)) << "\" x2=\"" << num(left + plot_w) << "\" y2=\""
@@ -384,9 +432,16 @@ std::string render_interval_chart(const IntervalChart& ch) {
     << num(plot_h) << "\" fill=\"none\" stroke=\"#333\"/>";
   std::ostringstream line;
   bool first = true;
+  const double yb = top + plot_h;
+  for (const auto& [v, label] : ticks) {
+    const double x = px(v);
+    o << "<line x1=\"" << num(x) << "\" y1=\"" << num(yb) << "\" x2=\"" << num(x) << "\" y2=\"" << num(yb + 4)
+      << "\" stroke=\"#333\"/><text class=\"tick\" text-anchor=\"middle\" x=\"" << num(x) << "\" y=\"" << num(yb + 16)
+      << "\">" << escape(label) << "</text>";
+  }
   for (int i = 0; i < n; ++i) {
     const auto& p = ch.points[std::size_t(i)];
-    const double x = left + (i + 0.5) * step;
+    const double x = numeric ? px(p.x) : left + (i + 0.5) * step;
     o << "<g class=\"point\"" << data_attrs(p.data) << "><title>" << escape(p.tooltip) << "</title>";
     if (p.value) {
       o << "<line x1=\"" << num(x) << "\" y1=\"" << num(py(p.lo)) << "\" x2=\"" << num(x) << "\" y2=\"" << num(py(p.hi))
@@ -401,7 +456,7 @@ std::string render_interval_chart(const IntervalChart& ch) {
       o << "<text class=\"tick\" text-anchor=\"middle\" x=\"" << num(x) << "\" y=\"" << num(py(0.5)) << "\">–</text>";
     }
     o << "</g>";
-    const double yb = top + plot_h;
+    if (numeric) continue;  // the axis has its own ticks
     if (rot)
       o << "<text class=\"tick\" text-anchor=\"end\" transform=\"translate(" << num(x + 3) << "," << num(yb + 10)
         << ") rotate(-45)\">" << escape(p.label) << "</text>";

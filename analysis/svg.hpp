@@ -93,18 +93,29 @@ MapLayout layout_of(const MapSpec& spec);
 /// Renders the map as one <svg> element (width/height in CSS px, no viewBox scaling).
 std::string render_map(const MapSpec& spec);
 
-/// A point-with-interval chart: success rate against one parameter (categorical positions).
+/// A point-with-interval chart: success rate against one parameter, the points at
+/// equally spaced (categorical) positions labelled with IntervalPoint::label, or at
+/// their values `x` on a numeric axis (linear or log) with its own ticks.
 struct IntervalPoint {
   std::string label;
+  double x = 0;                       ///< position on a numeric axis (ignored on a categorical one)
   std::optional<double> value;        ///< none: no runs in this bin
   double lo = 0, hi = 1;
   std::string tooltip;
   std::vector<std::pair<std::string, std::string>> data;
 };
+struct NumericAxis {
+  double lo = 0, hi = 1;              ///< value range drawn (log: lo > 0)
+  bool log = false;
+};
 struct IntervalChart {
   std::string id, title, x_title, y_title;
   std::vector<IntervalPoint> points;
+  std::optional<NumericAxis> numeric;  ///< set: points at x on this axis; the svg has data-x-scale="log"/"linear"
 };
+/// Tick values of a log axis over [lo, hi] (0 < lo < hi): decades, or 1-2-5 or 1…9 per
+/// decade when the range spans too few decades for three ticks.
+std::vector<double> log_ticks(double lo, double hi);
 std::string render_interval_chart(const IntervalChart& chart);
 
 /// Horizontal stacked bars: one bar per row, segments (count, category colour).

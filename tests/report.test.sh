@@ -18,6 +18,31 @@ grep -q "report: $T/report/index.html" "$T/out.txt"
 "$HEXCLIMB" query --db "$T/a.sqlite" --feasibility $X $Y --csv >"$T/a.csv"
 python3 tests/report_check.py page "$T/report/index.html" "$T/a.csv"
 
+# Units, allowed ranges and scales of the varied keys are stored with the sweep
+# (sweep_params, from `hexclimb params`), so the report needs no scenario file for them.
+got=$(sqlite3 "$T/a.sqlite" "SELECT key, position, kind, unit, lo, hi, scale FROM sweep_params ORDER BY position")
+want=$'contact.friction|0|grid|-|0.0|10.0|linear\nwalk.step_length|1|grid|m|0.01|1.0|linear'
+[ "$got" = "$want" ] || { echo "FAIL: sweep_params: got"$'\n'"$got"$'\n'"expected"$'\n'"$want" >&2; exit 1; }
+[ "$(sqlite3 "$T/a.sqlite" 'PRAGMA user_version')" = 2 ] || { echo "FAIL: user_version is not 2" >&2; exit 1; }
+sqlite3 "$T/a.sqlite" ".backup '$T/moved.sqlite'"
+sqlite3 "$T/moved.sqlite" "UPDATE sweeps SET scenario = 'gone/walk.toml', base_dir = '/nonexistent'"
+"$HEXCLIMB" report --db "$T/moved.sqlite" --out "$T/moved" >/dev/null
+grep -q 'Units: stored with the sweep (table sweep_params' "$T/moved/index.html" ||
+  { echo "FAIL: report did not take the units from sweep_params" >&2; exit 1; }
+grep -q 'walk.step_length \[m\]' "$T/moved/index.html" || { echo "FAIL: no unit on the step length axis" >&2; exit 1; }
+# A database of schema version 1 (no sweep_params) is still reported, with units from the
+# scenario file (here: gone, so the built-in table), and the page says so.
+sqlite3 "$T/moved.sqlite" "DROP TABLE sweep_params; PRAGMA user_version = 1"
+"$HEXCLIMB" report --db "$T/moved.sqlite" --out "$T/v1" >/dev/null
+grep -q 'this database (schema version 1) predates table sweep_params' "$T/v1/index.html" ||
+  { echo "FAIL: v1 report does not say where its units came from" >&2; exit 1; }
+grep -q 'walk.step_length \[m\]' "$T/v1/index.html" || { echo "FAIL: v1 report: no unit on the step length axis" >&2; exit 1; }
+sqlite3 "$T/moved.sqlite" "PRAGMA user_version = 3"
+if "$HEXCLIMB" report --db "$T/moved.sqlite" --out "$T/v3" 2>"$T/v3.err"; then
+  echo "FAIL: a database of a newer schema version was reported" >&2; exit 1
+fi
+grep -q "schema version 3, newer than this hexclimb reads" "$T/v3.err" || { cat "$T/v3.err" >&2; exit 1; }
+
 # The checker itself rejects a page whose numbers or markup are off.
 sed '0,/data-n="3"/s//data-n="2"/' "$T/report/index.html" >"$T/wrong_n.html"
 if python3 tests/report_check.py page "$T/wrong_n.html" "$T/a.csv" 2>/dev/null; then

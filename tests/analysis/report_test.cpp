@@ -438,3 +438,115 @@ TEST(ReportUnits, ComeFromTheScenarioParameterSetWhenItLoads) {
   EXPECT_EQ(d.units.at("contact.friction"), "-");
   EXPECT_NE(d.units_source.find("parameter set of the scenario"), std::string::npos) << d.units_source;
 }
+
+namespace {
+std::vector<double> circle_xs(const std::string& svg) {
+  std::vector<double> xs;
+  const std::regex c("<circle cx=\"([0-9.]+)\"");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), c); it != std::sregex_iterator(); ++it)
+    xs.push_back(std::stod((*it)[1]));
+  return xs;
+}
+runner::SweepParamRow param_row(const std::string& key, std::int64_t pos, const std::string& unit,
+                                const std::string& scale) {
+  runner::SweepParamRow r;
+  r.key = key;
+  r.position = pos;
+  r.kind = "grid";
+  r.unit = unit;
+  r.lo = 0.0;
+  r.hi = 2.0;
+  r.scale = scale;
+  r.doc = "doc of " + key;
+  return r;
+}
+}  // namespace
+
+TEST(ReportUnits, ComeFromSweepParamsWhenTheDatabaseHasThem) {
+  const std::string path = fresh_db("params");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto id = add_sweep(db, kGridSweep, grid_runs());  // scenario file missing
+  // "mm" and "log" are what the table says, not what the known-unit table or the sweep file would give.
+  runner::insert_sweep_params(db, id, {param_row("contact.friction", 0, "-", "log"),
+                                       param_row("walk.step_length", 1, "mm", "linear")});
+  const ReportInput in = input_for(db, id, "contact.friction", "walk.step_length");
+  EXPECT_EQ(in.data.units.at("walk.step_length"), "mm");
+  EXPECT_NE(in.data.units_source.find("stored with the sweep (table sweep_params"), std::string::npos)
+      << in.data.units_source;
+  EXPECT_EQ(in.data.scales.at("contact.friction"), runner::AxisScale::Log);
+  const std::string html = render_report_html(in);
+  EXPECT_NE(html.find("walk.step_length [mm]"), std::string::npos);
+  EXPECT_EQ(html.find("walk.step_length [m]"), std::string::npos);
+  // The varied-parameter table shows units, scales, allowed ranges and docs.
+  EXPECT_NE(html.find("<tr data-key=\"walk.step_length\" data-scale=\"linear\" data-unit=\"mm\">"), std::string::npos);
+  EXPECT_NE(html.find("doc of contact.friction"), std::string::npos);
+  EXPECT_NE(html.find("[0, 2]"), std::string::npos);
+  // A log axis: its one-parameter view is to scale in log (0.2 → 0.5 → 1.0), the other stays categorical.
+  const std::string one = svg_by_id(html, "one-param-contact_friction");
+  EXPECT_NE(one.find("data-x-scale=\"log\""), std::string::npos);
+  const auto xs = circle_xs(one);
+  ASSERT_EQ(xs.size(), 3u);
+  EXPECT_NEAR((xs[1] - xs[0]) / (xs[2] - xs[1]), std::log(2.5) / std::log(2.0), 0.01);
+  EXPECT_NE(svg_by_id(html, "one-param-walk_step_length").find("data-x-scale=\"categorical\""), std::string::npos);
+  // The map stays one column per grid value, and the page says so.
+  EXPECT_EQ(cells_of(svg_by_id(html, "feasibility-map")).size(), 6u);
+  EXPECT_NE(html.find("id=\"log-grid-note\""), std::string::npos);
+  EXPECT_NE(html.find("not to scale, as the values were given as a list"), std::string::npos);
+}
+
+TEST(ReportUnits, ADatabaseOfSchemaVersionOneFallsBackAndSaysSo) {
+  const std::string path = fresh_db("v1");
+  {
+    runner::Db db = runner::open_store_for_writing(path);
+    add_sweep(db, kGridSweep, grid_runs());
+    db.exec("DROP TABLE sweep_params");
+    db.exec("PRAGMA user_version = 1");
+  }
+  runner::Db db = runner::open_store_read_only(path);
+  const SweepData d = load_sweep_data(db, *runner::sweep_by_id(db, 1));
+  EXPECT_TRUE(d.params.empty());
+  EXPECT_EQ(d.units.at("walk.step_length"), "m");  // known-unit table: the scenario file is missing
+  EXPECT_NE(d.units_source.find("this database (schema version 1) predates table sweep_params"), std::string::npos)
+      << d.units_source;
+  EXPECT_NE(d.units_source.find("table of known keys"), std::string::npos) << d.units_source;
+}
+
+TEST(ReportAxes, ALogGridAxisOfTheSweepFileIsDrawnOnALogAxis) {
+  // No sweep_params rows (as in a version-1 database): the scale comes from the stored sweep text.
+  const char* text = R"(name = "fx_log"
+scenario = "no_such_dir/walk.toml"
+seed = 1
+[grid]
+"contact.friction" = { start = 0.2, stop = 1.0, count = 3, scale = "log" }
+"walk.step_length" = [0.1, 0.3]
+)";
+  const std::string path = fresh_db("loggrid");
+  runner::Db db = runner::open_store_for_writing(path);
+  std::vector<FakeRun> runs;
+  const auto axis = runner::parse_sweep_text(text, "t").grid[0].values;  // the expanded values, bit for bit
+  for (const auto& v : axis)
+    for (double y : {0.1, 0.3}) runs.push_back({std::get<double>(v), y});
+  const auto id = add_sweep(db, text, runs);
+  const std::string html = render_report_html(input_for(db, id, "contact.friction", "walk.step_length"));
+  const std::string one = svg_by_id(html, "one-param-contact_friction");
+  EXPECT_NE(one.find("data-x-scale=\"log\""), std::string::npos);
+  EXPECT_NE(one.find("contact.friction [–] (log scale)"), std::string::npos);
+  const auto xs = circle_xs(one);
+  ASSERT_EQ(xs.size(), 3u);
+  EXPECT_NEAR(xs[1] - xs[0], xs[2] - xs[1], 0.02);
+  EXPECT_NE(html.find("to scale in log, as the values were given by start/stop/count"), std::string::npos);
+}
+
+TEST(Report, TheLastBinOfASampledRangeIsLabelledClosed) {
+  const std::string path = fresh_db("sobol_last");
+  runner::Db db = runner::open_store_for_writing(path);
+  std::vector<FakeRun> runs{{1.0, 0.4}, {0.1, 0.1}};  // both range ends
+  const auto id = add_sweep(db, kSobolSweep, runs);
+  const std::string html = render_report_html(input_for(db, id, "contact.friction", "walk.step_length"));
+  const auto cells = cells_of(svg_by_id(html, "feasibility-map"));
+  ASSERT_EQ(cells.size(), 6u);
+  EXPECT_EQ(cells[5].at("x"), "[0.7, 1]");
+  EXPECT_EQ(cells[5].at("y"), "[0.25, 0.4]");
+  EXPECT_EQ(cells[5].at("n"), "1");
+  EXPECT_EQ(cells[0].at("n"), "1");
+}

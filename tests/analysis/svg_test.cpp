@@ -1,4 +1,5 @@
 // Figure building blocks of the report: contour, colour scales, escaping, map markup.
+#include <cmath>
 #include <regex>
 
 #include <gtest/gtest.h>
@@ -151,4 +152,55 @@ TEST(Svg, CellTextsAreDrawnForAllCellsOrForNone) {
   EXPECT_EQ(count(render_map(m), "class=\"cell-text"), 2u);
   m.cells[1].text = "a much longer text than fits";
   EXPECT_EQ(count(render_map(m), "class=\"cell-text"), 0u);
+}
+
+namespace {
+/// cx of the <circle> of every point group, in order.
+std::vector<double> point_xs(const std::string& svg) {
+  std::vector<double> xs;
+  const std::regex c("<circle cx=\"([0-9.]+)\"");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), c); it != std::sregex_iterator(); ++it)
+    xs.push_back(std::stod((*it)[1]));
+  return xs;
+}
+IntervalChart chart_at(const std::vector<double>& xs) {
+  IntervalChart ch;
+  ch.id = "c";
+  for (double x : xs) {
+    IntervalPoint p;
+    p.label = std::to_string(x);
+    p.x = x;
+    p.value = 0.5;
+    p.lo = 0.2;
+    p.hi = 0.8;
+    ch.points.push_back(p);
+  }
+  return ch;
+}
+}  // namespace
+
+TEST(IntervalChart, LogAxisPlacesPointsByLogValueCategoricalEqually) {
+  auto ch = chart_at({1, 2, 4, 100});
+  const std::string cat = render_interval_chart(ch);
+  EXPECT_NE(cat.find("data-x-scale=\"categorical\""), std::string::npos);
+  auto xs = point_xs(cat);
+  ASSERT_EQ(xs.size(), 4u);
+  EXPECT_NEAR(xs[1] - xs[0], xs[3] - xs[2], 0.02);  // equally spaced
+  ch.numeric = NumericAxis{1, 100, true};
+  const std::string log = render_interval_chart(ch);
+  EXPECT_NE(log.find("data-x-scale=\"log\""), std::string::npos);
+  xs = point_xs(log);
+  ASSERT_EQ(xs.size(), 4u);
+  EXPECT_NEAR(xs[1] - xs[0], xs[2] - xs[1], 0.02);  // 1 → 2 → 4: equal steps in log
+  EXPECT_NEAR((xs[3] - xs[0]) / (xs[1] - xs[0]), std::log(100.0) / std::log(2.0), 0.01);
+  // Ticks at the decades 1, 10, 100, not at the point labels.
+  EXPECT_NE(log.find(">10</text>"), std::string::npos);
+  EXPECT_EQ(log.find(">4.000000</text>"), std::string::npos);
+}
+
+TEST(IntervalChart, LogTicks) {
+  EXPECT_EQ(log_ticks(1, 1000), (std::vector<double>{1, 10, 100, 1000}));
+  EXPECT_EQ(log_ticks(0.15, 1.5), (std::vector<double>{0.2, 0.5, 1}));
+  EXPECT_EQ(log_ticks(50, 400), (std::vector<double>{50, 100, 200}));
+  EXPECT_LE(log_ticks(1e-12, 1e12).size(), 9u);
 }
