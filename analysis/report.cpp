@@ -232,22 +232,43 @@ svg::Legend rate_legend() {
   return lg;
 }
 
-/// Note under the maps when an axis is a log grid axis: cells stay one per grid value.
-std::string log_grid_note(const SweepData& d, const FeasibilityTable& t) {
-  std::string keys;
-  bool all_expanded = true;
-  for (const AxisBinning* b : {&t.x, &t.y}) {
-    if (!b->exact || scale_of(d, b->key) != runner::AxisScale::Log) continue;
-    keys += std::string(keys.empty() ? "" : " and ") + "<code>" + esc(b->key) + "</code>";
-    for (const auto& a : d.spec.grid)
-      if (a.key == b->key) all_expanded = all_expanded && a.expanded;
+/// How a grid axis' values lie in its scale: one column per value is to scale only if Even.
+enum class Spacing { NotNumeric, Even, Uneven };
+Spacing grid_spacing(const AxisBinning& b, runner::AxisScale scale) {
+  std::vector<double> t;
+  for (const auto& v : b.values) {
+    const double x = as_real(v);
+    if (!std::isfinite(x) || (scale == runner::AxisScale::Log && !(x > 0))) return Spacing::NotNumeric;
+    t.push_back(scale == runner::AxisScale::Log ? std::log(x) : x);
   }
-  if (keys.empty()) return "";
-  return "<p class=\"note\" id=\"log-grid-note\">Log axis " + keys +
-         ": the maps draw its grid values equally spaced, one column (row) per value — " +
-         (all_expanded ? std::string("to scale in log, as the values were given by start/stop/count with scale = \"log\"")
-                       : std::string("not to scale, as the values were given as a list")) +
-         ". Its one-parameter view below uses a log axis.</p>\n";
+  if (t.size() < 2) return Spacing::Even;
+  const double span = t.back() - t.front(), step = span / double(t.size() - 1);
+  if (!(span > 0)) return Spacing::Uneven;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (std::abs(t[i] - t.front() - double(i) * step) > 1e-6 * span) return Spacing::Uneven;
+  return Spacing::Even;
+}
+
+/// Note under the map for grid axes the maps do not draw to their scale (one column or row
+/// per grid value, equally spaced), and for log grid axes that they do.
+std::string spacing_note(const SweepData& d, const FeasibilityTable& t) {
+  std::string text;
+  for (const AxisBinning* b : {&t.x, &t.y}) {
+    if (!b->exact) continue;
+    const bool log = scale_of(d, b->key) == runner::AxisScale::Log;
+    const Spacing sp = grid_spacing(*b, scale_of(d, b->key));
+    const std::string k = "<code>" + esc(b->key) + "</code>";
+    if (sp == Spacing::Uneven)
+      text += std::string(text.empty() ? "" : " ") + (log ? "Log axis " : "Axis ") + k +
+              ": its grid values are not equally spaced" + (log ? " in log" : "") +
+              ", but the maps draw one column (row) per value, equally spaced — not to scale. Its one-parameter view "
+              "below is drawn to scale" + (log ? " on a log axis." : ".");
+    else if (log && sp == Spacing::Even)
+      text += std::string(text.empty() ? "" : " ") + "Log axis " + k +
+              ": one column (row) per grid value, equally spaced — to scale in log. Its one-parameter view below "
+              "uses a log axis.";
+  }
+  return text.empty() ? "" : "<p class=\"note\" id=\"axis-spacing-note\">" + text + "</p>\n";
 }
 
 std::string feasibility_map(const SweepData& d, const FeasibilityTable& t, const std::vector<CellAgg>& agg,
@@ -521,6 +542,14 @@ std::string one_parameter_chart(const SweepData& d, const std::string& key) {
       ch.numeric = ax;
       ch.x_title += " (log scale)";
     }
+  } else if (b.exact && grid_spacing(b, runner::AxisScale::Linear) == Spacing::Uneven) {
+    // Unequally spaced grid values: at their values (equal spacing would misstate the trend).
+    svg::NumericAxis ax{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), false};
+    for (int i = 0; i < b.bin_count(); ++i) {
+      ax.lo = std::min(ax.lo, b.bin_center(i));
+      ax.hi = std::max(ax.hi, b.bin_center(i));
+    }
+    if (ax.hi > ax.lo) ch.numeric = ax;
   }
   for (int i = 0; i < b.bin_count(); ++i) {
     svg::IntervalPoint p;
@@ -760,7 +789,8 @@ std::string method_notes(const SweepData& d, const std::optional<FeasibilityTabl
        "(table <code>torque_peaks</code>, joint = 3(leg−1)+k).</li>\n";
   o << "<li>Units: " << esc(d.units_source) << ".</li>\n";
   o << "<li>Axes: the maps draw one column (row) per grid value or bin, equally spaced, also for a log axis; the "
-       "one-parameter views of log axes (<code>scale = \"log\"</code>) use a log x axis.</li>\n";
+       "one-parameter views of log axes (<code>scale = \"log\"</code>) use a log x axis, and those of unequally "
+       "spaced grid values a linear one, to scale.</li>\n";
   if (t && (!t->x.exact || !t->y.exact))
     o << "<li>This sweep samples a continuous range: its runs are binned as listed above.</li>\n";
   o << "</ul>\n";
@@ -987,7 +1017,7 @@ std::string render_report_html(const ReportInput& in) {
       << "</code> and <code>" << esc(t.y.key) << "</code>: percentage and successes/runs in each cell, hatched when "
       << "fewer than " << in.min_runs << " runs, dashed line at 50 %. Same cells and numbers as <code>hexclimb query --db "
       << esc(d.db_path) << " --feasibility " << esc(t.x.key) << " " << esc(t.y.key) << " --sweep " << d.sweep.id
-      << "</code>.</p>\n" << log_grid_note(d, t);
+      << "</code>.</p>\n" << spacing_note(d, t);
   } else {
     o << "<p class=\"note\" id=\"no-map\">This sweep varies a single parameter (" << esc(d.varied.empty() ? "none" : d.varied[0])
       << "): no two-parameter map; see the one-parameter view below.</p>\n";

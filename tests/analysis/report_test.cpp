@@ -490,8 +490,9 @@ TEST(ReportUnits, ComeFromSweepParamsWhenTheDatabaseHasThem) {
   EXPECT_NE(svg_by_id(html, "one-param-walk_step_length").find("data-x-scale=\"categorical\""), std::string::npos);
   // The map stays one column per grid value, and the page says so.
   EXPECT_EQ(cells_of(svg_by_id(html, "feasibility-map")).size(), 6u);
-  EXPECT_NE(html.find("id=\"log-grid-note\""), std::string::npos);
-  EXPECT_NE(html.find("not to scale, as the values were given as a list"), std::string::npos);
+  EXPECT_NE(html.find("id=\"axis-spacing-note\""), std::string::npos);
+  EXPECT_NE(html.find("its grid values are not equally spaced in log, but the maps draw one column (row) per value"),
+            std::string::npos);
 }
 
 TEST(ReportUnits, ADatabaseOfSchemaVersionOneFallsBackAndSaysSo) {
@@ -534,7 +535,8 @@ seed = 1
   const auto xs = circle_xs(one);
   ASSERT_EQ(xs.size(), 3u);
   EXPECT_NEAR(xs[1] - xs[0], xs[2] - xs[1], 0.02);
-  EXPECT_NE(html.find("to scale in log, as the values were given by start/stop/count"), std::string::npos);
+  EXPECT_NE(html.find("one column (row) per grid value, equally spaced — to scale in log"), std::string::npos);
+  EXPECT_EQ(html.find("not equally spaced"), std::string::npos);
 }
 
 TEST(Report, TheLastBinOfASampledRangeIsLabelledClosed) {
@@ -549,4 +551,20 @@ TEST(Report, TheLastBinOfASampledRangeIsLabelledClosed) {
   EXPECT_EQ(cells[5].at("y"), "[0.25, 0.4]");
   EXPECT_EQ(cells[5].at("n"), "1");
   EXPECT_EQ(cells[0].at("n"), "1");
+}
+
+TEST(ReportAxes, UnequallySpacedGridValuesAreDrawnToScaleInTheOneParameterView) {
+  const std::string path = fresh_db("uneven");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto id = add_sweep(db, kGridSweep, grid_runs());  // friction 0.2, 0.5, 1.0: steps 0.3 and 0.5
+  const std::string html = render_report_html(input_for(db, id, "contact.friction", "walk.step_length"));
+  const std::string one = svg_by_id(html, "one-param-contact_friction");
+  EXPECT_NE(one.find("data-x-scale=\"linear\""), std::string::npos);
+  const auto xs = circle_xs(one);
+  ASSERT_EQ(xs.size(), 3u);
+  EXPECT_NEAR((xs[2] - xs[1]) / (xs[1] - xs[0]), 0.5 / 0.3, 0.01);
+  // Two values are always evenly spaced: categorical, as before.
+  EXPECT_NE(svg_by_id(html, "one-param-walk_step_length").find("data-x-scale=\"categorical\""), std::string::npos);
+  EXPECT_NE(html.find("Axis <code>contact.friction</code>: its grid values are not equally spaced, but"),
+            std::string::npos);
 }
