@@ -125,9 +125,12 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
       out.exec("INSERT OR IGNORE INTO main.sweep_runs (sweep, run_index, key) SELECT " + std::to_string(out_id) +
                ", run_index, key FROM s.sweep_runs WHERE sweep = " + std::to_string(in_id));
       out.exec(
+          // An execution merged before (the same shard merged again) is not repeated.
           "INSERT INTO main.executions (sweep, started_at, finished_at, host, threads, shard, max_runs, planned, completed, "
           "outcome, command) SELECT " + std::to_string(out_id) +
-          ", started_at, finished_at, host, threads, shard, max_runs, planned, completed, outcome, command FROM s.executions");
+          ", e.started_at, e.finished_at, e.host, e.threads, e.shard, e.max_runs, e.planned, e.completed, e.outcome, e.command "
+          "FROM s.executions e WHERE NOT EXISTS (SELECT 1 FROM main.executions x WHERE x.sweep = " + std::to_string(out_id) +
+          " AND x.started_at = e.started_at AND x.host = e.host AND x.shard = e.shard AND x.command = e.command)");
       out.exec("DROP TABLE temp.take");
       // Units, ranges and scales of the varied parameters (absent in a shard of schema version 1).
       if (out.scalar_int("SELECT count(*) FROM s.sqlite_schema WHERE type = 'table' AND name = 'sweep_params'"))

@@ -291,8 +291,19 @@ TEST(SweepParams, UnitsRangesAndScalesAreStoredWithTheSweepAndMerged) {
   const auto merged = (d.path / "m.sqlite").string();
   merge_databases(merged, shards);
   EXPECT_EQ(sweep_params_text(merged, 1), want);
+  {
+    Db m = open_store_read_only(merged);
+    EXPECT_EQ(m.scalar_int("SELECT count(*) FROM sweep_params"), 3);
+    EXPECT_EQ(m.scalar_int("SELECT count(*) FROM executions"), 3);
+  }
+  // Merging the same shards again adds nothing: no run, no parameter row, no execution row.
+  const auto again = merge_databases(merged, shards);
+  EXPECT_EQ(again.runs_added, 0u);
+  EXPECT_EQ(again.duplicates, 12u);
   Db m = open_store_read_only(merged);
   EXPECT_EQ(m.scalar_int("SELECT count(*) FROM sweep_params"), 3);
+  EXPECT_EQ(m.scalar_int("SELECT count(*) FROM executions"), 3);
+  EXPECT_EQ(m.scalar_int("SELECT count(*) FROM runs"), 12);
 }
 
 TEST(SweepParams, RangeTextParsing) {
@@ -347,5 +358,24 @@ TEST(SweepParams, AVersionOneDatabaseIsReadUpgradedOnWriteAndANewerOneRefused) {
                 std::string::npos)
           << e.what();
     }
+  }
+}
+
+TEST(Merge, RefusesAnOutputHoldingTheSweepRunWithAnotherScenarioFile) {
+  TempDir d1, d2;
+  const auto f1 = write_sweep(d1.path, kBody), f2 = write_sweep(d2.path, kBody);  // same sweep text
+  std::ofstream(d2.path / "scenario.toml") << "# another fake scenario\n";
+  const auto a = (d1.path / "a.sqlite").string(), b = (d2.path / "b.sqlite").string();
+  sweep(f1, a, 1, test::fake_engine(), 3);
+  sweep(f2, b, 1, test::fake_engine(), 3);
+  const auto out = (d1.path / "out.sqlite").string();
+  merge_databases(out, {a});
+  try {
+    merge_databases(out, {b});
+    FAIL() << "merged a shard run with another scenario file into " << out;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("from a different sweep file, scenario file or code version"),
+              std::string::npos)
+        << e.what();
   }
 }
