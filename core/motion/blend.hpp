@@ -11,10 +11,11 @@ struct Blend {
   double lambda_dot;  ///< [1/s]
 };
 
-inline Blend blend(double t, double t0, double duration) {
+/// `sigma_fraction` = σ / t* (the paper's 1/4); a manoeuvre may ramp faster or slower.
+inline Blend blend(double t, double t0, double duration, double sigma_fraction = 0.25) {
   const double tau = t - t0;
   if (tau <= 0) return {0.0, 0.0};
-  const double sigma = duration / 4;
+  const double sigma = sigma_fraction * duration;
   const double t1 = 0.98 * duration;  // t̃1 − t0
   const double w = 1.0 / (sigma * (t1 - sigma));
   if (tau < sigma) return {w * tau * tau / 2, w * tau};

@@ -35,6 +35,7 @@ struct RunState {
   double no_contact_s = 0;
   std::optional<Eigen::Vector3d> settle_from;     ///< body position at the start of the settle window [m]
   double push_start_s = 0;
+  bool pushed = false;
   Eigen::Vector3d push_dir = Eigen::Vector3d::UnitX();
   double next_collision_check_s = 0;
   double next_trace_s = 0;
@@ -318,8 +319,16 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
     }
 
     // ---------------- perturbation push
-    if (pp.push_force_n > 0 && s.t >= s.push_start_s && s.t < s.push_start_s + pp.push_duration_s)
+    if (pp.push_force_n > 0 && s.t >= s.push_start_s && s.t < s.push_start_s + pp.push_duration_s) {
+      if (!s.pushed) {
+        s.pushed = true;
+        r.events.push_back(event("push", 0, "body",
+                                 std::to_string(pp.push_force_n) + " N for " + std::to_string(pp.push_duration_s) +
+                                     " s along (" + std::to_string(s.push_dir.x()) + ", " + std::to_string(s.push_dir.y()) +
+                                     ", " + std::to_string(s.push_dir.z()) + ")"));
+      }
       s.mb.add_body_force(pp.push_force_n * s.push_dir);
+    }
 
     // ---------------- integrate
     s.mb.step(dt);

@@ -144,27 +144,13 @@ struct PoleFrame {
   double attach_z(int leg, double zc) const { return zc + robot.body_p_attach[leg].x(); }
 };
 
-/// λ(t) over [t0, t0 + T) like core/motion/blend.hpp but with the ramp σ = sigma·T.
-Blend blend_sigma(double t, double t0, double T, double sigma_frac) {
-  const double tau = t - t0;
-  if (tau <= 0) return {0.0, 0.0};
-  const double sigma = sigma_frac * T, t1 = 0.98 * T, w = 1.0 / (sigma * (t1 - sigma));
-  if (tau < sigma) return {w * tau * tau / 2, w * tau};
-  if (tau < t1 - sigma) return {w * sigma * sigma / 2 + w * sigma * (tau - sigma), w * sigma};
-  if (tau < t1) {
-    const double u = tau - t1 + sigma;
-    return {w * sigma * sigma / 2 + w * sigma * (tau - sigma) - w * u * u / 2, w * sigma - w * u};
-  }
-  return {1.0, 0.0};
-}
-
 /// Ground → pole body law (SPEC §6.2): the front edge rises vertically at η = d,
 /// ζ_f = h0 + s, while the rear edge slides along the ground, η_r = d + sqrt(a² − s²),
 /// ζ_r = h0; s = a·λ over the four stages.  Velocities by central differences.
 BodyPath ground_to_pole_path(const PoleFrame& f, double t0, double T) {
   const double a = f.robot.p.a, d = f.p.d, h0 = f.p.h0, D = f.D, sig = f.p.rise_sigma;
   auto pose = [=](double t) {
-    const double s = a * std::min(1.0, blend_sigma(t, t0, T, sig).lambda);
+    const double s = a * std::min(1.0, blend(t, t0, T, sig).lambda);
     const double c = std::sqrt(std::max(0.0, a * a - s * s));
     const Eigen::Vector3d F(D - d, 0, h0 + s), R(D - d - c, 0, h0);
     BodyPose b;
