@@ -3,6 +3,7 @@
 #include <chrono>
 #include <fstream>
 
+#include "core/sim/programme_check.hpp"
 #include "core/sim/simulate.hpp"
 #include "experiments/scenario.hpp"
 
@@ -141,6 +142,33 @@ std::vector<ParamRow> list_params(const std::string& path, const std::vector<std
     else if (!d.choices.empty())
       for (auto& c : d.choices) range += (range.empty() ? "" : "|") + c;
     rows.push_back({d.key, to_text(d.value), d.unit, range, d.doc});
+  }
+  return rows;
+}
+
+std::vector<StageCheckRow> check_scenario(const std::string& path, const std::vector<std::string>& overrides,
+                                          double sample_s) {
+  if (!(sample_s > 0)) throw InputError("--sample must be a positive time in seconds");
+  LoadedScenario sc = load_scenario(path, overrides);
+  std::vector<StageCheckRow> rows;
+  for (const StageCheck& c : check_programme(sc.model, sample_s)) {
+    if (c.samples == 0) continue;
+    StageCheckRow* row = nullptr;
+    for (auto& r : rows)
+      if (r.stage == c.name) row = &r;
+    if (!row) {
+      rows.push_back({c.name, 0, 0, 0, 1e9, 0, 1e9, ""});
+      row = &rows.back();
+    }
+    row->samples += c.samples;
+    row->unreachable += c.unreachable;
+    row->joint_limit += c.joint_limit;
+    row->min_reach_margin_m = std::min(row->min_reach_margin_m, c.min_reach_margin_m);
+    row->max_abs_alpha_deg = std::max(row->max_abs_alpha_deg, c.max_abs_alpha_rad * 180 / M_PI);
+    if (c.min_clearance_m < row->min_clearance_m) {
+      row->min_clearance_m = c.min_clearance_m;
+      row->closest = c.closest;
+    }
   }
   return rows;
 }

@@ -45,6 +45,17 @@ struct ParamRow {
 };
 std::vector<ParamRow> list_params(const std::string& scenario_path, const std::vector<std::string>& overrides);
 
+/// Kinematic dry run of the scenario's programme (see core/sim/programme_check.hpp):
+/// one row per stage name (stages of one name merged: worst values).
+struct StageCheckRow {
+  std::string stage;
+  int samples, unreachable, joint_limit;
+  double min_reach_margin_m, max_abs_alpha_deg, min_clearance_m;
+  std::string closest;
+};
+std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
+                                          double sample_s);
+
 /// Same JSON without its wall-clock field (wall_time_s): the
 /// part of a result that must be bit-identical across runs.
 RunJson physical_part(const RunJson& result);

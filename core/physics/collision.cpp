@@ -53,9 +53,14 @@ double body_box_distance(const RobotModel& m, const BaseState& body, const Eigen
 }
 }  // namespace
 
-std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState& body,
-                                           const std::array<LegPoints, kLegs>& legs,
-                                           const std::vector<Obstacle>& obstacles) {
+namespace {
+/// Visits every link/obstacle, body/obstacle and leg/leg pair whose clearance
+/// is below `cutoff` (read at each pair, so a visitor may lower it); the
+/// visitor returns true to stop.  One enumeration serves the failure check
+/// and the kinematic clearance report.
+template <class Visit>
+void scan_pairs(const RobotModel& m, const BaseState& body, const std::array<LegPoints, kLegs>& legs,
+                const std::vector<Obstacle>& obstacles, const double& cutoff, Visit&& visit) {
   std::array<Capsule, 2 * kLegs> caps;
   for (int leg = 0; leg < kLegs; ++leg) {
     const LegPoints& lp = legs[leg];
@@ -68,8 +73,8 @@ std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState&
   // Links against obstacles.
   for (const Obstacle& o : obstacles)
     for (const Capsule& c : caps) {
-      const double d = segment_distance(o, c.a, c.b, c.radius) - c.radius;
-      if (d < 0) return CollisionHit{c.leg, c.link, o.name, d};
+      const double d = segment_distance(o, c.a, c.b, cutoff + c.radius) - c.radius;
+      if (d < cutoff && visit(CollisionHit{c.leg, c.link, o.name, d})) return;
     }
   // The body box against obstacles: its edges against the shape, the shape's edges against the box.
   const Eigen::Matrix3d R = body.world_q.toRotationMatrix();
@@ -81,16 +86,17 @@ std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState&
     for (int k = 0; k < 8; ++k)
       for (int bit : {1, 2, 4})
         if (!(k & bit)) {
-          const double d = segment_distance(o, corner[k], corner[k | bit], m.p.body_margin) - m.p.body_margin;
-          if (d < 0) return CollisionHit{0, "body", o.name, d};
+          const double d = segment_distance(o, corner[k], corner[k | bit], cutoff + m.p.body_margin) - m.p.body_margin;
+          if (d < cutoff && visit(CollisionHit{0, "body", o.name, d})) return;
         }
     for (const auto& [a, b] : feature_edges(o)) {
       // Minimise the (convex) box distance along the obstacle edge; skip edges
       // certainly clear of the box (1-Lipschitz bound from the midpoint).
-      if (body_box_distance(m, body, (a + b) / 2) - (b - a).norm() / 2 > m.p.body_margin) continue;
+      if (body_box_distance(m, body, (a + b) / 2) - (b - a).norm() / 2 - m.p.body_margin > cutoff) continue;
       double best = 1e9;
       for (int s = 0; s <= 16; ++s) best = std::min(best, body_box_distance(m, body, a + (b - a) * (s / 16.0)));
-      if (best - m.p.body_margin < 0) return CollisionHit{0, "body", o.name, best - m.p.body_margin};
+      const double d = best - m.p.body_margin;
+      if (d < cutoff && visit(CollisionHit{0, "body", o.name, d})) return;
     }
   }
   // Leg against leg (links of different legs).
@@ -98,11 +104,35 @@ std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState&
     for (int j = i + 1; j < 2 * kLegs; ++j) {
       if (caps[i].leg == caps[j].leg) continue;
       const double d = segment_segment_distance(caps[i].a, caps[i].b, caps[j].a, caps[j].b) - caps[i].radius - caps[j].radius;
-      if (d < 0)
-        return CollisionHit{caps[i].leg, caps[i].link,
-                            "leg " + std::to_string(caps[j].leg) + " " + caps[j].link, d};
+      if (d < cutoff && visit(CollisionHit{caps[i].leg, caps[i].link, "leg " + std::to_string(caps[j].leg) + " " + caps[j].link, d}))
+        return;
     }
-  return std::nullopt;
+}
+}  // namespace
+
+std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState& body,
+                                           const std::array<LegPoints, kLegs>& legs,
+                                           const std::vector<Obstacle>& obstacles) {
+  std::optional<CollisionHit> hit;
+  const double cutoff = 0;
+  scan_pairs(m, body, legs, obstacles, cutoff, [&](const CollisionHit& h) {
+    hit = h;
+    return true;  // the first forbidden contact is the failure
+  });
+  return hit;
+}
+
+std::optional<CollisionHit> closest_approach(const RobotModel& m, const BaseState& body,
+                                             const std::array<LegPoints, kLegs>& legs,
+                                             const std::vector<Obstacle>& obstacles, double below_m) {
+  std::optional<CollisionHit> best;
+  double cutoff = below_m;
+  scan_pairs(m, body, legs, obstacles, cutoff, [&](const CollisionHit& h) {
+    best = h;
+    cutoff = h.distance_m;
+    return false;
+  });
+  return best;
 }
 
 }  // namespace hexclimb

@@ -27,8 +27,15 @@ struct CollisionHit {
 double segment_segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
                                 const Eigen::Vector3d& q1);
 
+/// The first forbidden contact (clearance < 0), if any.
 std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState& body,
                                            const std::array<LegPoints, kLegs>& legs,
                                            const std::vector<Obstacle>& obstacles);
+
+/// The pair with the smallest clearance among those below `below_m` (for
+/// programme design: how close a motion comes to a forbidden contact).
+std::optional<CollisionHit> closest_approach(const RobotModel& m, const BaseState& body,
+                                             const std::array<LegPoints, kLegs>& legs,
+                                             const std::vector<Obstacle>& obstacles, double below_m);
 
 }  // namespace hexclimb

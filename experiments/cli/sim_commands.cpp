@@ -49,6 +49,36 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
     exit_code = 0;
   });
 
+  struct CheckOpts {
+    std::string scenario;
+    std::vector<std::string> sets;
+    double sample_s = 0.01;
+  };
+  auto copts = std::make_shared<CheckOpts>();
+  auto* check = app.add_subcommand(
+      "check", "kinematic dry run of a scenario's programme: reach, joint stops and link clearance per stage (no dynamics)");
+  check->add_option("scenario", copts->scenario, "scenario TOML file")->required();
+  check->add_option("--set", copts->sets, "override a parameter: key=value (repeatable)");
+  check->add_option("--sample", copts->sample_s, "sampling period [s]");
+  check->callback([copts, &exit_code] {
+    const auto rows = check_scenario(copts->scenario, copts->sets, copts->sample_s);
+    std::cout << std::left << std::setw(18) << "stage" << std::right << std::setw(8) << "samples" << std::setw(12)
+              << "unreachable" << std::setw(12) << "past_stop" << std::setw(14) << "reach_margin" << std::setw(12)
+              << "max|alpha|" << std::setw(12) << "clearance" << "  closest\n";
+    bool bad = false;
+    for (const auto& r : rows) {
+      std::cout << std::left << std::setw(18) << r.stage << std::right << std::setw(8) << r.samples << std::setw(12)
+                << r.unreachable << std::setw(12) << r.joint_limit << std::setw(12) << std::fixed << std::setprecision(3)
+                << r.min_reach_margin_m << " m" << std::setw(8) << std::setprecision(1) << r.max_abs_alpha_deg << " deg"
+                << std::setw(10) << std::setprecision(3) << (r.min_clearance_m < 1e8 ? r.min_clearance_m : NAN) << " m  "
+                << r.closest << std::defaultfloat << "\n";
+      bad |= r.unreachable > 0 || r.min_clearance_m < 0;
+    }
+    std::cout << (bad ? "the programme reaches out of the workspace or into an obstacle (see above)\n"
+                      : "every programmed pose is reachable and clear of obstacles\n");
+    exit_code = 0;
+  });
+
   auto popts = std::make_shared<Opts>();
   auto* params = app.add_subcommand("params", "list every settable key with its resolved value, unit and range");
   params->add_option("scenario", popts->scenario, "scenario TOML file")->required();

@@ -148,3 +148,26 @@ TEST(Walk, LegsCrossingIsACollisionBetweenLegs) {
     if (e["kind"] == "collision" && e["detail"].get<std::string>().find("leg ") != std::string::npos) legs = true;
   EXPECT_TRUE(legs) << r["events"].dump();
 }
+
+TEST(ProgrammeCheck, DryRunAgreesWithTheDynamicsOnReachAndClearance) {
+  // The default walk is reachable and clear everywhere ...
+  for (const auto& row : check_scenario(kWalk, {}, 0.01)) {
+    EXPECT_EQ(row.unreachable, 0) << row.stage;
+    EXPECT_GT(row.min_clearance_m, 0.0) << row.stage << " " << row.closest;
+  }
+  // ... and too long a step is a leg-against-leg intersection already in the programme
+  // (the simulation fails by the same collision, see LegsCrossingIsACollisionBetweenLegs).
+  double worst = 1e9;
+  std::string closest;
+  for (const auto& row : check_scenario(kWalk, {"walk.step_length=0.6", "walk.distance=1.0"}, 0.01))
+    if (row.min_clearance_m < worst) {
+      worst = row.min_clearance_m;
+      closest = row.closest;
+    }
+  EXPECT_LT(worst, 0.0);
+  EXPECT_NE(closest.find("leg "), std::string::npos) << closest;
+  // An unreachable programme is counted.
+  int unreachable = 0;
+  for (const auto& row : check_scenario(kWalk, {"walk.body_height=0.6"}, 0.01)) unreachable += row.unreachable;
+  EXPECT_GT(unreachable, 0);
+}

@@ -1,0 +1,47 @@
+#include "core/sim/programme_check.hpp"
+
+#include <cmath>
+
+#include "core/kinematics/robot_points.hpp"
+#include "core/physics/collision.hpp"
+
+namespace hexclimb {
+
+std::vector<StageCheck> check_programme(const Model& m, double sample_s) {
+  const Programme& prog = m.programme;
+  std::vector<StageCheck> out;
+  for (const Stage& s : prog.stages) out.push_back(StageCheck{s.name, s.t0, s.t1});
+  std::array<double, kLegs> alpha_hint{};
+  for (double t = 0; t <= prog.end_time() + 1e-12; t += sample_s) {
+    const ProgrammedState ps = prog.eval(t);
+    StageCheck& c = out[ps.stage];
+    ++c.samples;
+    const BaseState body{ps.body.p, ps.body.q, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    const Eigen::Matrix3d R = ps.body.q.toRotationMatrix();
+    std::array<LegPoints, kLegs> legs;
+    bool unreachable = false, past = false;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const LegGeometry g = leg_geometry(m.robot, leg);
+      const Eigen::Vector3d target = R.transpose() * (ps.legs[leg].world_p - ps.body.p) - m.robot.body_p_attach[leg];
+      const IkResult ik = leg_ik(g, target, alpha_hint[leg], ps.legs[leg].straighten);
+      alpha_hint[leg] = ik.q[0];
+      unreachable |= ik.status == IkStatus::Unreachable;
+      c.min_reach_margin_m = std::min(c.min_reach_margin_m, g.l1 + g.l2 - ik.reach_m);
+      c.max_abs_alpha_rad = std::max(c.max_abs_alpha_rad, std::fabs(ik.q[0]));
+      for (int k = 0; k < 3; ++k) {
+        const int j = 3 * leg + k;
+        past |= ik.q[k] < m.robot.joint_min[j] || ik.q[k] > m.robot.joint_max[j];
+      }
+      legs[leg] = leg_points(m.robot, body, leg, ik.q, Eigen::Vector3d::Zero());
+    }
+    c.unreachable += unreachable;
+    c.joint_limit += past;
+    if (auto hit = closest_approach(m.robot, body, legs, m.obstacles, c.min_clearance_m)) {
+      c.min_clearance_m = hit->distance_m;
+      c.closest = (hit->leg ? "leg " + std::to_string(hit->leg) + " " : std::string()) + hit->link + " - " + hit->other;
+    }
+  }
+  return out;
+}
+
+}  // namespace hexclimb

@@ -1,0 +1,29 @@
+#pragma once
+// A kinematic dry run of a stage programme, for designing manoeuvres: at each
+// sample time the programmed body pose and footholds go through the inverse
+// kinematics (no dynamics, no contact forces), and the report says per stage
+// how close the legs come to their reach and joint stops and how close any link
+// comes to a forbidden contact.  It explains why a programme must fail before
+// one runs it; it decides nothing about success (only `simulate` does).
+#include <string>
+#include <vector>
+
+#include "core/sim/model.hpp"
+
+namespace hexclimb {
+
+struct StageCheck {
+  std::string name;
+  double t0 = 0, t1 = 0;                ///< [s]
+  int samples = 0;
+  int unreachable = 0;                  ///< samples with a target out of reach (not straighten)
+  double min_reach_margin_m = 1e9;      ///< l1 + l2 − |target| at the worst sample [m]
+  double max_abs_alpha_rad = 0;         ///< [rad]
+  int joint_limit = 0;                  ///< samples with a programmed angle past a stop
+  double min_clearance_m = 1e9;         ///< smallest link clearance (negative: a collision) [m]
+  std::string closest;                  ///< which pair, e.g. "leg 3 shank – pole"
+};
+
+std::vector<StageCheck> check_programme(const Model& model, double sample_s);
+
+}  // namespace hexclimb
