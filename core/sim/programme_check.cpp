@@ -20,9 +20,22 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s) {
     const Eigen::Matrix3d R = ps.body.q.toRotationMatrix();
     std::array<LegPoints, kLegs> legs;
     bool unreachable = false, past = false;
+    const Stage& st = prog.stages[ps.stage];
     for (int leg = 0; leg < kLegs; ++leg) {
       const LegGeometry g = leg_geometry(m.robot, leg);
-      const Eigen::Vector3d target = R.transpose() * (ps.legs[leg].world_p - ps.body.p) - m.robot.body_p_attach[leg];
+      // Where the foot can physically be: presses into a surface are servo error
+      // the surface stops, so the dry run places the foot on the support point.
+      Eigen::Vector3d world_foot;
+      const LegPlan& lp = st.legs[leg];
+      if (lp.mode == LegMode::Stance) {
+        world_foot = lp.foothold - lp.press;
+      } else {
+        StepCycle c = lp.swing;
+        c.press_A.setZero();
+        c.press_B.setZero();
+        world_foot = step_cycle(c, std::min(t, st.t1), st.t0, st.t1 - st.t0).p;
+      }
+      const Eigen::Vector3d target = R.transpose() * (world_foot - ps.body.p) - m.robot.body_p_attach[leg];
       const IkResult ik = leg_ik(g, target, alpha_hint[leg], ps.legs[leg].straighten);
       alpha_hint[leg] = ik.q[0];
       unreachable |= ik.status == IkStatus::Unreachable;
