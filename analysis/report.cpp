@@ -115,6 +115,16 @@ struct CellAgg {
   Stat torque[3], slip, saturation;               // over successful runs
 };
 
+/// A map cell at c's bins, marked empty (no runs) or few (fewer than min_runs).
+svg::MapCell cell_frame(const FeasibilityCell& c, std::uint64_t runs, int min_runs) {
+  svg::MapCell mc;
+  mc.x_bin = c.x_bin;
+  mc.y_bin = c.y_bin;
+  mc.empty = runs == 0;
+  mc.few = runs > 0 && runs < std::uint64_t(min_runs);
+  return mc;
+}
+
 /// Index of a varied key in data.varied.  @pre the key is varied (binning_for checked it)
 std::size_t varied_index(const SweepData& d, const std::string& key) {
   for (std::size_t i = 0; i < d.varied.size(); ++i)
@@ -321,11 +331,7 @@ std::string dominant_mode_map(const SweepData& d, const FeasibilityTable& t, con
   const int ny = t.y.bin_count();
   for (const auto& c : t.cells) {
     const CellAgg& a = agg[std::size_t(c.x_bin * ny + c.y_bin)];
-    svg::MapCell mc;
-    mc.x_bin = c.x_bin;
-    mc.y_bin = c.y_bin;
-    mc.empty = a.runs == 0;
-    mc.few = a.runs > 0 && a.runs < std::uint64_t(min_runs);
+    svg::MapCell mc = cell_frame(c, a.runs, min_runs);
     std::string dom;
     std::uint64_t best = 0;
     for (const auto& mode : modes) {  // ties: the first in the listed order
@@ -360,11 +366,7 @@ std::string breakdown_map(const SweepData& d, const FeasibilityTable& t, const s
   const int ny = t.y.bin_count();
   for (const auto& c : t.cells) {
     const CellAgg& a = agg[std::size_t(c.x_bin * ny + c.y_bin)];
-    svg::MapCell mc;
-    mc.x_bin = c.x_bin;
-    mc.y_bin = c.y_bin;
-    mc.empty = a.runs == 0;
-    mc.few = a.runs > 0 && a.runs < std::uint64_t(min_runs);
+    svg::MapCell mc = cell_frame(c, a.runs, min_runs);
     mc.fill = svg::outcome_colour("success");
     std::string counts = "success " + std::to_string(a.successes);
     if (a.runs) {
@@ -438,11 +440,7 @@ std::string stage_map(const SweepData& d, const FeasibilityTable& t, const std::
   const int ny = t.y.bin_count();
   for (const auto& c : t.cells) {
     const CellAgg& a = agg[std::size_t(c.x_bin * ny + c.y_bin)];
-    svg::MapCell mc;
-    mc.x_bin = c.x_bin;
-    mc.y_bin = c.y_bin;
-    mc.empty = a.runs == 0;
-    mc.few = a.runs > 0 && a.runs < std::uint64_t(min_runs);
+    svg::MapCell mc = cell_frame(c, a.runs, min_runs);
     std::string best;
     std::uint64_t bn = 0;
     for (const auto& s : order) {

@@ -29,6 +29,18 @@ BodyPath hold_pose(const BodyPose& at) {
   return [still](double) { return still; };
 }
 
+BodyPath differentiated_path(std::function<BodyPose(double)> pose) {
+  return [pose = std::move(pose)](double t) {
+    const double h = 1e-6;
+    BodyPose b = pose(t);
+    const BodyPose p1 = pose(t + h), p0 = pose(t - h);
+    b.v = (p1.p - p0.p) / (2 * h);
+    const Eigen::AngleAxisd dq(p1.q * p0.q.conjugate());
+    b.w = dq.angle() * dq.axis() / (2 * h);
+    return b;
+  };
+}
+
 int Programme::stage_at(double t) const {
   // Stages are contiguous and sorted: binary search on t1.
   auto it = std::upper_bound(stages.begin(), stages.end(), t, [](double x, const Stage& s) { return x < s.t1; });

@@ -35,6 +35,9 @@ using BodyPath = std::function<BodyPose(double t)>;
 BodyPath blended_move(const BodyPose& from, const BodyPose& to, double t0, double duration);
 /// Body at rest.
 BodyPath hold_pose(const BodyPose& at);
+/// A body path from a pose law (position and orientation only): velocities by
+/// central differences (h = 1 µs), for laws whose derivative is tedious to write.
+BodyPath differentiated_path(std::function<BodyPose(double)> pose);
 
 enum class LegMode { Stance, Swing };
 

@@ -146,7 +146,7 @@ struct PoleFrame {
 
 /// Ground → pole body law (SPEC §6.2): the front edge rises vertically at η = d,
 /// ζ_f = h0 + s, while the rear edge slides along the ground, η_r = d + sqrt(a² − s²),
-/// ζ_r = h0; s = a·λ over the four stages.  Velocities by central differences.
+/// ζ_r = h0; s = a·λ over the four stages.
 BodyPath ground_to_pole_path(const PoleFrame& f, double t0, double T) {
   const double a = f.robot.p.a, d = f.p.d, h0 = f.p.h0, D = f.D, sig = f.p.rise_sigma;
   auto pose = [=](double t) {
@@ -158,15 +158,7 @@ BodyPath ground_to_pole_path(const PoleFrame& f, double t0, double T) {
     b.q = Eigen::Quaterniond(Eigen::AngleAxisd(-std::atan2(s, c), Eigen::Vector3d::UnitY()));
     return b;
   };
-  return [pose](double t) {
-    const double h = 1e-6;
-    BodyPose b = pose(t);
-    const BodyPose p1 = pose(t + h), p0 = pose(t - h);
-    b.v = (p1.p - p0.p) / (2 * h);
-    const Eigen::AngleAxisd dq(p1.q * p0.q.conjugate());
-    b.w = dq.angle() * dq.axis() / (2 * h);
-    return b;
-  };
+  return differentiated_path(pose);
 }
 
 }  // namespace
@@ -312,15 +304,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
       e.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - tau), Eigen::Vector3d::UnitY()));
       return e;
     };
-    const BodyPath turn = [turn_pose](double t) {
-      const double hh = 1e-6;
-      BodyPose e = turn_pose(t);
-      const BodyPose p1 = turn_pose(t + hh), p0 = turn_pose(t - hh);
-      e.v = (p1.p - p0.p) / (2 * hh);
-      const Eigen::AngleAxisd dq(p1.q * p0.q.conjugate());
-      e.w = dq.angle() * dq.axis() / (2 * hh);
-      return e;
-    };
+    const BodyPath turn = differentiated_path(turn_pose);
     const double rp = 0.875 * pp.radius;  // r′: keeps the feet off the top's edge
     const Eigen::Vector3d up(0, 0, 1);
     auto on_top = [&](int leg, double xi, double eta) {
