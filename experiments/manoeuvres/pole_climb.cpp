@@ -38,12 +38,16 @@ struct PoleParams {
   double wrap_rear_deg = 7;   ///< rear feet this far round to its near side [deg]
   double chord_window = 0.2;  ///< part of a swing at each end spent lifting off / setting down only [-]
   double press_fraction = 0.2; ///< part of a swing for releasing and for applying the press, each [-]
-  double x_star_transition = 0.05; ///< x* of the ground → pole footholds (h_k of SPEC §6.2) [m]
+  double x_star_transition = 0.1; ///< x* of the ground stance and of the rear pair's step on the ground (2x*) [m]
   double foot_span = 0.22;    ///< lateral distance foot–attachment in the ground stance [m]
   double ground_middle_ahead = 0.08; ///< middle feet this far ahead of their attachments on the ground [m]
-  double transition_polar_deg = 35;  ///< ground → pole: front footholds round towards the robot [deg]
+  double transition_polar_deg = 20;  ///< ground → pole: front footholds of stage 1 round towards the robot [deg]
   double transition_polar_middle_deg = 15;  ///< ground → pole: middle footholds round towards the robot [deg]
-  double rise_sigma = 0.125;  ///< share of the transition spent accelerating (and decelerating) the body [-]
+  double rise_1 = 0.6, rise_2 = 0.6, rise_3 = 1.0;  ///< share of the front edge's rise a done by the end of stages 1..3 [-]
+  double transition_front_dz = 0.2;    ///< ground → pole: front footholds above the front attachments at the end of stage 1 [m]
+  double transition_middle_dz = -0.16; ///< ground → pole: middle footholds above the middle attachments at the end of stage 3 [m]
+  double transition_rear_dz = -0.03;   ///< ground → pole: rear footholds above the rear attachments at the end of stage 4 [m]
+  bool transition_front_replace = true;  ///< re-place the front feet onto the generatrices before the rear pair leaves the ground
   bool onto_top = false;      ///< climb until the front edge reaches h − x*_top, then onto the top
   double x_star_top = 0.06;   ///< x* of the onto-top footholds (SPEC §6.2) [m]
   std::string start = "pole"; ///< "pole": start in the gallop stance on the pole
@@ -69,14 +73,25 @@ struct PoleParams {
     v("pole.chord_window", chord_window, "-", 0.0, 0.45, "fraction of a swing at each end that only lifts off / sets down");
     v("pole.press_fraction", press_fraction, "-", 0.0, 0.3, "fraction of a swing spent releasing, and applying, the press");
     v("pole.middle_gap", middle_gap, "m", 0.0, 1.0, "middle feet land this far from the feet of the pair that moves next");
-    v("pole.x_star_transition", x_star_transition, "m", 0.005, 0.5, "x* of the ground-to-pole footholds h_k");
+    v("pole.x_star_transition", x_star_transition, "m", 0.005, 0.5,
+      "ground-to-pole x*: front feet x* behind, rear x* ahead of their attachments on the ground; the rear pair steps 2x* in stage 2");
     v("pole.foot_span", foot_span, "m", 0.02, 1.0, "lateral distance of each foot from its attachment on the ground");
     v("pole.ground_middle_ahead", ground_middle_ahead, "m", -0.3, 0.3,
       "middle feet ahead of their attachments in the ground stance (static stability while the front pair moves)");
     v("pole.transition_polar_deg", transition_polar_deg, "deg", -60, 80, "ground-to-pole: front footholds round towards the robot");
     v("pole.transition_polar_middle_deg", transition_polar_middle_deg, "deg", -60, 80,
       "ground-to-pole: middle footholds round towards the robot");
-    v("pole.rise_sigma", rise_sigma, "-", 0.01, 0.5, "share of the ground-to-pole transition spent accelerating the body");
+    v("pole.rise_1", rise_1, "-", 0, 1, "ground-to-pole: share of the front edge's rise a done by the end of stage 1");
+    v("pole.rise_2", rise_2, "-", 0, 1, "ground-to-pole: share of the front edge's rise done by the end of stage 2");
+    v("pole.rise_3", rise_3, "-", 0, 1, "ground-to-pole: share of the front edge's rise done by the end of stage 3");
+    v("pole.transition_front_replace", transition_front_replace,
+      "ground-to-pole: before the rear pair leaves the ground, re-place the front feet onto their climbing footholds");
+    v("pole.transition_front_dz", transition_front_dz, "m", -0.5, 0.5,
+      "ground-to-pole: front footholds this far above the front attachments at the end of stage 1");
+    v("pole.transition_middle_dz", transition_middle_dz, "m", -0.5, 0.5,
+      "ground-to-pole: middle footholds this far above the middle attachments at the end of stage 3");
+    v("pole.transition_rear_dz", transition_rear_dz, "m", -0.5, 0.5,
+      "ground-to-pole: rear footholds this far above the rear attachments at the end of stage 4 (body vertical)");
     v("pole.onto_top", onto_top, "climb to the top (pole.cycles is then derived from pole.height) and onto the top disc");
     v("pole.x_star_top", x_star_top, "m", 0.005, 0.5, "x* of the onto-top footholds");
     v("pole.start", start, "where the robot starts", {"pole", "ground"});
@@ -144,37 +159,25 @@ struct PoleFrame {
   double attach_z(int leg, double zc) const { return zc + robot.body_p_attach[leg].x(); }
 };
 
-/// λ(t) over [t0, t0 + T) like core/motion/blend.hpp but with the ramp σ = sigma·T.
-Blend blend_sigma(double t, double t0, double T, double sigma_frac) {
-  const double tau = t - t0;
-  if (tau <= 0) return {0.0, 0.0};
-  const double sigma = sigma_frac * T, t1 = 0.98 * T, w = 1.0 / (sigma * (t1 - sigma));
-  if (tau < sigma) return {w * tau * tau / 2, w * tau};
-  if (tau < t1 - sigma) return {w * sigma * sigma / 2 + w * sigma * (tau - sigma), w * sigma};
-  if (tau < t1) {
-    const double u = tau - t1 + sigma;
-    return {w * sigma * sigma / 2 + w * sigma * (tau - sigma) - w * u * u / 2, w * sigma - w * u};
-  }
-  return {1.0, 0.0};
-}
-
 /// Ground → pole body law (SPEC §6.2): the front edge rises vertically at η = d,
 /// ζ_f = h0 + s, while the rear edge slides along the ground, η_r = d + sqrt(a² − s²),
-/// ζ_r = h0; s = a·λ over the four stages.  Velocities by central differences.
-BodyPath ground_to_pole_path(const PoleFrame& f, double t0, double T) {
-  const double a = f.robot.p.a, d = f.p.d, h0 = f.p.h0, D = f.D, sig = f.p.rise_sigma;
-  auto pose = [=](double t) {
-    const double s = a * std::min(1.0, blend_sigma(t, t0, T, sig).lambda);
-    const double c = std::sqrt(std::max(0.0, a * a - s * s));
-    const Eigen::Vector3d F(D - d, 0, h0 + s), R(D - d - c, 0, h0);
-    BodyPose b;
-    b.p = (F + R) / 2;
-    b.q = Eigen::Quaterniond(Eigen::AngleAxisd(-std::atan2(s, c), Eigen::Vector3d::UnitY()));
-    return b;
-  };
-  return [pose](double t) {
+/// ζ_r = h0.  Staged: over [t0, t0 + T) s goes from a·share0 to a·share1, λ-blended
+/// (SPEC §4), so the body is at rest at every stage boundary.  Velocities by central
+/// differences.
+BodyPose ground_to_pole_pose(const PoleFrame& f, double share) {
+  const double a = f.robot.p.a, s = a * std::clamp(share, 0.0, 1.0), c = std::sqrt(std::max(0.0, a * a - s * s));
+  const Eigen::Vector3d F(f.D - f.p.d, 0, f.p.h0 + s), R(f.D - f.p.d - c, 0, f.p.h0);
+  BodyPose b;
+  b.p = (F + R) / 2;
+  b.q = Eigen::Quaterniond(Eigen::AngleAxisd(-std::atan2(s, c), Eigen::Vector3d::UnitY()));
+  return b;
+}
+BodyPath ground_to_pole_path(const PoleFrame& f, double share0, double share1, double t0, double T) {
+  auto pose = [=](double t) { return ground_to_pole_pose(f, share0 + (share1 - share0) * blend(t, t0, T).lambda); };
+  return [pose, t0, T](double t) {
     const double h = 1e-6;
     BodyPose b = pose(t);
+    if (t <= t0 || t >= t0 + T) return b;  // at rest outside the stage
     const BodyPose p1 = pose(t + h), p0 = pose(t - h);
     b.v = (p1.p - p0.p) / (2 * h);
     const Eigen::AngleAxisd dq(p1.q * p0.q.conjugate());
@@ -246,29 +249,84 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     b.stage(name, dur, b.body(), sw);
   };
   if (from_ground) {
-    // Ground → pole (SPEC §6.2): four stages under one body law; footholds
-    // r_i(t_k) = (±x_f, 0, h0 + h_k): h_1 = a − 5x*, h_3 = a/2 − 4x*, h_4 = −3x*.
-    const double xt = pp.x_star_transition, t0 = b.now(), T = 4 * dur;
-    const BodyPath path = ground_to_pole_path(f, t0, T);
-    auto end_of = [&](int k) { BodyPose e = path(t0 + k * dur); return e; };
-    // While the body is still low its leg planes are nearly vertical: a plane through a
-    // hip and the pole's lateral generatrix cuts the pole, so the first footholds sit
-    // round towards the robot (pole.transition_polar_deg), where the legs clear it.
+    // Ground → pole (SPEC §6.2): stages 1–4 under the body law of ground_to_pole_path,
+    // staged: the front edge's rise s = a·share reaches a·rise_k at the end of stage k
+    // (λ-blended, at rest at each stage boundary; defaults: 0.6a in stage 1, still in
+    // stage 2, vertical by the end of stage 3, still in stage 4).
+    //
+    // Deviation from the paper's footholds (measured, see configs/scenarios/pole_climb.toml):
+    // the paper puts the feet at r_i(t_k) = (±x_f, 0, h0 + h_k) with h_1 = a − 5x*,
+    // h_3 = a/2 − 4x*, h_4 = −3x*, i.e. 5x*, 4x* and 3x* below the front, middle and
+    // rear attachments of the final vertical pose.  With our proportions these cannot
+    // all be met: at the end of stage 1 the front foot is then far above its hip unless
+    // x* ≳ 0.05 (the knee-up branch then turns the knee inboard and the front thighs
+    // cross), h_4 = −3x* puts the rear feet so far below their hips that the rear
+    // thighs reach the ground, and a low front foothold leaves a short lever between
+    // the front and the middle feet (the couple m·g·d must come out of it while the
+    // rear pair swings: slip).  So here:
+    //  * each pair lands relative to its own attachment at the end of its landing
+    //    stage (pole.transition_front_dz / _middle_dz / _rear_dz) — the front feet at
+    //    the end of stage 1, the middle feet at the end of stage 3, the rear feet (end
+    //    of stage 4, body vertical) directly in the climbing stance;
+    //  * while the body is still low its leg planes are nearly vertical, and a plane
+    //    through a hip and the pole's lateral generatrix cuts the pole: the stage-1
+    //    front footholds sit round towards the robot (pole.transition_polar_deg), the
+    //    middle ones too (pole.transition_polar_middle_deg; their push away from the
+    //    pole is the right one for the lower supports);
+    //  * near-side front feet would push the robot away from the pole when the rear
+    //    pair leaves the ground, so once the body is vertical, and while the rear feet
+    //    still stand on the ground, the front pair steps onto its climbing footholds on
+    //    the generatrices (a second stage named ground_to_pole.4: a pair swings only
+    //    while four feet stand, and the front pair can neither move in stage 3, when
+    //    the middle pair swings, nor in stage 4 proper, when the rear pair does);
+    //  * pair transfers named `climb` then bring the middle pair into the climbing stance.
+    const double xt = pp.x_star_transition;
+    double share = 0;
+    auto rise_to = [&](double share1) {  // the body path of the next stage and its end pose
+      const BodyPath path = ground_to_pole_path(f, share, share1, b.now(), dur);
+      share = share1;
+      return std::make_pair(path, ground_to_pole_pose(f, share1));
+    };
+    auto hip_z = [&](int leg, const BodyPose& at) { return (at.p + at.q * r.body_p_attach[leg]).z(); };
     const double pol = pp.transition_polar_deg * M_PI / 180;
-    b.stage_path("ground_to_pole.1", dur, path, end_of(1),
-                 {onto_pole_at(4, pp.h0 + a - 5 * xt, pol, end_of(1)), onto_pole_at(5, pp.h0 + a - 5 * xt, pol, end_of(1))});
-    std::vector<ProgrammeBuilder::Swing> rear;
-    for (int leg : {0, 1})
-      rear.push_back({leg, b.chord_end(leg) + Eigen::Vector3d(2 * xt, 0, 0), Eigen::Vector3d::UnitZ(), pp.step_height});
-    b.stage_path("ground_to_pole.2", dur, path, end_of(2), rear);
+    {
+      const auto [path, end] = rise_to(pp.rise_1);
+      b.stage_path("ground_to_pole.1", dur, path, end,
+                   {onto_pole_at(4, hip_z(4, end) + pp.transition_front_dz, pol, end),
+                    onto_pole_at(5, hip_z(5, end) + pp.transition_front_dz, pol, end)});
+    }
+    {
+      const auto [path, end] = rise_to(pp.rise_2);
+      std::vector<ProgrammeBuilder::Swing> rear;
+      for (int leg : {0, 1})
+        rear.push_back({leg, b.chord_end(leg) + Eigen::Vector3d(2 * xt, 0, 0), Eigen::Vector3d::UnitZ(), pp.step_height});
+      b.stage_path("ground_to_pole.2", dur, path, end, rear);
+    }
     const double pol3 = pp.transition_polar_middle_deg * M_PI / 180;
-    b.stage_path("ground_to_pole.3", dur, path, end_of(3),
-                 {onto_pole_at(2, pp.h0 + a / 2 - 4 * xt, pol3, end_of(3)), onto_pole_at(3, pp.h0 + a / 2 - 4 * xt, pol3, end_of(3))});
-    BodyPose vertical = f.on_pole(zc0);
-    b.stage_path("ground_to_pole.4", dur, path, vertical, {onto_pole(0, pp.h0 - 3 * xt, vertical), onto_pole(1, pp.h0 - 3 * xt, vertical)});
-    // Three pair transfers up bring the feet into the climbing stance.
-    for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}})
-      step_pair("climb", pair, f.attach_z(pair[0], zc0) + gallop_offset(pair[0]) - b.chord_end(pair[0]).z());
+    {
+      const auto [path, end] = rise_to(pp.rise_3);
+      b.stage_path("ground_to_pole.3", dur, path, end,
+                   {onto_pole_at(2, hip_z(2, end) + pp.transition_middle_dz, pol3, end),
+                    onto_pole_at(3, hip_z(3, end) + pp.transition_middle_dz, pol3, end)});
+    }
+    const BodyPose vertical = f.on_pole(zc0);
+    if (pp.transition_front_replace) {
+      // The front feet onto their climbing footholds while the rear feet still stand on the ground.
+      const double z = f.attach_z(4, zc0) + gallop_offset(4);
+      b.stage("ground_to_pole.4", dur, b.body(), {onto_pole(4, z, b.body()), onto_pole(5, z, b.body())});
+    }
+    {
+      const auto [path, end] = rise_to(1.0);
+      b.stage_path("ground_to_pole.4", dur, path, vertical,
+                   {onto_pole(0, hip_z(0, vertical) + pp.transition_rear_dz, vertical),
+                    onto_pole(1, hip_z(1, vertical) + pp.transition_rear_dz, vertical)});
+    }
+    // Pair transfers (up or round) bring the feet not yet there into the climbing stance.
+    for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}}) {
+      const Eigen::Vector3d goal = f.side_point(pair[0], f.attach_z(pair[0], zc0) + gallop_offset(pair[0]));
+      if ((b.chord_end(pair[0]) - goal).norm() > 1e-3)
+        step_pair("climb", pair, f.attach_z(pair[0], zc0) + gallop_offset(pair[0]) - b.chord_end(pair[0]).z());
+    }
   }
   double zc = zc0;
   // Middle pair to `gap` below the front feet (or above the rear feet): it takes over the
