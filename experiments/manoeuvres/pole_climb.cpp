@@ -32,6 +32,7 @@ struct PoleParams {
   double h0 = 0.15;           ///< height of the body's edges on the ground [m]
   double x_star = 0.03;       ///< x*: half the nominal step [m]
   double stage_time = 0.8;    ///< t* [s]
+  double transition_stage_time = 1.2;  ///< t* of the ground → pole stages (0: pole.stage_time) [s]
   double step_height = 0.05;  ///< apex of the step cycle, away from the surface [m]
   double middle_gap = 0.0;   ///< middle feet land this far from the feet of the pair moving next [m]
   double wrap_front_deg = 0;  ///< front feet this far round to the pole's far side [deg]
@@ -43,8 +44,8 @@ struct PoleParams {
   double ground_middle_ahead = 0.08; ///< middle feet this far ahead of their attachments on the ground [m]
   double transition_polar_deg = 20;  ///< ground → pole: front footholds of stage 1 round towards the robot [deg]
   double transition_polar_middle_deg = 15;  ///< ground → pole: middle footholds round towards the robot [deg]
-  double rise_1 = 0.6, rise_2 = 0.6, rise_3 = 1.0;  ///< share of the front edge's rise a done by the end of stages 1..3 [-]
-  double transition_front_dz = 0.2;    ///< ground → pole: front footholds above the front attachments at the end of stage 1 [m]
+  double rise_1 = 0.3, rise_2 = 0.6, rise_3 = 1.0;  ///< share of the front edge's rise a done by the end of stages 1..3 [-]
+  double transition_front_dz = 0.3;    ///< ground → pole: front footholds above the front attachments at the end of stage 1 [m]
   double transition_middle_dz = -0.16; ///< ground → pole: middle footholds above the middle attachments at the end of stage 3 [m]
   double transition_rear_dz = -0.03;   ///< ground → pole: rear footholds above the rear attachments at the end of stage 4 [m]
   bool transition_front_replace = true;  ///< re-place the front feet onto the generatrices before the rear pair leaves the ground
@@ -67,6 +68,7 @@ struct PoleParams {
     v("pole.h0", h0, "m", 0.05, 1.0, "height of the body's edges before the transition");
     v("pole.x_star", x_star, "m", 0.005, 0.5, "x*, half the nominal step");
     v("pole.stage_time", stage_time, "s", 0.05, 100, "t*, duration of a stage");
+    v("pole.transition_stage_time", transition_stage_time, "s", 0, 100, "t* of the ground-to-pole stages (0: pole.stage_time)");
     v("pole.step_height", step_height, "m", 0.0, 0.5, "apex of the step cycle away from the surface");
     v("pole.wrap_front_deg", wrap_front_deg, "deg", -45, 45, "front footholds wrap this far round to the pole's far side");
     v("pole.wrap_rear_deg", wrap_rear_deg, "deg", -45, 45, "rear footholds wrap this far round to the pole's near side");
@@ -251,8 +253,9 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   if (from_ground) {
     // Ground → pole (SPEC §6.2): stages 1–4 under the body law of ground_to_pole_path,
     // staged: the front edge's rise s = a·share reaches a·rise_k at the end of stage k
-    // (λ-blended, at rest at each stage boundary; defaults: 0.6a in stage 1, still in
-    // stage 2, vertical by the end of stage 3, still in stage 4).
+    // (λ-blended, at rest at each stage boundary; defaults: 0.3a in stage 1, 0.6a by
+    // the end of stage 2, vertical by the end of stage 3, still in stage 4), each
+    // stage lasting pole.transition_stage_time.
     //
     // Deviation from the paper's footholds (measured, see configs/scenarios/pole_climb.toml):
     // the paper puts the feet at r_i(t_k) = (±x_f, 0, h0 + h_k) with h_1 = a − 5x*,
@@ -280,7 +283,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     //    while four feet stand, and the front pair can neither move in stage 3, when
     //    the middle pair swings, nor in stage 4 proper, when the rear pair does);
     //  * pair transfers named `climb` then bring the middle pair into the climbing stance.
-    const double xt = pp.x_star_transition;
+    const double xt = pp.x_star_transition, dur = pp.transition_stage_time > 0 ? pp.transition_stage_time : pp.stage_time;
     double share = 0;
     auto rise_to = [&](double share1) {  // the body path of the next stage and its end pose
       const BodyPath path = ground_to_pole_path(f, share, share1, b.now(), dur);

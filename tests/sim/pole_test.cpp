@@ -55,3 +55,25 @@ TEST(Pole, LowFrictionFailsOnThePoleBySlipOrFall) {
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
   EXPECT_NE(r["failure_stage"].get<std::string>(), "ground_to_pole.1");
 }
+
+TEST(Pole, FromTheGroundOntoThePoleAndOneCycleUpAtFrictionOne) {
+  // SPEC §6.2 ground → pole (stages ground_to_pole.1–4), then one climbing cycle, by friction alone.
+  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.cycles=1", "contact.friction=1.0"}, 0, "", 0});
+  ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
+  for (const char* s : {"ground_to_pole.1", "ground_to_pole.2", "ground_to_pole.3", "ground_to_pole.4", "climb"})
+    EXPECT_TRUE(r["stage_torque_peak_norm"].contains(s)) << s;
+  // Body vertical beside the pole at h0 + a/2 = 0.51 m, raised 2x* = 0.06 m by the cycle; the pole carries it.
+  EXPECT_NEAR(r["body_final"]["z"].get<double>(), 0.51 + 0.06, 0.03);
+  EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81);
+  EXPECT_LE(r["max_u_over_umax"].get<double>(), 1.0);
+}
+
+TEST(Pole, FromTheGroundAtLowFrictionFailsBySlipOrFallAfterTheFirstStage) {
+  // Measured: the transition holds from friction 0.75 (with one climbing cycle from 0.85); at 0.5 a
+  // middle foot slides on the ground in ground_to_pole.2 when the rear pair lifts off.
+  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.cycles=1", "contact.friction=0.5"}, 0, "", 0});
+  EXPECT_FALSE(r["success"].get<bool>());
+  const std::string mode = r["failure_mode"].get<std::string>();
+  EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
+  EXPECT_NE(r["failure_stage"].get<std::string>(), "ground_to_pole.1");
+}
