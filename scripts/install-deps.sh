@@ -18,14 +18,25 @@ for arg in "$@"; do
   esac
 done
 
-missing=()
-for p in "${pkgs[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
+missing_pkgs() {
+  missing=()
+  for p in "${pkgs[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+}
+missing_pkgs
 [ ${#missing[@]} -eq 0 ] && exit 0
 
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# Tests may call this script concurrently (ctest -j: the browser check installs
+# chromium while the cluster test installs SLURM): one install at a time, then
+# look again at what is still missing; apt itself also waits for dpkg's lock.
+exec 9>"${TMPDIR:-/tmp}/hexclimb-install-deps.lock"
+flock 9
+missing_pkgs
+[ ${#missing[@]} -eq 0 ] && exit 0
+APT=(-o DPkg::Lock::Timeout=900)
+$SUDO apt-get "${APT[@]}" update -qq
+$SUDO apt-get "${APT[@]}" install -y -qq --no-install-recommends "${missing[@]}"

@@ -12,7 +12,7 @@ const char* kPole = "configs/scenarios/pole_climb.toml";
 
 TEST(Pole, HoldingStillMidPoleCarriesTheWeightWithoutSliding) {
   // All six feet in stance mid-pole, the drives holding the pose for 2 s.
-  RunJson r = run_scenario({kPole, {"pole.cycles=0", "pole.hold_time=2", "contact.friction=1.0"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=1.0"}, 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"];
   const double weight = 21.0 * 9.81;
   EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), weight, 0.02 * weight);
@@ -24,7 +24,7 @@ TEST(Pole, HoldingStillMidPoleCarriesTheWeightWithoutSliding) {
 }
 
 TEST(Pole, SlipperyPoleCannotBeHeld) {
-  RunJson r = run_scenario({kPole, {"pole.cycles=0", "pole.hold_time=2", "contact.friction=0.2"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=0.2"}, 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
@@ -40,7 +40,7 @@ TEST(Pole, TooShortPoleIsRejectedWithTheMinimum) {
 }
 
 TEST(Pole, ClimbsTwoCyclesAtFrictionOne) {
-  RunJson r = run_scenario({kPole, {"contact.friction=1.0"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "contact.friction=1.0"}, 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
   // Two cycles raise the body by 4 x* = 0.12 m, carried by friction on the pole side alone.
   EXPECT_NEAR(r["body_final"]["z"].get<double>(), 0.45 + 0.12, 0.03);
@@ -49,7 +49,7 @@ TEST(Pole, ClimbsTwoCyclesAtFrictionOne) {
 }
 
 TEST(Pole, LowFrictionFailsOnThePoleBySlipOrFall) {
-  RunJson r = run_scenario({kPole, {"contact.friction=0.4"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "contact.friction=0.4"}, 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
