@@ -157,7 +157,7 @@ std::vector<StageCheckRow> check_scenario(const std::string& path, const std::ve
     for (auto& r : rows)
       if (r.stage == c.name) row = &r;
     if (!row) {
-      rows.push_back({c.name, 0, 0, 0, 1e9, 0, 1e9, ""});
+      rows.push_back({c.name, 0, 0, 0, 1e9, 0, 1e9, "", 0, ""});
       row = &rows.back();
     }
     row->samples += c.samples;
@@ -168,7 +168,9 @@ std::vector<StageCheckRow> check_scenario(const std::string& path, const std::ve
     if (c.min_clearance_m < row->min_clearance_m) {
       row->min_clearance_m = c.min_clearance_m;
       row->closest = c.closest;
+      row->closest_t = c.closest_t;
     }
+    if (row->worst_stop.empty()) row->worst_stop = c.worst_stop;
   }
   return rows;
 }

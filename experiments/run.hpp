@@ -52,6 +52,8 @@ struct StageCheckRow {
   int samples, unreachable, joint_limit;
   double min_reach_margin_m, max_abs_alpha_deg, min_clearance_m;
   std::string closest;
+  double closest_t;        ///< when the smallest clearance occurs [s]
+  std::string worst_stop;  ///< the joint furthest past a stop, or empty
 };
 std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
                                           double sample_s);

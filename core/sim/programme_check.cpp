@@ -12,6 +12,7 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s) {
   std::vector<StageCheck> out;
   for (const Stage& s : prog.stages) out.push_back(StageCheck{s.name, s.t0, s.t1});
   std::array<double, kLegs> alpha_hint{};
+  std::vector<double> worst_excess(out.size(), 0.0);
   for (double t = 0; t <= prog.end_time() + 1e-12; t += sample_s) {
     const ProgrammedState ps = prog.eval(t);
     StageCheck& c = out[ps.stage];
@@ -43,7 +44,13 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s) {
       c.max_abs_alpha_rad = std::max(c.max_abs_alpha_rad, std::fabs(ik.q[0]));
       for (int k = 0; k < 3; ++k) {
         const int j = 3 * leg + k;
-        past |= ik.q[k] < m.robot.joint_min[j] || ik.q[k] > m.robot.joint_max[j];
+        const double excess = std::max(m.robot.joint_min[j] - ik.q[k], ik.q[k] - m.robot.joint_max[j]);
+        past |= excess > 0;
+        if (excess > worst_excess[ps.stage]) {
+          worst_excess[ps.stage] = excess;
+          static const char* names[3] = {"alpha", "beta", "gamma"};
+          c.worst_stop = "leg " + std::to_string(leg + 1) + " " + names[k] + " " + std::to_string(ik.q[k]) + " rad";
+        }
       }
       legs[leg] = leg_points(m.robot, body, leg, ik.q, Eigen::Vector3d::Zero());
     }
@@ -51,6 +58,7 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s) {
     c.joint_limit += past;
     if (auto hit = closest_approach(m.robot, body, legs, m.obstacles, c.min_clearance_m)) {
       c.min_clearance_m = hit->distance_m;
+      c.closest_t = t;
       c.closest = (hit->leg ? "leg " + std::to_string(hit->leg) + " " : std::string()) + hit->link + " - " + hit->other;
     }
   }

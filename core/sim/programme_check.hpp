@@ -22,6 +22,8 @@ struct StageCheck {
   int joint_limit = 0;                  ///< samples with a programmed angle past a stop
   double min_clearance_m = 1e9;         ///< smallest link clearance (negative: a collision) [m]
   std::string closest;                  ///< which pair, e.g. "leg 3 shank – pole"
+  double closest_t = 0;                 ///< when [s]
+  std::string worst_stop;               ///< the joint furthest past a stop, e.g. "leg 5 alpha -1.52 rad", or empty
 };
 
 std::vector<StageCheck> check_programme(const Model& model, double sample_s);

@@ -1,11 +1,19 @@
 // hexclimb sim | params
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "experiments/cli/commands.hpp"
 #include "experiments/run.hpp"
 
 namespace hexclimb::cli {
+namespace {
+std::string fixed2(double x) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(2) << x;
+  return o.str();
+}
+}  // namespace
 
 void register_sim_commands(CLI::App& app, int& exit_code) {
   struct Opts {
@@ -71,7 +79,8 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
                 << r.unreachable << std::setw(12) << r.joint_limit << std::setw(12) << std::fixed << std::setprecision(3)
                 << r.min_reach_margin_m << " m" << std::setw(8) << std::setprecision(1) << r.max_abs_alpha_deg << " deg"
                 << std::setw(10) << std::setprecision(3) << (r.min_clearance_m < 1e8 ? r.min_clearance_m : NAN) << " m  "
-                << r.closest << std::defaultfloat << "\n";
+                << r.closest << (r.min_clearance_m < 1e8 ? " at " + fixed2(r.closest_t) + " s" : "")
+                << (r.worst_stop.empty() ? "" : "; past stop: " + r.worst_stop) << std::defaultfloat << "\n";
       bad |= r.unreachable > 0 || r.min_clearance_m < 0;
     }
     std::cout << (bad ? "the programme reaches out of the workspace or into an obstacle (see above)\n"

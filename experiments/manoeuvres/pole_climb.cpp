@@ -26,6 +26,7 @@ namespace {
 struct PoleParams {
   double radius = 0.24;       ///< r [m]
   double height = 1.2;        ///< h [m]
+  double height_ratio = 0;    ///< h / a; > 0 sets h = height_ratio · robot.a (the paper's axis) [-]
   double inset_m = 0.015;      ///< footholds at x_f = r − inset [m]
   double rim_margin_m = 0.04; ///< front feet stop this far below the rim [m]
   double d = 0.30;            ///< body centre to pole axis when on the pole [m]
@@ -49,8 +50,26 @@ struct PoleParams {
   double transition_middle_dz = -0.16; ///< ground → pole: middle footholds above the middle attachments at the end of stage 3 [m]
   double transition_rear_dz = -0.03;   ///< ground → pole: rear footholds above the rear attachments at the end of stage 4 [m]
   bool transition_front_replace = true;  ///< re-place the front feet onto the generatrices before the rear pair leaves the ground
-  bool onto_top = false;      ///< climb until the front edge reaches h − x*_top, then onto the top
+  std::string until = "cycles"; ///< "cycles": pole.cycles; "rim": climb until the front edge nears the rim; "top": then onto the top
   double x_star_top = 0.06;   ///< x* of the onto-top footholds (SPEC §6.2) [m]
+  // Onto the top: heights relative to the top h, horizontal positions relative to the
+  // pole axis, X along the robot's heading (−η), Y = ξ (configs/scenarios/pole_climb.toml).
+  double top_stage_time = 0;         ///< t* of the onto-top stages (0: pole.stage_time) [s]
+  double top_rise = 0.0;             ///< body centre at t3 [m] (paper: 0, the rim)
+  double top_front_polar_deg = 0;    ///< stage 1 front footholds round towards the robot [deg]
+  double top_middle_z = -0.108;      ///< stage 2 middle footholds [m]
+  double top_middle_polar_deg = -23; ///< ... their polar position (paper η = −0.37r) [deg]
+  double top_rear_z = -0.258;        ///< stage 3 rear footholds [m]
+  double top_rear_polar_deg = 38;    ///< ... (paper η = 0.59r) [deg]
+  double top_turn_x = 0.0;           ///< stage 4 end: body centre X [m] (paper 0)
+  double top_turn_z = 0.14;          ///< stage 4 end: body centre height [m] (paper 0.67 h0)
+  double top_front_x = 0.147, top_front_y = 0.15;      ///< stage 4 front footholds on the top [m]
+  double top_middle5_x = -0.042, top_middle5_y = 0.21; ///< stage 5 middle footholds [m]
+  double top_rear_x = -0.147, top_rear_y = 0.15;       ///< stage 6 rear footholds [m]
+  double top_middle_x = 0.0, top_middle_y = 0.21;      ///< stage 7 (final) middle footholds [m]
+  double top_body_x = 0.0;           ///< final body centre X [m]
+  double top_body_z = 0.2625;        ///< final body centre height [m] (paper 1.25 h0)
+  double top_step_height = 0.05;     ///< apex of the onto-top steps [m]
   std::string start = "pole"; ///< "pole": start in the gallop stance on the pole
   double start_height = 0.6;  ///< start = pole: body centre height [m]
   std::int64_t cycles = 2;    ///< start = pole: climbing cycles (0 = hold only)
@@ -62,6 +81,7 @@ struct PoleParams {
   void fields(V& v) {
     v("pole.radius", radius, "m", 0.05, 2.0, "r, pole radius");
     v("pole.height", height, "m", 0.2, 20, "h, pole height");
+    v("pole.height_ratio", height_ratio, "-", 0, 40, "h / a: > 0 sets the pole height to height_ratio * robot.a (overrides pole.height)");
     v("pole.inset_m", inset_m, "m", 0.0, 0.2, "footholds lie this far inside the pole surface (squeeze)");
     v("pole.rim_margin_m", rim_margin_m, "m", 0.0, 0.5, "front feet stop this far below the top rim");
     v("pole.d", d, "m", 0.05, 2.0, "distance of the body centre from the pole axis on the pole");
@@ -94,11 +114,34 @@ struct PoleParams {
       "ground-to-pole: middle footholds this far above the middle attachments at the end of stage 3");
     v("pole.transition_rear_dz", transition_rear_dz, "m", -0.5, 0.5,
       "ground-to-pole: rear footholds this far above the rear attachments at the end of stage 4 (body vertical)");
-    v("pole.onto_top", onto_top, "climb to the top (pole.cycles is then derived from pole.height) and onto the top disc");
+    v("pole.until", until,
+      "how far to climb: 'cycles' (pole.cycles cycles), 'rim' (as many cycles as pole.height allows: the front edge "
+      "ends within 2 x* + x*_top of the rim), 'top' (then the seven stages onto the top disc)",
+      {"cycles", "rim", "top"});
     v("pole.x_star_top", x_star_top, "m", 0.005, 0.5, "x* of the onto-top footholds");
+    v("pole.top_stage_time", top_stage_time, "s", 0, 100, "t* of the onto-top stages (0: pole.stage_time)");
+    v("pole.top_rise", top_rise, "m", -1, 1, "onto top: body centre height at the end of stage 3, relative to the top");
+    v("pole.top_front_polar_deg", top_front_polar_deg, "deg", -60, 60, "onto top, stage 1: front footholds round towards the robot");
+    v("pole.top_middle_z", top_middle_z, "m", -1, 0, "onto top, stage 2: middle footholds, height relative to the top");
+    v("pole.top_middle_polar_deg", top_middle_polar_deg, "deg", -60, 60, "onto top, stage 2: middle footholds round towards the robot");
+    v("pole.top_rear_z", top_rear_z, "m", -1, 0, "onto top, stage 3: rear footholds, height relative to the top");
+    v("pole.top_rear_polar_deg", top_rear_polar_deg, "deg", -60, 60, "onto top, stage 3: rear footholds round towards the robot");
+    v("pole.top_turn_x", top_turn_x, "m", -1, 1, "onto top, end of stage 4: body centre ahead of the pole axis");
+    v("pole.top_turn_z", top_turn_z, "m", -1, 1, "onto top, end of stage 4: body centre height above the top");
+    v("pole.top_front_x", top_front_x, "m", -1, 1, "onto top, stage 4: front footholds ahead of the axis");
+    v("pole.top_front_y", top_front_y, "m", 0, 1, "onto top, stage 4: front footholds' lateral distance from the axis");
+    v("pole.top_middle5_x", top_middle5_x, "m", -1, 1, "onto top, stage 5: middle footholds ahead of the axis");
+    v("pole.top_middle5_y", top_middle5_y, "m", 0, 1, "onto top, stage 5: middle footholds' lateral distance");
+    v("pole.top_rear_x", top_rear_x, "m", -1, 1, "onto top, stage 6: rear footholds ahead of the axis");
+    v("pole.top_rear_y", top_rear_y, "m", 0, 1, "onto top, stage 6: rear footholds' lateral distance");
+    v("pole.top_middle_x", top_middle_x, "m", -1, 1, "onto top, stage 7: final middle footholds ahead of the axis");
+    v("pole.top_middle_y", top_middle_y, "m", 0, 1, "onto top, stage 7: final middle footholds' lateral distance");
+    v("pole.top_body_x", top_body_x, "m", -1, 1, "onto top: final body centre ahead of the axis");
+    v("pole.top_body_z", top_body_z, "m", 0, 2, "onto top: final body centre height above the top");
+    v("pole.top_step_height", top_step_height, "m", 0, 0.5, "onto top: apex of the steps");
     v("pole.start", start, "where the robot starts", {"pole", "ground"});
     v("pole.start_height", start_height, "m", 0.0, 20, "start = pole: height of the body centre");
-    v("pole.cycles", cycles, "-", 0, 1000, "start = pole: climbing cycles before the hold");
+    v("pole.cycles", cycles, "-", 0, 1000, "until = cycles: climbing cycles before the hold");
     v("pole.settle_time", settle_time, "s", 0.0, 100, "standing still before the first stage");
     v("pole.hold_time", hold_time, "s", 0.0, 100, "standing still at the end (hold)");
     v("contact.friction_ground", friction_ground, "-", 0.0, 10, "Coulomb friction of the ground");
@@ -187,8 +230,9 @@ BodyPath ground_to_pole_path(const PoleFrame& f, double share0, double share1, d
 void declare_pole_climb(ParamSet& p) { declare_fields(p, PoleParams{}); }
 
 void build_pole_climb(const ParamSet& ps, Model* m) {
-  const PoleParams pp = read_fields<PoleParams>(ps);
+  PoleParams pp = read_fields<PoleParams>(ps);
   const RobotModel& r = m->robot;
+  if (pp.height_ratio > 0) pp.height = pp.height_ratio * r.p.a;
   const PoleFrame f{r, pp, pp.d + r.p.a / 2};
   if (pp.inset_m >= pp.radius) throw InputError("pole.inset_m must be smaller than pole.radius");
   if (pp.d - r.p.c / 2 <= pp.radius)
@@ -225,11 +269,14 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     const double lowest = f.attach_z(0, zc0) + gallop_offset(0);
     if (lowest < 0.05) throw InputError("pole.start_height: the rear feet would stand below the ground");
   }
-  const double top_needed = pp.onto_top ? zc0 + a / 2 + pp.x_star_top + 2 * xs
+  const bool onto_top = pp.until == "top", to_rim = pp.until != "cycles";
+  const double top_needed = to_rim ? zc0 + a / 2 + pp.x_star_top + 2 * xs
                                          : f.attach_z(4, zc0) + gallop_offset(4) + pp.cycles * 2 * xs + 2 * xs + pp.rim_margin_m;
   if (top_needed > pp.height)
-    throw InputError("pole.height = " + format_double(pp.height) + " m is too short for pole.start_height and pole.cycles (needs at least " +
-                     format_double(top_needed) + " m)");
+    throw InputError("pole.height = " + format_double(pp.height) + " m (h/a = " + format_double(pp.height / a) +
+                     ") is too short for the programme (pole.start, pole.until, pole.cycles): it needs at least " +
+                     format_double(std::ceil(top_needed * 1000) / 1000) + " m (h/a = " +
+                     format_double(std::ceil(top_needed / a * 1000) / 1000) + ")");
 
   ProgrammeBuilder b(body, start, press);
   if (pp.settle_time > 0) b.stage_path("settle", pp.settle_time, hold_pose(body), body, {});
@@ -332,7 +379,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   // Onto the top: the climb ends where the front edge reaches h − x*_top.
   const double xtop = pp.x_star_top, h = pp.height;
   const double zt = h - xtop - a / 2;  // ζ_C(t0) of the onto-top stages
-  const std::int64_t cycles = pp.onto_top ? std::int64_t(std::floor((zt - zc0) / (2 * xs) + 1e-9)) : pp.cycles;
+  const std::int64_t cycles = to_rim ? std::int64_t(std::floor((zt - zc0) / (2 * xs) + 1e-9)) : pp.cycles;
   for (int k = 1; k <= cycles; ++k) {
     // middle_gap = 0: the middle pair steps x* twice, without seeking the next pair.
     if (pp.middle_gap > 0) middle_to(b.chord_end(4).z() - pp.middle_gap);
@@ -344,62 +391,66 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     zc += 2 * xs;
     b.stage("climb", dur, f.on_pole(zc), {});
   }
-  if (pp.onto_top) {
+  if (onto_top) {
     // The last part of the climb: the body rises to ζ_C(t0) = h − x*_top − a/2, then the
     // feet re-arrange into the onto-top gallop stance on the generatrices.
     if (zt > zc + 1e-9) {
       zc = zt;
       b.stage("climb", dur, f.on_pole(zc), {});
     }
-    auto paper = [&](double xi, double eta, double zeta) { return Eigen::Vector3d(f.D - eta, xi, zeta); };
-    const double xf = pp.radius - pp.inset_m;
-    auto side_at = [&](int leg, double zeta, double eta_over_r) {  // the paper's (±sqrt(x_f² − η²), η, ζ)
-      const double eta = eta_over_r * pp.radius;
-      return onto_pole_at(leg, zeta, std::asin(std::clamp(eta / xf, -1.0, 1.0)), b.body());
-    };
     const std::array<double, kLegs> z0 = {zt - a / 2 + xtop, zt - a / 2 + xtop, zt, zt, zt + a / 2 - xtop, zt + a / 2 - xtop};
     for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}})
       if (std::fabs(b.chord_end(pair[0]).z() - z0[pair[0]]) > 1e-3)
         b.stage("climb", dur, b.body(), {onto_pole(pair[0], z0[pair[0]], b.body()), onto_pole(pair[1], z0[pair[1]], b.body())});
-    // Stages 1–3: feet re-placed while the body centre rises to the rim, ζ_C(t3) = h.
+    // Stages 1–3 (SPEC §6.2; footholds: configs/scenarios/pole_climb.toml): the feet are
+    // re-placed up the side while the body centre rises to h + pole.top_rise.
+    const double tt = pp.top_stage_time > 0 ? pp.top_stage_time : dur;
     const double t0 = b.now();
-    const BodyPose rim = f.on_pole(h);
-    const BodyPath rise = blended_move(b.body(), rim, t0, 3 * dur);
+    const BodyPose rim = f.on_pole(h + pp.top_rise);
+    const BodyPath rise = blended_move(b.body(), rim, t0, 3 * tt);
     auto at = [&](double t) { BodyPose e = rise(t); e.v.setZero(); e.w.setZero(); return e; };
-    b.stage_path("onto_top.1", dur, rise, at(t0 + dur),
-                 {onto_pole_at(4, h - pp.rim_margin_m, 0.0, at(t0 + dur)), onto_pole_at(5, h - pp.rim_margin_m, 0.0, at(t0 + dur))});
-    b.stage_path("onto_top.2", dur, rise, at(t0 + 2 * dur),
-                 {side_at(2, z0[2] + 2.1 * 2 * xtop, -0.37), side_at(3, z0[3] + 2.1 * 2 * xtop, -0.37)});
-    b.stage_path("onto_top.3", dur, rise, rim, {side_at(0, z0[0] + 2.85 * 2 * xtop, 0.59), side_at(1, z0[1] + 2.85 * 2 * xtop, 0.59)});
-    // Stage 4: the body turns horizontal over the top, its centre on
-    // η_C = d cos τ, ζ_C = h + 0.67 h0 sin τ, rotated by τ = (π/2) λ; the front feet go onto the top.
-    const double t3 = b.now(), d = pp.d, h0 = pp.h0;
+    auto side = [&](int leg, double z, double polar_deg, const BodyPose& when) {
+      ProgrammeBuilder::Swing s = onto_pole_at(leg, h + z, polar_deg * M_PI / 180, when);
+      s.height_m = pp.top_step_height;
+      return s;
+    };
+    b.stage_path("onto_top.1", tt, rise, at(t0 + tt),
+                 {side(4, -pp.rim_margin_m, pp.top_front_polar_deg, at(t0 + tt)),
+                  side(5, -pp.rim_margin_m, pp.top_front_polar_deg, at(t0 + tt))});
+    b.stage_path("onto_top.2", tt, rise, at(t0 + 2 * tt),
+                 {side(2, pp.top_middle_z, pp.top_middle_polar_deg, at(t0 + 2 * tt)),
+                  side(3, pp.top_middle_z, pp.top_middle_polar_deg, at(t0 + 2 * tt))});
+    b.stage_path("onto_top.3", tt, rise, rim,
+                 {side(0, pp.top_rear_z, pp.top_rear_polar_deg, rim), side(1, pp.top_rear_z, pp.top_rear_polar_deg, rim)});
+    // Stage 4: the body turns horizontal over the top, rotated by τ = (π/2) λ (SPEC §6.2;
+    // λ so that it ends at rest), its centre on the quarter ellipse
+    // X = −d cos τ + X4 sin τ, Z = z3 + (Z4 − z3) sin τ (the paper's: X4 = 0, Z4 − z3 = 0.67 h0);
+    // the front feet go onto the top.
+    const double t3 = b.now(), d = pp.d, z3 = h + pp.top_rise, X4 = pp.top_turn_x, Z4 = h + pp.top_turn_z;
     auto turn_pose = [=](double t) {
-      const double tau = M_PI / 2 * blend(t, t3, dur).lambda;
+      const double tau = M_PI / 2 * blend(t, t3, tt).lambda;
       BodyPose e;
-      e.p = Eigen::Vector3d(f.D - d * std::cos(tau), 0, h + 0.67 * h0 * std::sin(tau));
+      e.p = Eigen::Vector3d(f.D - d * std::cos(tau) + X4 * std::sin(tau), 0, z3 + (Z4 - z3) * std::sin(tau));
       e.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - tau), Eigen::Vector3d::UnitY()));
       return e;
     };
     const BodyPath turn = differentiated_path(turn_pose);
-    const double rp = 0.875 * pp.radius;  // r′: keeps the feet off the top's edge
     const Eigen::Vector3d up(0, 0, 1);
-    auto on_top = [&](int leg, double xi, double eta) {
-      return ProgrammeBuilder::Swing{leg, paper(r.side[leg] * xi, eta, h + r.p.foot_radius), up, pp.step_height, false,
-                                     Eigen::Vector3d::Zero(), pp.chord_window, pp.press_fraction};
+    auto on_top = [&](int leg, double x, double y) {
+      return ProgrammeBuilder::Swing{leg, Eigen::Vector3d(f.D + x, r.side[leg] * y, h + r.p.foot_radius), up,
+                                     pp.top_step_height, false, Eigen::Vector3d::Zero(), pp.chord_window, pp.press_fraction};
     };
-    const double xi_fr = 0.625 * pp.radius, eta_fr = std::sqrt(rp * rp - xi_fr * xi_fr);
-    BodyPose level = turn_pose(t3 + dur);
-    b.stage_path("onto_top.4", dur, turn, level, {on_top(4, xi_fr, -eta_fr), on_top(5, xi_fr, -eta_fr)});
-    // Stages 5–7: middle, rear (the body rising to h + 1.25 h0 from t5 + t*/8), middle to the final stance.
-    b.stage("onto_top.5", dur, level, {on_top(2, rp, 0.175 * pp.radius), on_top(3, rp, 0.175 * pp.radius)});
+    BodyPose level = turn_pose(t3 + tt);
+    b.stage_path("onto_top.4", tt, turn, level, {on_top(4, pp.top_front_x, pp.top_front_y), on_top(5, pp.top_front_x, pp.top_front_y)});
+    // Stages 5–7: middle, rear (the body rising to its final pose from t5 + t*/8), middle to the final stance.
+    b.stage("onto_top.5", tt, level, {on_top(2, pp.top_middle5_x, pp.top_middle5_y), on_top(3, pp.top_middle5_x, pp.top_middle5_y)});
     BodyPose high = level;
-    high.p.z() = h + 1.25 * h0;
+    high.p = Eigen::Vector3d(f.D + pp.top_body_x, 0, h + pp.top_body_z);
     const double t5 = b.now();
-    const BodyPath lift = blended_move(level, high, t5 + dur / 8, dur * 7 / 8);
-    b.stage_path("onto_top.6", dur, [lift, level, t5, dur](double t) { return t < t5 + dur / 8 ? level : lift(t); }, high,
-                 {on_top(0, xi_fr, eta_fr), on_top(1, xi_fr, eta_fr)});
-    b.stage("onto_top.7", dur, high, {on_top(2, rp, 0.0), on_top(3, rp, 0.0)});
+    const BodyPath lift = blended_move(level, high, t5 + tt / 8, tt * 7 / 8);
+    b.stage_path("onto_top.6", tt, [lift, level, t5, tt](double t) { return t < t5 + tt / 8 ? level : lift(t); }, high,
+                 {on_top(0, pp.top_rear_x, pp.top_rear_y), on_top(1, pp.top_rear_x, pp.top_rear_y)});
+    b.stage("onto_top.7", tt, high, {on_top(2, pp.top_middle_x, pp.top_middle_y), on_top(3, pp.top_middle_x, pp.top_middle_y)});
     zc = high.p.z();
   }
   if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
@@ -407,7 +458,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
 
   const double stand_n = m->outcome.stand_force_n;
   const double goal_z = zc;
-  const bool top = pp.onto_top;
+  const bool top = onto_top;
   const double top_z = pp.height;
   m->goal = [stand_n, goal_z, top, top_z](const GoalView& g) -> std::string {
     if (std::fabs(g.body.world_p.z() - goal_z) > 0.05) return "body not at its final height";

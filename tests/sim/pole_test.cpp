@@ -12,7 +12,7 @@ const char* kPole = "configs/scenarios/pole_climb.toml";
 
 TEST(Pole, HoldingStillMidPoleCarriesTheWeightWithoutSliding) {
   // All six feet in stance mid-pole, the drives holding the pose for 2 s.
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=1.0"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=1.0"}, 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"];
   const double weight = 21.0 * 9.81;
   EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), weight, 0.02 * weight);
@@ -24,7 +24,7 @@ TEST(Pole, HoldingStillMidPoleCarriesTheWeightWithoutSliding) {
 }
 
 TEST(Pole, SlipperyPoleCannotBeHeld) {
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=0.2"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=0.2"}, 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
@@ -40,7 +40,7 @@ TEST(Pole, TooShortPoleIsRejectedWithTheMinimum) {
 }
 
 TEST(Pole, ClimbsTwoCyclesAtFrictionOne) {
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "contact.friction=1.0"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "contact.friction=1.0"}, 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
   // Two cycles raise the body by 4 x* = 0.12 m, carried by friction on the pole side alone.
   EXPECT_NEAR(r["body_final"]["z"].get<double>(), 0.45 + 0.12, 0.03);
@@ -49,7 +49,7 @@ TEST(Pole, ClimbsTwoCyclesAtFrictionOne) {
 }
 
 TEST(Pole, LowFrictionFailsOnThePoleBySlipOrFall) {
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "contact.friction=0.4"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "contact.friction=0.4"}, 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
@@ -58,7 +58,7 @@ TEST(Pole, LowFrictionFailsOnThePoleBySlipOrFall) {
 
 TEST(Pole, FromTheGroundOntoThePoleAndOneCycleUpAtFrictionOne) {
   // SPEC §6.2 ground → pole (stages ground_to_pole.1–4), then one climbing cycle, by friction alone.
-  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.cycles=1", "contact.friction=1.0"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.until=\"cycles\"", "pole.cycles=1", "contact.friction=1.0"}, 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
   for (const char* s : {"ground_to_pole.1", "ground_to_pole.2", "ground_to_pole.3", "ground_to_pole.4", "climb"})
     EXPECT_TRUE(r["stage_torque_peak_norm"].contains(s)) << s;
@@ -71,9 +71,36 @@ TEST(Pole, FromTheGroundOntoThePoleAndOneCycleUpAtFrictionOne) {
 TEST(Pole, FromTheGroundAtLowFrictionFailsBySlipOrFallAfterTheFirstStage) {
   // Measured: the transition holds from friction 0.75 (with one climbing cycle from 0.85); at 0.5 a
   // middle foot slides on the ground in ground_to_pole.2 when the rear pair lifts off.
-  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.cycles=1", "contact.friction=0.5"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.until=\"cycles\"", "pole.cycles=1", "contact.friction=0.5"}, 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
   EXPECT_NE(r["failure_stage"].get<std::string>(), "ground_to_pole.1");
+}
+
+TEST(Pole, DefaultScenarioClimbsFromTheGroundToTheRimAtFrictionOne) {
+  // The default programme: ground → pole, then as many climbing cycles as the 1.2 m pole allows.
+  RunJson r = run_scenario({kPole, {"contact.friction=1.0"}, 0, "", 0});
+  ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
+  // Body centre from h0 + a/2 = 0.51 m up five cycles of 2x* = 0.06 m: the front feet end 0.12 m below the rim.
+  EXPECT_NEAR(r["body_final"]["z"].get<double>(), 0.51 + 5 * 0.06, 0.03);
+  EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81);
+  EXPECT_LE(r["max_u_over_umax"].get<double>(), 1.0);
+}
+
+TEST(Pole, DefaultScenarioAtFrictionPointFourFailsBySlipOrFall) {
+  RunJson r = run_scenario({kPole, {"contact.friction=0.4"}, 0, "", 0});
+  EXPECT_FALSE(r["success"].get<bool>());
+  const std::string mode = r["failure_mode"].get<std::string>();
+  EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
+  EXPECT_NE(r["failure_stage"].get<std::string>(), "ground_to_pole.1");
+}
+
+TEST(Pole, HeightRatioSetsThePoleHeightAndATallerPoleTakesMoreCycles) {
+  RunJson r = run_scenario({kPole, {"pole.height_ratio=3", "contact.friction=1.0"}, 0, "", 0});
+  ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"];
+  // h = 3a = 1.8 m: the climb ends where the front edge is within 2x* + x*_top of the rim.
+  const double zc = r["body_final"]["z"].get<double>();
+  EXPECT_GT(zc + 0.3, 1.8 - 0.06 - 2 * 0.03 - 0.03);
+  EXPECT_LT(zc + 0.3, 1.8);
 }
