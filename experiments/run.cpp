@@ -147,17 +147,22 @@ std::vector<ParamRow> list_params(const std::string& path, const std::vector<std
 }
 
 std::vector<StageCheckRow> check_scenario(const std::string& path, const std::vector<std::string>& overrides,
-                                          double sample_s) {
+                                          double sample_s, const std::string& trace_csv) {
   if (!(sample_s > 0)) throw InputError("--sample must be a positive time in seconds");
   LoadedScenario sc = load_scenario(path, overrides);
   std::vector<StageCheckRow> rows;
-  for (const StageCheck& c : check_programme(sc.model, sample_s)) {
+  std::ofstream trace;
+  if (!trace_csv.empty()) {
+    trace.open(trace_csv);
+    if (!trace) throw InputError("cannot write the check trace '" + trace_csv + "'");
+  }
+  for (const StageCheck& c : check_programme(sc.model, sample_s, trace_csv.empty() ? nullptr : &trace)) {
     if (c.samples == 0) continue;
     StageCheckRow* row = nullptr;
     for (auto& r : rows)
       if (r.stage == c.name) row = &r;
     if (!row) {
-      rows.push_back({c.name, 0, 0, 0, 1e9, 0, 1e9, "", 0, ""});
+      rows.push_back({c.name, 0, 0, 0, 1e9, 0, 1e9, "", 0, 0, ""});
       row = &rows.back();
     }
     row->samples += c.samples;
@@ -171,6 +176,7 @@ std::vector<StageCheckRow> check_scenario(const std::string& path, const std::ve
       row->closest_t = c.closest_t;
     }
     if (row->worst_stop.empty()) row->worst_stop = c.worst_stop;
+    row->max_joint_jump_deg = std::max(row->max_joint_jump_deg, c.max_joint_jump_deg);
   }
   return rows;
 }

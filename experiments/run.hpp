@@ -53,10 +53,11 @@ struct StageCheckRow {
   double min_reach_margin_m, max_abs_alpha_deg, min_clearance_m;
   std::string closest;
   double closest_t;        ///< when the smallest clearance occurs [s]
+  double max_joint_jump_deg;  ///< largest change of a programmed joint angle between two samples [deg]
   std::string worst_stop;  ///< the joint furthest past a stop, or empty
 };
 std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
-                                          double sample_s);
+                                          double sample_s, const std::string& trace_csv = "");
 
 /// Same JSON without its wall-clock field (wall_time_s): the
 /// part of a result that must be bit-identical across runs.

@@ -7,12 +7,20 @@
 
 namespace hexclimb {
 
-std::vector<StageCheck> check_programme(const Model& m, double sample_s) {
+std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::ostream* trace) {
   const Programme& prog = m.programme;
   std::vector<StageCheck> out;
   for (const Stage& s : prog.stages) out.push_back(StageCheck{s.name, s.t0, s.t1});
   std::array<double, kLegs> alpha_hint{};
+  std::array<Eigen::Vector3d, kLegs> q_prev;
+  bool have_prev = false;
   std::vector<double> worst_excess(out.size(), 0.0);
+  if (trace) {
+    *trace << "t_s,stage";
+    for (int leg = 1; leg <= kLegs; ++leg)
+      *trace << ",alpha" << leg << "_deg,beta" << leg << "_deg,gamma" << leg << "_deg,reach_margin" << leg << "_m";
+    *trace << ",closest,clearance_m\n";
+  }
   for (double t = 0; t <= prog.end_time() + 1e-12; t += sample_s) {
     const ProgrammedState ps = prog.eval(t);
     StageCheck& c = out[ps.stage];
@@ -22,6 +30,8 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s) {
     std::array<LegPoints, kLegs> legs;
     bool unreachable = false, past = false;
     const Stage& st = prog.stages[ps.stage];
+    std::array<Eigen::Vector3d, kLegs> q_deg;
+    std::array<double, kLegs> margin{};
     for (int leg = 0; leg < kLegs; ++leg) {
       const LegGeometry g = leg_geometry(m.robot, leg);
       // Where the foot can physically be: presses into a surface are servo error
@@ -39,8 +49,13 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s) {
       const Eigen::Vector3d target = R.transpose() * (world_foot - ps.body.p) - m.robot.body_p_attach[leg];
       const IkResult ik = leg_ik(g, target, alpha_hint[leg], ps.legs[leg].straighten);
       alpha_hint[leg] = ik.q[0];
+      if (have_prev)
+        c.max_joint_jump_deg = std::max(c.max_joint_jump_deg, (ik.q - q_prev[leg]).cwiseAbs().maxCoeff() * 180 / M_PI);
+      q_prev[leg] = ik.q;
       unreachable |= ik.status == IkStatus::Unreachable;
       c.min_reach_margin_m = std::min(c.min_reach_margin_m, g.l1 + g.l2 - ik.reach_m);
+      q_deg[leg] = ik.q * (180 / M_PI);
+      margin[leg] = g.l1 + g.l2 - ik.reach_m;
       c.max_abs_alpha_rad = std::max(c.max_abs_alpha_rad, std::fabs(ik.q[0]));
       for (int k = 0; k < 3; ++k) {
         const int j = 3 * leg + k;
@@ -54,12 +69,23 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s) {
       }
       legs[leg] = leg_points(m.robot, body, leg, ik.q, Eigen::Vector3d::Zero());
     }
+    have_prev = true;
     c.unreachable += unreachable;
     c.joint_limit += past;
+    auto pair_name = [](const CollisionHit& hit) {
+      return (hit.leg ? "leg " + std::to_string(hit.leg) + " " : std::string()) + hit.link + " - " + hit.other;
+    };
     if (auto hit = closest_approach(m.robot, body, legs, m.obstacles, c.min_clearance_m)) {
       c.min_clearance_m = hit->distance_m;
       c.closest_t = t;
-      c.closest = (hit->leg ? "leg " + std::to_string(hit->leg) + " " : std::string()) + hit->link + " - " + hit->other;
+      c.closest = pair_name(*hit);
+    }
+    if (trace) {
+      *trace << t << "," << st.name;
+      for (int leg = 0; leg < kLegs; ++leg)
+        *trace << "," << q_deg[leg][0] << "," << q_deg[leg][1] << "," << q_deg[leg][2] << "," << margin[leg];
+      const auto hit = closest_approach(m.robot, body, legs, m.obstacles, 1.0);
+      *trace << "," << (hit ? pair_name(*hit) : "") << "," << (hit ? hit->distance_m : 1.0) << "\n";
     }
   }
   return out;

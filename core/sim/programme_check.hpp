@@ -5,6 +5,7 @@
 // how close the legs come to their reach and joint stops and how close any link
 // comes to a forbidden contact.  It explains why a programme must fail before
 // one runs it; it decides nothing about success (only `simulate` does).
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -23,9 +24,12 @@ struct StageCheck {
   double min_clearance_m = 1e9;         ///< smallest link clearance (negative: a collision) [m]
   std::string closest;                  ///< which pair, e.g. "leg 3 shank – pole"
   double closest_t = 0;                 ///< when [s]
+  double max_joint_jump_deg = 0;        ///< largest change of a programmed joint angle between samples [deg]
   std::string worst_stop;               ///< the joint furthest past a stop, e.g. "leg 5 alpha -1.52 rad", or empty
 };
 
-std::vector<StageCheck> check_programme(const Model& model, double sample_s);
+/// `trace` (optional): one CSV row per sample — t, stage, each leg's (α, β, γ) in
+/// degrees and reach margin, the closest forbidden pair and its clearance.
+std::vector<StageCheck> check_programme(const Model& model, double sample_s, std::ostream* trace = nullptr);
 
 }  // namespace hexclimb

@@ -61,6 +61,7 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
     std::string scenario;
     std::vector<std::string> sets;
     double sample_s = 0.01;
+    std::string trace;
   };
   auto copts = std::make_shared<CheckOpts>();
   auto* check = app.add_subcommand(
@@ -68,23 +69,31 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
   check->add_option("scenario", copts->scenario, "scenario TOML file")->required();
   check->add_option("--set", copts->sets, "override a parameter: key=value (repeatable)");
   check->add_option("--sample", copts->sample_s, "sampling period [s]");
+  check->add_option("--trace", copts->trace, "write every sample (joint angles, reach margins, closest pair) to this CSV");
   check->callback([copts, &exit_code] {
-    const auto rows = check_scenario(copts->scenario, copts->sets, copts->sample_s);
+    const auto rows = check_scenario(copts->scenario, copts->sets, copts->sample_s, copts->trace);
     std::cout << std::left << std::setw(18) << "stage" << std::right << std::setw(8) << "samples" << std::setw(12)
               << "unreachable" << std::setw(12) << "past_stop" << std::setw(14) << "reach_margin" << std::setw(12)
-              << "max|alpha|" << std::setw(12) << "clearance" << "  closest\n";
-    bool bad = false;
+              << "max|alpha|" << std::setw(10) << "jump" << std::setw(12) << "clearance" << "  closest\n";
+    bool bad = false, stops = false, jumps = false;
+    constexpr double kJumpDeg = 30;
     for (const auto& r : rows) {
       std::cout << std::left << std::setw(18) << r.stage << std::right << std::setw(8) << r.samples << std::setw(12)
                 << r.unreachable << std::setw(12) << r.joint_limit << std::setw(12) << std::fixed << std::setprecision(3)
                 << r.min_reach_margin_m << " m" << std::setw(8) << std::setprecision(1) << r.max_abs_alpha_deg << " deg"
+                << std::setw(6) << r.max_joint_jump_deg << " deg"
                 << std::setw(10) << std::setprecision(3) << (r.min_clearance_m < 1e8 ? r.min_clearance_m : NAN) << " m  "
                 << r.closest << (r.min_clearance_m < 1e8 ? " at " + fixed2(r.closest_t) + " s" : "")
                 << (r.worst_stop.empty() ? "" : "; past stop: " + r.worst_stop) << std::defaultfloat << "\n";
       bad |= r.unreachable > 0 || r.min_clearance_m < 0;
+      stops |= r.joint_limit > 0;
+      jumps |= r.max_joint_jump_deg > kJumpDeg;
     }
     std::cout << (bad ? "the programme reaches out of the workspace or into an obstacle (see above)\n"
                       : "every programmed pose is reachable and clear of obstacles\n");
+    if (stops) std::cout << "some programmed joint angles pass the joint stops (past_stop above)\n";
+    if (jumps) std::cout << "some programmed joint angles jump by more than " << kJumpDeg
+                         << " deg between samples (an IK branch flip: the leg would whip round)\n";
     exit_code = 0;
   });
 

@@ -63,10 +63,12 @@ struct PoleParams {
   double top_rear_polar_deg = 38;    ///< ... (paper η = 0.59r) [deg]
   double top_turn_x = 0.0;           ///< stage 4 end: body centre X [m] (paper 0)
   double top_turn_z = 0.14;          ///< stage 4 end: body centre height [m] (paper 0.67 h0)
+  double top_turn_split = 0;         ///< share of the turn done with six feet standing, before the front pair swings [-]
   double top_front_x = 0.147, top_front_y = 0.15;      ///< stage 4 front footholds on the top [m]
   double top_middle5_x = -0.042, top_middle5_y = 0.21; ///< stage 5 middle footholds [m]
   double top_rear_x = -0.147, top_rear_y = 0.15;       ///< stage 6 rear footholds [m]
   double top_middle_x = 0.0, top_middle_y = 0.21;      ///< stage 7 (final) middle footholds [m]
+  double top_body5_x = 0.0, top_body5_z = 0.0;  ///< body centre at the end of stage 5 (z = 0: stays where stage 4 ended) [m]
   double top_body_x = 0.0;           ///< final body centre X [m]
   double top_body_z = 0.2625;        ///< final body centre height [m] (paper 1.25 h0)
   double top_step_height = 0.05;     ///< apex of the onto-top steps [m]
@@ -127,6 +129,8 @@ struct PoleParams {
     v("pole.top_rear_z", top_rear_z, "m", -1, 0, "onto top, stage 3: rear footholds, height relative to the top");
     v("pole.top_rear_polar_deg", top_rear_polar_deg, "deg", -60, 60, "onto top, stage 3: rear footholds round towards the robot");
     v("pole.top_turn_x", top_turn_x, "m", -1, 1, "onto top, end of stage 4: body centre ahead of the pole axis");
+    v("pole.top_turn_split", top_turn_split, "-", 0, 0.95,
+      "onto top, stage 4: share of the turn done with all six feet standing before the front pair swings (0: the paper's)");
     v("pole.top_turn_z", top_turn_z, "m", -1, 1, "onto top, end of stage 4: body centre height above the top");
     v("pole.top_front_x", top_front_x, "m", -1, 1, "onto top, stage 4: front footholds ahead of the axis");
     v("pole.top_front_y", top_front_y, "m", 0, 1, "onto top, stage 4: front footholds' lateral distance from the axis");
@@ -136,6 +140,8 @@ struct PoleParams {
     v("pole.top_rear_y", top_rear_y, "m", 0, 1, "onto top, stage 6: rear footholds' lateral distance");
     v("pole.top_middle_x", top_middle_x, "m", -1, 1, "onto top, stage 7: final middle footholds ahead of the axis");
     v("pole.top_middle_y", top_middle_y, "m", 0, 1, "onto top, stage 7: final middle footholds' lateral distance");
+    v("pole.top_body5_x", top_body5_x, "m", -1, 1, "onto top: body centre ahead of the axis at the end of stage 5");
+    v("pole.top_body5_z", top_body5_z, "m", 0, 2, "onto top: body centre height at the end of stage 5 (0: as at the end of stage 4)");
     v("pole.top_body_x", top_body_x, "m", -1, 1, "onto top: final body centre ahead of the axis");
     v("pole.top_body_z", top_body_z, "m", 0, 2, "onto top: final body centre height above the top");
     v("pole.top_step_height", top_step_height, "m", 0, 0.5, "onto top: apex of the steps");
@@ -426,24 +432,41 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     // λ so that it ends at rest), its centre on the quarter ellipse
     // X = −d cos τ + X4 sin τ, Z = z3 + (Z4 − z3) sin τ (the paper's: X4 = 0, Z4 − z3 = 0.67 h0);
     // the front feet go onto the top.
-    const double t3 = b.now(), d = pp.d, z3 = h + pp.top_rise, X4 = pp.top_turn_x, Z4 = h + pp.top_turn_z;
-    auto turn_pose = [=](double t) {
-      const double tau = M_PI / 2 * blend(t, t3, tt).lambda;
+    const double d = pp.d, z3 = h + pp.top_rise, X4 = pp.top_turn_x, Z4 = h + pp.top_turn_z;
+    auto turn_at = [=](double tau) {
       BodyPose e;
       e.p = Eigen::Vector3d(f.D - d * std::cos(tau) + X4 * std::sin(tau), 0, z3 + (Z4 - z3) * std::sin(tau));
       e.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - tau), Eigen::Vector3d::UnitY()));
       return e;
     };
-    const BodyPath turn = differentiated_path(turn_pose);
+    auto turn_path = [&](double tau0, double tau1) {  // τ from tau0 to tau1 over the next stage, λ-blended
+      const double ts = b.now();
+      return differentiated_path([=](double t) { return turn_at(tau0 + (tau1 - tau0) * blend(t, ts, tt).lambda); });
+    };
     const Eigen::Vector3d up(0, 0, 1);
+    // A step onto the top: from the side it leaves along the outward normal and up (so it
+    // clears the rim), on the top straight up.
     auto on_top = [&](int leg, double x, double y) {
-      return ProgrammeBuilder::Swing{leg, Eigen::Vector3d(f.D + x, r.side[leg] * y, h + r.p.foot_radius), up,
+      const Eigen::Vector3d from = b.chord_end(leg);
+      Eigen::Vector3d radial(from.x() - f.D, from.y(), 0);
+      const bool on_side = from.z() < h - 1e-6 && radial.norm() > 1e-9;
+      const Eigen::Vector3d e_n = on_side ? Eigen::Vector3d(up + radial.normalized()).normalized() : up;
+      return ProgrammeBuilder::Swing{leg, Eigen::Vector3d(f.D + x, r.side[leg] * y, h + r.p.foot_radius), e_n,
                                      pp.top_step_height, false, Eigen::Vector3d::Zero(), pp.chord_window, pp.press_fraction};
     };
-    BodyPose level = turn_pose(t3 + tt);
-    b.stage_path("onto_top.4", tt, turn, level, {on_top(4, pp.top_front_x, pp.top_front_y), on_top(5, pp.top_front_x, pp.top_front_y)});
+    // pole.top_turn_split > 0: the body first turns that share of τ with all six feet standing
+    // (a second stage of the same name), then the front pair swings during the rest of the turn.
+    const double tau_a = M_PI / 2 * pp.top_turn_split;
+    if (pp.top_turn_split > 0) b.stage_path("onto_top.4", tt, turn_path(0, tau_a), turn_at(tau_a), {});
+    BodyPose level = turn_at(M_PI / 2);
+    b.stage_path("onto_top.4", tt, turn_path(tau_a, M_PI / 2), level,
+                 {on_top(4, pp.top_front_x, pp.top_front_y), on_top(5, pp.top_front_x, pp.top_front_y)});
     // Stages 5–7: middle, rear (the body rising to its final pose from t5 + t*/8), middle to the final stance.
-    b.stage("onto_top.5", tt, level, {on_top(2, pp.top_middle5_x, pp.top_middle5_y), on_top(3, pp.top_middle5_x, pp.top_middle5_y)});
+    BodyPose mid5 = level;  // stage 5: the body moves (level) while the middle pair steps onto the top
+    mid5.p = Eigen::Vector3d(f.D + pp.top_body5_x, 0, h + pp.top_body5_z);
+    if (pp.top_body5_z <= 0) mid5 = level;
+    b.stage("onto_top.5", tt, mid5, {on_top(2, pp.top_middle5_x, pp.top_middle5_y), on_top(3, pp.top_middle5_x, pp.top_middle5_y)});
+    level = mid5;
     BodyPose high = level;
     high.p = Eigen::Vector3d(f.D + pp.top_body_x, 0, h + pp.top_body_z);
     const double t5 = b.now();

@@ -171,3 +171,26 @@ TEST(ProgrammeCheck, DryRunAgreesWithTheDynamicsOnReachAndClearance) {
   for (const auto& row : check_scenario(kWalk, {"walk.body_height=0.6"}, 0.01)) unreachable += row.unreachable;
   EXPECT_GT(unreachable, 0);
 }
+
+TEST(ProgrammeCheck, ReportsJointJumpsStopsAndATrace) {
+  // The default walk moves every joint smoothly: at 10 ms samples no programmed angle
+  // changes by more than a few degrees.
+  for (const auto& row : check_scenario(kWalk, {}, 0.01)) EXPECT_LT(row.max_joint_jump_deg, 10.0) << row.stage;
+  // A front foot stepping from outside the hip line onto the pole top under the body
+  // flips the knee-up IK branch: the dry run reports it as a jump.
+  const char* pole = "configs/scenarios/pole_climb.toml";
+  const std::vector<std::string> top = {"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
+                                        "pole.top_front_x=0.15", "pole.top_front_y=0.05"};
+  const std::string csv = ::testing::TempDir() + "check_trace.csv";
+  double jump = 0;
+  for (const auto& row : check_scenario(pole, top, 0.01, csv))
+    if (row.stage == "onto_top.4") jump = row.max_joint_jump_deg;
+  EXPECT_GT(jump, 90.0);
+  std::ifstream in(csv);
+  std::string header, line;
+  ASSERT_TRUE(std::getline(in, header));
+  EXPECT_EQ(header.rfind("t_s,stage,alpha1_deg", 0), 0u) << header;
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_GT(rows, 1000);
+}
