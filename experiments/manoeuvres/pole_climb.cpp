@@ -63,6 +63,8 @@ struct PoleParams {
   double top_rear_polar_deg = 38;    ///< ... (paper η = 0.59r) [deg]
   double top_turn_x = 0.0;           ///< stage 4 end: body centre X [m] (paper 0)
   double top_turn_z = 0.14;          ///< stage 4 end: body centre height [m] (paper 0.67 h0)
+  double top_turn_deg = 90;          ///< τ at the end of stage 4 [deg] (paper 90: horizontal)
+  double top_body5_deg = 90;         ///< τ at the end of stage 5 [deg]
   double top_turn_split = 0;         ///< share of the turn done with six feet standing, before the front pair swings [-]
   double top_front_x = 0.147, top_front_y = 0.15;      ///< stage 4 front footholds on the top [m]
   double top_middle5_x = -0.042, top_middle5_y = 0.21; ///< stage 5 middle footholds [m]
@@ -129,6 +131,8 @@ struct PoleParams {
     v("pole.top_rear_z", top_rear_z, "m", -1, 0, "onto top, stage 3: rear footholds, height relative to the top");
     v("pole.top_rear_polar_deg", top_rear_polar_deg, "deg", -60, 60, "onto top, stage 3: rear footholds round towards the robot");
     v("pole.top_turn_x", top_turn_x, "m", -1, 1, "onto top, end of stage 4: body centre ahead of the pole axis");
+    v("pole.top_turn_deg", top_turn_deg, "deg", 10, 90, "onto top: the body's turn tau at the end of stage 4 (90: horizontal)");
+    v("pole.top_body5_deg", top_body5_deg, "deg", 10, 90, "onto top: the body's turn tau at the end of stage 5 (with top_body5_z > 0)");
     v("pole.top_turn_split", top_turn_split, "-", 0, 0.95,
       "onto top, stage 4: share of the turn done with all six feet standing before the front pair swings (0: the paper's)");
     v("pole.top_turn_z", top_turn_z, "m", -1, 1, "onto top, end of stage 4: body centre height above the top");
@@ -456,19 +460,26 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     };
     // pole.top_turn_split > 0: the body first turns that share of τ with all six feet standing
     // (a second stage of the same name), then the front pair swings during the rest of the turn.
-    const double tau_a = M_PI / 2 * pp.top_turn_split;
+    // pole.top_turn_deg < 90: stage 4 ends with the body still pitched (the turn is
+    // finished in stages 5–6); pole.top_turn_split > 0: the body first turns that share
+    // with all six feet standing (a second stage of the same name), then the front pair swings.
+    const double tau4 = pp.top_turn_deg * M_PI / 180, tau_a = tau4 * pp.top_turn_split;
     if (pp.top_turn_split > 0) b.stage_path("onto_top.4", tt, turn_path(0, tau_a), turn_at(tau_a), {});
-    BodyPose level = turn_at(M_PI / 2);
-    b.stage_path("onto_top.4", tt, turn_path(tau_a, M_PI / 2), level,
+    BodyPose level = turn_at(tau4);
+    b.stage_path("onto_top.4", tt, turn_path(tau_a, tau4), level,
                  {on_top(4, pp.top_front_x, pp.top_front_y), on_top(5, pp.top_front_x, pp.top_front_y)});
-    // Stages 5–7: middle, rear (the body rising to its final pose from t5 + t*/8), middle to the final stance.
-    BodyPose mid5 = level;  // stage 5: the body moves (level) while the middle pair steps onto the top
-    mid5.p = Eigen::Vector3d(f.D + pp.top_body5_x, 0, h + pp.top_body5_z);
-    if (pp.top_body5_z <= 0) mid5 = level;
+    // Stage 5: the middle pair steps onto the top while the body moves to (top_body5_x,
+    // top_body5_z) pitched by top_body5_deg (top_body5_z = 0: it stays where stage 4 left it).
+    BodyPose mid5 = level;
+    if (pp.top_body5_z > 0) {
+      mid5.p = Eigen::Vector3d(f.D + pp.top_body5_x, 0, h + pp.top_body5_z);
+      mid5.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - pp.top_body5_deg * M_PI / 180), Eigen::Vector3d::UnitY()));
+    }
     b.stage("onto_top.5", tt, mid5, {on_top(2, pp.top_middle5_x, pp.top_middle5_y), on_top(3, pp.top_middle5_x, pp.top_middle5_y)});
     level = mid5;
-    BodyPose high = level;
+    BodyPose high = level;  // final: horizontal
     high.p = Eigen::Vector3d(f.D + pp.top_body_x, 0, h + pp.top_body_z);
+    high.q = Eigen::Quaterniond::Identity();
     const double t5 = b.now();
     const BodyPath lift = blended_move(level, high, t5 + tt / 8, tt * 7 / 8);
     b.stage_path("onto_top.6", tt, [lift, level, t5, tt](double t) { return t < t5 + tt / 8 ? level : lift(t); }, high,
