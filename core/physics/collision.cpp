@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 
 namespace hexclimb {
 
@@ -98,6 +99,24 @@ void scan_pairs(const RobotModel& m, const BaseState& body, const std::array<Leg
       const double d = best - m.p.body_margin;
       if (d < cutoff && visit(CollisionHit{0, "body", o.name, d})) return;
     }
+  }
+  // Links against the body box (a leg cannot pass through the body).  A thigh starts at
+  // its attachment on the body's side face, so its first hip_radius + thigh_radius
+  // (the hip housing) is not checked against the body.
+  for (const Capsule& c : caps) {
+    Eigen::Vector3d a = c.a;
+    if (std::string_view(c.link) == "thigh") {
+      const Eigen::Vector3d d = c.b - c.a;
+      const double len = d.norm(), skip = m.p.hip_radius + m.p.thigh_radius;
+      if (len <= skip) continue;
+      a = c.a + d * (skip / len);
+    }
+    const double half = (c.b - a).norm() / 2;
+    if (body_box_distance(m, body, (a + c.b) / 2) - half - c.radius > cutoff) continue;
+    double best = 1e9;
+    for (int k = 0; k <= 16; ++k) best = std::min(best, body_box_distance(m, body, a + (c.b - a) * (k / 16.0)));
+    const double d = best - c.radius;
+    if (d < cutoff && visit(CollisionHit{c.leg, c.link, "body", d})) return;
   }
   // Leg against leg (links of different legs).
   for (int i = 0; i < 2 * kLegs; ++i)
