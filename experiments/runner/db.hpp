@@ -24,6 +24,7 @@ class Stmt {
   bool step();                               ///< true while a row is available
   void run() { step(); reset(); }            ///< a statement without rows
   void reset();
+  bool prepared() const { return stmt_ != nullptr; }
   int columns() const;
   std::string column_name(int i) const;
   SqlValue column(int i) const;              ///< 0-based

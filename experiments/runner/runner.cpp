@@ -9,6 +9,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <time.h>
 
 #include "experiments/runner/hash.hpp"
 #include "experiments/runner/store.hpp"
@@ -19,6 +20,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// CPU time of the calling thread (s).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 std::string first_difference(const std::string& a, const std::string& b) {
   std::istringstream sa(a), sb(b);
@@ -184,7 +192,13 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
 
   std::thread writer([&] {
     try {
+      // db_write_s: wall time of the writer's database work (its statements are prepared
+      // once, here, and the batches' transactions); db_write_cpu_s: the CPU time it used.
+      const auto tw0 = Clock::now();
+      const double cw0 = thread_cpu_s();
       RunWriter w(db, out.sweep_id);
+      out.db_write_s += seconds_since(tw0);
+      out.db_write_cpu_s += thread_cpu_s() - cw0;
       auto last_commit = Clock::now();
       auto last_progress = Clock::now();
       const double progress_period_s = opts.progress_tty ? 0.5 : opts.progress_interval_s;
@@ -203,8 +217,10 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
         }
         if (!batch.empty()) {
           const auto tw = Clock::now();
+          const double cw = thread_cpu_s();
           w.write(batch, utc_now());
           out.db_write_s += seconds_since(tw);
+          out.db_write_cpu_s += thread_cpu_s() - cw;
           last_commit = Clock::now();
           for (const auto& r : batch) {
             ++out.executed;

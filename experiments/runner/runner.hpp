@@ -38,7 +38,11 @@ struct SweepOutcome {
   std::map<std::string, std::uint64_t> failures_by_mode;
   bool interrupted = false;
   double wall_s = 0;            ///< of the run loop
-  double db_write_s = 0;        ///< time inside write transactions
+  double db_write_s = 0;        ///< wall time of the writer thread inside write transactions
+  /// CPU time of the writer thread inside write transactions.  With as many workers as
+  /// cores, db_write_s also counts the time the writer waits for a core (the workers
+  /// keep running then), so it overstates what the writes take from the runs.
+  double db_write_cpu_s = 0;
 };
 
 /// Runs (or resumes) a sweep into a database.  `stop` becomes non-zero on

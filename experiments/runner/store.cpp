@@ -150,6 +150,12 @@ void upgrade(Db& db) {
   tx.commit();
 }
 
+// WAL with synchronous=NORMAL: a commit appends to the WAL without an fsync; the WAL is
+// synced at each checkpoint (automatic every ~1000 pages, and when the last connection
+// closes).  Every commit is atomic, and after a crash of the process (kill -9) or of the
+// machine the database is consistent and holds a prefix of the commits: a process crash
+// loses none, a power cut or OS crash may lose those since the last checkpoint, which a
+// resumed sweep runs again like any missing run.
 void configure_writer(Db& db) {
   db.exec("PRAGMA journal_mode=WAL");
   db.exec("PRAGMA synchronous=NORMAL");
@@ -397,56 +403,100 @@ std::vector<std::string> run_columns(Db& db) {
   return cols;
 }
 
-RunWriter::RunWriter(Db& db, std::int64_t sweep) : db_(db), sweep_(sweep) {
-  Stmt s = db.prepare("SELECT name, type FROM pragma_table_info('runs')");
-  while (s.step()) column_types_[s.column_str(0)] = s.column_str(1);
+RunWriter::RunWriter(Db& db, std::int64_t sweep)
+    : db_(db),
+      sweep_(sweep),
+      del_tp_(db.prepare("DELETE FROM torque_peaks WHERE key = ?1")),
+      del_ev_(db.prepare("DELETE FROM events WHERE key = ?1")),
+      ins_ev_(db.prepare("INSERT INTO events (key, t, kind, stage, leg, link, detail) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)")),
+      ins_member_(db.prepare("INSERT OR IGNORE INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)")) {
+  for (auto& c : run_columns(db)) {
+    column_index_.emplace(c, int(columns_.size()));
+    columns_.push_back(std::move(c));
+  }
+  auto fixed = [&](const char* name) {
+    auto it = column_index_.find(name);
+    if (it == column_index_.end()) throw InputError(db.path() + ": table runs has no column " + name);
+    return it->second;
+  };
+  key_slot_ = fixed("key");
+  sweep_slot_ = fixed("sweep");
+  finished_slot_ = fixed("finished_at");
+  run_index_slot_ = fixed("run_index");
 }
 
-void RunWriter::ensure_columns(const RunRecord& r) {
-  for (const auto& c : r.columns) {
-    if (column_types_.count(c.name)) continue;
-    const char* type = sql_type(c.value);
-    db_.exec("ALTER TABLE runs ADD COLUMN " + quote_ident(c.name) + (type[0] ? std::string(" ") + type : ""));
-    if (c.name.rfind("p_", 0) == 0)
-      db_.exec("CREATE INDEX IF NOT EXISTS " + quote_ident("runs_by_" + c.name) + " ON runs(" + quote_ident(c.name) + ")");
-    column_types_[c.name] = type;
-    inserts_.clear();  // statements are re-prepared against the new schema
+int RunWriter::slot_of(const Column& c) {
+  if (auto it = column_index_.find(c.name); it != column_index_.end()) return it->second;
+  const char* type = sql_type(c.value);
+  db_.exec("ALTER TABLE runs ADD COLUMN " + quote_ident(c.name) + (type[0] ? std::string(" ") + type : ""));
+  if (c.name.rfind("p_", 0) == 0)
+    db_.exec("CREATE INDEX IF NOT EXISTS " + quote_ident("runs_by_" + c.name) + " ON runs(" + quote_ident(c.name) + ")");
+  const int slot = int(columns_.size());
+  column_index_.emplace(c.name, slot);
+  columns_.push_back(c.name);
+  insert_run_ = Stmt();  // prepared again over the new column list
+  return slot;
+}
+
+// One statement per run (18 rows) rather than one per row; the same rows in the same order.
+void RunWriter::insert_torque_peaks(const RunRecord& r) {
+  constexpr std::size_t kChunk = 32;  // rows per statement at most
+  const auto& rows = r.torque_peaks;
+  for (std::size_t at = 0; at < rows.size(); at += kChunk) {
+    const std::size_t n = std::min(kChunk, rows.size() - at);
+    Stmt& s = ins_tp_[n];
+    if (!s.prepared()) {
+      std::string sql = "INSERT INTO torque_peaks (key, joint, peak_nm, peak_norm, saturation_s) VALUES ";
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t p = 2 + 4 * i;
+        sql += (i ? ", (?1, ?" : "(?1, ?") + std::to_string(p) + ", ?" + std::to_string(p + 1) + ", ?" +
+               std::to_string(p + 2) + ", ?" + std::to_string(p + 3) + ")";
+      }
+      s = db_.prepare(sql);
+    }
+    s.bind(1, r.key);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& t = rows[at + i];
+      const int p = int(2 + 4 * i);
+      s.bind(p, t.joint).bind(p + 1, t.peak_nm).bind(p + 2, t.peak_norm).bind(p + 3, t.saturation_s);
+    }
+    s.run();
   }
 }
 
 void RunWriter::write(const std::vector<RunRecord>& records, const std::string& finished_at) {
   if (records.empty()) return;
   Db::Tx tx(db_);
-  for (const auto& r : records) ensure_columns(r);
-  Stmt del_tp = db_.prepare("DELETE FROM torque_peaks WHERE key = ?1");
-  Stmt del_ev = db_.prepare("DELETE FROM events WHERE key = ?1");
-  Stmt ins_tp = db_.prepare(
-      "INSERT INTO torque_peaks (key, joint, peak_nm, peak_norm, saturation_s) VALUES (?1, ?2, ?3, ?4, ?5)");
-  Stmt ins_ev = db_.prepare("INSERT INTO events (key, t, kind, stage, leg, link, detail) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
-  Stmt ins_member = db_.prepare("INSERT OR IGNORE INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)");
+  // New columns first, in the order of their first appearance (records in order, each
+  // record's columns in order), as the table's column order depends on it.
+  slots_.clear();
+  for (const auto& r : records)
+    for (const auto& c : r.columns) slots_.push_back(slot_of(c));
+  if (!insert_run_.prepared()) {
+    std::string sql = "INSERT OR REPLACE INTO runs (";
+    for (std::size_t i = 0; i < columns_.size(); ++i) sql += (i ? ", " : "") + quote_ident(columns_[i]);
+    sql += ") VALUES (";
+    for (std::size_t i = 0; i < columns_.size(); ++i) sql += (i ? ", ?" : "?") + std::to_string(i + 1);
+    insert_run_ = db_.prepare(sql + ")");
+  }
+  std::size_t next = 0;
   for (const auto& r : records) {
-    std::string cols = "key, sweep, finished_at";
-    for (const auto& c : r.columns) cols += ", " + quote_ident(c.name);
-    auto it = inserts_.find(cols);
-    if (it == inserts_.end()) {
-      std::string sql = "INSERT OR REPLACE INTO runs (" + cols + ") VALUES (?1, ?2, ?3";
-      for (std::size_t i = 0; i < r.columns.size(); ++i) sql += ", ?" + std::to_string(i + 4);
-      it = inserts_.emplace(cols, db_.prepare(sql + ")")).first;
-    }
-    Stmt& ins = it->second;
-    ins.bind(1, r.key).bind(2, sweep_).bind(3, finished_at);
-    for (std::size_t i = 0; i < r.columns.size(); ++i) ins.bind(int(i + 4), r.columns[i].value);
-    ins.run();
-    del_tp.bind(1, r.key).run();
-    del_ev.bind(1, r.key).run();
-    for (const auto& t : r.torque_peaks)
-      ins_tp.bind(1, r.key).bind(2, t.joint).bind(3, t.peak_nm).bind(4, t.peak_norm).bind(5, t.saturation_s).run();
+    const int* slot = slots_.data() + next;
+    next += r.columns.size();
+    // Unbound parameters are NULL (Stmt::reset clears the bindings).  Bound last to
+    // first, so a name given twice keeps its first value, as in an INSERT naming it twice.
+    for (std::size_t i = r.columns.size(); i-- > 0;) insert_run_.bind(slot[i] + 1, r.columns[i].value);
+    insert_run_.bind(key_slot_ + 1, r.key).bind(sweep_slot_ + 1, sweep_).bind(finished_slot_ + 1, finished_at);
+    insert_run_.run();
+    del_tp_.bind(1, r.key).run();
+    del_ev_.bind(1, r.key).run();
+    insert_torque_peaks(r);
     for (const auto& e : r.events)
-      ins_ev.bind(1, r.key).bind(2, e.t).bind(3, e.kind).bind(4, e.stage).bind(5, e.leg).bind(6, e.link).bind(7, e.detail).run();
+      ins_ev_.bind(1, r.key).bind(2, e.t).bind(3, e.kind).bind(4, e.stage).bind(5, e.leg).bind(6, e.link).bind(7, e.detail).run();
     std::int64_t run_index = 0;
-    for (const auto& c : r.columns)
-      if (c.name == "run_index") run_index = std::get<std::int64_t>(c.value);
-    ins_member.bind(1, sweep_).bind(2, run_index).bind(3, r.key).run();
+    for (std::size_t i = 0; i < r.columns.size(); ++i)
+      if (slot[i] == run_index_slot_) run_index = std::get<std::int64_t>(r.columns[i].value);
+    ins_member_.bind(1, sweep_).bind(2, run_index).bind(3, r.key).run();
   }
   tx.commit();
 }

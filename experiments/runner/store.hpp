@@ -87,6 +87,12 @@ void add_memberships(Db& db, std::int64_t sweep, const std::vector<std::pair<std
 /// Writes run records in one transaction: the `runs` row (adding any new p_* or
 /// metric column first), its torque peaks and events, and the sweep membership.
 /// Records of a key already stored replace it (aborted or retried runs).
+///
+/// The statements are prepared once and reused for every row and batch.  The `runs`
+/// row goes through one INSERT naming every column of the table (in table order),
+/// columns a record lacks bound as NULL: the same row as an INSERT naming only the
+/// record's columns (`runs` has no column defaults), without a statement per column
+/// list.  That statement is prepared again only when a batch adds columns.
 class RunWriter {
  public:
   RunWriter(Db& db, std::int64_t sweep);
@@ -95,9 +101,15 @@ class RunWriter {
  private:
   Db& db_;
   std::int64_t sweep_;
-  std::map<std::string, std::string> column_types_;  ///< current `runs` columns
-  std::map<std::string, Stmt> inserts_;              ///< by column list
-  void ensure_columns(const RunRecord& r);
+  std::vector<std::string> columns_;                   ///< current `runs` columns, table order
+  std::unordered_map<std::string, int> column_index_;  ///< name → position in columns_
+  int key_slot_ = -1, sweep_slot_ = -1, finished_slot_ = -1, run_index_slot_ = -1;
+  Stmt insert_run_;                                    ///< over columns_; not prepared when stale
+  Stmt del_tp_, del_ev_, ins_ev_, ins_member_;
+  std::map<std::size_t, Stmt> ins_tp_;                 ///< torque_peaks rows per statement → statement
+  std::vector<int> slots_;                             ///< of each record column of a batch: its position in columns_
+  int slot_of(const Column& c);                        ///< adds the column to `runs` if it lacks it
+  void insert_torque_peaks(const RunRecord& r);
 };
 
 /// Current columns of `runs` in table order.
