@@ -117,7 +117,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
       std::cerr << "sweep " << out.sweep_id << ": " << out.executed << " run now, " << out.skipped
                 << " already stored, " << out.planned << " planned; database writes " << std::fixed
                 << std::setprecision(3) << out.db_write_s << " s of " << out.wall_s << " s (" << std::setprecision(2)
-                << pct << " %)\n" << std::defaultfloat;
+                << pct << " %; writer CPU " << std::setprecision(3) << out.db_write_cpu_s << " s)\n" << std::defaultfloat;
       if (out.interrupted) {
         const int sig = stop_signal().load();
         std::cerr << "interrupted by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << ": "
