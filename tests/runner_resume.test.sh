@@ -52,7 +52,9 @@ PARTIAL="SELECT count(*) FROM runs r WHERE (SELECT count(*) FROM torque_peaks t 
 while kill -0 $pid 2>/dev/null; do
   out=$("$HEX" query --db "$T/r.sqlite" --csv "$PARTIAL" 2>&1) || fail "hexclimb query errored during the sweep: $out"
   [ "$(echo "$out" | tail -1)" = 0 ] || fail "reader saw a partial run: $out"
-  out=$(sqlite3 "$T/r.sqlite" "$PARTIAL" 2>&1) || fail "sqlite3 errored during the sweep: $out"
+  # The shell with a busy timeout, as README advises: the writer's closing checkpoint
+  # holds an exclusive lock for a few milliseconds at the very end.
+  out=$(sqlite3 -cmd ".timeout 5000" "$T/r.sqlite" "$PARTIAL" 2>&1) || fail "sqlite3 errored during the sweep: $out"
   [ "$out" = 0 ] || fail "sqlite3 reader saw a partial run: $out"
   "$HEX" query --db "$T/r.sqlite" --summary > /dev/null || fail "--summary errored during the sweep"
   reads=$((reads + 1))

@@ -72,7 +72,7 @@ SqlValue Stmt::column(int i) const {
   }
 }
 
-Db::Db(const std::string& path, Mode mode) : path_(path) {
+Db::Db(const std::string& path, Mode mode) : path_(path), writable_(mode != Mode::ReadOnly) {
   const int flags = mode == Mode::ReadOnly ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   if (sqlite3_open_v2(path.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {
     std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
@@ -83,9 +83,15 @@ Db::Db(const std::string& path, Mode mode) : path_(path) {
   sqlite3_extended_result_codes(db_, 1);
   sqlite3_busy_timeout(db_, 30000);
 }
-Db::Db(Db&& o) noexcept : db_(std::exchange(o.db_, nullptr)), path_(std::move(o.path_)) {}
+Db::Db(Db&& o) noexcept : db_(std::exchange(o.db_, nullptr)), path_(std::move(o.path_)), writable_(o.writable_) {}
 Db::~Db() {
-  if (db_) sqlite3_close_v2(db_);
+  if (!db_) return;
+  // The last connection to close checkpoints the WAL under an exclusive lock, and a
+  // reader without a busy timeout (the sqlite3 shell) then sees "database is locked".
+  // A passive checkpoint first (it never blocks readers) leaves that final one almost
+  // nothing to do, so the window is short.
+  if (writable_) sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+  sqlite3_close_v2(db_);
 }
 
 void Db::exec(const std::string& sql) {

@@ -69,6 +69,7 @@ class Db {
  private:
   sqlite3* db_ = nullptr;
   std::string path_;
+  bool writable_ = false;
 };
 
 }  // namespace hexclimb::runner
