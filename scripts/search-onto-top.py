@@ -4,7 +4,8 @@
 over the stages onto_top.1..7 and hold, clearance below 12 mm, reach margin below
 1 cm, |alpha| within 2 deg of ALPHA_LIMIT, programmed joint jumps above 15 deg per
 sample (IK branch flips), and a support-polygon margin of the final stance below
-MARGIN.  Random start (NINIT candidates) then a (1+4) local search; 2 processes.
+MARGIN.  Random start (NINIT candidates) then a (1+4) local search, or with DE=1
+differential evolution (population NP, ITERATIONS generations); 2 processes.
 
   scripts/search-onto-top.py ALPHA_LIMIT_DEG SEED ITERATIONS [START.json]
 environment: HEXCLIMB (default build/hexclimb), MARGIN (m, 0.08), NINIT (400),
@@ -98,6 +99,35 @@ def mutate(x,rng,scale):
         lo,hi=P[k]; y[k]=min(hi,max(lo,y[k]+rng.gauss(0,scale*(hi-lo))))
     return y
 rng=random.Random(SEED)
+if os.environ.get('DE'):
+    # Differential evolution (rand/1/bin, F in [0.4, 0.9], CR 0.3), population NP; the
+    # best so far is written every 10 generations.
+    from concurrent.futures import ThreadPoolExecutor
+    pool=ThreadPoolExecutor(2); keys=list(P); NP=int(os.environ.get('NP','40'))
+    popl=[rnd(rng) for _ in range(NP)]
+    if len(sys.argv)>4: popl[0]=json.load(open(sys.argv[4]))
+    fit=[r[0] for r in pool.map(evaluate,popl)]
+    out='best_%s_%d.json'%(ALPHA_LIM,SEED)
+    for g in range(ITERS):
+        trials=[]
+        for i in range(NP):
+            a,b,c=rng.sample([j for j in range(NP) if j!=i],3)
+            F=rng.uniform(0.4,0.9); jr=rng.randrange(len(keys)); t=dict(popl[i])
+            for j,k in enumerate(keys):
+                if rng.random()<0.3 or j==jr:
+                    lo,hi=P[k]; v=popl[a][k]+F*(popl[b][k]-popl[c][k])
+                    t[k]=v if lo<=v<=hi else rng.uniform(lo,hi)
+            trials.append(t)
+        for i,(p,w) in enumerate(pool.map(evaluate,trials)):
+            if p<=fit[i]: popl[i],fit[i]=trials[i],p
+        bi=min(range(NP),key=lambda i:fit[i])
+        if g%10==0:
+            print(g,round(fit[bi],4),evaluate(popl[bi])[1],flush=True)
+            json.dump(popl[bi],open(out,'w'),indent=1)
+        if fit[bi]==0: break
+    json.dump(popl[bi],open(out,'w'),indent=1)
+    print('final',fit[bi],evaluate(popl[bi])[1]); print(json.dumps(sets(popl[bi]),indent=1))
+    sys.exit(0)
 start=json.load(open(sys.argv[4])) if len(sys.argv)>4 else None
 pool=ThreadPoolExecutor(2)
 best=None
