@@ -4,7 +4,7 @@
 over the stages onto_top.1..7 and hold, clearance below 12 mm, reach margin below
 1 cm, |alpha| within 2 deg of ALPHA_LIMIT, programmed joint jumps above 15 deg per
 sample (IK branch flips), and a support-polygon margin of the final stance below
-MARGIN.  Random start (NINIT candidates) then a (1+4) local search, or with DE=1
+MARGIN (thigh-body pairs: clearance >= 0).  Random start (NINIT candidates) then a (1+4) local search, or with DE=1
 differential evolution (population NP, ITERATIONS generations); 2 processes.
 
   scripts/search-onto-top.py ALPHA_LIMIT_DEG SEED ITERATIONS [START.json]
@@ -82,7 +82,10 @@ def evaluate(x):
         if not (st in ONLY if ONLY else (st.startswith('onto_top') or st=='hold')): continue
         unr,past=int(m.group(3)),int(m.group(4)); reach=float(m.group(5)); alpha=float(m.group(6)); jump=float(m.group(7))
         clr=float(m.group(8)) if m.group(8)!='nan' else 1
-        p=10*max(0,0.012-clr)+0.05*unr+2*max(0,0.01-reach)+0.02*max(0,alpha-(ALPHA_LIM-2))+0.005*max(0,jump-15)
+        # A thigh hanging straight down from its hip touches the body box exactly at the end
+        # of the hip housing (clearance 0 by construction): thigh-body pairs need no margin.
+        need=0.0 if re.search(r'thigh - body', line) else 0.012
+        p=10*max(0,need-clr)+0.05*unr+2*max(0,0.01-reach)+0.02*max(0,alpha-(ALPHA_LIM-2))+0.005*max(0,jump-15)
         if p>0: worst.append((st,round(p,3)))
         pen+=p
     sp=stance_pen(s)
