@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string_view>
 
 namespace hexclimb {
 
@@ -52,6 +51,17 @@ double body_box_distance(const RobotModel& m, const BaseState& body, const Eigen
   const Eigen::Vector3d q = p.cwiseAbs() - h;
   return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
 }
+
+// Smallest box distance along a segment (convex along it: 17 samples), or a value above
+// `skip_above` as soon as the 1-Lipschitz bound from the midpoint shows it stays there.
+double segment_box_distance(const RobotModel& m, const BaseState& body, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b, double skip_above) {
+  const double bound = body_box_distance(m, body, (a + b) / 2) - (b - a).norm() / 2;
+  if (bound > skip_above) return bound;
+  double best = 1e9;
+  for (int s = 0; s <= 16; ++s) best = std::min(best, body_box_distance(m, body, a + (b - a) * (s / 16.0)));
+  return best;
+}
 }  // namespace
 
 namespace {
@@ -91,31 +101,23 @@ void scan_pairs(const RobotModel& m, const BaseState& body, const std::array<Leg
           if (d < cutoff && visit(CollisionHit{0, "body", o.name, d})) return;
         }
     for (const auto& [a, b] : feature_edges(o)) {
-      // Minimise the (convex) box distance along the obstacle edge; skip edges
-      // certainly clear of the box (1-Lipschitz bound from the midpoint).
-      if (body_box_distance(m, body, (a + b) / 2) - (b - a).norm() / 2 - m.p.body_margin > cutoff) continue;
-      double best = 1e9;
-      for (int s = 0; s <= 16; ++s) best = std::min(best, body_box_distance(m, body, a + (b - a) * (s / 16.0)));
-      const double d = best - m.p.body_margin;
+      const double d = segment_box_distance(m, body, a, b, cutoff + m.p.body_margin) - m.p.body_margin;
       if (d < cutoff && visit(CollisionHit{0, "body", o.name, d})) return;
     }
   }
   // Links against the body box (a leg cannot pass through the body).  A thigh starts at
   // its attachment on the body's side face, so its first hip_radius + thigh_radius
   // (the hip housing) is not checked against the body.
-  for (const Capsule& c : caps) {
+  for (std::size_t i = 0; i < caps.size(); ++i) {
+    const Capsule& c = caps[i];
     Eigen::Vector3d a = c.a;
-    if (std::string_view(c.link) == "thigh") {
+    if (i % 2 == 0) {  // a thigh
       const Eigen::Vector3d d = c.b - c.a;
       const double len = d.norm(), skip = m.p.hip_radius + m.p.thigh_radius;
       if (len <= skip) continue;
       a = c.a + d * (skip / len);
     }
-    const double half = (c.b - a).norm() / 2;
-    if (body_box_distance(m, body, (a + c.b) / 2) - half - c.radius > cutoff) continue;
-    double best = 1e9;
-    for (int k = 0; k <= 16; ++k) best = std::min(best, body_box_distance(m, body, a + (c.b - a) * (k / 16.0)));
-    const double d = best - c.radius;
+    const double d = segment_box_distance(m, body, a, c.b, cutoff + c.radius) - c.radius;
     if (d < cutoff && visit(CollisionHit{c.leg, c.link, "body", d})) return;
   }
   // Leg against leg (links of different legs).

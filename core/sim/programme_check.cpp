@@ -7,10 +7,22 @@
 
 namespace hexclimb {
 
+namespace {
+std::string pair_name(const CollisionHit& hit) {
+  return (hit.leg ? "leg " + std::to_string(hit.leg) + " " : std::string()) + hit.link + " - " + hit.other;
+}
+}  // namespace
+
 std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::ostream* trace) {
   const Programme& prog = m.programme;
   std::vector<StageCheck> out;
-  for (const Stage& s : prog.stages) out.push_back(StageCheck{s.name, s.t0, s.t1});
+  for (const Stage& s : prog.stages) {
+    StageCheck c;
+    c.name = s.name;
+    c.t0 = s.t0;
+    c.t1 = s.t1;
+    out.push_back(std::move(c));
+  }
   std::array<double, kLegs> alpha_hint{};
   std::array<Eigen::Vector3d, kLegs> q_prev;
   bool have_prev = false;
@@ -53,9 +65,9 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
         c.max_joint_jump_deg = std::max(c.max_joint_jump_deg, (ik.q - q_prev[leg]).cwiseAbs().maxCoeff() * 180 / M_PI);
       q_prev[leg] = ik.q;
       unreachable |= ik.status == IkStatus::Unreachable;
-      c.min_reach_margin_m = std::min(c.min_reach_margin_m, g.l1 + g.l2 - ik.reach_m);
-      q_deg[leg] = ik.q * (180 / M_PI);
       margin[leg] = g.l1 + g.l2 - ik.reach_m;
+      c.min_reach_margin_m = std::min(c.min_reach_margin_m, margin[leg]);
+      q_deg[leg] = ik.q * (180 / M_PI);
       c.max_abs_alpha_rad = std::max(c.max_abs_alpha_rad, std::fabs(ik.q[0]));
       for (int k = 0; k < 3; ++k) {
         const int j = 3 * leg + k;
@@ -72,20 +84,19 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
     have_prev = true;
     c.unreachable += unreachable;
     c.joint_limit += past;
-    auto pair_name = [](const CollisionHit& hit) {
-      return (hit.leg ? "leg " + std::to_string(hit.leg) + " " : std::string()) + hit.link + " - " + hit.other;
-    };
-    if (auto hit = closest_approach(m.robot, body, legs, m.obstacles, c.min_clearance_m)) {
+    // One scan per sample: below the stage's best so far, or (tracing) below 1 m.
+    const auto hit = closest_approach(m.robot, body, legs, m.obstacles, trace ? 1.0 : c.min_clearance_m);
+    const std::string pair = hit ? pair_name(*hit) : "";
+    if (hit && hit->distance_m < c.min_clearance_m) {
       c.min_clearance_m = hit->distance_m;
       c.closest_t = t;
-      c.closest = pair_name(*hit);
+      c.closest = pair;
     }
     if (trace) {
       *trace << t << "," << st.name;
       for (int leg = 0; leg < kLegs; ++leg)
         *trace << "," << q_deg[leg][0] << "," << q_deg[leg][1] << "," << q_deg[leg][2] << "," << margin[leg];
-      const auto hit = closest_approach(m.robot, body, legs, m.obstacles, 1.0);
-      *trace << "," << (hit ? pair_name(*hit) : "") << "," << (hit ? hit->distance_m : 1.0) << "\n";
+      *trace << "," << pair << "," << (hit ? hit->distance_m : 1.0) << "\n";
     }
   }
   return out;

@@ -492,9 +492,8 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
 
   const double stand_n = m->outcome.stand_force_n;
   const double goal_z = zc;
-  const bool top = onto_top;
   const double top_z = pp.height;
-  m->goal = [stand_n, goal_z, top, top_z](const GoalView& g) -> std::string {
+  m->goal = [stand_n, goal_z, top = onto_top, top_z](const GoalView& g) -> std::string {
     if (std::fabs(g.body.world_p.z() - goal_z) > 0.05) return "body not at its final height";
     for (int leg = 0; leg < kLegs; ++leg) {
       const FootContact& c = g.feet[leg];
