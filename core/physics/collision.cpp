@@ -69,9 +69,18 @@ namespace {
 /// is below `cutoff` (read at each pair, so a visitor may lower it); the
 /// visitor returns true to stop.  One enumeration serves the failure check
 /// and the kinematic clearance report.
+/// Which pairs to visit: all (leg = 0), or only those of one leg (1..6), with or without
+/// its pairs against the other legs.
+struct PairFilter {
+  int leg = 0;
+  bool other_legs = true;
+  bool keep(int a) const { return leg == 0 || a == leg; }
+  bool keep(int a, int b) const { return other_legs && (leg == 0 || a == leg || b == leg); }
+};
+
 template <class Visit>
 void scan_pairs(const RobotModel& m, const BaseState& body, const std::array<LegPoints, kLegs>& legs,
-                const std::vector<Obstacle>& obstacles, const double& cutoff, Visit&& visit) {
+                const std::vector<Obstacle>& obstacles, const double& cutoff, Visit&& visit, PairFilter only = {}) {
   std::array<Capsule, 2 * kLegs> caps;
   for (int leg = 0; leg < kLegs; ++leg) {
     const LegPoints& lp = legs[leg];
@@ -84,6 +93,7 @@ void scan_pairs(const RobotModel& m, const BaseState& body, const std::array<Leg
   // Links against obstacles.
   for (const Obstacle& o : obstacles)
     for (const Capsule& c : caps) {
+      if (!only.keep(c.leg)) continue;
       const double d = segment_distance(o, c.a, c.b, cutoff + c.radius) - c.radius;
       if (d < cutoff && visit(CollisionHit{c.leg, c.link, o.name, d})) return;
     }
@@ -94,6 +104,7 @@ void scan_pairs(const RobotModel& m, const BaseState& body, const std::array<Leg
   for (int k = 0; k < 8; ++k)
     corner[k] = body.world_p + R * Eigen::Vector3d((k & 1 ? 1 : -1) * h.x(), (k & 2 ? 1 : -1) * h.y(), (k & 4 ? 1 : -1) * h.z());
   for (const Obstacle& o : obstacles) {
+    if (only.leg != 0) break;
     for (int k = 0; k < 8; ++k)
       for (int bit : {1, 2, 4})
         if (!(k & bit)) {
@@ -110,6 +121,7 @@ void scan_pairs(const RobotModel& m, const BaseState& body, const std::array<Leg
   // (the hip housing) is not checked against the body.
   for (std::size_t i = 0; i < caps.size(); ++i) {
     const Capsule& c = caps[i];
+    if (!only.keep(c.leg)) continue;
     Eigen::Vector3d a = c.a;
     if (i % 2 == 0) {  // a thigh
       const Eigen::Vector3d d = c.b - c.a;
@@ -123,7 +135,7 @@ void scan_pairs(const RobotModel& m, const BaseState& body, const std::array<Leg
   // Leg against leg (links of different legs).
   for (int i = 0; i < 2 * kLegs; ++i)
     for (int j = i + 1; j < 2 * kLegs; ++j) {
-      if (caps[i].leg == caps[j].leg) continue;
+      if (caps[i].leg == caps[j].leg || !only.keep(caps[i].leg, caps[j].leg)) continue;
       const double d = segment_segment_distance(caps[i].a, caps[i].b, caps[j].a, caps[j].b) - caps[i].radius - caps[j].radius;
       if (d < cutoff && visit(CollisionHit{caps[i].leg, caps[i].link, "leg " + std::to_string(caps[j].leg) + " " + caps[j].link, d}))
         return;
@@ -153,6 +165,23 @@ std::optional<CollisionHit> closest_approach(const RobotModel& m, const BaseStat
     cutoff = h.distance_m;
     return false;
   });
+  return best;
+}
+
+std::optional<CollisionHit> leg_closest_approach(const RobotModel& m, const BaseState& body,
+                                                 const std::array<LegPoints, kLegs>& legs,
+                                                 const std::vector<Obstacle>& obstacles, int leg, bool with_other_legs,
+                                                 double below_m) {
+  std::optional<CollisionHit> best;
+  double cutoff = below_m;
+  scan_pairs(
+      m, body, legs, obstacles, cutoff,
+      [&](const CollisionHit& h) {
+        best = h;
+        cutoff = h.distance_m;
+        return false;
+      },
+      PairFilter{leg, with_other_legs});
   return best;
 }
 

@@ -38,4 +38,11 @@ std::optional<CollisionHit> closest_approach(const RobotModel& m, const BaseStat
                                              const std::array<LegPoints, kLegs>& legs,
                                              const std::vector<Obstacle>& obstacles, double below_m);
 
+/// As closest_approach, restricted to the pairs of one leg (1..6): its links against the
+/// obstacles and the body, and — with `with_other_legs` — against the other legs' links.
+std::optional<CollisionHit> leg_closest_approach(const RobotModel& m, const BaseState& body,
+                                                 const std::array<LegPoints, kLegs>& legs,
+                                                 const std::vector<Obstacle>& obstacles, int leg, bool with_other_legs,
+                                                 double below_m);
+
 }  // namespace hexclimb

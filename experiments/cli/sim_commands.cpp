@@ -4,15 +4,18 @@
 #include <sstream>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/manoeuvres/pole_top_stance.hpp"
 #include "experiments/run.hpp"
+#include "experiments/scenario.hpp"
 
 namespace hexclimb::cli {
 namespace {
-std::string fixed2(double x) {
+std::string fixed(double x, int digits) {
   std::ostringstream o;
-  o << std::fixed << std::setprecision(2) << x;
+  o << std::fixed << std::setprecision(digits) << x;
   return o.str();
 }
+std::string fixed2(double x) { return fixed(x, 2); }
 }  // namespace
 
 void register_sim_commands(CLI::App& app, int& exit_code) {
@@ -94,6 +97,62 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
     if (stops) std::cout << "some programmed joint angles pass the joint stops (past_stop above)\n";
     if (jumps) std::cout << "some programmed joint angles jump by more than " << kJumpDeg
                          << " deg between samples (an IK branch flip: the leg would whip round)\n";
+    exit_code = 0;
+  });
+
+  struct StanceOpts {
+    std::string scenario;
+    std::vector<std::string> sets;
+    std::vector<double> radii;
+    TopStanceQuery q;
+    bool ignore_stops = false;
+  };
+  auto sopts = std::make_shared<StanceOpts>();
+  auto* stance = app.add_subcommand(
+      "top-stance",
+      "can the scenario's robot stand on a pole's top disc at all? scans the final symmetric stance (body horizontal, six "
+      "feet on the disc, knee-up legs) for the largest link clearance (no dynamics)");
+  stance->add_option("scenario", sopts->scenario, "scenario TOML file (its robot; its pole's radius unless --radius)")->required();
+  stance->add_option("--set", sopts->sets, "override a parameter: key=value (repeatable)");
+  stance->add_option("--radius", sopts->radii, "disc radii to scan [m] (repeatable; default: the scenario's pole.radius)");
+  stance->add_option("--edge-margin", sopts->q.edge_margin_m, "foot centres this far inside the rim [m] (0: one foot radius)");
+  stance->add_option("--body-x-range", sopts->q.body_x_range, "body centre scanned over +-this ahead of the axis [m]");
+  stance->add_option("--step", sopts->q.step_m, "grid step of body position and foothold radius [m]");
+  stance->add_option("--polar-step", sopts->q.polar_step_deg, "grid step of foothold polar angle [deg]");
+  stance->add_flag("--ignore-stops", sopts->ignore_stops, "allow joint angles past the stops");
+  stance->callback([sopts, &exit_code] {
+    const LoadedScenario sc = load_scenario(sopts->scenario, sopts->sets);
+    std::vector<double> radii = sopts->radii;
+    if (radii.empty())
+      for (const Obstacle& o : sc.model.obstacles)
+        if (o.kind == ShapeKind::Cylinder) radii.push_back(o.size.x());
+    if (radii.empty()) throw InputError(sopts->scenario + ": no pole in this scenario; give --radius");
+    if (!(sopts->q.step_m > 0) || !(sopts->q.polar_step_deg > 0))
+      throw InputError("--step and --polar-step must be positive");
+    TopStanceQuery q = sopts->q;
+    q.within_stops = !sopts->ignore_stops;
+    for (double radius : radii) {
+      q.radius = radius;
+      const TopStance s = best_top_stance(sc.model.robot, q);
+      std::cout << "disc radius " << fixed(radius, 3) << " m: ";
+      if (!s.found) {
+        std::cout << "no stance with every foot reachable" << (q.within_stops ? " inside the joint stops" : "") << "\n";
+        continue;
+      }
+      std::cout << (s.clearance_m >= 0 ? "a collision-free stance exists"
+                    : s.bound_m < 0    ? "no collision-free stance exists"
+                                       : "no collision-free stance found (the single-leg bound leaves room)")
+                << " (best single-leg bound "
+                << fixed(s.bound_m * 1000, 1) << " mm, " << s.bound_pair << ")\n"
+                << "  body centre " << fixed(s.body_z, 3) << " m above the top, " << fixed(s.body_x, 3)
+                << " m ahead of the axis\n";
+      const char* names[3] = {"rear", "middle", "front"};
+      for (int k = 0; k < 3; ++k)
+        std::cout << "  " << std::left << std::setw(7) << names[k] << std::right << "feet (" << fixed(s.foot[k].x(), 3) << ", +-"
+                  << fixed(std::fabs(s.foot[k].y()), 3) << ") m, alpha " << fixed(s.alpha_deg[k], 1) << " deg\n";
+      std::cout << "  whole stance: clearance " << fixed(s.clearance_m * 1000, 1) << " mm (" << s.closest
+                << "), support margin " << fixed(s.support_margin_m * 1000, 0) << " mm\n";
+    }
     exit_code = 0;
   });
 
