@@ -27,7 +27,7 @@ ONLY=os.environ.get('ONLY','').split(',') if os.environ.get('ONLY') else None
 FIX=json.load(open(os.environ['FIX'])) if os.environ.get('FIX') else {}
 VARY=os.environ.get('VARY','').split(',') if os.environ.get('VARY') else None
 # name: (lo, hi)
-P={'top_rise':(-0.15,0.3),'top_front_polar_deg':(-40,50),'rim_margin_m':(0.03,0.12),
+P={'top_rise':(-0.3,0.3),'top_front_polar_deg':(-40,50),'rim_margin_m':(0.03,0.12),
    'top_middle_z':(-0.35,-0.02),'top_middle_polar_deg':(-50,50),'top_rear_z':(-0.45,-0.02),'top_rear_polar_deg':(-20,60),
    'top_turn_x':(-0.25,0.1),'top_turn_deg':(40,90),'top_body5_deg':(40,90),'top_turn_z':(0.08,0.4),'top_turn_split':(0,0.8),
    'fr_r':(0.1,0.215),'fr_t':(0,90),'m5_r':(0.05,0.215),'m5_t':(20,160),'re_r':(0.1,0.215),'re_t':(90,180),
