@@ -11,7 +11,7 @@ RobotModel::RobotModel(const RobotParams& params) : p(params) {
     const int number = leg + 1;
     side[leg] = (number % 2 == 0) ? +1 : -1;
     const int row = leg / 2;  // 0 rear, 1 middle, 2 front
-    body_p_attach[leg] = Eigen::Vector3d((row - 1) * p.a / 2, side[leg] * p.b / 2, 0.0);
+    body_p_attach[leg] = Eigen::Vector3d((row - 1) * p.a / 2, side[leg] * (p.b / 2 + p.hip_offset), 0.0);
     joint_min[3 * leg + 0] = p.alpha_min;
     joint_max[3 * leg + 0] = p.alpha_max;
     joint_min[3 * leg + 1] = p.beta_min;

@@ -30,6 +30,7 @@ struct RobotParams {
   double thigh_mass = 0.9;   ///< [kg]
   double shank_mass = 0.6;   ///< [kg]
   double hip_radius = 0.03;  ///< hip housing radius (inertia only) [m]
+  double hip_offset = 0.0;   ///< attachments (α axes) this far outboard of the side faces; SPEC §1: 0 [m]
   double thigh_radius = 0.025; ///< thigh collision capsule radius [m]
   double shank_radius = 0.018; ///< shank collision capsule radius [m]
   double body_margin = 0.005;  ///< collision margin around the body box [m]
@@ -52,6 +53,8 @@ struct RobotParams {
     v("robot.thigh_mass", thigh_mass, "kg", 1e-3, 1e3, "mass of each thigh");
     v("robot.shank_mass", shank_mass, "kg", 1e-3, 1e3, "mass of each shank");
     v("robot.hip_radius", hip_radius, "m", 1e-4, 1, "hip housing radius (inertia)");
+    v("robot.hip_offset", hip_offset, "m", 0, 0.5,
+      "attachments (alpha axes) this far outboard of the body's side faces (SPEC §1: 0, on the faces)");
     v("robot.thigh_radius", thigh_radius, "m", 1e-4, 1, "thigh collision radius");
     v("robot.shank_radius", shank_radius, "m", 1e-4, 1, "shank collision radius");
     v("robot.body_margin", body_margin, "m", 1e-4, 1, "collision margin around the body box");

@@ -53,5 +53,12 @@ TEST(TopStance, ASmallerHipHousingLeavesNoStanceOnTheDefaultDisc) {
   EXPECT_LT(s.clearance_m, 0.0);
 }
 
+TEST(TopStance, HipsOutboardOfTheSideFacesLeaveCentimetresOnTheDefaultDisc) {
+  // robot.hip_offset moves the attachments outboard (SPEC §1 has them on the side faces).
+  const TopStance s = best_top_stance(shipped_robot({"robot.hip_offset=0.03"}), on_axis(0.24));
+  ASSERT_TRUE(s.found);
+  EXPECT_GT(s.clearance_m, 0.015) << s.closest;
+}
+
 }  // namespace
 }  // namespace hexclimb
