@@ -266,7 +266,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     body.p = Eigen::Vector3d(0, 0, pp.h0);
     for (int leg = 0; leg < kLegs; ++leg) {
       const double off = leg >= 4 ? -pp.x_star_transition : leg <= 1 ? pp.x_star_transition : pp.ground_middle_ahead;
-      start[leg] = Eigen::Vector3d(r.body_p_attach[leg].x() + off, r.side[leg] * (r.p.b / 2 + pp.foot_span), r.p.foot_radius);
+      start[leg] = Eigen::Vector3d(r.body_p_attach[leg].x() + off, r.body_p_attach[leg].y() + r.side[leg] * pp.foot_span, r.p.foot_radius);
       press[leg].setZero();
     }
   } else {
