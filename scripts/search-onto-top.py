@@ -11,7 +11,8 @@ differential evolution (population NP, ITERATIONS generations); 2 processes.
 environment: HEXCLIMB (default build/hexclimb), MARGIN (m, 0.08), NINIT (400),
   ONLY=stage,stage (penalise only those), VARY=key,key (mutate only those),
   FIX=file.json (start values), OUT=front,rear (keep those feet outside the hip
-  lines, y > 0.165 m), TIE=1 (middle footholds at the final body x: a planar
+  lines, y > 0.165 m), LEVER (m: standing pairs on the side at least this far apart
+  while a pair swings in stages 3 and 4), TIE=1 (middle footholds at the final body x: a planar
   lateral crossing), EXTRA="key=value ..." (more --set, e.g. robot.thigh_radius=0.015)
 Writes the best candidate to best_<alpha>_<seed>.json and prints its --set values.
 """
@@ -29,10 +30,10 @@ VARY=os.environ.get('VARY','').split(',') if os.environ.get('VARY') else None
 # name: (lo, hi)
 P={'top_rise':(-0.3,0.3),'top_front_polar_deg':(-40,50),'rim_margin_m':(0.03,0.12),
    'top_middle_z':(-0.35,-0.02),'top_middle_polar_deg':(-50,50),'top_rear_z':(-0.45,-0.02),'top_rear_polar_deg':(-20,60),
-   'top_turn_x':(-0.25,0.1),'top_turn_deg':(40,90),'top_body5_deg':(40,90),'top_turn_z':(0.08,0.4),'top_turn_split':(0,0.8),
+   'top_turn_x':(-0.25,0.1),'top_turn_deg':(10,90),'top_body5_deg':(10,90),'top_turn_z':(0.08,0.4),'top_turn_split':(0,0.8),
    'fr_r':(0.1,0.215),'fr_t':(0,90),'m5_r':(0.05,0.215),'m5_t':(20,160),'re_r':(0.1,0.215),'re_t':(90,180),
    'mf_r':(0.05,0.215),'mf_t':(45,135),'top_body_x':(-0.05,0.05),'top_body5_x':(-0.2,0.1),'top_body5_z':(0.08,0.45),'top_body_z':(0.15,0.45),'top_step_height':(0.03,0.15),
-   'x_star_top':(0.03,0.1)}
+   'x_star_top':(0.03,0.045)}
 def sets(x):
     s={k:v for k,v in x.items() if not k[:3] in ('fr_','m5_','re_','mf_')}
     for pre,name in (('fr','front'),('m5','middle5'),('re','rear'),('mf','middle')):
@@ -65,9 +66,14 @@ def stance_pen(s):
         x,y=s['top_%s_x'%n],s['top_%s_y'%n]; pts+=[(x,y),(x,-y)]
     return 5*max(0,MARGIN-hull_margin(pts,(s['top_body_x'],0.0)))
 OUT=os.environ.get('OUT','').split(',') if os.environ.get('OUT') else []
+LEVER=float(os.environ.get('LEVER','0'))
 def evaluate(x):
     s=sets(x)
     outpen=sum(10*max(0,0.165-s['top_%s_y'%n]) for n in OUT)
+    # LEVER (m): the standing pairs on the side must stay this far apart while a pair swings
+    # (front-middle in stage 3, middle-rear in stage 4): the couple m*g*d comes out of that lever.
+    if LEVER>0:
+        outpen+=10*max(0,LEVER-(-s['rim_margin_m']-s['top_middle_z']))+10*max(0,LEVER-(s['top_middle_z']-s['top_rear_z']))
     args=[HEX,'check',SC,'--set','pole.until="top"','--set','pole.start="pole"','--set','pole.start_height=0.77']
     for k,v in s.items(): args+=['--set','pole.%s=%.5f'%(k,v)]
     for e in os.environ.get('EXTRA','').split():

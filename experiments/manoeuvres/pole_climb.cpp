@@ -52,6 +52,7 @@ struct PoleParams {
   bool transition_front_replace = true;  ///< re-place the front feet onto the generatrices before the rear pair leaves the ground
   std::string until = "cycles"; ///< "cycles": pole.cycles; "rim": climb until the front edge nears the rim; "top": then onto the top
   double x_star_top = 0.06;   ///< x* of the onto-top footholds (SPEC §6.2) [m]
+  bool top_rearrange = true;  ///< re-arrange into the paper's onto-top start stance (x*_top) before onto_top.1
   // Onto the top: heights relative to the top h, horizontal positions relative to the
   // pole axis, X along the robot's heading (−η), Y = ξ (configs/scenarios/pole_climb.toml).
   double top_stage_time = 0;         ///< t* of the onto-top stages (0: pole.stage_time) [s]
@@ -123,6 +124,9 @@ struct PoleParams {
       "ends within 2 x* + x*_top of the rim), 'top' (then the seven stages onto the top disc)",
       {"cycles", "rim", "top"});
     v("pole.x_star_top", x_star_top, "m", 0.005, 0.5, "x* of the onto-top footholds");
+    v("pole.top_rearrange", top_rearrange,
+      "before onto_top.1, re-arrange the feet into the paper's onto-top start stance (front feet x*_top below the front "
+      "attachments, middle level, rear x*_top above the rear ones); false: start onto_top.1 from the climbing stance");
     v("pole.top_stage_time", top_stage_time, "s", 0, 100, "t* of the onto-top stages (0: pole.stage_time)");
     v("pole.top_rise", top_rise, "m", -1, 1, "onto top: body centre height at the end of stage 3, relative to the top");
     v("pole.top_front_polar_deg", top_front_polar_deg, "deg", -60, 60, "onto top, stage 1: front footholds round towards the robot");
@@ -410,7 +414,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     }
     const std::array<double, kLegs> z0 = {zt - a / 2 + xtop, zt - a / 2 + xtop, zt, zt, zt + a / 2 - xtop, zt + a / 2 - xtop};
     for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}})
-      if (std::fabs(b.chord_end(pair[0]).z() - z0[pair[0]]) > 1e-3)
+      if (pp.top_rearrange && std::fabs(b.chord_end(pair[0]).z() - z0[pair[0]]) > 1e-3)
         b.stage("climb", dur, b.body(), {onto_pole(pair[0], z0[pair[0]], b.body()), onto_pole(pair[1], z0[pair[1]], b.body())});
     // Stages 1–3 (SPEC §6.2; footholds: configs/scenarios/pole_climb.toml): the feet are
     // re-placed up the side while the body centre rises to h + pole.top_rise.
