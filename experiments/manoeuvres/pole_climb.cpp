@@ -72,6 +72,7 @@ struct PoleParams {
   double top_rear_x = -0.147, top_rear_y = 0.15;       ///< stage 6 rear footholds [m]
   double top_middle_x = 0.0, top_middle_y = 0.21;      ///< stage 7 (final) middle footholds [m]
   double top_body5_x = 0.0, top_body5_z = 0.0;  ///< body centre at the end of stage 5 (z = 0: stays where stage 4 ended) [m]
+  double top_body6_x = 0.0, top_body6_z = 0.0, top_body6_deg = 90;  ///< body pose before the rear pair leaves the side (z = 0: no such move) [m, m, deg]
   double top_body_x = 0.0;           ///< final body centre X [m]
   double top_body_z = 0.2625;        ///< final body centre height [m] (paper 1.25 h0)
   double top_step_height = 0.05;     ///< apex of the onto-top steps [m]
@@ -150,6 +151,10 @@ struct PoleParams {
     v("pole.top_middle_y", top_middle_y, "m", 0, 1, "onto top, stage 7: final middle footholds' lateral distance");
     v("pole.top_body5_x", top_body5_x, "m", -1, 1, "onto top: body centre ahead of the axis at the end of stage 5");
     v("pole.top_body5_z", top_body5_z, "m", 0, 2, "onto top: body centre height at the end of stage 5 (0: as at the end of stage 4)");
+    v("pole.top_body6_x", top_body6_x, "m", -1, 1,
+      "onto top: with top_body6_z > 0, before the rear pair leaves the side the body moves (six feet standing) to this centre X");
+    v("pole.top_body6_z", top_body6_z, "m", 0, 2, "onto top: ... and this height above the top (0: no such move)");
+    v("pole.top_body6_deg", top_body6_deg, "deg", 10, 90, "onto top: ... turned by this tau (90: horizontal)");
     v("pole.top_body_x", top_body_x, "m", -1, 1, "onto top: final body centre ahead of the axis");
     v("pole.top_body_z", top_body_z, "m", 0, 2, "onto top: final body centre height above the top");
     v("pole.top_step_height", top_step_height, "m", 0, 0.5, "onto top: apex of the steps");
@@ -481,6 +486,13 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     }
     b.stage("onto_top.5", tt, mid5, {on_top(2, pp.top_middle5_x, pp.top_middle5_y), on_top(3, pp.top_middle5_x, pp.top_middle5_y)});
     level = mid5;
+    if (pp.top_body6_z > 0) {
+      // Six feet standing (front and middle on the top, rear on the side): the body moves over
+      // the top before the rear pair lets go, so that the feet on the top carry it alone.
+      level.p = Eigen::Vector3d(f.D + pp.top_body6_x, 0, h + pp.top_body6_z);
+      level.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - pp.top_body6_deg * M_PI / 180), Eigen::Vector3d::UnitY()));
+      b.stage("onto_top.6", tt, level, {});
+    }
     BodyPose high = level;  // final: horizontal
     high.p = Eigen::Vector3d(f.D + pp.top_body_x, 0, h + pp.top_body_z);
     high.q = Eigen::Quaterniond::Identity();
