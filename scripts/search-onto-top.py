@@ -72,8 +72,11 @@ def evaluate(x):
     outpen=sum(10*max(0,0.165-s['top_%s_y'%n]) for n in OUT)
     # LEVER (m): the standing pairs on the side must stay this far apart while a pair swings
     # (front-middle in stage 3, middle-rear in stage 4): the couple m*g*d comes out of that lever.
+    # (with pole.top_rear_first=true in EXTRA the middle pair moves in stage 3, front and rear standing)
     if LEVER>0:
-        outpen+=10*max(0,LEVER-(-s['rim_margin_m']-s['top_middle_z']))+10*max(0,LEVER-(s['top_middle_z']-s['top_rear_z']))
+        if 'pole.top_rear_first=true' not in os.environ.get('EXTRA',''):
+            outpen+=10*max(0,LEVER-(-s['rim_margin_m']-s['top_middle_z']))
+        outpen+=10*max(0,LEVER-(s['top_middle_z']-s['top_rear_z']))
     args=[HEX,'check',SC,'--set','pole.until="top"','--set','pole.start="pole"','--set','pole.start_height=0.77']
     for k,v in s.items(): args+=['--set','pole.%s=%.5f'%(k,v)]
     for e in os.environ.get('EXTRA','').split():

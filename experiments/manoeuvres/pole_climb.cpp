@@ -53,6 +53,7 @@ struct PoleParams {
   std::string until = "cycles"; ///< "cycles": pole.cycles; "rim": climb until the front edge nears the rim; "top": then onto the top
   double x_star_top = 0.06;   ///< x* of the onto-top footholds (SPEC §6.2) [m]
   bool top_rearrange = true;  ///< re-arrange into the paper's onto-top start stance (x*_top) before onto_top.1
+  bool top_rear_first = false; ///< onto_top.2 moves the rear pair, onto_top.3 the middle pair (paper: the reverse)
   // Onto the top: heights relative to the top h, horizontal positions relative to the
   // pole axis, X along the robot's heading (−η), Y = ξ (configs/scenarios/pole_climb.toml).
   double top_stage_time = 0;         ///< t* of the onto-top stages (0: pole.stage_time) [s]
@@ -128,6 +129,8 @@ struct PoleParams {
     v("pole.top_rearrange", top_rearrange,
       "before onto_top.1, re-arrange the feet into the paper's onto-top start stance (front feet x*_top below the front "
       "attachments, middle level, rear x*_top above the rear ones); false: start onto_top.1 from the climbing stance");
+    v("pole.top_rear_first", top_rear_first,
+      "onto top: stage 2 moves the rear pair up and stage 3 the middle pair (false: the paper's order, middle first)");
     v("pole.top_stage_time", top_stage_time, "s", 0, 100, "t* of the onto-top stages (0: pole.stage_time)");
     v("pole.top_rise", top_rise, "m", -1, 1, "onto top: body centre height at the end of stage 3, relative to the top");
     v("pole.top_front_polar_deg", top_front_polar_deg, "deg", -60, 60, "onto top, stage 1: front footholds round towards the robot");
@@ -436,11 +439,18 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     b.stage_path("onto_top.1", tt, rise, at(t0 + tt),
                  {side(4, -pp.rim_margin_m, pp.top_front_polar_deg, at(t0 + tt)),
                   side(5, -pp.rim_margin_m, pp.top_front_polar_deg, at(t0 + tt))});
-    b.stage_path("onto_top.2", tt, rise, at(t0 + 2 * tt),
-                 {side(2, pp.top_middle_z, pp.top_middle_polar_deg, at(t0 + 2 * tt)),
-                  side(3, pp.top_middle_z, pp.top_middle_polar_deg, at(t0 + 2 * tt))});
-    b.stage_path("onto_top.3", tt, rise, rim,
-                 {side(0, pp.top_rear_z, pp.top_rear_polar_deg, rim), side(1, pp.top_rear_z, pp.top_rear_polar_deg, rim)});
+    // Stages 2 and 3: the middle pair, then the rear pair (the paper's order); with
+    // pole.top_rear_first the rear pair first, so that the middle pair — the upper support
+    // while the front pair goes onto the top — can land high with the front and rear feet
+    // standing far apart.
+    auto pair_up = [&](const std::string& name, int first, double z, double polar_deg, const BodyPose& end) {
+      b.stage_path(name, tt, rise, end, {side(first, z, polar_deg, end), side(first + 1, z, polar_deg, end)});
+    };
+    const int second = pp.top_rear_first ? 0 : 2, third = pp.top_rear_first ? 2 : 0;
+    auto z_of = [&](int leg) { return leg == 0 ? pp.top_rear_z : pp.top_middle_z; };
+    auto polar_of = [&](int leg) { return leg == 0 ? pp.top_rear_polar_deg : pp.top_middle_polar_deg; };
+    pair_up("onto_top.2", second, z_of(second), polar_of(second), at(t0 + 2 * tt));
+    pair_up("onto_top.3", third, z_of(third), polar_of(third), rim);
     // Stage 4: the body turns horizontal over the top, rotated by τ = (π/2) λ (SPEC §6.2;
     // λ so that it ends at rest), its centre on the quarter ellipse
     // X = −d cos τ + X4 sin τ, Z = z3 + (Z4 − z3) sin τ (the paper's: X4 = 0, Z4 − z3 = 0.67 h0);
