@@ -65,10 +65,6 @@ double segment_box_distance(const RobotModel& m, const BaseState& body, const Ei
 }  // namespace
 
 namespace {
-/// Visits every link/obstacle, body/obstacle and leg/leg pair whose clearance
-/// is below `cutoff` (read at each pair, so a visitor may lower it); the
-/// visitor returns true to stop.  One enumeration serves the failure check
-/// and the kinematic clearance report.
 /// Which pairs to visit: all (leg = 0), or only those of one leg (1..6), with or without
 /// its pairs against the other legs.
 struct PairFilter {
@@ -78,6 +74,10 @@ struct PairFilter {
   bool keep(int a, int b) const { return other_legs && (leg == 0 || a == leg || b == leg); }
 };
 
+/// Visits every link/obstacle, body/obstacle and leg/leg pair whose clearance
+/// is below `cutoff` (read at each pair, so a visitor may lower it); the
+/// visitor returns true to stop.  One enumeration serves the failure check
+/// and the kinematic clearance report.
 template <class Visit>
 void scan_pairs(const RobotModel& m, const BaseState& body, const std::array<LegPoints, kLegs>& legs,
                 const std::vector<Obstacle>& obstacles, const double& cutoff, Visit&& visit, PairFilter only = {}) {
@@ -155,23 +155,10 @@ std::optional<CollisionHit> find_collision(const RobotModel& m, const BaseState&
   return hit;
 }
 
-std::optional<CollisionHit> closest_approach(const RobotModel& m, const BaseState& body,
-                                             const std::array<LegPoints, kLegs>& legs,
-                                             const std::vector<Obstacle>& obstacles, double below_m) {
-  std::optional<CollisionHit> best;
-  double cutoff = below_m;
-  scan_pairs(m, body, legs, obstacles, cutoff, [&](const CollisionHit& h) {
-    best = h;
-    cutoff = h.distance_m;
-    return false;
-  });
-  return best;
-}
-
-std::optional<CollisionHit> leg_closest_approach(const RobotModel& m, const BaseState& body,
-                                                 const std::array<LegPoints, kLegs>& legs,
-                                                 const std::vector<Obstacle>& obstacles, int leg, bool with_other_legs,
-                                                 double below_m) {
+namespace {
+/// The pair with the smallest clearance below `below_m` among those `only` keeps.
+std::optional<CollisionHit> closest_of(const RobotModel& m, const BaseState& body, const std::array<LegPoints, kLegs>& legs,
+                                       const std::vector<Obstacle>& obstacles, double below_m, PairFilter only) {
   std::optional<CollisionHit> best;
   double cutoff = below_m;
   scan_pairs(
@@ -181,8 +168,26 @@ std::optional<CollisionHit> leg_closest_approach(const RobotModel& m, const Base
         cutoff = h.distance_m;
         return false;
       },
-      PairFilter{leg, with_other_legs});
+      only);
   return best;
+}
+}  // namespace
+
+std::optional<CollisionHit> closest_approach(const RobotModel& m, const BaseState& body,
+                                             const std::array<LegPoints, kLegs>& legs,
+                                             const std::vector<Obstacle>& obstacles, double below_m) {
+  return closest_of(m, body, legs, obstacles, below_m, PairFilter{});
+}
+
+std::optional<CollisionHit> leg_closest_approach(const RobotModel& m, const BaseState& body,
+                                                 const std::array<LegPoints, kLegs>& legs,
+                                                 const std::vector<Obstacle>& obstacles, int leg, bool with_other_legs,
+                                                 double below_m) {
+  return closest_of(m, body, legs, obstacles, below_m, PairFilter{leg, with_other_legs});
+}
+
+std::string describe(const CollisionHit& hit) {
+  return (hit.leg ? "leg " + std::to_string(hit.leg) + " " : std::string()) + hit.link + " - " + hit.other;
 }
 
 }  // namespace hexclimb

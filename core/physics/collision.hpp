@@ -24,6 +24,9 @@ struct CollisionHit {
   double distance_m;     ///< signed clearance (negative: penetration)
 };
 
+/// "leg 5 thigh - body", "body - pole": the pair, as reports print it.
+std::string describe(const CollisionHit& hit);
+
 double segment_segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
                                 const Eigen::Vector3d& q1);
 

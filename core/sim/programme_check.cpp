@@ -7,12 +7,6 @@
 
 namespace hexclimb {
 
-namespace {
-std::string pair_name(const CollisionHit& hit) {
-  return (hit.leg ? "leg " + std::to_string(hit.leg) + " " : std::string()) + hit.link + " - " + hit.other;
-}
-}  // namespace
-
 std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::ostream* trace) {
   const Programme& prog = m.programme;
   std::vector<StageCheck> out;
@@ -86,7 +80,7 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
     c.joint_limit += past;
     // One scan per sample: below the stage's best so far, or (tracing) below 1 m.
     const auto hit = closest_approach(m.robot, body, legs, m.obstacles, trace ? 1.0 : c.min_clearance_m);
-    const std::string pair = hit ? pair_name(*hit) : "";
+    const std::string pair = hit ? describe(*hit) : "";
     if (hit && hit->distance_m < c.min_clearance_m) {
       c.min_clearance_m = hit->distance_m;
       c.closest_t = t;

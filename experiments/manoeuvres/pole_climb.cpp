@@ -456,11 +456,16 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     // X = −d cos τ + X4 sin τ, Z = z3 + (Z4 − z3) sin τ (the paper's: X4 = 0, Z4 − z3 = 0.67 h0);
     // the front feet go onto the top.
     const double d = pp.d, z3 = h + pp.top_rise, X4 = pp.top_turn_x, Z4 = h + pp.top_turn_z;
-    auto turn_at = [=](double tau) {
+    // The body over the top: centre X ahead of the axis at height z, turned by τ from
+    // vertical (long axis up) towards horizontal (τ = π/2).
+    auto turned = [D = f.D](double X, double z, double tau) {  // by value: body paths outlive this function
       BodyPose e;
-      e.p = Eigen::Vector3d(f.D - d * std::cos(tau) + X4 * std::sin(tau), 0, z3 + (Z4 - z3) * std::sin(tau));
+      e.p = Eigen::Vector3d(D + X, 0, z);
       e.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - tau), Eigen::Vector3d::UnitY()));
       return e;
+    };
+    auto turn_at = [=](double tau) {
+      return turned(-d * std::cos(tau) + X4 * std::sin(tau), z3 + (Z4 - z3) * std::sin(tau), tau);
     };
     auto turn_path = [&](double tau0, double tau1) {  // τ from tau0 to tau1 over the next stage, λ-blended
       const double ts = b.now();
@@ -477,8 +482,6 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
       return ProgrammeBuilder::Swing{leg, Eigen::Vector3d(f.D + x, r.side[leg] * y, h + r.p.foot_radius), e_n,
                                      pp.top_step_height, false, Eigen::Vector3d::Zero(), pp.chord_window, pp.press_fraction};
     };
-    // pole.top_turn_split > 0: the body first turns that share of τ with all six feet standing
-    // (a second stage of the same name), then the front pair swings during the rest of the turn.
     // pole.top_turn_deg < 90: stage 4 ends with the body still pitched (the turn is
     // finished in stages 5–6); pole.top_turn_split > 0: the body first turns that share
     // with all six feet standing (a second stage of the same name), then the front pair swings.
@@ -490,17 +493,13 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     // Stage 5: the middle pair steps onto the top while the body moves to (top_body5_x,
     // top_body5_z) pitched by top_body5_deg (top_body5_z = 0: it stays where stage 4 left it).
     BodyPose mid5 = level;
-    if (pp.top_body5_z > 0) {
-      mid5.p = Eigen::Vector3d(f.D + pp.top_body5_x, 0, h + pp.top_body5_z);
-      mid5.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - pp.top_body5_deg * M_PI / 180), Eigen::Vector3d::UnitY()));
-    }
+    if (pp.top_body5_z > 0) mid5 = turned(pp.top_body5_x, h + pp.top_body5_z, pp.top_body5_deg * M_PI / 180);
     b.stage("onto_top.5", tt, mid5, {on_top(2, pp.top_middle5_x, pp.top_middle5_y), on_top(3, pp.top_middle5_x, pp.top_middle5_y)});
     level = mid5;
     if (pp.top_body6_z > 0) {
       // Six feet standing (front and middle on the top, rear on the side): the body moves over
       // the top before the rear pair lets go, so that the feet on the top carry it alone.
-      level.p = Eigen::Vector3d(f.D + pp.top_body6_x, 0, h + pp.top_body6_z);
-      level.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - pp.top_body6_deg * M_PI / 180), Eigen::Vector3d::UnitY()));
+      level = turned(pp.top_body6_x, h + pp.top_body6_z, pp.top_body6_deg * M_PI / 180);
       b.stage("onto_top.6", tt, level, {});
     }
     BodyPose high = level;  // final: horizontal

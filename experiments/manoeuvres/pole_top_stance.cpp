@@ -16,10 +16,6 @@ namespace {
 constexpr double kTop = 1.0;  // the disc's height in the scan's world [m]; nothing depends on it
 constexpr std::array<int, 3> kLeft = {1, 3, 5};  // left rear, middle, front (legs 2, 4, 6)
 
-std::string pair_name(const CollisionHit& h) {
-  return (h.leg > 0 ? "leg " + std::to_string(h.leg) + " " : std::string()) + h.link + " – " + h.other;
-}
-
 /// Signed distance of `p` inside the convex hull of `pts` (negative: outside) [m].
 double hull_margin(std::vector<Eigen::Vector2d> pts, const Eigen::Vector2d& p) {
   std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
@@ -60,6 +56,12 @@ TopStance best_top_stance(const RobotModel& m, const TopStanceQuery& q) {
   const double r_max = q.radius - edge;
   const std::vector<Obstacle> pole = {
       {"pole", ShapeKind::Cylinder, Eigen::Vector3d::Zero(), Eigen::Vector3d(q.radius, 0, kTop), 0, 1.0, 1.0}};
+  // Every foothold of the grid: radius from r_max inwards in steps of step_m, polar angle all round.
+  auto for_each_foothold = [&](auto&& visit) {
+    for (double rr = r_max; rr > 0.02; rr -= q.step_m)
+      for (double deg = 0; deg < 360 - 1e-9; deg += q.polar_step_deg)
+        visit(Eigen::Vector2d(rr * std::cos(deg * M_PI / 180), rr * std::sin(deg * M_PI / 180)));
+  };
   auto inside_stops = [&](const Eigen::Vector3d& a) {
     return a.x() >= p.alpha_min && a.x() <= p.alpha_max && a.y() >= p.beta_min && a.y() <= p.beta_max &&
            a.z() >= p.gamma_min && a.z() <= p.gamma_max;
@@ -89,15 +91,13 @@ TopStance best_top_stance(const RobotModel& m, const TopStanceQuery& q) {
       std::string bound_pair;
       for (int k = 0; k < 3; ++k) {
         const int leg = kLeft[k];
-        for (double rr = r_max; rr > 0.02; rr -= q.step_m)
-          for (double deg = 0; deg < 360 - 1e-9; deg += q.polar_step_deg) {
-            const Eigen::Vector2d xy(rr * std::cos(deg * M_PI / 180), rr * std::sin(deg * M_PI / 180));
-            Eigen::Vector3d angles;
-            if (!place(body, leg, xy, &angles)) continue;
-            const auto hit = leg_closest_approach(m, body, legs, pole, leg + 1, false, 1.0);
-            const double c = hit ? hit->distance_m : 1.0;
-            if (!choice[k].ok || c > choice[k].clearance) choice[k] = {true, c, hit ? pair_name(*hit) : "", xy, angles};
-          }
+        for_each_foothold([&](const Eigen::Vector2d& xy) {
+          Eigen::Vector3d angles;
+          if (!place(body, leg, xy, &angles)) return;
+          const auto hit = leg_closest_approach(m, body, legs, pole, leg + 1, false, 1.0);
+          const double c = hit ? hit->distance_m : 1.0;
+          if (!choice[k].ok || c > choice[k].clearance) choice[k] = {true, c, hit ? describe(*hit) : "", xy, angles};
+        });
         if (!choice[k].ok) {
           bound = -1e9;
           break;
@@ -131,18 +131,16 @@ TopStance best_top_stance(const RobotModel& m, const TopStanceQuery& q) {
     for (int k = 0; k < 3; ++k) {
       LegChoice keep = best_legs[k];
       double c_keep = hit ? hit->distance_m : 1.0;
-      for (double rr = r_max; rr > 0.02; rr -= q.step_m)
-        for (double deg = 0; deg < 360 - 1e-9; deg += q.polar_step_deg) {
-          const Eigen::Vector2d xy(rr * std::cos(deg * M_PI / 180), rr * std::sin(deg * M_PI / 180));
-          Eigen::Vector3d angles;
-          if (!place_pair(k, xy, &angles)) continue;
-          const auto h = whole();
-          const double c = h ? h->distance_m : 1.0;
-          if (c > c_keep) {
-            c_keep = c;
-            keep = {true, c, h ? pair_name(*h) : "", xy, angles};
-          }
+      for_each_foothold([&](const Eigen::Vector2d& xy) {
+        Eigen::Vector3d angles;
+        if (!place_pair(k, xy, &angles)) return;
+        const auto h = whole();
+        const double c = h ? h->distance_m : 1.0;
+        if (c > c_keep) {
+          c_keep = c;
+          keep = {true, c, h ? describe(*h) : "", xy, angles};
         }
+      });
       best_legs[k] = keep;
       place_pair(k, keep.foot, nullptr);
       hit = whole();
@@ -155,7 +153,7 @@ TopStance best_top_stance(const RobotModel& m, const TopStanceQuery& q) {
     feet.push_back(Eigen::Vector2d(best.foot[k].x(), -best.foot[k].y()));
   }
   best.clearance_m = hit ? hit->distance_m : 1.0;
-  best.closest = hit ? pair_name(*hit) : "";
+  best.closest = hit ? describe(*hit) : "";
   best.support_margin_m = hull_margin(feet, Eigen::Vector2d(best.body_x, 0));
   return best;
 }

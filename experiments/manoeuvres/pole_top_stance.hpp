@@ -37,7 +37,7 @@ struct TopStanceQuery {
 struct TopStance {
   bool found = false;          ///< some stance with every foot reachable (and inside the stops if asked)
   double bound_m = -1e9;       ///< upper bound on any stance's clearance (see above) [m]
-  std::string bound_pair;      ///< the pair that sets it, e.g. "leg 6 thigh – body"
+  std::string bound_pair;      ///< the pair that sets it, e.g. "leg 6 thigh - body"
   double clearance_m = -1e9;   ///< the assembled best stance, every pair [m]
   std::string closest;         ///< its closest pair
   double body_x = 0, body_z = 0;  ///< body centre ahead of the axis, above the top [m]

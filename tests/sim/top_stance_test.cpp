@@ -26,7 +26,7 @@ TEST(TopStance, TheDefaultDiscLeavesOnlyMillimetresForTheEndThighs) {
   // The front and rear thighs pass the body box near the hips: a stance exists, by a few mm only.
   EXPECT_GT(s.bound_m, 0.0);
   EXPECT_LT(s.bound_m, 0.005);
-  EXPECT_NE(s.bound_pair.find("thigh – body"), std::string::npos) << s.bound_pair;
+  EXPECT_NE(s.bound_pair.find("thigh - body"), std::string::npos) << s.bound_pair;
   EXPECT_GE(s.clearance_m, 0.0) << s.closest;
   EXPECT_LE(s.clearance_m, s.bound_m + 1e-12);
   EXPECT_GT(s.support_margin_m, 0.05);
