@@ -59,6 +59,7 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
   j["sim_time_s"] = r.sim_time_s;
   j["wall_time_s"] = wall_s;
   j["steps"] = r.steps;
+  j["collision_checks"] = r.collision_checks;
   j["body_final"] = {{"x", r.body_final.x()}, {"y", r.body_final.y()}, {"z", r.body_final.z()}};
   j["tracking"] = {{"pos_rms_m", r.track_pos_rms_m}, {"pos_max_m", r.track_pos_max_m}, {"angle_max_deg", r.track_angle_max_deg}};
   j["slip"] = {{"total_m", r.slip_total_m},
@@ -100,6 +101,17 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
     double fz = 0;
     for (const auto& f : r.final_force_n) fz += f.z();
     j["final_contact_force_z_n"] = fz;
+  }
+  {
+    auto fc = nlohmann::ordered_json::array();
+    for (int l = 0; l < kLegs; ++l) {
+      const auto& c = r.final_contacts[l];
+      fc.push_back({{"leg", l + 1},
+                    {"surface", nullable(c.surface)},
+                    {"normal_n", {c.normal_n.x(), c.normal_n.y(), c.normal_n.z()}},
+                    {"friction_n", {c.friction_n.x(), c.friction_n.y(), c.friction_n.z()}}});
+    }
+    j["final_contacts"] = fc;
   }
   auto ev = nlohmann::ordered_json::array();
   for (const Event& e : r.events)

@@ -1,5 +1,7 @@
 #include "experiments/scenario.hpp"
 
+#include "core/sim/step_bound.hpp"
+
 #include <filesystem>
 
 #include <toml++/toml.h>
@@ -129,6 +131,7 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
   m.perturb = read_fields<PerturbParams>(p);
   def->build(p, &m);
   add_declared_obstacles(p, &m.obstacles);
+  check_step_size(m);
   return out;
 }
 

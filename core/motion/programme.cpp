@@ -48,7 +48,7 @@ int Programme::stage_at(double t) const {
   return int(it - stages.begin());
 }
 
-ProgrammedState Programme::eval(double t, const std::array<std::optional<Eigen::Vector3d>, kLegs>* stand) const {
+ProgrammedState Programme::eval(double t, const FootLatch* latch) const {
   ProgrammedState out;
   out.stage = stage_at(t);
   const Stage& s = stages[out.stage];
@@ -63,13 +63,16 @@ ProgrammedState Programme::eval(double t, const std::array<std::optional<Eigen::
     ProgrammedLeg& pl = out.legs[leg];
     pl.mode = lp.mode;
     pl.straighten = lp.straighten;
-    const std::optional<Eigen::Vector3d>* sensed = stand ? &(*stand)[leg] : nullptr;
+    const std::optional<Eigen::Vector3d>* sensed = latch ? &latch->stand[leg] : nullptr;
     if (lp.mode == LegMode::Stance) {
       pl.world_p = (sensed && sensed->has_value()) ? Eigen::Vector3d(**sensed + lp.press) : lp.foothold;
       pl.world_v.setZero();
     } else {
       StepCycle cycle = lp.swing;
-      if (sensed && sensed->has_value()) cycle.A = **sensed;
+      if (sensed && sensed->has_value()) {
+        cycle.A = **sensed;
+        if (latch->release_from[leg] && cycle.press_fraction > 0) cycle.press_A = *latch->release_from[leg] - cycle.A;
+      }
       const PointMotion m = step_cycle(cycle, tc, s.t0, s.t1 - s.t0);
       pl.world_p = m.p;
       pl.world_v = t > s.t1 ? Eigen::Vector3d::Zero() : m.v;

@@ -70,6 +70,16 @@ struct ProgrammedState {
   std::array<ProgrammedLeg, kLegs> legs;
 };
 
+/// What the controller latched at the current stage's start (core/control/foothold_latch.hpp):
+/// per leg, where the foot is taken to stand on its support (a stance stands there plus its
+/// press; a swing lifts off from there), and for a swing, the programmed point its release
+/// starts from (the leg's last target, so that the release unloads the leg's whole servo
+/// deflection, not only the programmed press).
+struct FootLatch {
+  std::array<std::optional<Eigen::Vector3d>, kLegs> stand{};         ///< [m]
+  std::array<std::optional<Eigen::Vector3d>, kLegs> release_from{};  ///< [m]
+};
+
 struct Programme {
   std::vector<Stage> stages;
   BodyPose initial_body;
@@ -82,11 +92,11 @@ struct Programme {
   double end_time() const { return stages.empty() ? 0 : stages.back().t1; }
   /// Stage index at t (the last stage for t past the end).
   int stage_at(double t) const;
-  /// The programme at t.  `stand` (optional): where each foot actually stands on
-  /// its support, as sensed at the start of the stage; a leg with a value stands
-  /// there (plus its press) instead of at its programmed point, and a swing
-  /// starts from there.
-  ProgrammedState eval(double t, const std::array<std::optional<Eigen::Vector3d>, kLegs>* stand = nullptr) const;
+  /// The programme at t.  `latch` (optional): what the controller latched at the
+  /// stage start; a leg with a `stand` value stands there (plus its press) instead
+  /// of at its programmed point, and a swing lifts off from there, its release
+  /// starting at `release_from` when given.
+  ProgrammedState eval(double t, const FootLatch* latch = nullptr) const;
 };
 
 /// Builds a programme stage by stage, keeping track of the body pose and of

@@ -63,6 +63,7 @@ void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles
   c->normal_n = fn;
   c->tangential_n = Ft.norm();
   c->world_f = N + Ft;
+  c->world_f_tangential = Ft;
   c->world_p_contact = r_C;
 }
 

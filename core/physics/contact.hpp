@@ -42,6 +42,7 @@ struct FootContact {
   double friction = 0;            ///< k_f of the surface in contact [-]
   double slip_step_m = 0;         ///< anchor displacement this step [m]
   Eigen::Vector3d world_f = Eigen::Vector3d::Zero();  ///< force on the foot [N]
+  Eigen::Vector3d world_f_tangential = Eigen::Vector3d::Zero();  ///< its friction part F_τ [N]
   Eigen::Vector3d world_p_contact = Eigen::Vector3d::Zero();  ///< r_C, where the force acts [m]
 };
 

@@ -2,6 +2,7 @@
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLink.h>
+#include <Eigen/Dense>
 
 namespace hexclimb {
 
@@ -101,6 +102,41 @@ void Multibody::step(double dt) {
                                                             false);
   mb_->stepPositionsMultiDof(dt);
   mb_->clearForcesAndTorques();
+}
+
+Eigen::MatrixXd Multibody::inverse_mass_matrix() {
+  const BaseState saved = base();
+  std::array<double, kJoints> q{}, qd{}, zero{};
+  for (int j = 0; j < kJoints; ++j) {
+    q[j] = mb_->getJointPos(j);
+    qd[j] = mb_->getJointVel(j);
+  }
+  const int n = 6 + kJoints;
+  Eigen::MatrixXd Minv(n, n);
+  for (int i = 0; i < n; ++i) {
+    set_state({saved.world_p, saved.world_q, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, q, zero);
+    mb_->clearForcesAndTorques();
+    if (i < 3) {
+      btVector3 f(0, 0, 0);
+      f[i] = 1;
+      mb_->addBaseForce(f);
+    } else if (i < 6) {
+      btVector3 t(0, 0, 0);
+      t[i - 3] = 1;
+      mb_->addBaseTorque(t);
+    } else {
+      mb_->addJointTorque(i - 6, 1.0);
+    }
+    mb_->computeAccelerationsArticulatedBodyAlgorithmMultiDof(1.0, scratch_->r, scratch_->v, scratch_->m, false, false,
+                                                              false);
+    const BaseState b = base();
+    Minv.block<3, 1>(0, i) = b.world_v;
+    Minv.block<3, 1>(3, i) = b.world_w;
+    for (int j = 0; j < kJoints; ++j) Minv(6 + j, i) = mb_->getJointVel(j);
+  }
+  mb_->clearForcesAndTorques();
+  set_state(saved, q, qd);
+  return Minv;
 }
 
 Eigen::Vector3d Multibody::link_point_world(int link, const Eigen::Vector3d& local) const {

@@ -50,6 +50,13 @@ class Multibody {
   /// Adds gravity, integrates one step of length dt, clears forces.
   void step(double dt);
 
+  /// The generalised inverse mass matrix M⁻¹ at the current configuration (24 × 24;
+  /// coordinates: base linear velocity (world), base angular velocity (world), the 18
+  /// joint rates; forces conjugate to them).  Column i is the velocity that a unit
+  /// generalised impulse i gives the robot at rest (one velocity update of Bullet's
+  /// articulated-body algorithm, no gravity).  Leaves the state as it found it.
+  Eigen::MatrixXd inverse_mass_matrix();
+
   /// Bullet's own world position of a point given in a link's frame (for cross-checks).
   Eigen::Vector3d link_point_world(int link, const Eigen::Vector3d& local) const;
   /// Local position of the foot tip in the shank frame.

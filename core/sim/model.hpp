@@ -22,41 +22,55 @@ struct SimParams {
   double dt_s = 0.001;               ///< integration step [s]
   std::int64_t max_steps = 5000000;  ///< step budget: exceeding it is a timeout
   double trace_hz = 100;             ///< --trace sampling rate [Hz]
-  double collision_check_s = 0.005;  ///< period of the non-foot collision check [s]
+  std::string collision_check = "conservative";  ///< "conservative" (broad phase, core/physics/collision_watch.hpp) | "every_step"
+  bool dt_guard = true;              ///< refuse a dt_s above the stable step bound (core/sim/step_bound.hpp)
   bool relatch_footholds = true;     ///< stance feet stand where they are sensed at each stage start
+  double relatch_max_gap_m = 0.01;   ///< ... if a known surface lies this close to the sensed foot ball [m]
 
   template <class V>
   void fields(V& v) {
     v("sim.dt_s", dt_s, "s", 1e-5, 0.01, "integration step");
     v("sim.max_steps", max_steps, "-", 1, 1e12, "step budget; a run that exceeds it is a timeout");
     v("sim.trace_hz", trace_hz, "Hz", 1, 1e5, "sampling rate of --trace");
-    v("sim.collision_check_s", collision_check_s, "s", 1e-5, 0.1, "period of the geometric collision check");
+    v("sim.collision_check", collision_check,
+      "forbidden-contact check: conservative broad phase (never misses a contact) or every step",
+      {"conservative", "every_step"});
+    v("sim.dt_guard", dt_guard, "refuse sim.dt_s above the stable step bound of the model (core/sim/step_bound.hpp)");
     v("control.relatch_footholds", relatch_footholds,
       "at each stage start, stance footholds move to where the feet are sensed (adaptive step cycles)");
+    v("control.relatch_max_gap_m", relatch_max_gap_m, "m", 0, 1,
+      "a foot is re-latched only if a known surface lies within this gap of its sensed position");
   }
 };
 
 /// Failure thresholds (SPEC §7).
 struct OutcomeParams {
-  double slip_m = 0.02;            ///< slip: a stance foot slides more than this within one stance phase [m]
+  double slip_m = 0.02;            ///< slip: a standing foot slides more than this within one contact interval [m]
   double fall_pos_m = 0.10;        ///< fall: body centre this far from its programmed position [m]
   double fall_angle_deg = 30;      ///< fall: body orientation this far off [deg]
-  double no_contact_s = 0.2;       ///< fall: no foot in contact this long while stance is expected [s]
+  double no_contact_s = 0.2;       ///< fall: no foot standing (> stand_force_n) this long while stance is expected [s]
   double stand_force_n = 5;        ///< a foot stands on a surface when its normal force exceeds this [N]
   double max_penetration_m = 0.05; ///< numerical: a foot deeper than this [m]
   double max_speed_mps = 20;       ///< numerical: a body speed above this [m/s]
+  double max_angular_speed_rads = 50;  ///< numerical: a body angular speed above this [rad/s]
+  double max_joint_speed_rads = 100;   ///< numerical: a joint speed above this [rad/s]
+  double max_contact_force_mg = 10;    ///< numerical: a foot's normal force above this × m g [-]
   double settle_speed_mps = 0.01;  ///< success needs the body slower than this at the end [m/s]
   double settle_window_s = 0.2;    ///< ... as its mean speed over this last part of the programme [s]
 
   template <class V>
   void fields(V& v) {
-    v("outcome.slip_m", slip_m, "m", 1e-5, 10, "slip threshold within one stance phase");
+    v("outcome.slip_m", slip_m, "m", 1e-5, 10, "slip: slide of a standing foot within one contact interval (touch-down to release)");
     v("outcome.fall_pos_m", fall_pos_m, "m", 1e-4, 10, "fall: body position error");
     v("outcome.fall_angle_deg", fall_angle_deg, "deg", 0.1, 180, "fall: body orientation error");
-    v("outcome.no_contact_s", no_contact_s, "s", 1e-3, 100, "fall: time with no foot in contact");
+    v("outcome.no_contact_s", no_contact_s, "s", 1e-3, 100, "fall: time with no foot standing (normal force above outcome.stand_force_n)");
     v("outcome.stand_force_n", stand_force_n, "N", 0, 1e4, "normal force above which a foot stands on a surface");
     v("outcome.max_penetration_m", max_penetration_m, "m", 1e-4, 1, "numerical: foot penetration bound");
     v("outcome.max_speed_mps", max_speed_mps, "m/s", 0.1, 1e4, "numerical: body speed bound");
+    v("outcome.max_angular_speed_rads", max_angular_speed_rads, "rad/s", 0.1, 1e5, "numerical: body angular speed bound");
+    v("outcome.max_joint_speed_rads", max_joint_speed_rads, "rad/s", 0.1, 1e5, "numerical: joint speed bound");
+    v("outcome.max_contact_force_mg", max_contact_force_mg, "-", 0.1, 1e4,
+      "numerical: a foot's normal force above this many times the robot's weight");
     v("outcome.settle_speed_mps", settle_speed_mps, "m/s", 1e-5, 10, "success: mean body speed at the end");
     v("outcome.settle_window_s", settle_window_s, "s", 1e-3, 10, "success: window of that mean speed, ending with the programme");
   }
@@ -71,6 +85,8 @@ struct PerturbParams {
   double push_duration_s = 0;        ///< [s]
   double noise_angle_rad = 0;        ///< Gaussian σ on measured φ [rad]
   double noise_rate_rads = 0;        ///< Gaussian σ on measured φ̇ [rad/s]
+  double noise_attitude_rad = 0;     ///< Gaussian σ per component of the attitude reading's error rotation [rad]
+  double noise_attitude_rate_rads = 0;  ///< Gaussian σ per component of the angular-rate reading [rad/s]
   double init_pos_sigma_m = 0;       ///< Gaussian σ of the initial body position offset (x, y) [m]
   double init_yaw_sigma_rad = 0;     ///< Gaussian σ of the initial body yaw offset [rad]
   std::int64_t drive_joint = -1;     ///< derated drive: joint index 0..17, −1 none
@@ -85,6 +101,10 @@ struct PerturbParams {
     v("perturb.push.duration_s", push_duration_s, "s", 0, 1e5, "push duration");
     v("perturb.noise.angle_rad", noise_angle_rad, "rad", 0, 1, "sensor noise on joint angles (Gaussian sigma)");
     v("perturb.noise.rate_rads", noise_rate_rads, "rad/s", 0, 100, "sensor noise on joint rates (Gaussian sigma)");
+    v("perturb.noise.attitude_rad", noise_attitude_rad, "rad", 0, 1,
+      "attitude sensor noise: Gaussian sigma per component of the error rotation");
+    v("perturb.noise.attitude_rate_rads", noise_attitude_rate_rads, "rad/s", 0, 100,
+      "attitude sensor noise on the body's angular rate (Gaussian sigma per component)");
     v("perturb.init.pos_sigma_m", init_pos_sigma_m, "m", 0, 1, "initial body position offset (Gaussian sigma, x and y)");
     v("perturb.init.yaw_sigma_rad", init_yaw_sigma_rad, "rad", 0, 1, "initial body yaw offset (Gaussian sigma)");
     v("perturb.drive.joint", drive_joint, "-", -1, 17, "derated drive: joint index 3(leg-1)+k, -1 none");

@@ -1,14 +1,31 @@
-// The step pipeline (STYLE.md): sense → programme → inverse kinematics →
-// drives → contact forces → multibody integration → metrics and outcome.
+// The step pipeline (STYLE.md), as named steps over the run's one mutable state:
+//
+//   sense → programme → drives → contact → judge → record → (goal) → perturb → integrate
+//
+// sense      the true state of this step (for physics and judging) and the sensor
+//            readings (the only thing the controller sees, SPEC §4)
+// programme  stage change: re-latch footholds from the sensed state; programmed body
+//            and feet at t; inverse kinematics → φ0, φ̇0
+// drives     the drive law on the sensed joint state; shaft torques applied
+// contact    the paper's foot contact forces, applied
+// judge      the outcomes of SPEC §7: numerical, collision, fall, slip (per contact
+//            interval), unreachable
+// record     metrics and the trace
+// perturb    the push on the body
+// integrate  one step of the multibody dynamics
 #include "core/sim/simulate.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <iomanip>
 
+#include "core/control/foothold_latch.hpp"
+#include "core/control/sensors.hpp"
 #include "core/kinematics/robot_points.hpp"
 #include "core/physics/collision.hpp"
+#include "core/physics/collision_watch.hpp"
 #include "core/physics/multibody.hpp"
+#include "core/sim/contact_interval.hpp"
 #include "core/sim/rng.hpp"
 
 namespace hexclimb {
@@ -17,40 +34,69 @@ namespace {
 
 const char* kClass[3] = {"alpha", "beta", "gamma"};
 
-/// All that changes during a run (one per run, never shared).
-struct RunState {
-  explicit RunState(const Model& m, std::uint64_t seed) : mb(m.robot), rng(seed) {}
-  Multibody mb;
-  Rng rng;
-  double t = 0;                                   ///< [s]
-  std::int64_t step = 0;
-  std::array<FootContact, kLegs> feet{};
-  std::array<double, kLegs> alpha_hint{};         ///< last programmed α per leg [rad]
-  int stage = -1;                                 ///< stage of the previous step
-  std::array<std::optional<Eigen::Vector3d>, kLegs> stand{};  ///< sensed support point per foot, latched per stage [m]
-  std::array<double, kLegs> stance_slip_m{};      ///< slip within the current stance phase [m]
-  std::array<LegMode, kLegs> last_mode{};
-  std::array<bool, kLegs> was_sliding{};
-  std::array<bool, kJoints> past_limit{};
-  double no_contact_s = 0;
-  std::optional<Eigen::Vector3d> settle_from;     ///< body position at the start of the settle window [m]
-  double push_start_s = 0;
-  bool pushed = false;
-  Eigen::Vector3d push_dir = Eigen::Vector3d::UnitX();
-  double next_collision_check_s = 0;
-  double next_trace_s = 0;
-  double track_sq_sum = 0;
-  SimResult r;
-};
+/// The forbidden-contact check looks this far ahead: pairs farther apart bound the skip at this.
+constexpr double kCollisionLookaheadM = 0.05;
 
 struct Failure {
-  int rank;  // within one step: numerical 0, collision 1, fall 2, slip 3, unreachable 4
+  int rank;  // within one step: numerical 0, collision 1, fall 2, slip 3, unreachable 4, timeout 5
   std::string mode;
   Event ev;
 };
 
+/// All that changes during a run (one per run, never shared).
+struct RunState {
+  RunState(const Model& m, std::uint64_t seed) : mb(m.robot), rng(seed), watch(m.robot, m.sim.collision_check == "every_step") {}
+  Multibody mb;
+  Rng rng;
+  double t = 0;  ///< [s]
+  std::int64_t step = 0;
+  // sense: the true state of this step (physics, judging, metrics only) ...
+  BaseState body{};
+  std::array<double, kJoints> q{}, qd{};     ///< true joint angles [rad] and rates [rad/s]
+  std::array<LegPoints, kLegs> legs{};
+  // ... and what the controller sees.
+  SensorReadings sensed;
+  // programme
+  ProgrammedState ps{};
+  std::array<double, kJoints> phi0{}, phi0_dot{};  ///< programmed joint angles [rad], rates [rad/s]
+  std::array<double, kLegs> alpha_hint{};          ///< last programmed α per leg [rad] (IK branch memory)
+  int stage = -1;                                  ///< stage of the previous step
+  FootLatch latch{};                               ///< what the controller latched at the stage start
+  // drives
+  std::array<double, kJoints> torque{}, u{};       ///< shaft torque M and drive voltage U [N·m]
+  std::array<bool, kJoints> saturated{};
+  std::array<bool, kJoints> past_limit{};
+  // contact
+  std::array<FootContact, kLegs> feet{};
+  std::array<ContactInterval, kLegs> interval{};
+  // judge
+  CollisionWatch watch;
+  double no_stand_s = 0;                           ///< time with no foot standing [s]
+  std::optional<Failure> failure;
+  // goal, perturbation, record
+  std::optional<Eigen::Vector3d> settle_from;      ///< body position at the start of the settle window [m]
+  double push_start_s = 0;
+  bool pushed = false;
+  Eigen::Vector3d push_dir = Eigen::Vector3d::UnitX();
+  double next_trace_s = 0;
+  double track_sq_sum = 0;
+  SimResult r;
+
+  const std::string& stage_name(const Model& m) const { return m.programme.stages[ps.stage].name; }
+  Event event(const Model& m, const std::string& kind, int leg, const std::string& link, const std::string& detail) const {
+    return Event{t, kind, stage_name(m), leg, link, detail};
+  }
+  void fail(int rank, const std::string& mode, Event ev) {
+    if (!failure || rank < failure->rank) failure = Failure{rank, mode, std::move(ev)};
+  }
+};
+
 double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return Eigen::AngleAxisd(a.conjugate() * b).angle();
+}
+
+SensorNoise sensor_noise(const PerturbParams& pp) {
+  return {pp.noise_angle_rad, pp.noise_rate_rads, pp.noise_attitude_rad, pp.noise_attitude_rate_rads};
 }
 
 void write_trace_header(std::ostream& os) {
@@ -64,21 +110,13 @@ void write_trace_header(std::ostream& os) {
   os << "\n";
 }
 
-}  // namespace
-
-SimResult simulate(const Model& m, const SimOptions& opts) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  RunState s(m, opts.seed);
-  SimResult& r = s.r;
-  r.torque_norm_nm = m.robot.torque_norm_nm;
+// ---------------------------------------------------------------- initialise
+/// Programmed pose (with random offsets), joints from IK of the start feet.
+/// False when the initial stance is out of reach: the run's outcome is then
+/// `unreachable` at stage `initial`, time 0.
+bool initialise(const Model& m, const SimOptions& opts, RunState& s) {
   const Programme& prog = m.programme;
-  for (const Stage& st : prog.stages) r.stage_names.push_back(st.name);
-  r.stage_torque_peak_nm.assign(prog.stages.size(), {0, 0, 0});
-  r.stage_stance_slip_m.assign(prog.stages.size(), {});
-  const double dt = m.sim.dt_s;
   const PerturbParams& pp = m.perturb;
-
-  // --- Initial state: programmed pose (with random offsets), joints from IK of the initial footholds.
   BaseState base{prog.initial_body.p, prog.initial_body.q, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   if (pp.init_pos_sigma_m > 0) {
     base.world_p.x() += pp.init_pos_sigma_m * s.rng.normal();
@@ -91,265 +129,333 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
     const Eigen::Vector3d body_r =
         base.world_q.conjugate() * (prog.start_feet[leg] - base.world_p) - m.robot.body_p_attach[leg];
     const IkResult ik = leg_ik(leg_geometry(m.robot, leg), body_r, 0.0);
-    if (ik.status != IkStatus::Ok)
-      throw InputError("initial stance: foot of leg " + std::to_string(leg + 1) + " is out of reach");
+    if (ik.status != IkStatus::Ok) {
+      s.failure = Failure{4, "unreachable",
+                          Event{0.0, "unreachable", "initial", leg + 1, "",
+                                "initial stance: foot of leg " + std::to_string(leg + 1) + " is out of reach"}};
+      s.body = base;
+      return false;
+    }
     for (int k = 0; k < 3; ++k) q0[3 * leg + k] = ik.q[k];
     s.alpha_hint[leg] = ik.q[0];
-    s.last_mode[leg] = LegMode::Stance;
   }
   s.mb.set_state(base, q0, qd0);
   s.push_start_s = pp.push_start_s + pp.push_start_jitter_s * s.rng.uniform();
-  {
-    Eigen::Vector3d d(pp.push_dir[0], pp.push_dir[1], pp.push_dir[2]);
-    if (d.norm() < 1e-12) {
-      const double a = 2 * M_PI * s.rng.uniform();
-      d = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
-    }
-    s.push_dir = d.normalized();
+  Eigen::Vector3d d(pp.push_dir[0], pp.push_dir[1], pp.push_dir[2]);
+  if (d.norm() < 1e-12) {
+    const double a = 2 * M_PI * s.rng.uniform();
+    d = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
   }
+  s.push_dir = d.normalized();
   if (opts.trace) write_trace_header(*opts.trace);
+  return true;
+}
 
-  const double end_t = prog.end_time();
-  std::optional<Failure> failure;
-  auto fail = [&](int rank, const std::string& mode, Event ev) {
-    if (!failure || rank < failure->rank) failure = Failure{rank, mode, std::move(ev)};
-  };
+// ---------------------------------------------------------------- sense
+/// The true state of this step and the sensor readings.  False on a NaN state
+/// (recorded as `numerical`; nothing further can be computed from it).
+bool sense(const Model& m, RunState& s) {
+  s.body = s.mb.base();
+  for (int j = 0; j < kJoints; ++j) {
+    s.q[j] = s.mb.q(j);
+    s.qd[j] = s.mb.qd(j);
+  }
+  bool finite = s.body.world_p.allFinite() && s.body.world_v.allFinite() && s.body.world_w.allFinite() &&
+                s.body.world_q.coeffs().allFinite();
+  for (int j = 0; j < kJoints; ++j) finite &= std::isfinite(s.q[j]) && std::isfinite(s.qd[j]);
+  if (!finite) {
+    s.ps.stage = m.programme.stage_at(s.t);
+    s.fail(0, "numerical", s.event(m, "numerical", 0, "", "NaN in the state"));
+    return false;
+  }
+  for (int leg = 0; leg < kLegs; ++leg)
+    s.legs[leg] = leg_points(m.robot, s.body, leg, Eigen::Vector3d(s.q[3 * leg], s.q[3 * leg + 1], s.q[3 * leg + 2]),
+                             Eigen::Vector3d(s.qd[3 * leg], s.qd[3 * leg + 1], s.qd[3 * leg + 2]));
+  s.sensed = read_sensors(sensor_noise(m.perturb), s.q, s.qd, s.body.world_q, s.body.world_w, s.rng);
+  return true;
+}
 
-  std::array<double, kJoints> phi0{}, phi0_dot{}, torque{}, u{};
-  while (true) {
-    // ---------------- sense
-    const BaseState b = s.mb.base();
-    std::array<double, kJoints> q, qd;
-    for (int j = 0; j < kJoints; ++j) {
-      q[j] = s.mb.q(j);
-      qd[j] = s.mb.qd(j);
+// ---------------------------------------------------------------- programme
+void programme(const Model& m, RunState& s) {
+  const Programme& prog = m.programme;
+  const int stage_now = prog.stage_at(s.t);
+  if (m.sim.relatch_footholds && stage_now != s.stage) {
+    const Stage& st = prog.stages[stage_now];
+    const BodyPose body_prog = st.body(std::min(s.t, st.t1));
+    std::array<Eigen::Vector3d, kLegs> last_target;
+    for (int leg = 0; leg < kLegs; ++leg) last_target[leg] = s.ps.legs[leg].world_p;
+    s.latch = latch_footholds(m.robot, m.obstacles, prog, stage_now, body_prog, s.sensed, m.sim.relatch_max_gap_m,
+                              s.latch, last_target);
+  }
+  s.stage = stage_now;
+  s.ps = prog.eval(s.t, m.sim.relatch_footholds ? &s.latch : nullptr);
+  const Eigen::Matrix3d Rp = s.ps.body.q.toRotationMatrix();
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const ProgrammedLeg& pl = s.ps.legs[leg];
+    const Eigen::Vector3d rel = pl.world_p - s.ps.body.p;
+    const Eigen::Vector3d body_r = Rp.transpose() * rel - m.robot.body_p_attach[leg];
+    const Eigen::Vector3d body_v = Rp.transpose() * (pl.world_v - s.ps.body.v - s.ps.body.w.cross(rel));
+    const LegGeometry g = leg_geometry(m.robot, leg);
+    const IkResult ik = leg_ik(g, body_r, s.alpha_hint[leg], pl.straighten);
+    if (ik.status == IkStatus::Unreachable)
+      s.fail(4, "unreachable", s.event(m, "unreachable", leg + 1, "", "programmed foot target out of reach"));
+    s.alpha_hint[leg] = ik.q[0];
+    const Eigen::Vector3d rates = leg_rates(g, ik.q, body_v);
+    for (int k = 0; k < 3; ++k) {
+      s.phi0[3 * leg + k] = ik.q[k];
+      s.phi0_dot[3 * leg + k] = rates[k];
     }
-    // Adaptive footholds: at the start of each stage, every foot in contact
-    // stands where it actually is (its centre just touching the surface under it).
-    const int stage_now = prog.stage_at(s.t);
-    if (m.sim.relatch_footholds && stage_now != s.stage) {
-      for (int leg = 0; leg < kLegs; ++leg) {
-        const FootContact& c = s.feet[leg];
-        if (!c.active) {
-          s.stand[leg].reset();
-          continue;
-        }
-        const LegPoints lp = leg_points(m.robot, b, leg, Eigen::Vector3d(q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]),
-                                        Eigen::Vector3d::Zero());
-        const SurfaceQuery sq = query(m.obstacles[c.obstacle], lp.world_p_foot);
-        // The foot centre where the ball would just touch the surface.
-        s.stand[leg] = lp.world_p_foot - (sq.distance - m.robot.p.foot_radius) * sq.normal;
-      }
-    }
-    s.stage = stage_now;
-    const ProgrammedState ps = prog.eval(s.t, m.sim.relatch_footholds ? &s.stand : nullptr);
-    const std::string& stage_name = prog.stages[ps.stage].name;
-    auto event = [&](const std::string& kind, int leg, const std::string& link, const std::string& detail) {
-      return Event{s.t, kind, stage_name, leg, link, detail};
-    };
+  }
+}
 
-    // numerical: NaN or beyond physical bounds
-    bool bad = !b.world_p.allFinite() || !b.world_v.allFinite() || !b.world_w.allFinite() || !b.world_q.coeffs().allFinite();
-    for (int j = 0; j < kJoints; ++j) bad |= !std::isfinite(q[j]) || !std::isfinite(qd[j]);
-    if (bad) {
-      fail(0, "numerical", event("numerical", 0, "", "NaN in the state"));
+// ---------------------------------------------------------------- drives
+void drives(const Model& m, RunState& s) {
+  const PerturbParams& pp = m.perturb;
+  for (int j = 0; j < kJoints; ++j) {
+    const DriveParams& dp = m.drives.cls[j % 3];
+    const double umax = j == pp.drive_joint ? dp.u_max * pp.drive_factor : dp.u_max;
+    // The law sees the encoders; the back-EMF is the motor's physics (true rate).
+    const DriveOutput d = drive_law(dp, umax, s.qd[j], s.phi0[j], s.phi0_dot[j], s.sensed.phi[j], s.sensed.phi_dot[j]);
+    s.torque[j] = d.m;
+    s.u[j] = d.u;
+    s.saturated[j] = d.saturated;
+    if (umax > 0) s.r.max_abs_u_over_umax = std::max(s.r.max_abs_u_over_umax, std::fabs(d.u) / umax);
+    else if (d.u != 0) s.r.max_abs_u_over_umax = INFINITY;
+    s.mb.add_joint_torque(j, d.m);
+  }
+}
+
+// ---------------------------------------------------------------- contact
+void contact(const Model& m, RunState& s) {
+  for (int leg = 0; leg < kLegs; ++leg) {
+    FootContact& c = s.feet[leg];
+    foot_contact(m.contact, m.obstacles, s.legs[leg].world_p_foot, s.legs[leg].world_v_foot, m.robot.p.foot_radius, &c);
+    if (c.active) s.mb.add_link_force_at(3 * leg + 2, c.world_f, c.world_p_contact, s.legs[leg].world_p_shank_com);
+  }
+}
+
+// ---------------------------------------------------------------- judge
+void judge_numerical(const Model& m, RunState& s) {
+  const OutcomeParams& o = m.outcome;
+  if (s.body.world_v.norm() > o.max_speed_mps)
+    s.fail(0, "numerical", s.event(m, "numerical", 0, "body", "body speed beyond outcome.max_speed_mps"));
+  if (s.body.world_w.norm() > o.max_angular_speed_rads)
+    s.fail(0, "numerical", s.event(m, "numerical", 0, "body", "body angular speed beyond outcome.max_angular_speed_rads"));
+  for (int j = 0; j < kJoints; ++j)
+    if (std::fabs(s.qd[j]) > o.max_joint_speed_rads) {
+      s.fail(0, "numerical", s.event(m, "numerical", j / 3 + 1, kClass[j % 3],
+                                     "joint " + std::to_string(j) + " speed beyond outcome.max_joint_speed_rads"));
       break;
     }
-    if (b.world_v.norm() > m.outcome.max_speed_mps)
-      fail(0, "numerical", event("numerical", 0, "body", "body speed beyond physical bounds"));
+  const double max_fn = o.max_contact_force_mg * m.robot.total_mass * kGravity;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const FootContact& c = s.feet[leg];
+    if (c.active && c.depth_m > o.max_penetration_m)
+      s.fail(0, "numerical", s.event(m, "numerical", leg + 1, "foot", "foot deeper than outcome.max_penetration_m"));
+    if (c.active && c.normal_n > max_fn)
+      s.fail(0, "numerical", s.event(m, "numerical", leg + 1, "foot",
+                                     "foot normal force " + std::to_string(c.normal_n) +
+                                         " N beyond outcome.max_contact_force_mg x m g"));
+  }
+}
 
-    std::array<LegPoints, kLegs> legs;
-    for (int leg = 0; leg < kLegs; ++leg)
-      legs[leg] = leg_points(m.robot, b, leg, Eigen::Vector3d(q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]),
-                             Eigen::Vector3d(qd[3 * leg], qd[3 * leg + 1], qd[3 * leg + 2]));
+void judge_collision(const Model& m, RunState& s) {
+  if (!s.watch.due(s.watch.speed_bound(s.body, s.qd), m.sim.dt_s)) return;
+  s.watch.count_check();
+  const auto hit = closest_approach(m.robot, s.body, s.legs, m.obstacles, kCollisionLookaheadM);
+  s.watch.checked(hit ? hit->distance_m : kCollisionLookaheadM);
+  if (hit && hit->distance_m < 0) s.fail(1, "collision", s.event(m, "collision", hit->leg, hit->link, "touches " + hit->other));
+}
 
-    // ---------------- programme → inverse kinematics → φ0, φ̇0
-    const Eigen::Matrix3d Rp = ps.body.q.toRotationMatrix();
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const ProgrammedLeg& pl = ps.legs[leg];
-      const Eigen::Vector3d rel = pl.world_p - ps.body.p;
-      const Eigen::Vector3d body_r = Rp.transpose() * rel - m.robot.body_p_attach[leg];
-      const Eigen::Vector3d body_v = Rp.transpose() * (pl.world_v - ps.body.v - ps.body.w.cross(rel));
-      const LegGeometry g = leg_geometry(m.robot, leg);
-      const IkResult ik = leg_ik(g, body_r, s.alpha_hint[leg], pl.straighten);
-      if (ik.status == IkStatus::Unreachable)
-        fail(4, "unreachable", event("unreachable", leg + 1, "", "programmed foot target out of reach"));
-      s.alpha_hint[leg] = ik.q[0];
-      const Eigen::Vector3d rates = leg_rates(g, ik.q, body_v);
-      for (int k = 0; k < 3; ++k) {
-        phi0[3 * leg + k] = ik.q[k];
-        phi0_dot[3 * leg + k] = rates[k];
-      }
+void judge_fall(const Model& m, RunState& s) {
+  const OutcomeParams& o = m.outcome;
+  const double pos_err = (s.body.world_p - s.ps.body.p).norm();
+  const double ang_err_deg = angle_between(s.body.world_q, s.ps.body.q) * 180 / M_PI;
+  if (pos_err > o.fall_pos_m)
+    s.fail(2, "fall", s.event(m, "fall", 0, "body", "body " + std::to_string(pos_err) + " m from its programmed position"));
+  else if (ang_err_deg > o.fall_angle_deg)
+    s.fail(2, "fall", s.event(m, "fall", 0, "body", "body orientation " + std::to_string(ang_err_deg) + " deg off"));
+  int standing = 0;
+  for (const FootContact& c : s.feet) standing += stands(c, o.stand_force_n);
+  s.no_stand_s = (standing == 0 && m.programme.stages[s.ps.stage].expect_stance) ? s.no_stand_s + m.sim.dt_s : 0;
+  if (s.no_stand_s > o.no_contact_s)
+    s.fail(2, "fall", s.event(m, "fall", 0, "", "no foot standing (normal force > outcome.stand_force_n) while stance is expected"));
+}
+
+/// Slip is judged per contact interval, whatever the programme calls the phase
+/// (stance, or a swing's release and press) and whatever the force is meanwhile.
+void judge_slip(const Model& m, RunState& s) {
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const FootContact& c = s.feet[leg];
+    ContactInterval& iv = s.interval[leg];
+    iv.update(c, m.outcome.stand_force_n);
+    if (iv.open && iv.slide_m > m.outcome.slip_m)
+      s.fail(3, "slip", s.event(m, "slip", leg + 1, "foot",
+                                "standing foot slid " + std::to_string(iv.slide_m) + " m within one contact on " +
+                                    m.obstacles[c.obstacle].name));
+  }
+}
+
+void judge(const Model& m, RunState& s) {
+  judge_numerical(m, s);
+  judge_collision(m, s);
+  judge_fall(m, s);
+  judge_slip(m, s);
+}
+
+// ---------------------------------------------------------------- record
+void record(const Model& m, const SimOptions& opts, RunState& s) {
+  SimResult& r = s.r;
+  const double dt = m.sim.dt_s;
+  for (int j = 0; j < kJoints; ++j) {
+    const double am = std::fabs(s.torque[j]);
+    if (s.saturated[j]) r.saturation_s[j] += dt;
+    r.torque_peak_nm[j] = std::max(r.torque_peak_nm[j], am);
+    auto& sp = r.stage_torque_peak_nm[s.ps.stage][j % 3];
+    sp = std::max(sp, am);
+    r.work_j[j] += std::fabs(s.torque[j] * s.qd[j]) * dt;
+    const bool past = s.q[j] < m.robot.joint_min[j] || s.q[j] > m.robot.joint_max[j];
+    if (past && !s.past_limit[j])
+      r.events.push_back(s.event(m, "joint_limit", j / 3 + 1, kClass[j % 3],
+                                 "joint " + std::to_string(j) + " past its stop at " + std::to_string(s.q[j]) + " rad"));
+    s.past_limit[j] = past;
+  }
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const FootContact& c = s.feet[leg];
+    ContactInterval& iv = s.interval[leg];
+    r.slip_total_m += c.slip_step_m;
+    r.slip_per_foot_m[leg] += c.slip_step_m;
+    r.slip_peak_speed_mps = std::max(r.slip_peak_speed_mps, c.slip_step_m / dt);
+    if (!iv.open) continue;
+    r.stage_stance_slip_m[s.ps.stage][leg] += c.slip_step_m;
+    if (c.sliding && !iv.was_sliding) ++r.slip_events;
+    iv.was_sliding = c.sliding;
+    if (c.normal_n > m.outcome.stand_force_n && c.friction > 0)
+      r.peak_utilization = std::max(r.peak_utilization, c.tangential_n / (c.friction * c.normal_n));
+  }
+  const double pos_err = (s.body.world_p - s.ps.body.p).norm();
+  s.track_sq_sum += pos_err * pos_err;
+  r.track_pos_max_m = std::max(r.track_pos_max_m, pos_err);
+  r.track_angle_max_deg = std::max(r.track_angle_max_deg, angle_between(s.body.world_q, s.ps.body.q) * 180 / M_PI);
+
+  if (opts.trace && s.t >= s.next_trace_s) {
+    s.next_trace_s += 1.0 / m.sim.trace_hz;
+    std::ostream& os = *opts.trace;
+    const BaseState& b = s.body;
+    os << std::setprecision(17);
+    os << format_double(s.t) << "," << s.stage_name(m) << "," << b.world_p.x() << "," << b.world_p.y() << ","
+       << b.world_p.z() << "," << b.world_q.w() << "," << b.world_q.x() << "," << b.world_q.y() << ","
+       << b.world_q.z() << "," << s.ps.body.p.x() << "," << s.ps.body.p.y() << "," << s.ps.body.p.z();
+    for (int j = 0; j < kJoints; ++j) os << "," << s.q[j];
+    for (int j = 0; j < kJoints; ++j) os << "," << s.phi0[j];
+    for (int j = 0; j < kJoints; ++j) os << "," << s.torque[j];
+    for (int l = 0; l < kLegs; ++l) {
+      const FootContact& c = s.feet[l];
+      const LegPoints& lp = s.legs[l];
+      os << "," << int(c.active) << "," << c.normal_n << "," << c.tangential_n << "," << int(c.sliding) << ","
+         << lp.world_p_foot.x() << "," << lp.world_p_foot.y() << "," << lp.world_p_foot.z() << "," << c.world_f.x()
+         << "," << c.world_f.y() << "," << c.world_f.z() << ","
+         << (c.active ? m.obstacles[c.obstacle].name + "." + surface_name(c.surface) : std::string());
     }
+    os << "\n";
+  }
+}
 
-    // ---------------- drives
-    for (int j = 0; j < kJoints; ++j) {
-      const DriveParams& dp = m.drives.cls[j % 3];
-      double umax = dp.u_max;
-      if (j == pp.drive_joint) umax *= pp.drive_factor;
-      double mq = q[j], mqd = qd[j];
-      if (pp.noise_angle_rad > 0) mq += pp.noise_angle_rad * s.rng.normal();
-      if (pp.noise_rate_rads > 0) mqd += pp.noise_rate_rads * s.rng.normal();
-      const DriveOutput d = drive_law(dp, umax, qd[j], phi0[j], phi0_dot[j], mq, mqd);
-      torque[j] = d.m;
-      u[j] = d.u;
-      if (umax > 0) r.max_abs_u_over_umax = std::max(r.max_abs_u_over_umax, std::fabs(d.u) / umax);
-      else if (d.u != 0) r.max_abs_u_over_umax = INFINITY;
-      if (d.saturated) r.saturation_s[j] += dt;
-      r.torque_peak_nm[j] = std::max(r.torque_peak_nm[j], std::fabs(d.m));
-      auto& sp = r.stage_torque_peak_nm[ps.stage][j % 3];
-      sp = std::max(sp, std::fabs(d.m));
-      r.work_j[j] += std::fabs(d.m * qd[j]) * dt;
-      const bool past = q[j] < m.robot.joint_min[j] || q[j] > m.robot.joint_max[j];
-      if (past && !s.past_limit[j])
-        r.events.push_back(event("joint_limit", j / 3 + 1, kClass[j % 3],
-                                 "joint " + std::to_string(j) + " past its stop at " + std::to_string(q[j]) + " rad"));
-      s.past_limit[j] = past;
-      s.mb.add_joint_torque(j, d.m);
-    }
+// ---------------------------------------------------------------- goal and budgets
+/// True when the run is over: the programme ended (goal judged), or a budget ran out.
+bool finished(const Model& m, const SimOptions& opts, std::chrono::steady_clock::time_point wall0, RunState& s) {
+  const double end_t = m.programme.end_time();
+  const double window = std::min(m.outcome.settle_window_s, end_t);
+  if (!s.settle_from && s.t >= end_t - window) s.settle_from = s.body.world_p;
+  if (s.t >= end_t) {
+    GoalView gv{s.body, s.feet, &m.obstacles};
+    std::string why = m.goal ? m.goal(gv) : std::string();
+    // Mean speed over the last window: sensor noise makes the instantaneous speed jitter.
+    const double mean_speed = s.settle_from ? (s.body.world_p - *s.settle_from).norm() / window : s.body.world_v.norm();
+    if (why.empty() && mean_speed > m.outcome.settle_speed_mps)
+      why = "body still moving at " + std::to_string(mean_speed) + " m/s (mean over outcome.settle_window_s)";
+    if (why.empty())
+      s.r.success = true;
+    else
+      s.fail(5, "timeout", s.event(m, "timeout", 0, "", "programme ended, goal not reached: " + why));
+    return true;
+  }
+  if (s.step >= m.sim.max_steps) {
+    s.fail(5, "timeout", s.event(m, "timeout", 0, "", "step budget sim.max_steps exhausted"));
+    return true;
+  }
+  if (opts.wall_limit_s > 0 && (s.step & 1023) == 0 &&
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > opts.wall_limit_s) {
+    s.r.status = "aborted";
+    return true;
+  }
+  return false;
+}
 
-    // ---------------- contact forces
-    int in_contact = 0;
-    for (int leg = 0; leg < kLegs; ++leg) {
-      FootContact& c = s.feet[leg];
-      foot_contact(m.contact, m.obstacles, legs[leg].world_p_foot, legs[leg].world_v_foot, m.robot.p.foot_radius, &c);
-      if (!c.active) continue;
-      ++in_contact;
-      s.mb.add_link_force_at(3 * leg + 2, c.world_f, c.world_p_contact, legs[leg].world_p_shank_com);
-      if (c.depth_m > m.outcome.max_penetration_m)
-        fail(0, "numerical", event("numerical", leg + 1, "foot", "foot deeper than outcome.max_penetration_m"));
-    }
-
-    // ---------------- slip metrics (stance feet)
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const FootContact& c = s.feet[leg];
-      const LegMode mode = ps.legs[leg].mode;
-      if (mode == LegMode::Stance && s.last_mode[leg] == LegMode::Swing) s.stance_slip_m[leg] = 0;  // new stance phase
-      s.last_mode[leg] = mode;
-      r.slip_total_m += c.slip_step_m;
-      r.slip_per_foot_m[leg] += c.slip_step_m;
-      r.slip_peak_speed_mps = std::max(r.slip_peak_speed_mps, c.slip_step_m / dt);
-      if (mode != LegMode::Stance) {
-        s.was_sliding[leg] = false;
-        continue;
-      }
-      s.stance_slip_m[leg] += c.slip_step_m;
-      r.stage_stance_slip_m[ps.stage][leg] += c.slip_step_m;
-      if (c.sliding && !s.was_sliding[leg]) ++r.slip_events;
-      s.was_sliding[leg] = c.sliding;
-      if (c.active && c.normal_n > m.outcome.stand_force_n && c.friction > 0)
-        r.peak_utilization = std::max(r.peak_utilization, c.tangential_n / (c.friction * c.normal_n));
-      if (s.stance_slip_m[leg] > m.outcome.slip_m)
-        fail(3, "slip", event("slip", leg + 1, "foot",
-                              "stance foot slid " + std::to_string(s.stance_slip_m[leg]) + " m on " +
-                                  (c.active ? m.obstacles[c.obstacle].name : std::string("?"))));
-    }
-
-    // ---------------- fall
-    const double pos_err = (b.world_p - ps.body.p).norm();
-    const double ang_err_deg = angle_between(b.world_q, ps.body.q) * 180 / M_PI;
-    s.track_sq_sum += pos_err * pos_err;
-    r.track_pos_max_m = std::max(r.track_pos_max_m, pos_err);
-    r.track_angle_max_deg = std::max(r.track_angle_max_deg, ang_err_deg);
-    if (pos_err > m.outcome.fall_pos_m)
-      fail(2, "fall", event("fall", 0, "body", "body " + std::to_string(pos_err) + " m from its programmed position"));
-    else if (ang_err_deg > m.outcome.fall_angle_deg)
-      fail(2, "fall", event("fall", 0, "body", "body orientation " + std::to_string(ang_err_deg) + " deg off"));
-    s.no_contact_s = (in_contact == 0 && prog.stages[ps.stage].expect_stance) ? s.no_contact_s + dt : 0;
-    if (s.no_contact_s > m.outcome.no_contact_s)
-      fail(2, "fall", event("fall", 0, "", "no foot in contact while stance is expected"));
-
-    // ---------------- collision (periodic geometric check)
-    if (s.t >= s.next_collision_check_s) {
-      s.next_collision_check_s += m.sim.collision_check_s;
-      if (auto hit = find_collision(m.robot, b, legs, m.obstacles))
-        fail(1, "collision", event("collision", hit->leg, hit->link, "touches " + hit->other));
-    }
-
-    // ---------------- trace
-    if (opts.trace && s.t >= s.next_trace_s) {
-      s.next_trace_s += 1.0 / m.sim.trace_hz;
-      std::ostream& os = *opts.trace;
-      os << std::setprecision(17);
-      os << format_double(s.t) << "," << stage_name << "," << b.world_p.x() << "," << b.world_p.y() << ","
-         << b.world_p.z() << "," << b.world_q.w() << "," << b.world_q.x() << "," << b.world_q.y() << ","
-         << b.world_q.z() << "," << ps.body.p.x() << "," << ps.body.p.y() << "," << ps.body.p.z();
-      for (int j = 0; j < kJoints; ++j) os << "," << q[j];
-      for (int j = 0; j < kJoints; ++j) os << "," << phi0[j];
-      for (int j = 0; j < kJoints; ++j) os << "," << torque[j];
-      for (int l = 0; l < kLegs; ++l) {
-        const FootContact& c = s.feet[l];
-        os << "," << int(c.active) << "," << c.normal_n << "," << c.tangential_n << "," << int(c.sliding) << ","
-           << legs[l].world_p_foot.x() << "," << legs[l].world_p_foot.y() << "," << legs[l].world_p_foot.z() << ","
-           << c.world_f.x() << "," << c.world_f.y() << "," << c.world_f.z() << ","
-           << (c.active ? m.obstacles[c.obstacle].name + "." + surface_name(c.surface) : std::string());
-      }
-      os << "\n";
-    }
-
-    if (failure) break;
-
-    // ---------------- end of programme: goal
-    if (!s.settle_from && s.t >= end_t - std::min(m.outcome.settle_window_s, end_t)) s.settle_from = b.world_p;
-    if (s.t >= end_t) {
-      GoalView gv{b, s.feet, &m.obstacles};
-      std::string why = m.goal ? m.goal(gv) : std::string();
-      // Mean speed over the last window: sensor noise makes the instantaneous speed jitter.
-      const double window = std::min(m.outcome.settle_window_s, end_t);
-      const double mean_speed = s.settle_from ? (b.world_p - *s.settle_from).norm() / window : b.world_v.norm();
-      if (why.empty() && mean_speed > m.outcome.settle_speed_mps)
-        why = "body still moving at " + std::to_string(mean_speed) + " m/s (mean over outcome.settle_window_s)";
-      if (why.empty()) {
-        r.success = true;
-      } else {
-        fail(5, "timeout", event("timeout", 0, "", "programme ended, goal not reached: " + why));
-      }
-      break;
-    }
-    if (s.step >= m.sim.max_steps) {
-      fail(5, "timeout", event("timeout", 0, "", "step budget sim.max_steps exhausted"));
-      break;
-    }
-    if (opts.wall_limit_s > 0 && (s.step & 1023) == 0) {
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      if (wall > opts.wall_limit_s) {
-        r.status = "aborted";
-        break;
-      }
-    }
-
-    // ---------------- perturbation push
-    if (pp.push_force_n > 0 && s.t >= s.push_start_s && s.t < s.push_start_s + pp.push_duration_s) {
-      if (!s.pushed) {
-        s.pushed = true;
-        r.events.push_back(event("push", 0, "body",
+// ---------------------------------------------------------------- perturb
+void perturb(const Model& m, RunState& s) {
+  const PerturbParams& pp = m.perturb;
+  if (!(pp.push_force_n > 0 && s.t >= s.push_start_s && s.t < s.push_start_s + pp.push_duration_s)) return;
+  if (!s.pushed) {
+    s.pushed = true;
+    s.r.events.push_back(s.event(m, "push", 0, "body",
                                  std::to_string(pp.push_force_n) + " N for " + std::to_string(pp.push_duration_s) +
                                      " s along (" + std::to_string(s.push_dir.x()) + ", " + std::to_string(s.push_dir.y()) +
                                      ", " + std::to_string(s.push_dir.z()) + ")"));
-      }
-      s.mb.add_body_force(pp.push_force_n * s.push_dir);
-    }
+  }
+  s.mb.add_body_force(pp.push_force_n * s.push_dir);
+}
 
-    // ---------------- integrate
-    s.mb.step(dt);
-    ++s.step;
-    s.t = s.step * dt;
+// ---------------------------------------------------------------- integrate
+void integrate(const Model& m, RunState& s) {
+  s.mb.step(m.sim.dt_s);
+  ++s.step;
+  s.t = s.step * m.sim.dt_s;
+}
+
+}  // namespace
+
+SimResult simulate(const Model& m, const SimOptions& opts) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunState s(m, opts.seed);
+  SimResult& r = s.r;
+  r.torque_norm_nm = m.robot.torque_norm_nm;
+  for (const Stage& st : m.programme.stages) r.stage_names.push_back(st.name);
+  r.stage_torque_peak_nm.assign(m.programme.stages.size(), {0, 0, 0});
+  r.stage_stance_slip_m.assign(m.programme.stages.size(), {});
+
+  if (initialise(m, opts, s)) {
+    while (true) {
+      if (!sense(m, s)) break;
+      programme(m, s);
+      drives(m, s);
+      contact(m, s);
+      judge(m, s);
+      record(m, opts, s);
+      if (s.failure || finished(m, opts, wall0, s)) break;
+      perturb(m, s);
+      integrate(m, s);
+    }
   }
 
-  if (failure) {
-    r.failure_mode = failure->mode;
-    r.failure_stage = failure->ev.stage;
-    r.failure_time_s = failure->ev.t;
-    r.events.push_back(failure->ev);
+  if (s.failure) {
+    r.failure_mode = s.failure->mode;
+    r.failure_stage = s.failure->ev.stage;
+    r.failure_time_s = s.failure->ev.t;
+    r.events.push_back(s.failure->ev);
   }
   for (int leg = 0; leg < kLegs; ++leg) {
-    r.final_normal_n[leg] = s.feet[leg].normal_n;
-    r.final_force_n[leg] = s.feet[leg].world_f;
+    const FootContact& c = s.feet[leg];
+    r.final_normal_n[leg] = c.normal_n;
+    r.final_force_n[leg] = c.world_f;
+    r.final_contacts[leg] = {c.active ? m.obstacles[c.obstacle].name + "." + surface_name(c.surface) : std::string(),
+                             c.active ? Eigen::Vector3d(c.world_f - c.world_f_tangential) : Eigen::Vector3d::Zero(),
+                             c.active ? c.world_f_tangential : Eigen::Vector3d::Zero()};
   }
-  const BaseState bf = s.mb.base();
-  r.body_final = bf.world_p;
+  r.body_final = s.body.world_p;
   r.sim_time_s = s.t;
   r.steps = s.step;
+  r.collision_checks = s.watch.full_checks();
   r.track_pos_rms_m = std::sqrt(s.track_sq_sum / double(s.step + 1));
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;

@@ -31,13 +31,14 @@ struct SimResult {
   double sim_time_s = 0;
   double wall_time_s = 0;
   std::int64_t steps = 0;
+  std::int64_t collision_checks = 0;  ///< full forbidden-contact checks run (core/physics/collision_watch.hpp)
   Eigen::Vector3d body_final = Eigen::Vector3d::Constant(NAN);
   // Tracking of the body against the programme.
   double track_pos_rms_m = 0, track_pos_max_m = 0, track_angle_max_deg = 0;
   // Slip.
   double slip_total_m = 0;
   std::array<double, kLegs> slip_per_foot_m{};
-  std::int64_t slip_events = 0;       ///< stick → slide transitions of stance feet
+  std::int64_t slip_events = 0;       ///< stick → slide transitions of standing feet (within contact intervals)
   double slip_peak_speed_mps = 0;
   double peak_utilization = 0;        ///< max |F_τ| / (k_f |N|) over standing feet
   // Drives.
@@ -51,7 +52,13 @@ struct SimResult {
   double torque_norm_nm = 0;          ///< T_n
   std::array<double, kLegs> final_normal_n{};  ///< |N| per foot at the end [N]
   std::array<Eigen::Vector3d, kLegs> final_force_n{};  ///< contact force per foot at the end, world [N]
-  std::vector<std::array<double, kLegs>> stage_stance_slip_m;  ///< per stage: slip of each stance foot [m]
+  struct FinalContact {
+    std::string surface;            ///< "pole.side", "ground.top", …; "" = no contact
+    Eigen::Vector3d normal_n = Eigen::Vector3d::Zero();      ///< N, world [N]
+    Eigen::Vector3d friction_n = Eigen::Vector3d::Zero();    ///< F_τ, world [N]
+  };
+  std::array<FinalContact, kLegs> final_contacts{};  ///< per foot at the end
+  std::vector<std::array<double, kLegs>> stage_stance_slip_m;  ///< per stage: slide of each standing foot (within its contact interval) [m]
 };
 
 struct SimOptions {

@@ -49,6 +49,7 @@ struct PoleParams {
   double transition_front_dz = 0.3;    ///< ground → pole: front footholds above the front attachments at the end of stage 1 [m]
   double transition_middle_dz = -0.16; ///< ground → pole: middle footholds above the middle attachments at the end of stage 3 [m]
   double transition_rear_dz = -0.03;   ///< ground → pole: rear footholds above the rear attachments at the end of stage 4 [m]
+  double transition_rear_lift_deg = 45;  ///< ground → pole: the rear swing's step plane tilted from the pole normal towards up [deg]
   bool transition_front_replace = true;  ///< re-place the front feet onto the generatrices before the rear pair leaves the ground
   std::string until = "cycles"; ///< "cycles": pole.cycles; "rim": climb until the front edge nears the rim; "top": then onto the top
   double x_star_top = 0.06;   ///< x* of the onto-top footholds (SPEC §6.2) [m]
@@ -119,6 +120,8 @@ struct PoleParams {
       "ground-to-pole: front footholds this far above the front attachments at the end of stage 1");
     v("pole.transition_middle_dz", transition_middle_dz, "m", -0.5, 0.5,
       "ground-to-pole: middle footholds this far above the middle attachments at the end of stage 3");
+    v("pole.transition_rear_lift_deg", transition_rear_lift_deg, "deg", 0, 90,
+      "ground -> pole: the rear pair's step plane (e_n) tilted from the pole normal towards up, so the feet leave the ground upwards");
     v("pole.transition_rear_dz", transition_rear_dz, "m", -0.5, 0.5,
       "ground-to-pole: rear footholds this far above the rear attachments at the end of stage 4 (body vertical)");
     v("pole.until", until,
@@ -383,9 +386,13 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     }
     {
       const auto [path, end] = rise_to(1.0);
-      b.stage_path("ground_to_pole.4", dur, path, vertical,
-                   {onto_pole(0, hip_z(0, vertical) + pp.transition_rear_dz, vertical),
-                    onto_pole(1, hip_z(1, vertical) + pp.transition_rear_dz, vertical)});
+      std::vector<ProgrammeBuilder::Swing> rear;
+      const double lift = pp.transition_rear_lift_deg * M_PI / 180;
+      for (int leg : {0, 1}) {
+        rear.push_back(onto_pole(leg, hip_z(leg, vertical) + pp.transition_rear_dz, vertical));
+        rear.back().e_n = std::cos(lift) * rear.back().e_n + std::sin(lift) * Eigen::Vector3d::UnitZ();
+      }
+      b.stage_path("ground_to_pole.4", dur, path, vertical, rear);
     }
     // Pair transfers (up or round) bring the feet not yet there into the climbing stance.
     for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}}) {

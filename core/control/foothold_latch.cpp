@@ -1,0 +1,72 @@
+#include "core/control/foothold_latch.hpp"
+
+#include "core/kinematics/leg.hpp"
+
+namespace hexclimb {
+
+std::optional<SensedFoot> sensed_foot(const RobotModel& robot, const std::vector<Obstacle>& obstacles,
+                                      const Eigen::Vector3d& world_p_body, const Eigen::Quaterniond& world_q_body,
+                                      const Eigen::Vector3d& phi, int leg, double max_gap_m) {
+  const LegKinematics k = leg_kinematics({robot.p.l1, robot.p.l2, robot.side[leg]}, phi);
+  const Eigen::Vector3d foot = world_p_body + world_q_body * (robot.body_p_attach[leg] + k.foot);
+  std::optional<SurfaceQuery> best;
+  for (const Obstacle& o : obstacles) {
+    const SurfaceQuery q = query(o, foot);
+    if (!best || q.distance < best->distance) best = q;
+  }
+  if (!best || best->distance - robot.p.foot_radius > max_gap_m) return std::nullopt;
+  return SensedFoot{foot, foot - (best->distance - robot.p.foot_radius) * best->normal};
+}
+
+Eigen::Vector3d unloaded_foot(const RobotModel& robot, const BodyPose& body, const Eigen::Vector3d& phi, int leg) {
+  const LegKinematics k = leg_kinematics({robot.p.l1, robot.p.l2, robot.side[leg]}, phi);
+  return body.p + body.q * (robot.body_p_attach[leg] + k.foot);
+}
+
+bool starts_on_support(const Programme& prog, int stage, int leg) {
+  if (stage <= 0) return true;
+  const LegPlan& before = prog.stages[stage - 1].legs[leg];
+  return before.mode == LegMode::Stance || !before.straighten;
+}
+
+Eigen::Vector3d estimate_body_position(const RobotModel& robot, const Programme& prog, int stage,
+                                       const BodyPose& programmed_body, const SensorReadings& sensed,
+                                       const FootLatch& previous) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (int leg = 0; leg < kLegs && stage > 0; ++leg) {
+    const LegPlan& before = prog.stages[stage - 1].legs[leg];
+    if (before.mode != LegMode::Stance || prog.stages[stage].legs[leg].mode != LegMode::Stance) continue;
+    const Eigen::Vector3d stand = previous.stand[leg] ? *previous.stand[leg] : Eigen::Vector3d(before.foothold - before.press);
+    const Eigen::Vector3d phi(sensed.phi[3 * leg], sensed.phi[3 * leg + 1], sensed.phi[3 * leg + 2]);
+    const LegKinematics k = leg_kinematics({robot.p.l1, robot.p.l2, robot.side[leg]}, phi);
+    sum += stand - sensed.world_q_body * (robot.body_p_attach[leg] + k.foot);
+    ++n;
+  }
+  return n > 0 ? Eigen::Vector3d(sum / n) : programmed_body.p;
+}
+
+FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& obstacles, const Programme& prog,
+                          int stage, const BodyPose& programmed_body, const SensorReadings& sensed, double max_gap_m,
+                          const FootLatch& previous, const std::array<Eigen::Vector3d, kLegs>& last_target) {
+  FootLatch out;
+  const Eigen::Vector3d body_p = estimate_body_position(robot, prog, stage, programmed_body, sensed, previous);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const bool stood_through = stage > 0 && prog.stages[stage - 1].legs[leg].mode == LegMode::Stance;
+    const bool swings = prog.stages[stage].legs[leg].mode == LegMode::Swing;
+    out.stand[leg] = previous.stand[leg];
+    if (!starts_on_support(prog, stage, leg) || (stood_through && !swings)) continue;
+    const Eigen::Vector3d phi(sensed.phi[3 * leg], sensed.phi[3 * leg + 1], sensed.phi[3 * leg + 2]);
+    const auto at = sensed_foot(robot, obstacles, body_p, sensed.world_q_body, phi, leg, max_gap_m);
+    if (!at) continue;
+    if (swings && stage > 0) {
+      out.stand[leg] = unloaded_foot(robot, programmed_body, phi, leg);
+      out.release_from[leg] = last_target[leg];
+    } else {
+      out.stand[leg] = at->foothold;
+    }
+  }
+  return out;
+}
+
+}  // namespace hexclimb

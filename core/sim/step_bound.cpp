@@ -1,0 +1,83 @@
+#include "core/sim/step_bound.hpp"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "core/kinematics/robot_points.hpp"
+#include "core/physics/multibody.hpp"
+
+namespace hexclimb {
+
+namespace {
+double h_star(double omega2, double beta) {
+  if (omega2 <= 0) return beta > 0 ? 2 / beta : INFINITY;
+  return (-beta + std::sqrt(beta * beta + 4 * omega2)) / omega2;
+}
+
+double largest_eigenvalue(const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& K) {
+  // M⁻¹K is similar to the symmetric K^{1/2} M⁻¹ K^{1/2}: real, non-negative spectrum.
+  Eigen::EigenSolver<Eigen::MatrixXd> es(Minv * K, false);
+  double best = 0;
+  for (int i = 0; i < es.eigenvalues().size(); ++i) best = std::max(best, es.eigenvalues()[i].real());
+  return best;
+}
+}  // namespace
+
+StepBound step_bound(const Model& m) {
+  const Programme& prog = m.programme;
+  const BaseState base{prog.initial_body.p, prog.initial_body.q, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<double, kJoints> q{}, qd{};
+  bool reachable = true;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const Eigen::Vector3d body_r = base.world_q.conjugate() * (prog.start_feet[leg] - base.world_p) - m.robot.body_p_attach[leg];
+    const IkResult ik = leg_ik(leg_geometry(m.robot, leg), body_r, 0.0);
+    for (int k = 0; k < 3; ++k) q[3 * leg + k] = ik.q[k];
+    reachable &= ik.status == IkStatus::Ok;
+  }
+  Multibody mb(m.robot);
+  mb.set_state(base, q, qd);
+  const Eigen::MatrixXd Minv = mb.inverse_mass_matrix();
+  const int n = 6 + kJoints;
+  Eigen::MatrixXd Kd = Eigen::MatrixXd::Zero(n, n), Cd = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < kJoints; ++j) {
+    const DriveParams& dp = m.drives.cls[j % 3];
+    Kd(6 + j, 6 + j) = dp.kp;
+    Cd(6 + j, 6 + j) = dp.kd + dp.c_e;
+  }
+  Eigen::MatrixXd K = Kd, C = Cd;
+  const double depth_w = m.robot.total_mass * kGravity / m.contact.stiffness;
+  const Eigen::Matrix3d R = base.world_q.toRotationMatrix();
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const LegKinematics k = leg_kinematics(leg_geometry(m.robot, leg), Eigen::Vector3d(q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]));
+    const Eigen::Vector3d r = R * (m.robot.body_p_attach[leg] + k.foot);
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, n);  // v_foot = v + ω × r + R J_leg q̇_leg
+    J.block<3, 3>(0, 0).setIdentity();
+    J.block<3, 3>(0, 3) << 0, r.z(), -r.y(), -r.z(), 0, r.x(), r.y(), -r.x(), 0;  // −[r]×
+    J.block<3, 3>(0, 6 + 3 * leg) = R * k.J;
+    K += m.contact.stiffness * J.transpose() * J;
+    C += m.contact.damping * depth_w * J.transpose() * J;
+  }
+  StepBound b;
+  b.omega2_max = largest_eigenvalue(Minv, K);
+  b.beta_max = largest_eigenvalue(Minv, C);
+  b.drives_only_s = h_star(largest_eigenvalue(Minv, Kd), largest_eigenvalue(Minv, Cd));
+  b.h_star_s = h_star(b.omega2_max, b.beta_max);
+  b.allowed_s = kStepSafety * b.h_star_s;
+  b.reachable = reachable;
+  return b;
+}
+
+void check_step_size(const Model& m) {
+  if (!m.sim.dt_guard) return;
+  const StepBound b = step_bound(m);
+  if (b.reachable && m.sim.dt_s > b.allowed_s)
+    throw InputError("sim.dt_s = " + format_double(m.sim.dt_s) + " s is above the stable step bound " +
+                     format_double(b.allowed_s) + " s of this model (" + format_double(kStepSafety) +
+                     " x h* = " + format_double(b.h_star_s) +
+                     " s from its stiffest drive/contact mode; the drives alone allow " + format_double(b.drives_only_s) +
+                     " s; see core/sim/step_bound.hpp); lower sim.dt_s, "
+                     "or set sim.dt_guard = false to run unguarded");
+}
+
+}  // namespace hexclimb
