@@ -220,12 +220,14 @@ printf '%s\n' "${skip_cols[@]}" | grep -qx wall_time_s || fail "wall_time_s not 
 log "comparing ${#cmp_cols[@]} runs columns; skipping: ${skip_cols[*]}"
 select_list=$(printf 'quote("%s"),' "${cmp_cols[@]}"); select_list=${select_list%,}
 dump() {  # dump DB > rows of the comparable runs columns, in key order, then
-          # the per-run child tables (torque peaks, events), sorted
+          # the per-run child tables (torque peaks, events, stage metrics), sorted
   sqlite3 -readonly "$1" "SELECT $select_list FROM runs ORDER BY key;"
   sqlite3 -readonly "$1" "SELECT 'torque_peaks', quote(key), quote(joint), quote(peak_nm), quote(peak_norm),
                             quote(saturation_s) FROM torque_peaks;" | LC_ALL=C sort
   sqlite3 -readonly "$1" "SELECT 'events', quote(key), quote(t), quote(kind), quote(stage), quote(leg),
                             quote(link), quote(detail) FROM events;" | LC_ALL=C sort
+  sqlite3 -readonly "$1" "SELECT 'stage_metrics', quote(key), stage_index, quote(stage), quote(metric),
+                            quote(value) FROM stage_metrics;" | LC_ALL=C sort
 }
 dump "$tmp/local.sqlite" > "$tmp/local.rows"
 nruns=$(sqlite3 "$tmp/local.sqlite" "SELECT count(*) FROM runs;")

@@ -35,6 +35,7 @@ dump_rows() {
   sqlite3 "$db" "SELECT $cols FROM runs ORDER BY key"
   sqlite3 "$db" "SELECT key, joint, quote(peak_nm), quote(peak_norm), quote(saturation_s) FROM torque_peaks ORDER BY key, joint"
   sqlite3 "$db" "SELECT key, quote(t), kind, stage, leg, link, detail FROM events ORDER BY key, rowid"
+  sqlite3 "$db" "SELECT key, stage_index, stage, metric, quote(value) FROM stage_metrics ORDER BY key, stage_index, metric"
   sqlite3 "$db" "SELECT sweep, run_index, key FROM sweep_runs ORDER BY sweep, run_index"
 }
 
@@ -46,6 +47,14 @@ same_rows() {  # same_rows A.sqlite B.sqlite LABEL
     diff "$T/a.dump" "$T/b.dump" | head -4 | cut -c1-300 >&2
     fail "$3: rows differ between $1 and $2"
   fi
+  pass "$3"
+}
+
+# The columns of `runs` exactly as PRAGMA table_info gives them (order, types, constraints).
+same_columns() {  # same_columns A.sqlite B.sqlite LABEL
+  [ "$(sqlite3 "$1" 'PRAGMA table_info(runs)')" = "$(sqlite3 "$2" 'PRAGMA table_info(runs)')" ] ||
+    { diff <(sqlite3 "$1" 'PRAGMA table_info(runs)') <(sqlite3 "$2" 'PRAGMA table_info(runs)') | head -6 >&2
+      fail "$3: the columns of runs differ between $1 and $2"; }
   pass "$3"
 }
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# -j1 and -j2 give identical rows; three shards merged equal the unsharded sweep;
+# -j1 and -j2 give identical rows and columns; three shards merged equal the unsharded sweep;
 # verify passes with -j1 and -j2 and catches a tampered metric (also with a matching digest).
 source tests/runner_common.sh "$1"
 SW=configs/sweeps/walk_friction.toml
@@ -8,6 +8,11 @@ SW=configs/sweeps/walk_friction.toml
 "$HEX" sweep $SW --db "$T/j2.sqlite" -j 2 --wall-limit 0 2>/dev/null
 [ "$(count_runs "$T/j1.sqlite")" = 30 ] || fail "expected 30 runs in j1.sqlite"
 same_rows "$T/j1.sqlite" "$T/j2.sqlite" "-j 1 and -j 2 give identical rows"
+same_columns "$T/j1.sqlite" "$T/j2.sqlite" "-j 1 and -j 2 give the same columns of runs, in the same order"
+[ "$(sqlite3 "$T/j1.sqlite" "SELECT count(*) FROM pragma_table_info('runs') WHERE name LIKE 'stage\_%' ESCAPE '\'")" = 0 ] ||
+  fail "runs has per-stage columns"
+[ "$(sqlite3 "$T/j1.sqlite" "SELECT count(DISTINCT key) FROM stage_metrics")" = 30 ] || fail "not every run has stage_metrics rows"
+pass "per-stage values are rows of stage_metrics"
 
 for k in 0 1 2; do "$HEX" sweep $SW --db "$T/shard$k.sqlite" -j 2 --shard $k/3 --wall-limit 0 2>/dev/null; done
 [ "$(count_runs "$T/shard1.sqlite")" = 10 ] || fail "shard 1/3 should hold 10 runs"
@@ -15,6 +20,7 @@ for k in 0 1 2; do "$HEX" sweep $SW --db "$T/shard$k.sqlite" -j 2 --shard $k/3 -
 grep -q "30 run(s) added" "$T/merge.out" || fail "merge output: $(cat "$T/merge.out")"
 integrity_ok "$T/merged.sqlite"
 same_rows "$T/j1.sqlite" "$T/merged.sqlite" "three shards merged equal the unsharded sweep"
+same_columns "$T/j1.sqlite" "$T/merged.sqlite" "three shards merged have the unsharded sweep's columns"
 # Merging again adds nothing (de-duplication by key).
 "$HEX" merge "$T/merged.sqlite" "$T/shard1.sqlite" | grep -q "0 run(s) added, 10 duplicate" || fail "re-merge duplicated runs"
 pass "re-merging a shard adds nothing"

@@ -2,8 +2,10 @@
 
 #include <filesystem>
 #include <optional>
+#include <set>
 
 #include "experiments/runner/store.hpp"
+#include "experiments/runner/sweep_spec.hpp"
 
 namespace hexclimb::runner {
 
@@ -42,6 +44,7 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
   for (const auto& in : inputs) {
     Db db = open_store_read_only(in);
     require_integrity(db, "main", in);
+    require_current_schema(db, "merging it as a shard", "merge it with the hexclimb that wrote it");
     auto sweeps = load_sweeps(db);
     if (sweeps.size() != 1)
       throw InputError(in + ": expected exactly one sweep (found " + std::to_string(sweeps.size()) +
@@ -64,8 +67,10 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
       throw InputError(in + ": sweep '" + s.name + "' was run with a different scenario file than in " + ref_from);
   }
 
+  const SweepSpec spec = parse_sweep_text(ref->sweep_text, ref->sweep_path + " (stored in " + ref_from + ")");
   Db out = open_store_for_writing(out_path);
   std::int64_t out_id = 0;
+  Db::Tx sweep_tx(out);
   if (auto existing = latest_sweep_named(out, ref->name)) {
     if (existing->sweep_hash != ref->sweep_hash || existing->code_version != ref->code_version ||
         existing->scenario_hash != ref->scenario_hash)
@@ -77,6 +82,10 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
     row.finished_at.clear();
     out_id = insert_sweep(out, row);
   }
+  // The columns of `runs` as a sweep creates them (the fixed list, then the sweep's p_*),
+  // whatever order the shards' runs were written in.
+  ensure_param_columns(out, spec);
+  sweep_tx.commit();
 
   MergeOutcome res;
   for (const auto& in : inputs) {
@@ -84,18 +93,15 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
     try {
       const std::int64_t in_id = out.scalar_int("SELECT id FROM s.sweeps");
       Db::Tx tx(out);
-      // Union of the dynamic columns.
-      std::map<std::string, std::string> have;
-      for (auto& r : out.rows("SELECT name, type FROM pragma_table_info('runs', 'main')")) have[sql_text(r[0])] = sql_text(r[1]);
+      // Every column of the shard's `runs` is one of the output's (the same list and sweep).
+      std::set<std::string> have;
+      for (auto& r : out.rows("SELECT name FROM pragma_table_info('runs', 'main')")) have.insert(sql_text(r[0]));
       std::vector<std::string> cols;
-      for (auto& r : out.rows("SELECT name, type FROM pragma_table_info('runs', 's') ORDER BY cid")) {
-        const std::string name = sql_text(r[0]), type = sql_text(r[1]);
-        cols.push_back(name);
-        if (!have.count(name)) {
-          out.exec("ALTER TABLE main.runs ADD COLUMN " + quote_ident(name) + (type.empty() ? "" : " " + type));
-          if (name.rfind("p_", 0) == 0)
-            out.exec("CREATE INDEX IF NOT EXISTS main." + quote_ident("runs_by_" + name) + " ON runs(" + quote_ident(name) + ")");
-        }
+      for (auto& r : out.rows("SELECT name FROM pragma_table_info('runs', 's') ORDER BY cid")) {
+        cols.push_back(sql_text(r[0]));
+        if (!have.count(cols.back()))
+          throw InputError(in + ": table runs has column " + cols.back() + ", which " + out_path +
+                           " lacks: not a shard of this sweep written by this version of hexclimb");
       }
       out.exec("DROP TABLE IF EXISTS temp.take");
       out.exec(
@@ -107,8 +113,9 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
       res.digest_conflicts += std::size_t(out.scalar_int(
           "SELECT count(*) FROM s.runs r JOIN main.runs m ON m.key = r.key WHERE r.key NOT IN (SELECT key FROM temp.take) "
           "AND r.status != 'aborted' AND m.status != 'aborted' AND r.digest != m.digest"));
-      for (const char* t : {"runs", "torque_peaks", "events"})
-        out.exec(std::string("DELETE FROM main.") + t + " WHERE key IN (SELECT key FROM temp.take)");
+      out.exec("DELETE FROM main.runs WHERE key IN (SELECT key FROM temp.take)");
+      for (const auto& t : run_child_tables())
+        out.exec("DELETE FROM main." + t + " WHERE key IN (SELECT key FROM temp.take)");
       std::string list, select;
       for (const auto& c : cols) {
         list += (list.empty() ? "" : ", ") + quote_ident(c);
@@ -122,6 +129,9 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
       out.exec(
           "INSERT INTO main.events (key, t, kind, stage, leg, link, detail) SELECT key, t, kind, stage, leg, link, detail "
           "FROM s.events WHERE key IN (SELECT key FROM temp.take) ORDER BY rowid");
+      out.exec(
+          "INSERT INTO main.stage_metrics (key, stage_index, stage, metric, value) SELECT key, stage_index, stage, metric, "
+          "value FROM s.stage_metrics WHERE key IN (SELECT key FROM temp.take)");
       out.exec("INSERT OR IGNORE INTO main.sweep_runs (sweep, run_index, key) SELECT " + std::to_string(out_id) +
                ", run_index, key FROM s.sweep_runs WHERE sweep = " + std::to_string(in_id));
       out.exec(
@@ -132,9 +142,8 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
           "FROM s.executions e WHERE NOT EXISTS (SELECT 1 FROM main.executions x WHERE x.sweep = " + std::to_string(out_id) +
           " AND x.started_at = e.started_at AND x.host = e.host AND x.shard = e.shard AND x.command = e.command)");
       out.exec("DROP TABLE temp.take");
-      // Units, ranges and scales of the varied parameters (absent in a shard of schema version 1).
-      if (out.scalar_int("SELECT count(*) FROM s.sqlite_schema WHERE type = 'table' AND name = 'sweep_params'"))
-        out.exec("INSERT OR IGNORE INTO main.sweep_params (sweep, key, position, kind, unit, lo, hi, scale, doc) SELECT " +
+      // Units, ranges and scales of the varied parameters.
+      out.exec("INSERT OR IGNORE INTO main.sweep_params (sweep, key, position, kind, unit, lo, hi, scale, doc) SELECT " +
                  std::to_string(out_id) + ", key, position, kind, unit, lo, hi, scale, doc FROM s.sweep_params WHERE sweep = " +
                  std::to_string(in_id));
       tx.commit();

@@ -1,5 +1,6 @@
 #include "experiments/runner/record.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <set>
@@ -45,20 +46,6 @@ std::string to_string(RunStatus s) {
   return "?";
 }
 
-std::string param_column(const std::string& key) {
-  std::string c = "p_";
-  for (char ch : key) c += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
-  return c;
-}
-
-const std::vector<std::string>& fixed_run_columns() {
-  static const std::vector<std::string> cols{
-      "key", "sweep", "run_index", "point", "replicate", "scenario", "manoeuvre", "seed", "overrides",
-      "status", "success", "failure_mode", "failure_stage", "failure_time_s", "error", "sim_time_s",
-      "wall_time_s", "steps", "digest", "result_json", "finished_at"};
-  return cols;
-}
-
 bool is_execution_column(const std::string& name) { return name == "wall_time_s" || name == "finished_at"; }
 
 namespace {
@@ -98,33 +85,127 @@ std::string sanitize(const std::string& s) {
   return c;
 }
 
-// Top-level result keys that have their own fixed column (or table) and are not metrics.
-const std::set<std::string>& non_metric_keys() {
-  static const std::set<std::string> k{"scenario", "manoeuvre", "seed", "params", "status", "success",
-                                       "failure_mode", "failure_stage", "failure_time_s", "sim_time_s",
-                                       "wall_time_s", "realtime_factor", "steps", "events", "error"};
-  return k;
+std::string pointer_token(const std::string& key) {  // RFC 6901 escaping
+  std::string t;
+  for (char ch : key) t += ch == '~' ? std::string("~0") : ch == '/' ? std::string("~1") : std::string(1, ch);
+  return t;
 }
 
-// Scalars at depth 1 (steps) and 2 (slip.total_m), and primitive arrays at depth 2 (slip.per_foot_m →
-// slip_per_foot_m_1..6) become columns.  Deeper objects (stage_torque_peak_norm.{stage}.alpha: keys that
-// depend on the run) stay in result_json only, so the number of columns stays bounded.
-void flatten_metrics(const RunJson& j, const std::string& prefix, const std::string& last_key,
-                     std::vector<Column>& out, int depth = 0) {
+const char* json_kind(const RunJson& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null: return "null";
+    case nlohmann::json::value_t::boolean: return "a boolean";
+    case nlohmann::json::value_t::number_integer:
+    case nlohmann::json::value_t::number_unsigned: return "an integer";
+    case nlohmann::json::value_t::number_float: return "a real";
+    case nlohmann::json::value_t::string: return "a string";
+    case nlohmann::json::value_t::array: return "an array";
+    default: return "an object";
+  }
+}
+
+// Whether a JSON scalar fits a column of SQL type `type` without changing (NULL fits any).
+bool fits(const RunJson& j, const std::string& type) {
+  if (j.is_null()) return true;
+  if (type == "INTEGER") return j.is_boolean() || j.is_number_integer();
+  if (type == "REAL") return j.is_number();
+  if (type == "TEXT") return j.is_string();
+  return true;
+}
+
+// The result's scalar metric values: scalars at depth 1 (max_u_over_umax) and 2
+// (slip.total_m), elements of primitive arrays at depth 1 or 2 (slip.per_foot_m), by
+// JSON pointer, each placed in its metric column.  Not metrics: non_metric_keys(),
+// per-stage keys (stage_metrics), per_joint arrays (torque_peaks; work_j.per_joint
+// stays in result_json), objects and arrays deeper than that (result_json only).
+void place_metrics(const RunJson& j, const std::string& pointer, const std::string& last_key, int depth,
+                   std::vector<SqlValue>& values, std::vector<std::string>& violations) {
+  auto place = [&](const std::string& p, const RunJson& v) {
+    const int i = metric_column_at(p);
+    if (i < 0) {
+      violations.push_back("result value at " + p + " (" + json_kind(v) +
+                           ") has no column in table runs: add it to metric_columns() in experiments/runner/columns.cpp");
+      return;
+    }
+    const RunColumn& c = metric_columns()[std::size_t(i)];
+    if (!fits(v, c.type)) {
+      violations.push_back("result value at " + p + " is " + json_kind(v) + ", but column " + c.name + " is " + c.type);
+      return;
+    }
+    values[std::size_t(i)] = from_json(v);
+  };
   if (j.is_object()) {
     if (depth >= 2) return;
     for (auto it = j.begin(); it != j.end(); ++it) {
-      if (prefix.empty() && non_metric_keys().count(it.key())) continue;
-      flatten_metrics(it.value(), prefix.empty() ? sanitize(it.key()) : prefix + "_" + sanitize(it.key()), it.key(), out,
-                      depth + 1);
+      if (depth == 0 && (non_metric_keys().count(it.key()) || is_per_stage_key(it.key(), it.value()) ||
+                         stage_keys_with_own_table().count(it.key())))
+        continue;
+      place_metrics(it.value(), pointer + "/" + pointer_token(it.key()), it.key(), depth + 1, values, violations);
     }
   } else if (j.is_array()) {
-    if (last_key == "per_joint") return;  // torque_peaks table (work_j per joint: result_json)
+    if (last_key == "per_joint") return;
     for (std::size_t i = 0; i < j.size(); ++i)
-      if (j[i].is_primitive()) out.push_back({prefix + "_" + std::to_string(i + 1), from_json(j[i])});
+      if (j[i].is_primitive()) place(pointer + "/" + std::to_string(i), j[i]);
   } else {
-    out.push_back({prefix, from_json(j)});
+    place(pointer, j);
   }
+}
+
+// Rows of table stage_metrics from the per-stage keys: stage_X: {stage: v} gives metric X,
+// stage_X: {stage: {y: v}} metric X_y, a primitive array v: X_1 … X_n.  A stage's index
+// is the position of its name's first appearance among the per-stage keys' stages
+// (experiments/run.cpp emits the reached stages in programme order, one entry per name).
+void stage_rows(const RunJson& phys, std::vector<StageMetricRow>& rows, std::vector<std::string>& violations) {
+  std::vector<std::string> order;
+  auto index_of = [&](const std::string& stage) {
+    auto it = std::find(order.begin(), order.end(), stage);
+    if (it != order.end()) return std::int64_t(it - order.begin());
+    order.push_back(stage);
+    return std::int64_t(order.size() - 1);
+  };
+  std::set<std::pair<std::int64_t, std::string>> seen;
+  for (auto it = phys.begin(); it != phys.end(); ++it) {
+    if (!is_per_stage_key(it.key(), it.value())) continue;
+    const std::string base = sanitize(it.key().substr(6));
+    for (auto st = it.value().begin(); st != it.value().end(); ++st) {
+      const std::int64_t idx = index_of(st.key());
+      const std::string where = "/" + pointer_token(it.key()) + "/" + pointer_token(st.key());
+      auto add = [&](const std::string& metric, const RunJson& v, const std::string& p) {
+        if (!(v.is_number() || v.is_boolean() || v.is_null())) {
+          violations.push_back("per-stage result value at " + p + " is " + json_kind(v) +
+                               "; stage_metrics holds numbers (a table of its own: stage_keys_with_own_table())");
+          return;
+        }
+        if (!seen.insert({idx, metric}).second) {
+          violations.push_back("per-stage result value at " + p + " repeats metric " + metric + " of stage " + st.key());
+          return;
+        }
+        rows.push_back({idx, st.key(), metric, from_json(v)});
+      };
+      auto add_value = [&](const std::string& metric, const RunJson& v, const std::string& p) {
+        if (v.is_array()) {
+          for (std::size_t i = 0; i < v.size(); ++i) add(metric + "_" + std::to_string(i + 1), v[i], p + "/" + std::to_string(i));
+        } else {
+          add(metric, v, p);
+        }
+      };
+      if (st.value().is_object()) {
+        for (auto m = st.value().begin(); m != st.value().end(); ++m)
+          add_value(base + "_" + sanitize(m.key()), m.value(), where + "/" + pointer_token(m.key()));
+      } else {
+        add_value(base, st.value(), where);
+      }
+    }
+  }
+  std::sort(rows.begin(), rows.end(), [](const StageMetricRow& a, const StageMetricRow& b) {
+    return a.stage_index != b.stage_index ? a.stage_index < b.stage_index : a.metric < b.metric;
+  });
+}
+
+void add_metric_columns(std::vector<Column>& cols, std::vector<SqlValue> values) {
+  const auto& list = metric_columns();
+  values.resize(list.size());
+  for (std::size_t i = 0; i < list.size(); ++i) cols.push_back({list[i].name, std::move(values[i])});
 }
 
 std::vector<Column> common_columns(const PlannedRun& run, const std::string& scenario) {
@@ -179,15 +260,11 @@ RunRecord record_from_result(const PlannedRun& run, const std::string& scenario,
                       {"steps", member(result, "steps")},
                       {"digest", sha1_hex(dumped)},
                       {"result_json", dumped}});
+  std::vector<SqlValue> metrics(metric_columns().size());
+  place_metrics(phys, "", "", 0, metrics, rec.schema_violations);
+  add_metric_columns(rec.columns, std::move(metrics));
   add_params(rec.columns, run);
-  std::vector<Column> metrics;
-  flatten_metrics(phys, "", "", metrics);
-  const auto& fixed = fixed_run_columns();
-  for (auto& m : metrics) {
-    if (std::find(fixed.begin(), fixed.end(), m.name) != fixed.end() || m.name.rfind("p_", 0) == 0)
-      m.name = "m_" + m.name;
-    rec.columns.push_back(std::move(m));
-  }
+  stage_rows(phys, rec.stage_metrics, rec.schema_violations);
 
   auto per_joint = [&](const char* group) -> const RunJson* {
     if (!phys.contains(group) || !phys[group].is_object() || !phys[group].contains("per_joint")) return nullptr;
@@ -232,6 +309,7 @@ RunRecord record_from_error(const PlannedRun& run, const std::string& scenario, 
                                          {"steps", std::monostate{}},
                                          {"digest", sha1_hex("error\n" + message)},
                                          {"result_json", std::monostate{}}});
+  add_metric_columns(rec.columns, {});
   add_params(rec.columns, run);
   return rec;
 }

@@ -1,6 +1,7 @@
 #pragma once
-// One run's result as database rows: the `runs` row (fixed columns, varied
-// parameters p_*, every scalar metric of the result), its torque peaks and events.
+// One run's result as database rows: the `runs` row (fixed columns, the metric
+// columns of columns.hpp, varied parameters p_*), its torque peaks, events and
+// per-stage metrics.
 // The same conversion serves the sweep writer and `verify`, so a re-simulated run
 // is compared with exactly what was stored.
 #include <cstdint>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "experiments/run.hpp"
+#include "experiments/runner/columns.hpp"
 #include "experiments/runner/plan.hpp"
 
 namespace hexclimb::runner {
@@ -31,6 +33,13 @@ struct TorquePeakRow {
 struct EventRow {
   SqlValue t, kind, stage, leg, link, detail;
 };
+/// One value of a per-stage result key (table stage_metrics).
+struct StageMetricRow {
+  std::int64_t stage_index;  ///< 0-based order of first appearance of the stage name in the result
+  std::string stage;         ///< stage name, e.g. "step.3"
+  std::string metric;        ///< e.g. "stance_slip_max_m" (stage_stance_slip_max_m), "torque_peak_norm_alpha"
+  SqlValue value;
+};
 
 enum class RunStatus { Done, Error, Aborted };
 std::string to_string(RunStatus s);
@@ -38,19 +47,20 @@ std::string to_string(RunStatus s);
 struct RunRecord {
   std::string key;
   RunStatus status = RunStatus::Done;
-  std::vector<Column> columns;  ///< every `runs` column but key, sweep and finished_at, in a fixed order
+  std::vector<Column> columns;  ///< every `runs` column but key, sweep and finished_at: fixed, metrics (NULL where
+                                ///< the result lacks one), p_* in the sweep's varied-key order
   std::vector<TorquePeakRow> torque_peaks;
   std::vector<EventRow> events;
+  std::vector<StageMetricRow> stage_metrics;  ///< ordered by (stage_index, metric)
+  /// Result values the schema has no place for (a metric missing from metric_columns(),
+  /// a value of the wrong type, a per-stage value that is not a number): a bug; the
+  /// writer refuses the record, verify reports it.
+  std::vector<std::string> schema_violations;
   double wall_time_s = 0;
   bool success = false;
   std::string failure_mode;     ///< "" on success
 };
 
-/// Column name of a varied parameter: "p_" + key with every non-alphanumeric as '_'.
-std::string param_column(const std::string& key);
-
-/// Names of the fixed leading columns of `runs` (see analysis/SCHEMA.md).
-const std::vector<std::string>& fixed_run_columns();
 /// Columns that depend on how a sweep was executed and are excluded from comparisons.
 bool is_execution_column(const std::string& name);
 

@@ -89,6 +89,7 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
   const SweepSpec spec = load_sweep_file(opts.sweep_path);
   const auto selected = select_runs(spec.run_count(), opts.max_runs, opts.shard);
   const SweepPlan plan = make_plan(spec, code.id(), engine, selected, std::max(1, opts.threads));
+  param_columns(spec);  // two varied keys for one p_* column are refused here
 
   Db db = open_store_for_writing(opts.db_path);
   SweepOutcome out;
@@ -119,16 +120,10 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
     row.threads = opts.threads;
     row.total_runs = std::int64_t(spec.run_count());
     row.created_at = utc_now();
-    Db::Tx tx(db);  // a reader never sees a sweep without its parameter rows
+    Db::Tx tx(db);  // a reader never sees a sweep without its parameter rows and columns
     out.sweep_id = insert_sweep(db, row);
     insert_sweep_params(db, out.sweep_id, sweep_params_of(spec, plan.base_params));
-    tx.commit();
-  }
-  // A sweep resumed from a database of schema version 1 gets its rows now (the same sweep
-  // file and scenario, as check_resume() made sure).
-  if (auto rows = load_sweep_params(db, out.sweep_id); rows && rows->empty()) {
-    Db::Tx tx(db);
-    insert_sweep_params(db, out.sweep_id, sweep_params_of(spec, plan.base_params));
+    ensure_param_columns(db, spec);
     tx.commit();
   }
 

@@ -2,17 +2,19 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <sstream>
+#include <stdexcept>
 
 namespace hexclimb::runner {
 
 namespace {
 
-// Added in schema version 2 (also the upgrade of a version-1 database).
+// Added in schema version 2.
 const char* kSweepParamsSql = R"SQL(
 CREATE TABLE sweep_params (
   sweep    INTEGER NOT NULL REFERENCES sweeps(id),
@@ -28,8 +30,11 @@ CREATE TABLE sweep_params (
 ) WITHOUT ROWID;
 )SQL";
 
-// Schema version 2 (analysis/SCHEMA.md).  `runs` gains p_* and metric columns as they first appear.
-const char* kSchemaSql = R"SQL(
+// Schema version 3 (analysis/SCHEMA.md).  `runs`: the fixed and metric columns of
+// columns.hpp; each sweep adds its p_* columns when it is created (ensure_param_columns).
+// A new table or column goes here, with a bump of kSchemaVersion (store.hpp).
+std::string schema_sql() {
+  return std::string(R"SQL(
 CREATE TABLE sweeps (
   id               INTEGER PRIMARY KEY,
   name             TEXT NOT NULL,
@@ -67,29 +72,8 @@ CREATE TABLE executions (
   outcome      TEXT NOT NULL DEFAULT 'running',
   command      TEXT NOT NULL
 );
-CREATE TABLE runs (
-  key            TEXT PRIMARY KEY,
-  sweep          INTEGER NOT NULL REFERENCES sweeps(id),
-  run_index      INTEGER NOT NULL,
-  point          INTEGER NOT NULL,
-  replicate      INTEGER NOT NULL,
-  scenario       TEXT NOT NULL,
-  manoeuvre      TEXT,
-  seed           INTEGER NOT NULL,
-  overrides      TEXT NOT NULL,
-  status         TEXT NOT NULL CHECK (status IN ('done', 'error', 'aborted')),
-  success        INTEGER,
-  failure_mode   TEXT,
-  failure_stage  TEXT,
-  failure_time_s REAL,
-  error          TEXT,
-  sim_time_s     REAL,
-  wall_time_s    REAL,
-  steps          INTEGER,
-  digest         TEXT NOT NULL,
-  result_json    TEXT,
-  finished_at    TEXT NOT NULL
-);
+)SQL"
+    + runs_table_sql() + R"SQL(
 CREATE INDEX runs_by_sweep ON runs(sweep, run_index);
 CREATE INDEX runs_by_status ON runs(status);
 CREATE INDEX runs_by_failure_mode ON runs(failure_mode);
@@ -119,35 +103,33 @@ CREATE TABLE events (
 );
 CREATE INDEX events_by_key ON events(key);
 CREATE INDEX events_by_kind ON events(kind);
-)SQL";
+CREATE TABLE stage_metrics (
+  key         TEXT NOT NULL REFERENCES runs(key),
+  stage_index INTEGER NOT NULL,
+  stage       TEXT NOT NULL,
+  metric      TEXT NOT NULL,
+  value       REAL,
+  PRIMARY KEY (key, stage_index, metric)
+) WITHOUT ROWID;
+)SQL");
+}
+
+std::string readable_range() { return std::to_string(kOldestReadableSchema) + " to " + std::to_string(kSchemaVersion); }
 
 void check_version(Db& db) {
   const auto v = db.scalar_int("PRAGMA user_version");
   if (v > kSchemaVersion)
     throw InputError(db.path() + ": result database of schema version " + std::to_string(v) +
-                     ", newer than this hexclimb reads (" + std::to_string(kOldestReadableSchema) + " to " +
-                     std::to_string(kSchemaVersion) + "): use a newer hexclimb");
+                     ", newer than this hexclimb reads (" + readable_range() + "): use a newer hexclimb");
   if (v < kOldestReadableSchema)
-    throw InputError(db.path() + ": not a hexclimb result database of schema version " +
-                     std::to_string(kOldestReadableSchema) + " to " + std::to_string(kSchemaVersion) +
+    throw InputError(db.path() + ": not a hexclimb result database of schema version " + readable_range() +
                      " (PRAGMA user_version = " + std::to_string(v) + ")");
 }
 
 void create_schema(Db& db) {
-  db.exec(kSchemaSql);
+  db.exec(schema_sql());
   db.exec(kSweepParamsSql);
   db.exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
-}
-
-/// Version 1 → 2: adds `sweep_params` (empty: rows are written when a sweep is created or resumed).
-void upgrade(Db& db) {
-  Db::Tx tx(db);
-  const auto v = db.scalar_int("PRAGMA user_version");  // re-read inside the write lock
-  if (v == 1) {
-    db.exec(kSweepParamsSql);
-    db.exec("PRAGMA user_version=2");
-  }
-  tx.commit();
 }
 
 // WAL with synchronous=NORMAL: a commit appends to the WAL without an fsync; the WAL is
@@ -166,13 +148,6 @@ std::string quote_ident(const std::string& name) {
   std::string q = "\"";
   for (char c : name) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";
-}
-
-const char* sql_type(const SqlValue& v) {
-  if (std::holds_alternative<std::int64_t>(v)) return "INTEGER";
-  if (std::holds_alternative<double>(v)) return "REAL";
-  if (std::holds_alternative<std::string>(v)) return "TEXT";
-  return "";
 }
 
 SweepRow sweep_from(Stmt& s) {
@@ -233,11 +208,21 @@ Db open_store_for_writing(const std::string& path) {
     tx.commit();
   }
   check_version(db);
-  if (schema_version(db) < kSchemaVersion) upgrade(db);
+  require_current_schema(db, "writing into it", "write into a new database, or use the hexclimb that wrote it");
   return db;
 }
 
 int schema_version(Db& db) { return int(db.scalar_int("PRAGMA user_version")); }
+
+void require_current_schema(Db& db, const std::string& what, const std::string& advice) {
+  const int v = schema_version(db);
+  if (v == kSchemaVersion) return;
+  throw InputError(db.path() + ": result database of schema version " + std::to_string(v) +
+                   ", written by an older hexclimb; this one reads it but writes only version " +
+                   std::to_string(kSchemaVersion) + " (version " + std::to_string(v) +
+                   (v < 3 ? " has the columns of table runs in the order runs finished" : " lacks tables or columns") +
+                   "), so it refuses " + what + ": " + advice);
+}
 
 Db open_store_read_only(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such database file");
@@ -403,11 +388,26 @@ std::vector<std::string> run_columns(Db& db) {
   return cols;
 }
 
+const std::vector<std::string>& run_child_tables() {
+  static const std::vector<std::string> t{"torque_peaks", "events", "stage_metrics"};
+  return t;
+}
+
+void ensure_param_columns(Db& db, const SweepSpec& spec) {
+  const auto cols = run_columns(db);
+  for (const auto& p : param_columns(spec)) {
+    if (std::find(cols.begin(), cols.end(), p.name) != cols.end()) continue;
+    db.exec("ALTER TABLE runs ADD COLUMN " + quote_ident(p.name) + (p.type.empty() ? "" : " " + p.type));
+    db.exec("CREATE INDEX IF NOT EXISTS " + quote_ident("runs_by_" + p.name) + " ON runs(" + quote_ident(p.name) + ")");
+  }
+}
+
 RunWriter::RunWriter(Db& db, std::int64_t sweep)
     : db_(db),
       sweep_(sweep),
       del_tp_(db.prepare("DELETE FROM torque_peaks WHERE key = ?1")),
       del_ev_(db.prepare("DELETE FROM events WHERE key = ?1")),
+      del_sm_(db.prepare("DELETE FROM stage_metrics WHERE key = ?1")),
       ins_ev_(db.prepare("INSERT INTO events (key, t, kind, stage, leg, link, detail) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)")),
       ins_member_(db.prepare("INSERT OR IGNORE INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)")) {
   for (auto& c : run_columns(db)) {
@@ -423,19 +423,19 @@ RunWriter::RunWriter(Db& db, std::int64_t sweep)
   sweep_slot_ = fixed("sweep");
   finished_slot_ = fixed("finished_at");
   run_index_slot_ = fixed("run_index");
+  std::string sql = "INSERT OR REPLACE INTO runs (";
+  for (std::size_t i = 0; i < columns_.size(); ++i) sql += (i ? ", " : "") + quote_ident(columns_[i]);
+  sql += ") VALUES (";
+  for (std::size_t i = 0; i < columns_.size(); ++i) sql += (i ? ", ?" : "?") + std::to_string(i + 1);
+  insert_run_ = db.prepare(sql + ")");
 }
 
-int RunWriter::slot_of(const Column& c) {
+int RunWriter::slot_of(const RunRecord& r, const Column& c) const {
   if (auto it = column_index_.find(c.name); it != column_index_.end()) return it->second;
-  const char* type = sql_type(c.value);
-  db_.exec("ALTER TABLE runs ADD COLUMN " + quote_ident(c.name) + (type[0] ? std::string(" ") + type : ""));
-  if (c.name.rfind("p_", 0) == 0)
-    db_.exec("CREATE INDEX IF NOT EXISTS " + quote_ident("runs_by_" + c.name) + " ON runs(" + quote_ident(c.name) + ")");
-  const int slot = int(columns_.size());
-  column_index_.emplace(c.name, slot);
-  columns_.push_back(c.name);
-  insert_run_ = Stmt();  // prepared again over the new column list
-  return slot;
+  // The metric columns are created with the table and the p_* columns with the sweep
+  // (ensure_param_columns), before any run: a column not there is a bug.
+  throw std::logic_error(db_.path() + ": run " + r.key + ": table runs has no column " + c.name +
+                         " (the p_* columns are added by ensure_param_columns() when the sweep is created)");
 }
 
 // One statement per run (18 rows) rather than one per row; the same rows in the same order.
@@ -464,21 +464,46 @@ void RunWriter::insert_torque_peaks(const RunRecord& r) {
   }
 }
 
+// As torque peaks: up to kChunk rows per statement (a walk has ~120 rows per run).
+void RunWriter::insert_stage_metrics(const RunRecord& r) {
+  constexpr std::size_t kChunk = 64;
+  const auto& rows = r.stage_metrics;
+  for (std::size_t at = 0; at < rows.size(); at += kChunk) {
+    const std::size_t n = std::min(kChunk, rows.size() - at);
+    Stmt& s = ins_sm_[n];
+    if (!s.prepared()) {
+      std::string sql = "INSERT INTO stage_metrics (key, stage_index, stage, metric, value) VALUES ";
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t p = 2 + 4 * i;
+        sql += (i ? ", (?1, ?" : "(?1, ?") + std::to_string(p) + ", ?" + std::to_string(p + 1) + ", ?" +
+               std::to_string(p + 2) + ", ?" + std::to_string(p + 3) + ")";
+      }
+      s = db_.prepare(sql);
+    }
+    s.bind(1, r.key);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& m = rows[at + i];
+      const int p = int(2 + 4 * i);
+      s.bind(p, m.stage_index).bind(p + 1, m.stage).bind(p + 2, m.metric).bind(p + 3, m.value);
+    }
+    s.run();
+  }
+}
+
 void RunWriter::write(const std::vector<RunRecord>& records, const std::string& finished_at) {
   if (records.empty()) return;
-  Db::Tx tx(db_);
-  // New columns first, in the order of their first appearance (records in order, each
-  // record's columns in order), as the table's column order depends on it.
+  // A result the schema has no place for is refused before anything of the batch is written.
+  for (const auto& r : records)
+    if (!r.schema_violations.empty()) {
+      std::string msg = db_.path() + ": run " + r.key + ": the result does not fit the schema (analysis/SCHEMA.md):";
+      for (std::size_t i = 0; i < r.schema_violations.size() && i < 5; ++i) msg += "\n  - " + r.schema_violations[i];
+      if (r.schema_violations.size() > 5) msg += "\n  - … " + std::to_string(r.schema_violations.size() - 5) + " more";
+      throw std::logic_error(msg);
+    }
   slots_.clear();
   for (const auto& r : records)
-    for (const auto& c : r.columns) slots_.push_back(slot_of(c));
-  if (!insert_run_.prepared()) {
-    std::string sql = "INSERT OR REPLACE INTO runs (";
-    for (std::size_t i = 0; i < columns_.size(); ++i) sql += (i ? ", " : "") + quote_ident(columns_[i]);
-    sql += ") VALUES (";
-    for (std::size_t i = 0; i < columns_.size(); ++i) sql += (i ? ", ?" : "?") + std::to_string(i + 1);
-    insert_run_ = db_.prepare(sql + ")");
-  }
+    for (const auto& c : r.columns) slots_.push_back(slot_of(r, c));
+  Db::Tx tx(db_);
   std::size_t next = 0;
   for (const auto& r : records) {
     const int* slot = slots_.data() + next;
@@ -490,9 +515,11 @@ void RunWriter::write(const std::vector<RunRecord>& records, const std::string& 
     insert_run_.run();
     del_tp_.bind(1, r.key).run();
     del_ev_.bind(1, r.key).run();
+    del_sm_.bind(1, r.key).run();
     insert_torque_peaks(r);
     for (const auto& e : r.events)
       ins_ev_.bind(1, r.key).bind(2, e.t).bind(3, e.kind).bind(4, e.stage).bind(5, e.leg).bind(6, e.link).bind(7, e.detail).run();
+    insert_stage_metrics(r);
     std::int64_t run_index = 0;
     for (std::size_t i = 0; i < r.columns.size(); ++i)
       if (slot[i] == run_index_slot_) run_index = std::get<std::int64_t>(r.columns[i].value);
@@ -507,6 +534,7 @@ std::optional<StoredRun> load_run(Db& db, const std::string& key) {
   if (!s.step()) return std::nullopt;
   StoredRun r;
   r.key = key;
+  r.schema = schema_version(db);
   for (int i = 0; i < s.columns(); ++i) r.columns[s.column_name(i)] = s.column(i);
   Stmt t = db.prepare("SELECT joint, peak_nm, peak_norm, saturation_s FROM torque_peaks WHERE key = ?1 ORDER BY joint");
   t.bind(1, key);
@@ -514,6 +542,12 @@ std::optional<StoredRun> load_run(Db& db, const std::string& key) {
   Stmt e = db.prepare("SELECT t, kind, stage, leg, link, detail FROM events WHERE key = ?1 ORDER BY rowid");
   e.bind(1, key);
   while (e.step()) r.events.push_back({e.column(0), e.column(1), e.column(2), e.column(3), e.column(4), e.column(5)});
+  if (r.schema >= 3) {  // stage_metrics: since version 3 (before, per-stage values were columns of runs)
+    Stmt m = db.prepare("SELECT stage_index, stage, metric, value FROM stage_metrics WHERE key = ?1 "
+                        "ORDER BY stage_index, metric");
+    m.bind(1, key);
+    while (m.step()) r.stage_metrics.push_back({m.column_int(0), m.column_str(1), m.column_str(2), m.column(3)});
+  }
   return r;
 }
 

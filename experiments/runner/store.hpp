@@ -14,20 +14,26 @@
 
 namespace hexclimb::runner {
 
-inline constexpr int kSchemaVersion = 2;        ///< PRAGMA user_version of the databases this build writes
-inline constexpr int kOldestReadableSchema = 1;  ///< older versions this build still reads (and upgrades on write)
+/// PRAGMA user_version of the databases this build writes.  Bump it with every change
+/// of the schema (a table, a column of columns.hpp) and say in analysis/SCHEMA.md
+/// "Versions" what the change is and what an older database does.
+inline constexpr int kSchemaVersion = 3;
+inline constexpr int kOldestReadableSchema = 1;  ///< older versions this build still reads (it writes only kSchemaVersion)
 
 /// Opens a result database for writing, creating it (atomically: written under a
 /// temporary name, then renamed) if it does not exist.  WAL mode, busy timeout.
-/// A database of schema version 1 is upgraded in place (adds `sweep_params`; its
-/// sweeps get their rows when resumed).
-/// @throws InputError if the file is not a hexclimb database, or is of a newer schema version.
+/// @throws InputError if the file is not a hexclimb database, or is of another schema
+///         version than kSchemaVersion (older ones are read, not written: see
+///         require_current_schema()).
 Db open_store_for_writing(const std::string& path);
 /// Opens an existing result database read-only (schema kOldestReadableSchema … kSchemaVersion).
 /// @throws InputError
 Db open_store_read_only(const std::string& path);
 /// PRAGMA user_version of an open result database.
 int schema_version(Db& db);
+/// @throws InputError (saying the database is older, what is refused and `advice`) unless
+///         the database is of kSchemaVersion; `what` names the refused action ("writing into it").
+void require_current_schema(Db& db, const std::string& what, const std::string& advice);
 
 struct SweepRow {
   std::int64_t id = 0;
@@ -84,15 +90,25 @@ std::unordered_map<std::string, std::string> stored_statuses(Db& db);
 /// started with --force-new when its key is identical).
 void add_memberships(Db& db, std::int64_t sweep, const std::vector<std::pair<std::uint64_t, std::string>>& index_key);
 
-/// Writes run records in one transaction: the `runs` row (adding any new p_* or
-/// metric column first), its torque peaks and events, and the sweep membership.
-/// Records of a key already stored replace it (aborted or retried runs).
+/// Adds the p_* columns of a sweep that `runs` lacks (param_columns(): sorted by name),
+/// each indexed.  Called when the sweep is created (and by merge), before any run is written.
+void ensure_param_columns(Db& db, const SweepSpec& spec);
+
+/// Tables with rows per run (column `key`), replaced with the run.
+const std::vector<std::string>& run_child_tables();
+
+/// Writes run records in one transaction: the `runs` row, its torque peaks, events and
+/// stage metrics, and the sweep membership.  Records of a key already stored replace
+/// it (aborted or retried runs), child rows included.  The table is not altered: the
+/// columns exist before the first run (columns.hpp, ensure_param_columns()).
+/// @throws std::logic_error, before writing anything of the batch, for a record with
+///         schema violations (a result value the schema has no place for) or a column
+///         that `runs` lacks.
 ///
 /// The statements are prepared once and reused for every row and batch.  The `runs`
 /// row goes through one INSERT naming every column of the table (in table order),
 /// columns a record lacks bound as NULL: the same row as an INSERT naming only the
-/// record's columns (`runs` has no column defaults), without a statement per column
-/// list.  That statement is prepared again only when a batch adds columns.
+/// record's columns (`runs` has no column defaults), without a statement per column list.
 class RunWriter {
  public:
   RunWriter(Db& db, std::int64_t sweep);
@@ -101,15 +117,16 @@ class RunWriter {
  private:
   Db& db_;
   std::int64_t sweep_;
-  std::vector<std::string> columns_;                   ///< current `runs` columns, table order
+  std::vector<std::string> columns_;                   ///< `runs` columns, table order
   std::unordered_map<std::string, int> column_index_;  ///< name → position in columns_
   int key_slot_ = -1, sweep_slot_ = -1, finished_slot_ = -1, run_index_slot_ = -1;
-  Stmt insert_run_;                                    ///< over columns_; not prepared when stale
-  Stmt del_tp_, del_ev_, ins_ev_, ins_member_;
-  std::map<std::size_t, Stmt> ins_tp_;                 ///< torque_peaks rows per statement → statement
+  Stmt insert_run_;                                    ///< over columns_
+  Stmt del_tp_, del_ev_, del_sm_, ins_ev_, ins_member_;
+  std::map<std::size_t, Stmt> ins_tp_, ins_sm_;        ///< torque_peaks / stage_metrics rows per statement → statement
   std::vector<int> slots_;                             ///< of each record column of a batch: its position in columns_
-  int slot_of(const Column& c);                        ///< adds the column to `runs` if it lacks it
+  int slot_of(const RunRecord& r, const Column& c) const;  ///< @throws std::logic_error if `runs` lacks the column
   void insert_torque_peaks(const RunRecord& r);
+  void insert_stage_metrics(const RunRecord& r);
 };
 
 /// Current columns of `runs` in table order.
@@ -118,9 +135,11 @@ std::vector<std::string> run_columns(Db& db);
 /// A stored run as its columns (name → value) plus child rows.
 struct StoredRun {
   std::string key;
+  int schema = 0;  ///< schema version of the database it was read from
   std::map<std::string, SqlValue> columns;
   std::vector<TorquePeakRow> torque_peaks;
   std::vector<EventRow> events;
+  std::vector<StageMetricRow> stage_metrics;  ///< by (stage_index, metric); none before schema version 3
 };
 std::optional<StoredRun> load_run(Db& db, const std::string& key);
 /// Keys of stored runs with status 'done' or 'error', optionally of one sweep, in key order.

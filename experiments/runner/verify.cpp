@@ -55,8 +55,15 @@ std::vector<Mismatch> compare(const StoredRun& stored, const RunRecord& rec) {
   std::map<std::string, SqlValue> fresh;
   for (const auto& c : rec.columns) fresh[c.name] = c.value;
   std::set<std::string> names;
-  for (const auto& [k, v] : stored.columns) names.insert(k);
-  for (const auto& [k, v] : fresh) names.insert(k);
+  // A database of an older schema version has another layout (version 2: per-stage values
+  // as columns, which this build stores as stage_metrics rows): the columns both layouts
+  // have are compared, the rest through the digest of result_json.
+  const bool same_layout = stored.schema >= kSchemaVersion;
+  for (const auto& [k, v] : stored.columns)
+    if (same_layout || fresh.count(k)) names.insert(k);
+  for (const auto& [k, v] : fresh)
+    if (same_layout || stored.columns.count(k)) names.insert(k);
+  for (const auto& v : rec.schema_violations) out.push_back({stored.key, "schema", "", v});
   for (const auto& name : names) {
     if (name == "key" || name == "sweep" || is_execution_column(name)) continue;
     auto s = stored.columns.find(name);
@@ -104,6 +111,21 @@ std::vector<Mismatch> compare(const StoredRun& stored, const RunRecord& rec) {
         if (!same_value(*v.first, *v.second))
           out.push_back({stored.key, "events[" + std::to_string(i) + "]." + name, sql_text(*v.first), sql_text(*v.second)});
     }
+  if (same_layout) {
+    if (stored.stage_metrics.size() != rec.stage_metrics.size())
+      out.push_back({stored.key, "stage_metrics rows", std::to_string(stored.stage_metrics.size()),
+                     std::to_string(rec.stage_metrics.size())});
+    else
+      for (std::size_t i = 0; i < rec.stage_metrics.size(); ++i) {
+        const auto &a = stored.stage_metrics[i], &b = rec.stage_metrics[i];
+        auto id = [](const StageMetricRow& m) { return std::to_string(m.stage_index) + " " + m.stage + " " + m.metric; };
+        const std::string at = "stage_metrics[" + id(b) + "]";
+        if (a.stage_index != b.stage_index || a.stage != b.stage || a.metric != b.metric)
+          out.push_back({stored.key, "stage_metrics row " + std::to_string(i), id(a), id(b)});
+        else if (!same_value(a.value, b.value))
+          out.push_back({stored.key, at, sql_text(a.value), sql_text(b.value)});
+      }
+  }
   return out;
 }
 
@@ -119,6 +141,9 @@ VerifyOutcome verify_runs(Db& db, const Engine& engine, const CodeVersion& code,
   for (const auto& v : other_versions)
     out.notes.push_back("runs written by code version " + v + " are re-simulated with " + code.id() +
                         " (run keys not compared)");
+  if (const int v = schema_version(db); v < kSchemaVersion)
+    out.notes.push_back("database of schema version " + std::to_string(v) + ": the columns it shares with version " +
+                        std::to_string(kSchemaVersion) + " are compared, its other values through the digest of result_json");
   std::vector<std::vector<Mismatch>> found(todo.size());
   const long n = long(todo.size());
 #pragma omp parallel for num_threads(std::max(1, threads)) schedule(dynamic, 1)

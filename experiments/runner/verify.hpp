@@ -28,7 +28,9 @@ struct Reconstructed {
 Reconstructed reconstruct(Db& db, const std::string& key, const std::string& base_dir_override);
 
 /// Differences between a stored run and a recomputed record, column by column
-/// (all but key, sweep and execution columns), torque peaks, events, digest.
+/// (all but key, sweep and execution columns), torque peaks, events, stage metrics,
+/// digest, and the record's schema violations.  A run stored under an older schema
+/// version is compared on the columns both layouts have (and its digest).
 std::vector<Mismatch> compare(const StoredRun& stored, const RunRecord& recomputed);
 
 struct VerifyOutcome {

@@ -2,6 +2,11 @@
 // A cheap, deterministic stand-in for run_scenario/list_params, so the runner's
 // logic is tested without physics.  Keys: fake.a (real), fake.b (real), fake.mode
 // (string: "ok" | "throw" | "abort").  The result is a pure function of (a, b, seed).
+//
+// Like the real engine, a run that fails produces fewer metrics than one that
+// succeeds: it has no body_final / tracking, and per-stage values only for the
+// stages it reached ("settle", "stage.1"; a success also "stage.2", "hold").  So the
+// set of metrics in a result depends on the run, as with the real programmes.
 #include <cmath>
 
 #include "core/sim/params.hpp"
@@ -49,12 +54,27 @@ inline runner::Engine fake_engine() {
     r["sim_time_s"] = 1.0 + a;
     r["wall_time_s"] = 0.001;
     r["steps"] = std::int64_t(1000 + 10 * a);
+    if (ok) {  // only a run that got to the end has a final pose and a tracking error
+      r["body_final"] = {{"x", a}, {"y", b}, {"z", 0.1 + noise}};
+      r["tracking"] = {{"pos_rms_m", 0.01 * a}};
+    }
     r["slip"] = {{"total_m", std::sin(a) * b + noise}, {"per_foot_m", {a, b, a * b, 0.0, 1.0, 2.0}}};
     RunJson per_joint = RunJson::array();
     for (int j = 0; j < 18; ++j) per_joint.push_back(std::cos(a + j) * b);
     r["torque_peak_nm"] = {{"alpha", a}, {"per_joint", per_joint}};
     r["torque_peak_norm"] = {{"alpha", a / 50}, {"per_joint", per_joint}};
     r["saturation_s"] = {{"total", 0.0}, {"per_joint", per_joint}};
+    // Per stage name, in programme order, only the stages reached (as experiments/run.cpp).
+    RunJson stage_peaks = RunJson::object(), stage_slip = RunJson::object();
+    const std::vector<std::string> reached =
+        ok ? std::vector<std::string>{"settle", "stage.1", "stage.2", "hold"} : std::vector<std::string>{"settle", "stage.1"};
+    for (std::size_t s = 0; s < reached.size(); ++s) {
+      const double k = double(s + 1);
+      stage_peaks[reached[s]] = {{"alpha", a / 50 * k}, {"beta", b / 50 * k}, {"gamma", (a + b) / 100 * k}};
+      stage_slip[reached[s]] = 0.001 * k * a + noise;
+    }
+    r["stage_torque_peak_norm"] = stage_peaks;
+    r["stage_stance_slip_max_m"] = stage_slip;
     r["events"] = RunJson::array();
     if (!ok) r["events"].push_back({{"t", a * 0.1}, {"kind", "slip"}, {"stage", "stage.1"}, {"leg", 2}, {"link", nullptr},
                                     {"detail", "fake"}});

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <thread>
 
@@ -16,64 +17,12 @@
 #include "experiments/runner/store.hpp"
 #include "experiments/runner/verify.hpp"
 #include "fake_engine.hpp"
+#include "runner_helpers.hpp"
 
 using namespace hexclimb;
 using namespace hexclimb::runner;
+using namespace hexclimb::test;
 namespace fs = std::filesystem;
-
-namespace {
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/hexclimb-runner-test-XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
-
-CodeVersion test_code() { return CodeVersion{"0123456789abcdef", false, "feedface00000000", "0", "c++", "-O2"}; }
-
-std::string write_sweep(const fs::path& dir, const std::string& body) {
-  std::ofstream(dir / "scenario.toml") << "# fake scenario\n";
-  const auto p = (dir / "sweep.toml").string();
-  std::ofstream(p) << "name = \"fake\"\nscenario = \"scenario.toml\"\nseed = 5\n" << body;
-  return p;
-}
-
-const char* kBody = "[grid]\n\"fake.a\" = { start = 0.0, stop = 2.0, count = 9 }\n\"fake.b\" = [0.5, 1.0, 2.0]\n";
-
-SweepOutcome sweep(const std::string& file, const std::string& db, int threads, const Engine& e = test::fake_engine(),
-                   std::optional<std::uint64_t> max_runs = std::nullopt, Shard shard = {}) {
-  SweepOptions o;
-  o.sweep_path = file;
-  o.db_path = db;
-  o.threads = threads;
-  o.max_runs = max_runs;
-  o.shard = shard;
-  o.wall_limit_s = 0;
-  o.batch_rows = 4;
-  std::atomic<int> stop{0};
-  std::ostringstream progress;
-  return run_sweep(o, e, test_code(), stop, progress);
-}
-
-// Every stored value but execution columns, by key.
-std::string dump(const std::string& path) {
-  Db db = open_store_read_only(path);
-  std::ostringstream os;
-  for (const auto& k : verifiable_keys(db, std::nullopt)) {
-    auto r = load_run(db, k);
-    for (const auto& [c, v] : r->columns)
-      if (!is_execution_column(c)) os << c << "=" << sql_text(v) << "|" << v.index() << ";";
-    for (const auto& t : r->torque_peaks) os << sql_text(t.peak_nm) << ",";
-    for (const auto& e : r->events) os << sql_text(e.kind) << sql_text(e.t) << ",";
-    os << "\n";
-  }
-  return os.str();
-}
-
-}  // namespace
 
 TEST(Runner, ThreadCountDoesNotChangeRows) {
   TempDir d;
@@ -275,7 +224,7 @@ TEST(SweepParams, UnitsRangesAndScalesAreStoredWithTheSweepAndMerged) {
   {
     Db r = open_store_read_only(db);
     EXPECT_EQ(schema_version(r), kSchemaVersion);
-    EXPECT_EQ(kSchemaVersion, 2);
+    EXPECT_EQ(kSchemaVersion, 3);
     auto rows = load_sweep_params(r, out.sweep_id);
     ASSERT_TRUE(rows);
     ASSERT_EQ(rows->size(), 3u);
@@ -320,33 +269,62 @@ TEST(SweepParams, RangeTextParsing) {
   EXPECT_FALSE(rows[0].hi);
 }
 
-TEST(SweepParams, AVersionOneDatabaseIsReadUpgradedOnWriteAndANewerOneRefused) {
+TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
   TempDir d;
   const auto f = write_sweep(d.path, kBody);
-  const auto db = (d.path / "old.sqlite").string();
-  sweep(f, db, 1, test::fake_engine(), 5);
-  {  // what hexclimb of schema version 1 wrote: no sweep_params
-    Db w(db, Db::Mode::ReadWrite);
-    w.exec("DROP TABLE sweep_params");
-    w.exec("PRAGMA user_version = 1");
-  }
-  {
-    Db r = open_store_read_only(db);  // still readable ...
-    EXPECT_EQ(schema_version(r), 1);
-    EXPECT_FALSE(load_sweep_params(r, 1));  // ... without the table
-  }
-  auto resumed = sweep(f, db, 1);  // writing upgrades it; the resumed sweep gets its rows
-  EXPECT_EQ(resumed.skipped, 5u);
-  {
+  for (int old : {1, 2}) {
+    SCOPED_TRACE("schema version " + std::to_string(old));
+    const auto db = (d.path / ("old" + std::to_string(old) + ".sqlite")).string();
+    sweep(f, db, 1, test::fake_engine(), 5);
+    {  // what hexclimb of that schema version wrote: no stage_metrics (version 2), no sweep_params (1)
+      Db w(db, Db::Mode::ReadWrite);
+      w.exec("DROP TABLE stage_metrics");
+      w.exec("ALTER TABLE runs ADD COLUMN stage_stance_slip_max_m_settle REAL");  // per-stage values were columns
+      w.exec("UPDATE runs SET stage_stance_slip_max_m_settle = 0.25");
+      if (old == 1) w.exec("DROP TABLE sweep_params");
+      w.exec("PRAGMA user_version = " + std::to_string(old));
+    }
+    {
+      Db r = open_store_read_only(db);  // still readable ...
+      EXPECT_EQ(schema_version(r), old);
+      EXPECT_EQ(bool(load_sweep_params(r, 1)), old == 2);  // ... version 1 without sweep_params
+      const auto keys = verifiable_keys(r, std::nullopt);
+      ASSERT_EQ(keys.size(), 5u);
+      auto run = load_run(r, keys[0]);
+      ASSERT_TRUE(run);
+      EXPECT_TRUE(run->stage_metrics.empty());
+      // verify compares what both layouts have, and says so
+      auto v = verify_runs(r, test::fake_engine(), test_code(), keys, 1, "");
+      EXPECT_EQ(v.checked, 5u);
+      EXPECT_TRUE(v.mismatches.empty()) << v.mismatches[0].what;
+      ASSERT_FALSE(v.notes.empty());
+      EXPECT_NE(v.notes.back().find("schema version " + std::to_string(old)), std::string::npos) << v.notes.back();
+    }
+    // ... but not written: resuming the sweep, merging into it or from it is refused, saying why.
+    const std::string want = "result database of schema version " + std::to_string(old) +
+                             ", written by an older hexclimb; this one reads it but writes only version 3";
+    auto refused = [&](const std::function<void()>& f, const std::string& what) {
+      try {
+        f();
+        ADD_FAILURE() << what << " into/from a database of schema version " << old << " was accepted";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+      }
+    };
+    refused([&] { sweep(f, db, 1); }, "a sweep");
+    const auto shard = (d.path / "shard.sqlite").string();  // of schema version 3
+    if (old == 1) sweep(f, shard, 1, test::fake_engine(), 2);
+    refused([&] { merge_databases(db, {shard}); }, "merge");
+    refused([&] { merge_databases((d.path / ("out" + std::to_string(old) + ".sqlite")).string(), {db}); }, "merge");
     Db r = open_store_read_only(db);
-    EXPECT_EQ(schema_version(r), 2);
-    auto rows = load_sweep_params(r, resumed.sweep_id);
-    ASSERT_TRUE(rows);
-    EXPECT_EQ(rows->size(), 2u);
+    EXPECT_EQ(schema_version(r), old);  // untouched
+    EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs"), 5);
   }
+  const auto db = (d.path / "new.sqlite").string();
+  sweep(f, db, 1, test::fake_engine(), 1);
   {
     Db w(db, Db::Mode::ReadWrite);
-    w.exec("PRAGMA user_version = 3");
+    w.exec("PRAGMA user_version = 4");
   }
   for (int mode = 0; mode < 2; ++mode) {
     try {
@@ -354,7 +332,7 @@ TEST(SweepParams, AVersionOneDatabaseIsReadUpgradedOnWriteAndANewerOneRefused) {
       else open_store_for_writing(db);
       FAIL() << "a database of a newer schema version was accepted";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("schema version 3, newer than this hexclimb reads (1 to 2)"),
+      EXPECT_NE(std::string(e.what()).find("schema version 4, newer than this hexclimb reads (1 to 3)"),
                 std::string::npos)
           << e.what();
     }
