@@ -36,7 +36,7 @@ Eigen::Vector3d estimate_body_position(const RobotModel& robot, const Programme&
   int n = 0;
   for (int leg = 0; leg < kLegs && stage > 0; ++leg) {
     const LegPlan& before = prog.stages[stage - 1].legs[leg];
-    if (before.mode != LegMode::Stance || prog.stages[stage].legs[leg].mode != LegMode::Stance) continue;
+    if (before.mode != LegMode::Stance) continue;  // on its support at the boundary
     const Eigen::Vector3d stand = previous.stand[leg] ? *previous.stand[leg] : Eigen::Vector3d(before.foothold - before.press);
     const Eigen::Vector3d phi(sensed.phi[3 * leg], sensed.phi[3 * leg + 1], sensed.phi[3 * leg + 2]);
     const LegKinematics k = leg_kinematics({robot.p.l1, robot.p.l2, robot.side[leg]}, phi);

@@ -31,8 +31,9 @@
 // (d, n: signed distance and outward normal of the nearest obstacle, ρ_f the
 // foot radius: the foot centre where its ball just touches).
 //
-// p̂_body is leg odometry: the feet that stand through the stage boundary are
-// where the controller latched them (or where the programme put them), so
+// p̂_body is leg odometry: the feet that stood through the stage before (on their
+// support at the boundary) are where the controller latched them (or where the
+// programme put them), so
 //   p̂_body = mean over those feet of (stand_i − R̃ (attach_i + FK(φ̃_i))),
 // and the programmed body position when no foot stands through (t = 0).  With
 // the programmed position alone, every landing would bake the body's current

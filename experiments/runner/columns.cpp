@@ -46,6 +46,7 @@ const std::vector<RunColumn>& metric_columns() {
     auto add = [&](const std::string& name, const std::string& type, const std::string& pointer) {
       c.push_back({name, type, "", pointer});
     };
+    add("collision_checks", "INTEGER", "/collision_checks");
     add("body_final_x", "REAL", "/body_final/x");
     add("body_final_y", "REAL", "/body_final/y");
     add("body_final_z", "REAL", "/body_final/z");

@@ -312,10 +312,14 @@ TEST(Schema, AResultValueOutsideTheListStopsTheSweepBeforeItIsWritten) {
 
 TEST(Schema, TheRealResultsFitTheList) {
   const Engine engine = real_engine();
-  for (const char* scenario : {"configs/scenarios/walk.toml", "configs/scenarios/pole_climb.toml"}) {
+  const std::vector<std::pair<const char*, std::vector<std::string>>> cases = {
+      {"configs/scenarios/walk.toml", {}},
+      {"configs/scenarios/pole_climb.toml", {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=1"}}};
+  for (const auto& [scenario, overrides] : cases) {
     SCOPED_TRACE(scenario);
     PlannedRun run;
     run.key = "k";
+    run.overrides = overrides;
     const RunRecord rec = execute_run(engine, scenario, scenario, run, 0);
     ASSERT_EQ(rec.status, RunStatus::Done);
     EXPECT_TRUE(rec.schema_violations.empty()) << rec.schema_violations[0];

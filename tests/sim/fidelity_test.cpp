@@ -1,0 +1,252 @@
+// What the controller knows, how slip/standing/collisions are judged, and the
+// step-size guard (issue 10): tests that fail if the physics or the judging lies.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/control/drive.hpp"
+#include "core/control/foothold_latch.hpp"
+#include "core/kinematics/robot_points.hpp"
+#include "core/physics/collision.hpp"
+#include "core/physics/collision_watch.hpp"
+#include "core/sim/contact_interval.hpp"
+#include "core/sim/step_bound.hpp"
+#include "experiments/run.hpp"
+#include "experiments/scenario.hpp"
+
+using namespace hexclimb;
+
+namespace {
+const char* kWalk = "configs/scenarios/walk.toml";
+const char* kPole = "configs/scenarios/pole_climb.toml";
+
+/// One joint of inertia I [kg m²] under the drive law and an external load torque,
+/// integrated like the robot (semi-implicit Euler).  Returns the largest lag behind
+/// a ramp φ0 = w t over the second half of the run, and checks M against U each step.
+struct Joint1 {
+  double I = 0.02, phi = 0, phid = 0;
+  double max_lag = 0, max_abs_m = 0, max_abs_u = 0;
+  void run(const DriveParams& dp, double w, bool feed_forward, double load_nm, double T, double dt) {
+    for (double t = 0; t < T; t += dt) {
+      const double phi0 = w * t, phi0d = feed_forward ? w : 0.0;
+      const DriveOutput d = drive_law(dp, dp.u_max, phid, phi0, phi0d, phi, phid);
+      // U computed here independently of drive_law, then the back-EMF.
+      const double u = std::clamp(-dp.kp * (phi - phi0) - dp.kd * (phid - phi0d), -dp.u_max, dp.u_max);
+      EXPECT_DOUBLE_EQ(d.u, u);
+      EXPECT_DOUBLE_EQ(d.m, u - dp.c_e * phid);
+      max_abs_m = std::max(max_abs_m, std::fabs(d.m));
+      max_abs_u = std::max(max_abs_u, std::fabs(d.u));
+      phid += dt * (d.m + load_nm) / I;
+      phi += dt * phid;
+      if (t > T / 2) max_lag = std::max(max_lag, std::fabs(phi0 - phi));
+    }
+  }
+};
+}  // namespace
+
+TEST(DriveLaw, RateFeedForwardTracksARampWithLessLag) {
+  DriveParams dp;  // kp 1200, kd 6, c_e 0.5, U_max 50
+  Joint1 with, without;
+  with.run(dp, 1.0, true, 0.0, 2.0, 1e-4);
+  without.run(dp, 1.0, false, 0.0, 2.0, 1e-4);
+  // Without φ̇0 the damping holds the joint back by about (kd + c_e) w / kp; with it, only c_e w / kp.
+  EXPECT_NEAR(without.max_lag, (dp.kd + dp.c_e) * 1.0 / dp.kp, 2e-4);
+  EXPECT_NEAR(with.max_lag, dp.c_e * 1.0 / dp.kp, 2e-4);
+  EXPECT_LT(with.max_lag, 0.2 * without.max_lag);
+}
+
+TEST(DriveLaw, VoltageSaturatesAndABackDrivenJointSeesMoreThanUmax) {
+  DriveParams dp;
+  dp.u_max = 20;
+  // A load of 60 N·m against a 20 N·m drive: U saturates at −U_max while the load drives
+  // the joint backwards, and the back-EMF adds to the shaft torque: |M| = U_max + c_e |φ̇| > U_max.
+  Joint1 j;
+  j.run(dp, 0.0, true, 60.0, 0.5, 1e-4);
+  EXPECT_DOUBLE_EQ(j.max_abs_u, dp.u_max);
+  EXPECT_GT(j.phid, 1.0);  // driven by the load
+  EXPECT_GT(j.max_abs_m, dp.u_max + 0.4 * dp.c_e * j.phid);
+  const DriveOutput d = drive_law(dp, dp.u_max, 5.0, 0.0, 0.0, 1.0, 5.0);
+  EXPECT_TRUE(d.saturated);
+  EXPECT_DOUBLE_EQ(d.u, -dp.u_max);
+  EXPECT_DOUBLE_EQ(d.m, -dp.u_max - dp.c_e * 5.0);
+}
+
+TEST(FootholdLatch, UsesOnlySensorsProgrammeAndMapNotTheTrueBody) {
+  const LoadedScenario sc = load_scenario(kWalk, {});
+  const Model& m = sc.model;
+  const Programme& prog = m.programme;
+  // Readings held fixed: encoder angles of the initial stance plus small offsets, a tilted attitude.
+  SensorReadings sensed;
+  const BodyPose body0 = prog.stages[0].body(0.0);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const Eigen::Vector3d r = body0.q.conjugate() * (prog.start_feet[leg] - body0.p) - m.robot.body_p_attach[leg];
+    const IkResult ik = leg_ik(leg_geometry(m.robot, leg), r, 0.0);
+    for (int k = 0; k < 3; ++k) sensed.phi[3 * leg + k] = ik.q[k] + 0.003 * (k + 1);
+  }
+  sensed.world_q_body = Eigen::Quaterniond(Eigen::AngleAxisd(0.01, Eigen::Vector3d(1, 2, 0).normalized())) * body0.q;
+  // The true body moved by 1 cm and turned by 1°: nothing the latch reads changes, so
+  // neither does the latch (its inputs are the readings, the programme and the map).
+  const SensorReadings from_truth_1 = sensed, from_truth_2 = sensed;
+  std::array<Eigen::Vector3d, kLegs> last{};
+  const FootLatch a = latch_footholds(m.robot, m.obstacles, prog, 0, body0, from_truth_1, 0.01, {}, last);
+  const FootLatch b = latch_footholds(m.robot, m.obstacles, prog, 0, body0, from_truth_2, 0.01, {}, last);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    ASSERT_TRUE(a.stand[leg] && b.stand[leg]);
+    EXPECT_LT((*a.stand[leg] - *b.stand[leg]).norm(), 1e-12);
+    // … and it is the sensed foothold: programmed body position, sensed attitude, FK of φ̃,
+    // onto the ground (foot ball touching: centre at the foot radius).
+    const Eigen::Vector3d phi(sensed.phi[3 * leg], sensed.phi[3 * leg + 1], sensed.phi[3 * leg + 2]);
+    const Eigen::Vector3d foot =
+        body0.p + sensed.world_q_body * (m.robot.body_p_attach[leg] + leg_kinematics(leg_geometry(m.robot, leg), phi).foot);
+    EXPECT_LT((*a.stand[leg] - Eigen::Vector3d(foot.x(), foot.y(), m.robot.p.foot_radius)).norm(), 1e-12) << leg;
+  }
+  // A foot landing later is placed by leg odometry over the feet that stand through.
+  int stage = -1;
+  for (int k = 1; k < int(prog.stages.size()) && stage < 0; ++k)
+    if (prog.stages[k - 1].legs[0].mode == LegMode::Swing && prog.stages[k].legs[0].mode == LegMode::Stance) stage = k;
+  ASSERT_GT(stage, 0);
+  const BodyPose bk = prog.stages[stage].body(prog.stages[stage].t0);
+  const FootLatch c = latch_footholds(m.robot, m.obstacles, prog, stage, bk, sensed, 0.5, a, last);
+  const Eigen::Vector3d p_hat = estimate_body_position(m.robot, prog, stage, bk, sensed, a);
+  EXPECT_GT((p_hat - bk.p).norm(), 1e-4);  // not the programmed position: odometry
+  const Eigen::Vector3d phi0(sensed.phi[0], sensed.phi[1], sensed.phi[2]);
+  const Eigen::Vector3d foot0 =
+      p_hat + sensed.world_q_body * (m.robot.body_p_attach[0] + leg_kinematics(leg_geometry(m.robot, 0), phi0).foot);
+  ASSERT_TRUE(c.stand[0]);
+  EXPECT_LT((*c.stand[0] - Eigen::Vector3d(foot0.x(), foot0.y(), m.robot.p.foot_radius)).norm(), 1e-12);
+}
+
+TEST(ContactInterval, SlideDuringAPressPhaseCountsAndADipKeepsTheInterval) {
+  // The interval knows nothing of the programme's phase: a foot on the surface sliding
+  // 1 mm per step for 30 steps (as in a swing's press phase) has slid 3 cm > 2 cm.
+  ContactInterval iv;
+  FootContact c;
+  c.active = true;
+  c.normal_n = 50;
+  c.slip_step_m = 0.001;
+  for (int k = 0; k < 30; ++k) iv.update(c, 5.0);
+  EXPECT_TRUE(iv.open);
+  EXPECT_NEAR(iv.slide_m, 0.030, 1e-12);
+  // Dipping under 5 N and back within one contact keeps one interval (no reset).
+  c.normal_n = 1.0;
+  iv.update(c, 5.0);
+  c.normal_n = 60;
+  iv.update(c, 5.0);
+  EXPECT_NEAR(iv.slide_m, 0.032, 1e-12);
+  // Release ends it.
+  iv.update(FootContact{}, 5.0);
+  EXPECT_FALSE(iv.open);
+  EXPECT_EQ(iv.slide_m, 0.0);
+  // A foot grazing at 1 N neither opens an interval nor stands.
+  c.normal_n = 1.0;
+  iv.update(c, 5.0);
+  EXPECT_FALSE(iv.open);
+  EXPECT_FALSE(stands(c, 5.0));
+  c.normal_n = 6.0;
+  EXPECT_TRUE(stands(c, 5.0));
+}
+
+TEST(ContactInterval, TheSimulationJudgesSlideOutsideStancePhases) {
+  // The default pole climb's swings have release and press phases on the surface; their
+  // slide is in the per-stage figures now (stage ground_to_pole.4: the rear pair's release).
+  RunJson r = run_scenario({kPole, {"pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=0.5"}, 0, "", 0});
+  EXPECT_GT(r["stage_stance_slip_max_m"]["ground_to_pole.4"].get<double>(), 0.0);
+}
+
+TEST(CollisionWatch, FindsATwoMillisecondThighContactThatAFiveMillisecondCheckMisses) {
+  const RobotModel m;
+  // Legs straight out sideways; a pole just ahead of leg 6's thigh (front left).
+  auto legs_at = [&](const BaseState& b) {
+    std::array<LegPoints, kLegs> legs;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const Eigen::Vector3d hip = b.world_p + b.world_q * m.body_p_attach[leg], out(0, m.side[leg], 0);
+      legs[leg] = {hip, hip + m.p.l1 * out, hip + (m.p.l1 + m.p.l2) * out, b.world_v, hip + (m.p.l1 + m.p.l2 / 2) * out};
+    }
+    return legs;
+  };
+  BaseState b{Eigen::Vector3d(0, 0, 1), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  Obstacle pole{"pole", ShapeKind::Cylinder, Eigen::Vector3d(m.p.a / 2 + 0.09, m.body_p_attach[5].y() + m.p.l1 / 2, 0),
+                Eigen::Vector3d(0.04, 0, 2.0), 0, 1, 1};
+  const std::vector<Obstacle> obstacles{pole};
+  const auto rest = closest_approach(m, b, legs_at(b), obstacles, 1.0);
+  ASSERT_TRUE(rest && rest->leg == 6 && rest->link == "thigh") << (rest ? describe(*rest) + " " + std::to_string(rest->distance_m) : std::string("none"));
+  // The body surges forward and back: x(t) = A (1 − cos 2πt/P)/2, the thigh inside the pole
+  // by at most 5 µm for about 2 ms around t = P/2 = 0.1025 s.
+  const double P = 0.205, dt = 1e-3, A = rest->distance_m + 5e-6;
+  CollisionWatch watch(m, false);
+  std::array<double, kJoints> qd{};
+  std::vector<int> hits, negative;
+  int checks = 0;
+  for (int k = 0; k <= 300; ++k) {
+    const double t = k * dt;
+    b.world_p.x() = A * (1 - std::cos(2 * M_PI * t / P)) / 2;
+    b.world_v.x() = A * M_PI / P * std::sin(2 * M_PI * t / P);
+    const auto legs = legs_at(b);
+    const auto truth = closest_approach(m, b, legs, obstacles, 1.0);
+    if (truth->distance_m < 0) negative.push_back(k);
+    if (!watch.due(watch.speed_bound(b, qd), dt)) continue;
+    ++checks;
+    const auto hit = closest_approach(m, b, legs, obstacles, 0.05);
+    watch.checked(hit ? hit->distance_m : 0.05);
+    if (hit && hit->distance_m < 0) hits.push_back(k);
+  }
+  ASSERT_EQ(negative.size(), 2u);  // the contact lasts 2 steps (2 ms)
+  for (int k : negative) EXPECT_NE(k % 5, 0) << "a 5 ms periodic check would see it at step " << k;
+  EXPECT_EQ(hits, negative);       // the broad phase checks exactly there …
+  EXPECT_LT(checks, 301);          // … and skipped steps elsewhere
+}
+
+TEST(CollisionWatch, ConservativeBroadPhaseGivesTheSameRunAsAnEveryStepCheck) {
+  RunJson a = physical_part(run_scenario({kWalk, {"walk.distance=0.6"}, 3, "", 0}));
+  RunJson b = physical_part(run_scenario({kWalk, {"walk.distance=0.6", "sim.collision_check=\"every_step\""}, 3, "", 0}));
+  EXPECT_LT(a["collision_checks"].get<int>(), b["collision_checks"].get<int>());
+  EXPECT_EQ(b["collision_checks"].get<int>(), b["steps"].get<int>() + 1);
+  for (RunJson* j : {&a, &b}) {
+    j->erase("collision_checks");
+    j->erase("params");
+  }
+  EXPECT_EQ(a.dump(), b.dump());
+}
+
+TEST(Outcome, UnreachableInitialStanceIsAnOutcomeNotAnError) {
+  RunJson r = run_scenario({kWalk, {"walk.body_height=0.6"}, 0, "", 0});
+  EXPECT_FALSE(r["success"].get<bool>());
+  EXPECT_EQ(r["failure_mode"], "unreachable");
+  EXPECT_EQ(r["failure_stage"], "initial");
+  EXPECT_EQ(r["failure_time_s"].get<double>(), 0.0);
+  EXPECT_EQ(r["steps"].get<int>(), 0);
+}
+
+TEST(StepGuard, AcceptsTheStableRangeAndRefusesTenMilliseconds) {
+  EXPECT_NO_THROW(load_scenario(kWalk, {"sim.dt_s=0.001"}));
+  EXPECT_NO_THROW(load_scenario(kWalk, {"sim.dt_s=0.0012"}));
+  try {
+    load_scenario(kWalk, {"sim.dt_s=0.01"});
+    FAIL() << "10 ms accepted";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("sim.dt_s"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("bound"), std::string::npos) << msg;
+  }
+  const StepBound b = step_bound(load_scenario(kWalk, {}).model);
+  EXPECT_GT(b.allowed_s, 0.0012);
+  EXPECT_LT(b.allowed_s, 0.0014);  // below the measured chatter onset
+  EXPECT_LT(b.h_star_s, b.drives_only_s);  // the contacts stiffen the fastest mode
+}
+
+TEST(StepGuard, AnUnguardedBlowUpIsNumericalNotASlip) {
+  for (const char* dt : {"sim.dt_s=0.005", "sim.dt_s=0.01"}) {
+    RunJson r = run_scenario({kWalk, {dt, "sim.dt_guard=false"}, 0, "", 0});
+    EXPECT_EQ(r["failure_mode"], "numerical") << dt << " " << r["failure_stage"] << " " << r["failure_time_s"];
+  }
+}
+
+TEST(Sensors, AttitudeNoiseKeysAreDrawnFromTheRunsSeed) {
+  RunJson a = run_scenario({kWalk, {"walk.distance=0.3", "perturb.noise.attitude_rad=0.002",
+                                    "perturb.noise.attitude_rate_rads=0.01"}, 5, "", 0});
+  RunJson b = run_scenario({kWalk, {"walk.distance=0.3", "perturb.noise.attitude_rad=0.002",
+                                    "perturb.noise.attitude_rate_rads=0.01"}, 5, "", 0});
+  RunJson c = run_scenario({kWalk, {"walk.distance=0.3"}, 5, "", 0});
+  EXPECT_EQ(physical_part(a).dump(), physical_part(b).dump());
+  EXPECT_NE(a["body_final"].dump(), c["body_final"].dump());  // the attitude reading enters the latch
+}
