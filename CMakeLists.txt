@@ -13,6 +13,8 @@ add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+# Clp (Debian coinor-libclp-dev, EPL): the LP solver of the statics (core/statics/).
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -35,7 +37,8 @@ configure_file(core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/hexclimb/versio
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
 add_library(hexclimb_core STATIC ${CORE_SOURCES})
 target_include_directories(hexclimb_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(hexclimb_core PUBLIC PkgConfig::BULLET Eigen3::Eigen tomlplusplus::tomlplusplus)
+target_link_libraries(hexclimb_core PUBLIC PkgConfig::BULLET Eigen3::Eigen tomlplusplus::tomlplusplus
+                      PRIVATE PkgConfig::CLP)
 target_compile_definitions(hexclimb_core PUBLIC BT_USE_DOUBLE_PRECISION
                            HEXCLIMB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

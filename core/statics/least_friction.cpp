@@ -1,0 +1,400 @@
+#include "core/statics/least_friction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include <ClpSimplex.hpp>
+
+namespace hexclimb {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr long kLatticeMax = long(kFrictionMax / kFrictionStep + 0.5);
+constexpr long kLatticeOne = long(1.0 / kFrictionStep + 0.5);
+
+double lattice_mu(long k) { return double(k) / double(kLatticeOne); }
+
+std::string foot_name(int leg) { return "foot " + std::to_string(leg + 1); }
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+/// Shape of one contact's columns in the LP.
+enum class Form { Pyramid, Normal, HalfSpace };
+
+}  // namespace
+
+double pyramid_overstatement(int sides) { return 1.0 / std::cos(M_PI / sides) - 1.0; }
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> pyramid_basis(const Eigen::Vector3d& n) {
+  Eigen::Vector3d t1 = Eigen::Vector3d::UnitX() - n.x() * n;
+  if (t1.norm() < 1e-6) t1 = Eigen::Vector3d::UnitY() - n.y() * n;
+  t1.normalize();
+  return {t1, n.cross(t1)};
+}
+
+// Column-major LP data for Clp, rebuilt per solve (the sizes are tiny); the
+// ClpSimplex object and the last basis are kept, so that similar LPs in a row
+// start warm.
+struct StaticsSolver::Clp {
+  ClpSimplex model;
+  std::vector<int> shape, last_shape;  ///< what the basis below belongs to
+  std::vector<unsigned char> status;
+  std::vector<int> start, index;
+  std::vector<double> value, cl, cu, obj, rl, ru;
+  std::vector<int> col_contact;          ///< contact of each force column, −1: an elastic slack
+  std::vector<Eigen::Vector3d> col_gen;  ///< its force per unit value [N]
+  std::vector<int> slack_joint;          ///< elastic slack columns: joint index
+  std::vector<double> solution;
+  Clp() {
+    model.setLogLevel(0);
+    model.scaling(0);  // rows are O(1) already; scaling dominated the cost of these tiny LPs
+  }
+};
+
+StaticsSolver::StaticsSolver(StaticsOptions opts) : clp_(std::make_unique<Clp>()), opts_(opts) {
+  if (opts_.pyramid_sides < kPyramidSides)
+    throw std::logic_error("StaticsSolver: the friction pyramid needs at least 32 sides");
+}
+StaticsSolver::~StaticsSolver() = default;
+
+namespace {
+
+struct Built {
+  int rows = 0;
+  std::vector<int> joint_row;  ///< per joint: its torque row, −1 none
+};
+
+/// Fills the LP for (p, μ, relax) into `c`; `elastic` adds slack columns to the
+/// torque rows whose sum (relative to U_max) is minimised.
+Built build_lp(const StaticsProblem& p, const StaticsOptions& o, double mu, const Relax& relax, bool elastic,
+               StaticsSolver::Clp& c) {
+  Built b;
+  b.rows = 6;
+  b.joint_row.assign(p.joints.size(), -1);
+  const bool limits = o.torque_limits && !relax.all_torque;
+  if (limits || elastic)
+    for (std::size_t j = 0; j < p.joints.size(); ++j)
+      if (p.joints[j].contact >= 0 && int(j) != relax.joint) b.joint_row[j] = b.rows++;
+  c.rl.assign(b.rows, 0);
+  c.ru.assign(b.rows, 0);
+  const Eigen::Vector3d weight_support = -p.mass_kg * p.world_gravity;  // Σ f = −m g
+  for (int d = 0; d < 3; ++d) c.rl[d] = c.ru[d] = weight_support[d];
+  for (std::size_t j = 0; j < p.joints.size(); ++j) {
+    const int r = b.joint_row[j];
+    if (r < 0) continue;
+    const StaticsJoint& J = p.joints[j];
+    // τ = g − a·f ∈ [−U, U]  ⇔  a·f ∈ [g − U, g + U]
+    c.rl[r] = J.g_nm - J.u_max_nm;
+    c.ru[r] = J.g_nm + J.u_max_nm;
+  }
+  c.start.clear();
+  c.index.clear();
+  c.value.clear();
+  c.cl.clear();
+  c.cu.clear();
+  c.obj.clear();
+  c.col_contact.clear();
+  c.col_gen.clear();
+  c.slack_joint.clear();
+  c.shape.assign({b.rows, int(elastic), limits ? 1 : 0, relax.joint});
+  const int K = o.pyramid_sides;
+  for (std::size_t i = 0; i < p.contacts.size(); ++i) {
+    const StaticsContact& ct = p.contacts[i];
+    const Form form = (std::isinf(mu) || int(i) == relax.cone) ? Form::HalfSpace : mu == 0 ? Form::Normal : Form::Pyramid;
+    c.shape.push_back(int(form));
+    const auto [t1, t2] = pyramid_basis(ct.world_n);
+    const Eigen::Vector3d r = ct.world_p - p.world_com;
+    auto column = [&](const Eigen::Vector3d& g, double lo, double hi) {
+      c.start.push_back(int(c.index.size()));
+      const Eigen::Vector3d m = r.cross(g);
+      for (int d = 0; d < 3; ++d) {
+        if (g[d] != 0) { c.index.push_back(d); c.value.push_back(g[d]); }
+      }
+      for (int d = 0; d < 3; ++d) {
+        if (m[d] != 0) { c.index.push_back(3 + d); c.value.push_back(m[d]); }
+      }
+      for (std::size_t j = 0; j < p.joints.size(); ++j) {
+        if (b.joint_row[j] < 0 || p.joints[j].contact != int(i)) continue;
+        const double a = p.joints[j].world_a.dot(g);
+        if (a != 0) { c.index.push_back(b.joint_row[j]); c.value.push_back(a); }
+      }
+      c.cl.push_back(lo);
+      c.cu.push_back(hi);
+      c.obj.push_back(0);
+      c.col_contact.push_back(int(i));
+      c.col_gen.push_back(g);
+    };
+    switch (form) {
+      case Form::Pyramid:
+        for (int k = 0; k < K; ++k) {
+          const double th = 2 * M_PI * k / K;
+          column(ct.world_n + mu * (std::cos(th) * t1 + std::sin(th) * t2), 0, COIN_DBL_MAX);
+        }
+        break;
+      case Form::Normal: column(ct.world_n, 0, COIN_DBL_MAX); break;
+      case Form::HalfSpace:  // n·f ≥ 0, any tangential force (non-negative columns: Clp's dual
+                             // simplex wrongly reported free-column LPs infeasible)
+        column(ct.world_n, 0, COIN_DBL_MAX);
+        for (const Eigen::Vector3d& t : {t1, Eigen::Vector3d(-t1), t2, Eigen::Vector3d(-t2)}) column(t, 0, COIN_DBL_MAX);
+        break;
+    }
+  }
+  if (elastic)
+    for (std::size_t j = 0; j < p.joints.size(); ++j) {
+      const int r = b.joint_row[j];
+      if (r < 0) continue;
+      const double w = 1.0 / std::max(p.joints[j].u_max_nm, 1e-3);
+      for (double sign : {-1.0, 1.0}) {
+        c.start.push_back(int(c.index.size()));
+        c.index.push_back(r);
+        c.value.push_back(sign);
+        c.cl.push_back(0);
+        c.cu.push_back(COIN_DBL_MAX);
+        c.obj.push_back(w);
+        c.col_contact.push_back(-1);
+        c.col_gen.push_back(Eigen::Vector3d::Zero());
+        c.slack_joint.push_back(int(j));
+      }
+    }
+  c.start.push_back(int(c.index.size()));
+  return b;
+}
+
+/// Largest violation of the LP's constraints by `forces`, relative to the weight scale.
+double violation(const StaticsProblem& p, const StaticsOptions& o, const Relax& relax, double mu,
+                 const std::vector<Eigen::Vector3d>& f) {
+  const double scale = std::max(1.0, p.mass_kg * p.world_gravity.norm());
+  Eigen::Vector3d F = p.mass_kg * p.world_gravity, M = Eigen::Vector3d::Zero();
+  double worst = 0;
+  for (std::size_t i = 0; i < p.contacts.size(); ++i) {
+    F += f[i];
+    M += (p.contacts[i].world_p - p.world_com).cross(f[i]);
+    const double N = p.contacts[i].world_n.dot(f[i]);
+    worst = std::max(worst, -N / scale);
+    if (!std::isinf(mu) && int(i) != relax.cone) {
+      const Eigen::Vector3d ft = f[i] - N * p.contacts[i].world_n;
+      // the polygon's inradius is μ N cos(π/K): the norm may exceed that (up to μN), so check the faces
+      const auto [t1, t2] = pyramid_basis(p.contacts[i].world_n);
+      const int K = o.pyramid_sides;
+      for (int k = 0; k < K; ++k) {
+        const double ph = 2 * M_PI * (k + 0.5) / K;
+        const double s = (std::cos(ph) * t1 + std::sin(ph) * t2).dot(ft) - mu * std::cos(M_PI / K) * N;
+        worst = std::max(worst, s / scale);
+      }
+    }
+  }
+  worst = std::max({worst, F.norm() / scale, M.norm() / scale});
+  if (o.torque_limits && !relax.all_torque)
+    for (std::size_t j = 0; j < p.joints.size(); ++j) {
+      if (int(j) == relax.joint) continue;
+      const StaticsJoint& J = p.joints[j];
+      const double tau = J.g_nm - (J.contact >= 0 ? J.world_a.dot(f[J.contact]) : 0.0);
+      worst = std::max(worst, (std::fabs(tau) - J.u_max_nm) / scale);
+    }
+  return worst;
+}
+
+}  // namespace
+
+bool StaticsSolver::feasible(const StaticsProblem& p, double mu, const Relax& relax,
+                             std::vector<Eigen::Vector3d>* forces) {
+  Clp& c = *clp_;
+  if (p.contacts.empty()) return false;
+  // Joints loaded by no contact force hold only their own leg: τ = g, no unknown.
+  if (opts_.torque_limits && !relax.all_torque)
+    for (std::size_t j = 0; j < p.joints.size(); ++j)
+      if (p.joints[j].contact < 0 && int(j) != relax.joint && std::fabs(p.joints[j].g_nm) > p.joints[j].u_max_nm)
+        return false;
+  const Built b = build_lp(p, opts_, mu, relax, false, c);
+  auto solve = [&](bool warm) {
+    ++lps_;
+    const int ncol = int(c.cl.size());
+    c.model.loadProblem(ncol, b.rows, c.start.data(), c.index.data(), c.value.data(), c.cl.data(), c.cu.data(),
+                        c.obj.data(), c.rl.data(), c.ru.data());
+    if (warm && c.shape == c.last_shape && c.status.size() == std::size_t(ncol + b.rows))
+      std::memcpy(c.model.statusArray(), c.status.data(), c.status.size());
+    c.model.dual(0, 0);
+    const int st = c.model.status();
+    c.status.assign(c.model.statusArray(), c.model.statusArray() + ncol + b.rows);
+    c.last_shape = c.shape;
+    return st;
+  };
+  auto extract = [&](std::vector<Eigen::Vector3d>& f) {
+    f.assign(p.contacts.size(), Eigen::Vector3d::Zero());
+    const double* x = c.model.primalColumnSolution();
+    for (std::size_t k = 0; k < c.col_contact.size(); ++k)
+      if (c.col_contact[k] >= 0) f[c.col_contact[k]] += x[k] * c.col_gen[k];
+  };
+  int st = solve(true);
+  std::vector<Eigen::Vector3d> f;
+  if (st == 0) {
+    extract(f);
+    // A warm start that ends on a bad point is retried cold (never seen; cheap insurance).
+    if (violation(p, opts_, relax, mu, f) > 1e-6) {
+      st = solve(false);
+      if (st == 0) extract(f);
+    }
+  } else if (st != 1) {
+    st = solve(false);
+    if (st == 0) extract(f);
+  }
+  if (st != 0 && st != 1) throw std::logic_error("Clp returned status " + std::to_string(st) + " on a statics LP");
+  if (st == 0 && forces) *forces = std::move(f);
+  return st == 0;
+}
+
+std::string StaticsSolver::infinite_reason(const StaticsProblem& p) {
+  if (p.contacts.empty()) return "no standing foot";
+  if (opts_.torque_limits) {
+    std::vector<std::string> own;  // swing legs that cannot hold themselves
+    for (const StaticsJoint& j : p.joints)
+      if (j.contact < 0 && std::fabs(j.g_nm) > j.u_max_nm) own.push_back(j.name + " torque");
+    if (!own.empty()) return join(own, ", ") + " (its leg's own weight)";
+    std::vector<std::string> alone;
+    for (std::size_t j = 0; j < p.joints.size(); ++j) {
+      if (p.joints[j].contact < 0) continue;
+      Relax r;
+      r.joint = int(j);
+      if (feasible(p, kInf, r)) alone.push_back(p.joints[j].name + " torque");
+    }
+    if (!alone.empty()) return join(alone, " or ");
+    Relax all;
+    all.all_torque = true;
+    if (feasible(p, kInf, all)) {
+      // No single limit is to blame: the least total excess names the joints together.
+      Clp& c = *clp_;
+      const Built b = build_lp(p, opts_, kInf, {}, true, c);
+      ++lps_;
+      c.model.loadProblem(int(c.cl.size()), b.rows, c.start.data(), c.index.data(), c.value.data(), c.cl.data(),
+                          c.cu.data(), c.obj.data(), c.rl.data(), c.ru.data());
+      c.model.dual(0, 0);
+      c.last_shape.clear();
+      std::vector<std::string> over;
+      if (c.model.status() == 0) {
+        const double* x = c.model.primalColumnSolution();
+        std::vector<double> excess(p.joints.size(), 0.0);
+        const std::size_t first = c.col_contact.size() - c.slack_joint.size();
+        for (std::size_t k = 0; k < c.slack_joint.size(); ++k) excess[c.slack_joint[k]] += x[first + k];
+        for (std::size_t j = 0; j < p.joints.size(); ++j)
+          if (excess[j] > 1e-6 * std::max(1.0, p.joints[j].u_max_nm)) over.push_back(p.joints[j].name);
+      }
+      return "torque limits together: " + (over.empty() ? std::string("several joints") : join(over, " + "));
+    }
+  }
+  return "balance (pushing forces at the standing feet cannot carry the weight and its moment)";
+}
+
+LeastFriction StaticsSolver::least_friction(const StaticsProblem& p, long hint) {
+  LeastFriction r;
+  const int lps0 = lps_;
+  auto finish = [&](LeastFriction& out) -> LeastFriction& {
+    out.lps = lps_ - lps0;
+    return out;
+  };
+  auto at = [&](long k, std::vector<Eigen::Vector3d>* f) { return feasible(p, lattice_mu(k), {}, f); };
+  if (p.contacts.empty() || !feasible(p, kInf)) {
+    r.reason = infinite_reason(p);
+    return finish(r);
+  }
+  std::vector<Eigen::Vector3d> f;
+  if (at(0, &f)) {
+    r.mu = 0;
+    r.lattice = 0;
+    r.forces = std::move(f);
+    return finish(r);
+  }
+  long lo = 0, hi = -1, step = kLatticeOne;
+  if (hint >= 1) {
+    if (at(hint, &f)) {
+      r.mu = lattice_mu(hint);
+      r.lattice = hint;
+      r.at_most = true;
+      r.forces = std::move(f);
+      return finish(r);
+    }
+    lo = hint;
+    step = 1;
+  }
+  std::vector<Eigen::Vector3d> f_hi;
+  // Gallop up from lo (infeasible) until a feasible lattice point, then bisect.
+  while (hi < 0) {
+    const long k = std::min(lo + step, kLatticeMax);
+    if (at(k, &f)) {
+      hi = k;
+      f_hi = f;
+    } else {
+      if (k == kLatticeMax) {
+        r.reason = "needs friction above " + std::to_string(int(kFrictionMax));
+        return finish(r);
+      }
+      lo = k;
+      step *= 2;
+    }
+  }
+  while (hi - lo > 1) {
+    const long mid = lo + (hi - lo) / 2;
+    if (at(mid, &f)) {
+      hi = mid;
+      f_hi = f;
+    } else {
+      lo = mid;
+    }
+  }
+  r.lattice = hi;
+  r.mu = lattice_mu(hi);
+  r.forces = std::move(f_hi);
+  return finish(r);
+}
+
+std::vector<std::string> StaticsSolver::binding(const StaticsProblem& p, const LeastFriction& r) {
+  std::vector<std::string> out;
+  if (r.lattice <= 0 || r.at_most) return out;
+  const double below = lattice_mu(r.lattice - 1);
+  for (std::size_t i = 0; i < p.contacts.size(); ++i) {
+    Relax rx;
+    rx.cone = int(i);
+    if (feasible(p, below, rx)) out.push_back(foot_name(p.contacts[i].leg) + " cone");
+  }
+  if (opts_.torque_limits)
+    for (std::size_t j = 0; j < p.joints.size(); ++j) {
+      if (p.joints[j].contact < 0) continue;
+      Relax rx;
+      rx.joint = int(j);
+      if (feasible(p, below, rx)) out.push_back(p.joints[j].name + " torque");
+    }
+  return out;
+}
+
+std::vector<std::string> active_constraints(const StaticsProblem& p, const std::vector<Eigen::Vector3d>& f, double mu,
+                                            const StaticsOptions& o) {
+  std::vector<std::string> out;
+  if (f.size() != p.contacts.size()) return out;
+  const int K = o.pyramid_sides;
+  for (std::size_t i = 0; i < p.contacts.size(); ++i) {
+    const Eigen::Vector3d& n = p.contacts[i].world_n;
+    const double N = n.dot(f[i]);
+    const Eigen::Vector3d ft = f[i] - N * n;
+    const auto [t1, t2] = pyramid_basis(n);
+    double worst = -kInf;
+    for (int k = 0; k < K; ++k) {
+      const double ph = 2 * M_PI * (k + 0.5) / K;
+      worst = std::max(worst, (std::cos(ph) * t1 + std::sin(ph) * t2).dot(ft) - mu * std::cos(M_PI / K) * N);
+    }
+    if (worst > -1e-6 * std::max(1.0, f[i].norm())) out.push_back(foot_name(p.contacts[i].leg) + " cone");
+  }
+  if (o.torque_limits)
+    for (const StaticsJoint& J : p.joints) {
+      const double tau = J.g_nm - (J.contact >= 0 ? J.world_a.dot(f[J.contact]) : 0.0);
+      if (std::fabs(tau) >= J.u_max_nm * (1 - 1e-6)) out.push_back(J.name + " torque");
+    }
+  return out;
+}
+
+}  // namespace hexclimb
