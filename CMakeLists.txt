@@ -70,12 +70,20 @@ endif()
 
 enable_testing()
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+list(FILTER TEST_SOURCES EXCLUDE REGEX "tests/statics/export_stances.cpp")
 add_executable(hexclimb-tests ${TEST_SOURCES})
 target_link_libraries(hexclimb-tests PRIVATE hexclimb_experiments GTest::gtest GTest::gtest_main)
 target_compile_definitions(hexclimb-tests PRIVATE HEXCLIMB_BINARY="$<TARGET_FILE:hexclimb>")
 add_dependencies(hexclimb-tests hexclimb)
 include(GoogleTest)
 gtest_discover_tests(hexclimb-tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+# The statics against scipy's linprog: random stances exported by a small binary, μ* recomputed in python.
+add_executable(hexclimb-statics-export tests/statics/export_stances.cpp)
+target_link_libraries(hexclimb-statics-export PRIVATE hexclimb_core)
+add_test(NAME statics_scipy_crosscheck
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/statics_crosscheck.sh $<TARGET_FILE:hexclimb-statics-export>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 # Shell-level tests (runner, cluster, report) live in tests/*.sh and register themselves here.
 file(GLOB SHELL_TESTS CONFIGURE_DEPENDS tests/*.test.sh)
