@@ -13,6 +13,8 @@ add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+# Clp (Debian coinor-libclp-dev, EPL): the LP solver of the statics (core/statics/).
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -35,7 +37,8 @@ configure_file(core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/hexclimb/versio
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
 add_library(hexclimb_core STATIC ${CORE_SOURCES})
 target_include_directories(hexclimb_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(hexclimb_core PUBLIC PkgConfig::BULLET Eigen3::Eigen tomlplusplus::tomlplusplus)
+target_link_libraries(hexclimb_core PUBLIC PkgConfig::BULLET Eigen3::Eigen tomlplusplus::tomlplusplus
+                      PRIVATE PkgConfig::CLP)
 target_compile_definitions(hexclimb_core PUBLIC BT_USE_DOUBLE_PRECISION
                            HEXCLIMB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
@@ -67,12 +70,20 @@ endif()
 
 enable_testing()
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+list(FILTER TEST_SOURCES EXCLUDE REGEX "tests/statics/export_stances.cpp")
 add_executable(hexclimb-tests ${TEST_SOURCES})
 target_link_libraries(hexclimb-tests PRIVATE hexclimb_experiments GTest::gtest GTest::gtest_main)
 target_compile_definitions(hexclimb-tests PRIVATE HEXCLIMB_BINARY="$<TARGET_FILE:hexclimb>")
 add_dependencies(hexclimb-tests hexclimb)
 include(GoogleTest)
 gtest_discover_tests(hexclimb-tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+# The statics against scipy's linprog: random stances exported by a small binary, μ* recomputed in python.
+add_executable(hexclimb-statics-export tests/statics/export_stances.cpp)
+target_link_libraries(hexclimb-statics-export PRIVATE hexclimb_core)
+add_test(NAME statics_scipy_crosscheck
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/statics_crosscheck.sh $<TARGET_FILE:hexclimb-statics-export>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 # Shell-level tests (runner, cluster, report) live in tests/*.sh and register themselves here.
 file(GLOB SHELL_TESTS CONFIGURE_DEPENDS tests/*.test.sh)
