@@ -45,8 +45,27 @@ void BM_Walk(benchmark::State& st) {
   if (!r.success) st.SkipWithError("walk did not succeed");
   report(st, wall, r.sim_time_s, r.steps);
 }
+// The default pole climb (ground -> pole -> rim) with the conservative collision broad phase
+// and with a full check at every step: the difference per step is what the broad phase saves.
+void pole_climb(benchmark::State& st, const char* mode) {
+  LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/pole_climb.toml",
+                                    {std::string("sim.collision_check=\"") + mode + "\""});
+  SimResult r;
+  double wall = 0;
+  for (auto _ : st) {
+    r = simulate(sc.model, {});
+    wall += r.wall_time_s;
+    benchmark::DoNotOptimize(r.body_final);
+  }
+  st.counters["full_checks_per_step"] = double(r.collision_checks) / double(r.steps);
+  report(st, wall, r.sim_time_s, r.steps);
+}
+void BM_PoleClimbConservativeCheck(benchmark::State& st) { pole_climb(st, "conservative"); }
+void BM_PoleClimbEveryStepCheck(benchmark::State& st) { pole_climb(st, "every_step"); }
 }  // namespace
 
+BENCHMARK(BM_PoleClimbConservativeCheck)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PoleClimbEveryStepCheck)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_Stand)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_Walk)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_MAIN();
