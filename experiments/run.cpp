@@ -60,6 +60,7 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
   j["wall_time_s"] = wall_s;
   j["steps"] = r.steps;
   j["collision_checks"] = r.collision_checks;
+  j["body_initial"] = {{"x", r.body_initial.x()}, {"y", r.body_initial.y()}, {"z", r.body_initial.z()}};
   j["body_final"] = {{"x", r.body_final.x()}, {"y", r.body_final.y()}, {"z", r.body_final.z()}};
   j["tracking"] = {{"pos_rms_m", r.track_pos_rms_m}, {"pos_max_m", r.track_pos_max_m}, {"angle_max_deg", r.track_angle_max_deg}};
   j["slip"] = {{"total_m", r.slip_total_m},

@@ -79,6 +79,7 @@ struct RunState {
   bool pushed = false;
   Eigen::Vector3d push_dir = Eigen::Vector3d::UnitX();
   double next_trace_s = 0;
+  double next_frame_s = 0;
   double track_sq_sum = 0;
   SimResult r;
 
@@ -134,12 +135,14 @@ bool initialise(const Model& m, const SimOptions& opts, RunState& s) {
                           Event{0.0, "unreachable", "initial", leg + 1, "",
                                 "initial stance: foot of leg " + std::to_string(leg + 1) + " is out of reach"}};
       s.body = base;
+      s.r.body_initial = base.world_p;
       return false;
     }
     for (int k = 0; k < 3; ++k) q0[3 * leg + k] = ik.q[k];
     s.alpha_hint[leg] = ik.q[0];
   }
   s.mb.set_state(base, q0, qd0);
+  s.r.body_initial = base.world_p;
   s.push_start_s = pp.push_start_s + pp.push_start_jitter_s * s.rng.uniform();
   Eigen::Vector3d d(pp.push_dir[0], pp.push_dir[1], pp.push_dir[2]);
   if (d.norm() < 1e-12) {
@@ -338,6 +341,23 @@ void record(const Model& m, const SimOptions& opts, RunState& s) {
   r.track_pos_max_m = std::max(r.track_pos_max_m, pos_err);
   r.track_angle_max_deg = std::max(r.track_angle_max_deg, angle_between(s.body.world_q, s.ps.body.q) * 180 / M_PI);
 
+  if (opts.frames && s.t >= s.next_frame_s) {
+    s.next_frame_s += 1.0 / opts.frame_hz;
+    Frame f;
+    f.t = s.t;
+    f.stage = s.ps.stage;
+    f.body_p = s.body.world_p;
+    f.body_q = s.body.world_q;
+    f.body_p_prog = s.ps.body.p;
+    f.body_q_prog = s.ps.body.q;
+    f.q = s.q;
+    for (int l = 0; l < kLegs; ++l) {
+      const FootContact& c = s.feet[l];
+      f.feet[l] = {c.active, c.sliding, c.active && c.friction > 0 && c.normal_n > 0 ? c.tangential_n / (c.friction * c.normal_n) : 0.0,
+                   s.legs[l].world_p_foot, c.world_f};
+    }
+    opts.frames->push_back(f);
+  }
   if (opts.trace && s.t >= s.next_trace_s) {
     s.next_trace_s += 1.0 / m.sim.trace_hz;
     std::ostream& os = *opts.trace;

@@ -32,6 +32,7 @@ struct SimResult {
   double wall_time_s = 0;
   std::int64_t steps = 0;
   std::int64_t collision_checks = 0;  ///< full forbidden-contact checks run (core/physics/collision_watch.hpp)
+  Eigen::Vector3d body_initial = Eigen::Vector3d::Constant(NAN);  ///< body centre at t = 0 (with its offsets) [m]
   Eigen::Vector3d body_final = Eigen::Vector3d::Constant(NAN);
   // Tracking of the body against the programme.
   double track_pos_rms_m = 0, track_pos_max_m = 0, track_angle_max_deg = 0;
@@ -61,9 +62,30 @@ struct SimResult {
   std::vector<std::array<double, kLegs>> stage_stance_slip_m;  ///< per stage: slide of each standing foot (within its contact interval) [m]
 };
 
+/// One sampled instant of a run, for viewers (SimOptions::frames).
+struct Frame {
+  double t = 0;                      ///< [s]
+  int stage = 0;                     ///< index into the programme's stages
+  Eigen::Vector3d body_p;            ///< true body centre, world [m]
+  Eigen::Quaterniond body_q;         ///< true body → world
+  Eigen::Vector3d body_p_prog;       ///< programmed body centre [m]
+  Eigen::Quaterniond body_q_prog;    ///< programmed body → world
+  std::array<double, kJoints> q{};   ///< true joint angles [rad]
+  struct Foot {
+    bool contact = false;
+    bool sliding = false;
+    double utilization = 0;          ///< |F_τ| / (k_f |N|) [-]
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();  ///< foot ball centre, world [m]
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();  ///< contact force on the foot, world [N]
+  };
+  std::array<Foot, kLegs> feet{};
+};
+
 struct SimOptions {
   std::uint64_t seed = 0;
   std::ostream* trace = nullptr;  ///< CSV time series, nullptr = none
+  std::vector<Frame>* frames = nullptr;  ///< sampled frames for a viewer, nullptr = none
+  double frame_hz = 60;           ///< sampling rate of `frames` [Hz]
   double wall_limit_s = 0;        ///< 0 = none
 };
 

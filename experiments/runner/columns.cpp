@@ -47,6 +47,9 @@ const std::vector<RunColumn>& metric_columns() {
       c.push_back({name, type, "", pointer});
     };
     add("collision_checks", "INTEGER", "/collision_checks");
+    add("body_initial_x", "REAL", "/body_initial/x");
+    add("body_initial_y", "REAL", "/body_initial/y");
+    add("body_initial_z", "REAL", "/body_initial/z");
     add("body_final_x", "REAL", "/body_final/x");
     add("body_final_y", "REAL", "/body_final/y");
     add("body_final_z", "REAL", "/body_final/z");
