@@ -15,7 +15,7 @@ std::optional<SensedFoot> sensed_foot(const RobotModel& robot, const std::vector
     if (!best || q.distance < best->distance) best = q;
   }
   if (!best || best->distance - robot.p.foot_radius > max_gap_m) return std::nullopt;
-  return SensedFoot{foot, foot - (best->distance - robot.p.foot_radius) * best->normal};
+  return SensedFoot{foot, foot - (best->distance - robot.p.foot_radius) * best->normal, best->normal};
 }
 
 Eigen::Vector3d unloaded_foot(const RobotModel& robot, const BodyPose& body, const Eigen::Vector3d& phi, int leg) {
@@ -47,9 +47,12 @@ Eigen::Vector3d estimate_body_position(const RobotModel& robot, const Programme&
 }
 
 FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& obstacles, const Programme& prog,
-                          int stage, const BodyPose& programmed_body, const SensorReadings& sensed, double max_gap_m,
-                          const FootLatch& previous, const std::array<Eigen::Vector3d, kLegs>& last_target) {
+                          int stage, const BodyPose& programmed_body, const SensorReadings& sensed,
+                          const LatchOptions& options, const FootLatch& previous,
+                          const std::array<Eigen::Vector3d, kLegs>& last_target) {
   FootLatch out;
+  out.shear_share = options.shear_share;
+  const double max_gap_m = options.max_gap_m;
   const Eigen::Vector3d body_p = estimate_body_position(robot, prog, stage, programmed_body, sensed, previous);
   for (int leg = 0; leg < kLegs; ++leg) {
     const bool stood_through = stage > 0 && prog.stages[stage - 1].legs[leg].mode == LegMode::Stance;
@@ -62,6 +65,7 @@ FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& 
     if (swings && stage > 0) {
       out.stand[leg] = unloaded_foot(robot, programmed_body, phi, leg);
       out.release_from[leg] = last_target[leg];
+      out.release_normal[leg] = at->normal;
     } else {
       out.stand[leg] = at->foothold;
     }

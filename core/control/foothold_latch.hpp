@@ -15,7 +15,9 @@
 //    inverse kinematics is φ̃ itself), and it lifts off from there.  The release
 //    thus unloads the leg's whole servo deflection (the programmed press and
 //    whatever load the leg carried, the body's sag and tilt included), so the
-//    foot leaves without being dragged;
+//    foot leaves without being dragged.  The shear is released before the
+//    squeeze (control.release_shear_share), so the foot keeps its normal force
+//    while its tangential load goes;
 //  - a foot that stands through the boundary keeps its target.  Its sensed
 //    foothold differs from that target only by the body's tracking error (no
 //    sensor tells the body's position, so slip and body error cannot be told
@@ -62,6 +64,7 @@ namespace hexclimb {
 struct SensedFoot {
   Eigen::Vector3d foot;      ///< p̃_foot [m]
   Eigen::Vector3d foothold;  ///< its ball centre just touching the nearest surface [m]
+  Eigen::Vector3d normal;    ///< that surface's outward normal
 };
 std::optional<SensedFoot> sensed_foot(const RobotModel& robot, const std::vector<Obstacle>& obstacles,
                                       const Eigen::Vector3d& world_p_body_estimate,
@@ -82,11 +85,17 @@ Eigen::Vector3d estimate_body_position(const RobotModel& robot, const Programme&
                                        const BodyPose& programmed_body, const SensorReadings& sensed,
                                        const FootLatch& previous);
 
+struct LatchOptions {
+  double max_gap_m = 0.01;   ///< control.relatch_max_gap_m
+  double shear_share = 1.0;  ///< control.release_shear_share (StepCycle::shear_share)
+};
+
 /// The latch for the start of stage `stage`, by the rules above.  `previous`: the
 /// latch of the stage before; `last_target`: each leg's programmed foot position
 /// at the last step of the stage before [m].
 FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& obstacles, const Programme& prog,
-                          int stage, const BodyPose& programmed_body, const SensorReadings& sensed, double max_gap_m,
-                          const FootLatch& previous, const std::array<Eigen::Vector3d, kLegs>& last_target);
+                          int stage, const BodyPose& programmed_body, const SensorReadings& sensed,
+                          const LatchOptions& options, const FootLatch& previous,
+                          const std::array<Eigen::Vector3d, kLegs>& last_target);
 
 }  // namespace hexclimb

@@ -71,7 +71,11 @@ ProgrammedState Programme::eval(double t, const FootLatch* latch) const {
       StepCycle cycle = lp.swing;
       if (sensed && sensed->has_value()) {
         cycle.A = **sensed;
-        if (latch->release_from[leg] && cycle.press_fraction > 0) cycle.press_A = *latch->release_from[leg] - cycle.A;
+        if (latch->release_from[leg] && cycle.press_fraction > 0) {
+          cycle.press_A = *latch->release_from[leg] - cycle.A;
+          cycle.normal_A = latch->release_normal[leg];
+          cycle.shear_share = latch->shear_share;
+        }
       }
       const PointMotion m = step_cycle(cycle, tc, s.t0, s.t1 - s.t0);
       pl.world_p = m.p;

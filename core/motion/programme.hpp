@@ -78,6 +78,14 @@ struct ProgrammedState {
 struct FootLatch {
   std::array<std::optional<Eigen::Vector3d>, kLegs> stand{};         ///< [m]
   std::array<std::optional<Eigen::Vector3d>, kLegs> release_from{};  ///< [m]
+  /// Outward normal of the support it leaves (zero: none).  (Eigen vectors are not
+  /// zeroed by value-initialisation: filled explicitly.)
+  std::array<Eigen::Vector3d, kLegs> release_normal = [] {
+    std::array<Eigen::Vector3d, kLegs> z;
+    for (auto& v : z) v.setZero();
+    return z;
+  }();
+  double shear_share = 1.0;  ///< see StepCycle::shear_share
 };
 
 struct Programme {

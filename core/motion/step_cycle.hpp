@@ -31,6 +31,12 @@ struct StepCycle {
   Eigen::Vector3d press_B = Eigen::Vector3d::Zero();  ///< it will stand at B + press_B [m]
   double press_fraction = 0;  ///< share of the swing time for release and for press, each [-]
   double chord_window = 0;    ///< share of the ellipse at each end without chord motion [-]
+  /// Outward normal of A's support (zero: none).  When set, the release unloads the
+  /// shear first: press_A's tangential part over the first `shear_share` of the
+  /// release, its normal part over the last `shear_share`, so the foot keeps its
+  /// squeeze while its shear goes (shear_share 1: both together).
+  Eigen::Vector3d normal_A = Eigen::Vector3d::Zero();
+  double shear_share = 1.0;
 };
 
 struct PointMotion {
@@ -43,6 +49,14 @@ inline PointMotion step_cycle(const StepCycle& c, double t, double t0, double du
   const double te0 = t0 + wp * duration, te = (1 - 2 * wp) * duration;  // the ellipse sub-phase
   PointMotion m;
   if (wp > 0 && t < te0) {  // release the press
+    if (c.normal_A.squaredNorm() > 0) {
+      const Eigen::Vector3d pn = c.normal_A * c.normal_A.dot(c.press_A), pt = c.press_A - pn;
+      const double f = c.shear_share;
+      const Blend rt = blend(t, t0, f * wp * duration), rn = blend(t, t0 + (1 - f) * wp * duration, f * wp * duration);
+      m.p = c.A + pt * (1 - rt.lambda) + pn * (1 - rn.lambda);
+      m.v = -pt * rt.lambda_dot - pn * rn.lambda_dot;
+      return m;
+    }
     const Blend r = blend(t, t0, wp * duration);
     m.p = c.A + c.press_A * (1 - r.lambda);
     m.v = -c.press_A * r.lambda_dot;

@@ -26,6 +26,7 @@ struct SimParams {
   bool dt_guard = true;              ///< refuse a dt_s above the stable step bound (core/sim/step_bound.hpp)
   bool relatch_footholds = true;     ///< stance feet stand where they are sensed at each stage start
   double relatch_max_gap_m = 0.01;   ///< ... if a known surface lies this close to the sensed foot ball [m]
+  double release_shear_share = 0.8;  ///< a release unloads the shear over this first share, the squeeze over the last [-]
 
   template <class V>
   void fields(V& v) {
@@ -40,6 +41,8 @@ struct SimParams {
       "at each stage start, stance footholds move to where the feet are sensed (adaptive step cycles)");
     v("control.relatch_max_gap_m", relatch_max_gap_m, "m", 0, 1,
       "a foot is re-latched only if a known surface lies within this gap of its sensed position");
+    v("control.release_shear_share", release_shear_share, "-", 0.5, 1.0,
+      "a swing's release unloads the foot's shear over this first share of it and its squeeze over the last (1: together)");
   }
 };
 

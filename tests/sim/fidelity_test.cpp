@@ -88,8 +88,8 @@ TEST(FootholdLatch, UsesOnlySensorsProgrammeAndMapNotTheTrueBody) {
   // neither does the latch (its inputs are the readings, the programme and the map).
   const SensorReadings from_truth_1 = sensed, from_truth_2 = sensed;
   std::array<Eigen::Vector3d, kLegs> last{};
-  const FootLatch a = latch_footholds(m.robot, m.obstacles, prog, 0, body0, from_truth_1, 0.01, {}, last);
-  const FootLatch b = latch_footholds(m.robot, m.obstacles, prog, 0, body0, from_truth_2, 0.01, {}, last);
+  const FootLatch a = latch_footholds(m.robot, m.obstacles, prog, 0, body0, from_truth_1, {}, {}, last);
+  const FootLatch b = latch_footholds(m.robot, m.obstacles, prog, 0, body0, from_truth_2, {}, {}, last);
   for (int leg = 0; leg < kLegs; ++leg) {
     ASSERT_TRUE(a.stand[leg] && b.stand[leg]);
     EXPECT_LT((*a.stand[leg] - *b.stand[leg]).norm(), 1e-12);
@@ -106,7 +106,7 @@ TEST(FootholdLatch, UsesOnlySensorsProgrammeAndMapNotTheTrueBody) {
     if (prog.stages[k - 1].legs[0].mode == LegMode::Swing && prog.stages[k].legs[0].mode == LegMode::Stance) stage = k;
   ASSERT_GT(stage, 0);
   const BodyPose bk = prog.stages[stage].body(prog.stages[stage].t0);
-  const FootLatch c = latch_footholds(m.robot, m.obstacles, prog, stage, bk, sensed, 0.5, a, last);
+  const FootLatch c = latch_footholds(m.robot, m.obstacles, prog, stage, bk, sensed, {0.5, 1.0}, a, last);
   const Eigen::Vector3d p_hat = estimate_body_position(m.robot, prog, stage, bk, sensed, a);
   EXPECT_GT((p_hat - bk.p).norm(), 1e-4);  // not the programmed position: odometry
   const Eigen::Vector3d phi0(sensed.phi[0], sensed.phi[1], sensed.phi[2]);
