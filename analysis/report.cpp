@@ -1,5 +1,11 @@
 #include "analysis/report.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -1174,19 +1180,48 @@ std::string generator_text() {
   return "hexclimb report " + v.hexclimb_version + " (code version " + v.id() + ")";
 }
 
+// index.html is replaced atomically: the page is written to a temporary file of this
+// process (index.html.tmp.<host>.<pid>), synced, then renamed over index.html, so a report
+// killed part-way (or two reports into one directory) never leaves a half-written page in
+// place.  Temporary files left by killed reports of this host are removed.
 void write_file(const fs::path& dir, const std::string& html, fs::path* out) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir.string() + ": cannot create the output directory (" + ec.message() + ")");
-  const fs::path file = dir / "index.html", tmp = dir / "index.html.tmp";
+  const std::string host = runner::host_name(), prefix = "index.html.tmp." + host + ".";
+  const fs::path file = dir / "index.html", tmp = dir / (prefix + std::to_string(::getpid()));
   {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw InputError(tmp.string() + ": cannot write the report");
-    f << html;
-    if (!f) throw InputError(tmp.string() + ": write failed");
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) throw InputError(tmp.string() + ": cannot write the report (" + std::strerror(errno) + ")");
+    std::size_t at = 0;
+    while (at < html.size()) {
+      const ssize_t n = ::write(fd, html.data() + at, std::min<std::size_t>(html.size() - at, 1 << 16));
+      if (n <= 0) {
+        const int err = errno;
+        ::close(fd);
+        fs::remove(tmp, ec);
+        throw InputError(tmp.string() + ": write failed (" + std::strerror(err) + "); " + file.string() +
+                         " is left as it was");
+      }
+      at += std::size_t(n);
+    }
+    const bool synced = ::fsync(fd) == 0;
+    const int err = errno;
+    ::close(fd);
+    if (!synced) {
+      fs::remove(tmp, ec);
+      throw InputError(tmp.string() + ": write failed (" + std::strerror(err) + "); " + file.string() + " is left as it was");
+    }
   }
   fs::rename(tmp, file, ec);
   if (ec) throw InputError(file.string() + ": cannot write the report (" + ec.message() + ")");
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    char* end = nullptr;
+    const long pid = std::strtol(name.c_str() + prefix.size(), &end, 10);
+    if (pid > 0 && end && *end == 0 && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove(e.path(), ec);
+  }
   *out = file;
 }
 
@@ -1227,6 +1262,7 @@ std::pair<std::string, std::string> axes_for(const SweepData& d, const std::stri
 fs::path write_report(const ReportOptions& opt) {
   if (opt.min_runs < 1) throw InputError("report: --min-runs must be at least 1 (got " + std::to_string(opt.min_runs) + ")");
   runner::Db db = runner::open_store_read_only(opt.db_path);
+  db.require_intact();
   std::optional<ReadSnapshot> snapshot(std::in_place, db);
   const runner::SweepRow sweep = select_sweep(db, opt.sweep);
   ReportInput in;
@@ -1247,6 +1283,8 @@ fs::path write_compare(const CompareOptions& opt) {
   if (opt.min_runs < 1) throw InputError("report: --min-runs must be at least 1 (got " + std::to_string(opt.min_runs) + ")");
   runner::Db da = runner::open_store_read_only(opt.db_a);
   runner::Db db = runner::open_store_read_only(opt.db_b);
+  da.require_intact();
+  if (opt.db_b != opt.db_a) db.require_intact();
   ReadSnapshot snap_a(da), snap_b(db);
   CompareInput in;
   in.a = load_sweep_data(da, select_sweep(da, opt.sweep_a));

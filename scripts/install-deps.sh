@@ -10,7 +10,8 @@ pkgs=(build-essential cmake pkg-config git
       libbullet-dev libeigen3-dev libsqlite3-dev sqlite3
       libtomlplusplus-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
       libboost-dev nlohmann-json3-dev python3 bc
-      coinor-libclp-dev python3-scipy)
+      coinor-libclp-dev python3-scipy
+      strace)  # strace: syscall delays of tests/faults.test.sh
 for arg in "$@"; do
   case "$arg" in
     --browser) pkgs+=(chromium) ;;

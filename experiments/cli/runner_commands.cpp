@@ -159,6 +159,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
       const int modes = int(!o->sql.empty()) + int(o->summary) + int(!o->feas.empty());
       if (modes != 1) throw InputError("query: give exactly one of SQL, --summary or --feasibility X Y");
       runner::Db db = runner::open_store_read_only(o->db);
+      db.require_intact();  // a damaged file is named, whatever pages the command reads
       analysis::Table t;
       if (o->summary) {
         t = analysis::summary_table(db);
@@ -206,6 +207,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     c->add_option("--base-dir", o->base_dir, "directory the sweep file was in, if the stored one is not valid here");
     c->callback([o, &exit_code] {
       runner::Db db = runner::open_store_read_only(o->db);
+      db.require_intact();  // a damaged file is named, whatever pages the command reads
       auto keys = runner::verifiable_keys(db, o->sweep >= 0 ? std::optional<std::int64_t>(o->sweep) : std::nullopt);
       if (o->sample > 0) keys = runner::sample_keys(keys, std::size_t(o->sample), o->sample_seed);
       const auto out = runner::verify_runs(db, runner::real_engine(), runner::this_code_version(), keys, o->threads, o->base_dir);
@@ -239,6 +241,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     c->add_option("--base-dir", o->base_dir, "directory the sweep file was in, if the stored one is not valid here");
     c->callback([o, &exit_code] {
       runner::Db db = runner::open_store_read_only(o->db);
+      db.require_intact();  // a damaged file is named, whatever pages the command reads
       const std::string key = runner::resolve_key(db, o->run);
       const auto r = runner::reconstruct(db, key, o->base_dir);
       const auto engine = runner::real_engine();

@@ -1,5 +1,7 @@
 #include "experiments/runner/db.hpp"
 
+#include <cstdio>
+#include <cstring>
 #include <utility>
 
 #include "core/sim/params.hpp"
@@ -7,10 +9,76 @@
 namespace hexclimb::runner {
 
 namespace {
+bool damaged_code(int rc) {
+  const int primary = rc & 0xff;
+  return primary == SQLITE_CORRUPT || primary == SQLITE_NOTADB;
+}
 [[noreturn]] void fail(sqlite3* db, const std::string& path, const std::string& what) {
-  throw InputError(path + ": SQLite: " + what + ": " + (db ? sqlite3_errmsg(db) : "out of memory"));
+  const std::string msg = db ? sqlite3_errmsg(db) : "out of memory";
+  if (db && damaged_code(sqlite3_extended_errcode(db))) {
+    const std::string d = file_damage(path);
+    throw InputError(path + ": the database file is damaged" + (d.empty() ? "" : " (" + d + ")") + ": SQLite: " + what +
+                     ": " + msg + "\n  " + damaged_advice(path));
+  }
+  throw InputError(path + ": SQLite: " + what + ": " + msg);
+}
+std::uint32_t be(const unsigned char* p, int n) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < n; ++i) v = (v << 8) | p[i];
+  return v;
 }
 }  // namespace
+
+std::string file_damage(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return "";
+  unsigned char h[100] = {0};
+  const std::size_t got = std::fread(h, 1, sizeof h, f);
+  std::fseek(f, 0, SEEK_END);
+  const long long size = std::ftell(f);
+  std::fclose(f);
+  if (size == 0) return "the file is empty";
+  if (got < sizeof h || std::memcmp(h, "SQLite format 3", 16) != 0)
+    return "not an SQLite database: its first bytes are not the SQLite header";
+  std::uint32_t page = be(h + 16, 2);
+  if (page == 1) page = 65536;
+  const std::uint32_t pages = be(h + 28, 4);
+  const bool count_valid = be(h + 24, 4) == be(h + 92, 4) && pages > 0;
+  if (page < 512 || (page & (page - 1)) != 0) return "the header is damaged (page size " + std::to_string(page) + ")";
+  if (count_valid && size < (long long)pages * page)
+    return "truncated: the file has " + std::to_string(size) + " bytes but its header says " + std::to_string(pages) +
+           " pages of " + std::to_string(page) + " bytes (" + std::to_string((long long)pages * page) +
+           "): it was cut short, e.g. by a job cancelled while writing or copying it";
+  if (size % page != 0)
+    return "truncated in the middle of a page: " + std::to_string(size) + " bytes is not a multiple of the page size " +
+           std::to_string(page);
+  return "";
+}
+
+std::string damaged_advice(const std::string& path) {
+  return "A damaged result database is not repaired in place: restore " + path +
+         " from a copy, or move it aside and run its sweep again into a new file (the command is in its `executions` "
+         "table or the job's log).";
+}
+
+// The file's size is looked at only once SQLite found damage: while a sweep checkpoints
+// its WAL, the main file's header may announce pages not yet written.
+void Db::require_intact() {
+  std::vector<std::string> problems;
+  {
+    Stmt s = prepare("PRAGMA quick_check(5)");  // a damaged page SQLite cannot even read throws (fail())
+    while (s.step()) problems.push_back(s.column_str(0));
+  }
+  if (problems.size() == 1 && problems[0] == "ok") return;
+  const std::string d = file_damage(path_);
+  std::string msg = path_ + ": the database file is damaged" + (d.empty() ? "" : " (" + d + ")") +
+                    "; PRAGMA quick_check reports:";
+  for (auto p : problems) {
+    for (std::size_t at = p.find('\n'); at != std::string::npos; at = p.find('\n', at + 5)) p.replace(at, 1, "\n    ");
+    msg += "\n    " + p;
+  }
+  throw InputError(msg + "\n  " + damaged_advice(path_));
+}
 
 Stmt::Stmt(sqlite3* db, const std::string& sql, const std::string& db_path) : db_(db), db_path_(db_path) {
   if (sqlite3_prepare_v2(db, sql.c_str(), int(sql.size()), &stmt_, nullptr) != SQLITE_OK)
@@ -97,9 +165,8 @@ Db::~Db() {
 void Db::exec(const std::string& sql) {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-    std::string msg = err ? err : sqlite3_errmsg(db_);
     sqlite3_free(err);
-    throw InputError(path_ + ": SQLite: cannot execute \"" + sql.substr(0, 200) + "\": " + msg);
+    fail(db_, path_, "cannot execute \"" + sql.substr(0, 200) + "\"");
   }
 }
 

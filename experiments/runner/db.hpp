@@ -10,6 +10,13 @@
 
 namespace hexclimb::runner {
 
+/// What is wrong with a database file judged from its header and size, without SQLite
+/// ("" = nothing seen): empty, not an SQLite file, or truncated (shorter than the page
+/// count its header gives: a job cancelled while writing or copying it).
+std::string file_damage(const std::string& path);
+/// Advice printed with every damaged-file error.
+std::string damaged_advice(const std::string& path);
+
 class Stmt {
  public:
   Stmt() = default;
@@ -52,6 +59,9 @@ class Db {
   std::vector<std::vector<SqlValue>> rows(const std::string& sql, const std::vector<SqlValue>& args = {});
   std::int64_t scalar_int(const std::string& sql, const std::vector<SqlValue>& args = {});
   std::int64_t last_insert_id() const { return sqlite3_last_insert_rowid(db_); }
+  /// Reads every page (PRAGMA quick_check).  @throws InputError naming the file, what is
+  /// damaged and what to do, if the database is damaged (a corrupted page, a truncated file).
+  void require_intact();
   sqlite3* raw() { return db_; }
   const std::string& path() const { return path_; }
 

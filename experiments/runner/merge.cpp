@@ -1,11 +1,13 @@
 #include "experiments/runner/merge.hpp"
 
+#include <chrono>
 #include <filesystem>
 #include <optional>
 #include <set>
 
 #include "experiments/runner/store.hpp"
 #include "experiments/runner/sweep_spec.hpp"
+#include "experiments/runner/writer_lock.hpp"
 
 namespace hexclimb::runner {
 
@@ -18,9 +20,43 @@ std::string quote_ident(const std::string& name) {
 }
 
 void require_integrity(Db& db, const std::string& schema, const std::string& label) {
-  auto rows = db.rows("PRAGMA " + schema + ".integrity_check");
-  if (rows.size() != 1 || sql_text(rows[0][0]) != "ok")
-    throw InputError(label + ": PRAGMA integrity_check failed: " + (rows.empty() ? "no answer" : sql_text(rows[0][0])));
+  auto rows = db.rows("PRAGMA " + schema + ".integrity_check(5)");
+  if (rows.size() == 1 && sql_text(rows[0][0]) == "ok") return;
+  std::string msg = label + ": the database file is damaged: PRAGMA integrity_check reports:";
+  for (const auto& r : rows) msg += "\n    " + sql_text(r[0]);
+  throw InputError(msg);
+}
+
+/// The last command that wrote a shard, if it can still be read.
+std::string shard_command(const std::string& in) {
+  try {
+    Db db(in, Db::Mode::ReadOnly);
+    auto r = db.rows("SELECT command FROM executions ORDER BY id DESC LIMIT 1");
+    if (!r.empty()) return sql_text(r[0][0]);
+  } catch (const std::exception&) {
+  }
+  return "";
+}
+
+std::string redo_advice(const std::string& in, const std::string& out_path) {
+  const std::string cmd = shard_command(in);
+  return "Nothing was merged into " + out_path + ". Redo this shard: move " + in + " aside and run its sweep again" +
+         (cmd.empty() ? std::string(" (the command is in the job's log).") : ":\n    " + cmd) +
+         "\n  Then merge again; the other shards merge as they are.";
+}
+
+/// Refuses a shard that is damaged or still being written, before anything is written.
+void check_shard_file(const std::string& in, const std::string& out_path) {
+  if (!std::filesystem::exists(in)) throw InputError(in + ": no such database file");
+  if (auto l = read_lock(in)) {
+    const double now = double(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                  std::chrono::system_clock::now().time_since_epoch()).count()) / 1000;
+    if (stale_reason(*l, now).empty())
+      throw InputError("merge: " + in + " is still being written by `" + l->command + "` (pid " + std::to_string(l->pid) +
+                       " on host " + l->host + ", since " + l->started_at + "): merge it once that has finished");
+  }
+  if (const std::string d = file_damage(in); !d.empty())
+    throw InputError("merge: " + in + " is damaged: " + d + ".\n  " + redo_advice(in, out_path));
 }
 
 std::string sql_literal(const std::string& s) {
@@ -31,7 +67,7 @@ std::string sql_literal(const std::string& s) {
 
 }  // namespace
 
-MergeOutcome merge_databases(const std::string& out_path, const std::vector<std::string>& inputs) {
+MergeOutcome merge_databases(const std::string& out_path, const std::vector<std::string>& inputs, std::ostream& notes) {
   namespace fs = std::filesystem;
   if (inputs.empty()) throw InputError("merge: expected at least one shard database after " + out_path);
   for (const auto& in : inputs)
@@ -42,8 +78,16 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
   std::optional<SweepRow> ref;
   std::string ref_from;
   for (const auto& in : inputs) {
+    check_shard_file(in, out_path);
+    try {
+      Db db = open_store_read_only(in);
+      require_integrity(db, "main", in);
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      if (what.find("is damaged") == std::string::npos) throw;
+      throw InputError("merge: " + what.substr(0, what.find("\n  A damaged")) + "\n  " + redo_advice(in, out_path));
+    }
     Db db = open_store_read_only(in);
-    require_integrity(db, "main", in);
     require_current_schema(db, "merging it as a shard", "merge it with the hexclimb that wrote it");
     auto sweeps = load_sweeps(db);
     if (sweeps.size() != 1)
@@ -68,6 +112,9 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
   }
 
   const SweepSpec spec = parse_sweep_text(ref->sweep_text, ref->sweep_path + " (stored in " + ref_from + ")");
+  std::string command = "hexclimb merge " + out_path;
+  for (const auto& in : inputs) command += " " + in;
+  WriterLock lock(out_path, command, notes);  // before the output is opened (or created)
   Db out = open_store_for_writing(out_path);
   std::int64_t out_id = 0;
   Db::Tx sweep_tx(out);
@@ -92,6 +139,7 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
     out.exec("ATTACH DATABASE " + sql_literal(in) + " AS s");
     try {
       const std::int64_t in_id = out.scalar_int("SELECT id FROM s.sweeps");
+      lock.check();
       Db::Tx tx(out);
       // Every column of the shard's `runs` is one of the output's (the same list and sweep).
       std::set<std::string> have;

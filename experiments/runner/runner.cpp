@@ -13,6 +13,7 @@
 
 #include "experiments/runner/hash.hpp"
 #include "experiments/runner/store.hpp"
+#include "experiments/runner/writer_lock.hpp"
 
 namespace hexclimb::runner {
 
@@ -81,6 +82,10 @@ std::string format_duration(double s) {
   return os.str();
 }
 
+void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersion& code, const std::atomic<int>& stop,
+                std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, const WriterLock& lock,
+                SweepOutcome& out);
+
 }  // namespace
 
 SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const CodeVersion& code,
@@ -91,9 +96,37 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
   const SweepPlan plan = make_plan(spec, code.id(), engine, selected, std::max(1, opts.threads));
   param_columns(spec);  // two varied keys for one p_* column are refused here
 
+  // One writer at a time: the lock is taken before the database is opened (or created).
+  WriterLock lock(opts.db_path, opts.command_line.empty() ? "hexclimb sweep " + opts.sweep_path : opts.command_line,
+                  progress);
   Db db = open_store_for_writing(opts.db_path);
   SweepOutcome out;
   out.planned = plan.runs.size();
+  try {
+    sweep_into(opts, engine, code, stop, progress, spec, plan, db, lock, out);
+  } catch (const InputError& e) {
+    // A database failure (disk full, I/O error) part-way: say what is safely stored and how to go on.
+    const std::string what = e.what();
+    if (what.find(": SQLite: ") == std::string::npos) throw;
+    const std::uint64_t stored = out.skipped + out.executed - out.aborted;
+    std::string msg = what + "\nthe sweep stopped: " + std::to_string(stored) + " of " + std::to_string(out.planned) +
+                      " planned runs are safely stored in " + opts.db_path +
+                      " (each run is committed whole; the batch being written was rolled back and is run again on "
+                      "resume).\n  ";
+    msg += what.find("disk is full") != std::string::npos
+               ? "Free space on the disk holding " + opts.db_path + " (or move the database), then resume with:\n    "
+               : "Fix the cause above, then resume with:\n    ";
+    msg += opts.command_line.empty() ? "the same hexclimb sweep command" : opts.command_line;
+    throw InputError(msg);
+  }
+  return out;
+}
+
+namespace {
+
+void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersion& code, const std::atomic<int>& stop,
+                std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, const WriterLock& lock,
+                SweepOutcome& out) {
 
   // 2. Which sweep: resume the latest of this name if nothing differs, else refuse (or --force-new).
   std::optional<SweepRow> stored = latest_sweep_named(db, spec.name);
@@ -213,6 +246,7 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
         if (!batch.empty()) {
           const auto tw = Clock::now();
           const double cw = thread_cpu_s();
+          lock.check();  // a writer whose lock was taken over commits nothing more
           w.write(batch, utc_now());
           out.db_write_s += seconds_since(tw);
           out.db_write_cpu_s += thread_cpu_s() - cw;
@@ -265,7 +299,8 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
   end_execution(db, execution, utc_now(), std::int64_t(out.executed), complete ? "complete"
                                                                       : out.interrupted ? "interrupted" : "aborted-runs");
   if (complete) mark_sweep_finished(db, out.sweep_id, utc_now());
-  return out;
 }
+
+}  // namespace
 
 }  // namespace hexclimb::runner

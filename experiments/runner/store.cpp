@@ -185,18 +185,23 @@ Db open_store_for_writing(const std::string& path) {
   namespace fs = std::filesystem;
   if (!fs::exists(path)) {
     const std::string tmp = path + ".creating-" + std::to_string(::getpid());
-    {
+    std::error_code ec;
+    // Created in rollback-journal mode, so that the schema is in the file itself when it
+    // is renamed (a WAL whose closing checkpoint failed, on a full disk, would be needed
+    // and lost with its temporary name); WAL mode is set once it has its name.
+    try {
       Db fresh(tmp, Db::Mode::ReadWrite);
-      configure_writer(fresh);
+      fresh.exec("PRAGMA journal_mode=DELETE");
       Db::Tx tx(fresh);
       create_schema(fresh);
       tx.commit();
+    } catch (...) {
+      for (const char* suffix : {"", "-journal", "-wal", "-shm"}) fs::remove(tmp + suffix, ec);
+      throw;
     }
     // Readers polling for the file never see it without its schema.
-    std::error_code ec;
     fs::rename(tmp, path, ec);
-    fs::remove(tmp + "-wal", ec);
-    fs::remove(tmp + "-shm", ec);
+    if (ec) throw InputError(path + ": cannot create the database (" + ec.message() + ")");
   }
   Db db(path, Db::Mode::ReadWrite);
   configure_writer(db);
