@@ -7,7 +7,8 @@
 #   1 kill -9 of merge part-way, merge again      5 a shard truncated in the middle
 #   2 kill -9 of report part-way                  6 a corrupted page in a finished database
 #   3 disk full during a sweep (a small tmpfs)    7 SIGTERM / SIGINT during a sweep
-#   4 a second writer; stale writer locks         8 a run over --wall-limit
+#   4 a second writer; stale writer locks;        8 a run over --wall-limit
+#     a suspended writer whose lock was taken over
 # "Part-way" is made reliable by slowing the killed process's writes with strace's
 # syscall delay injection (strace -e inject=...:delay_enter=), never by sleeping and hoping.
 # Disk full uses a tmpfs mounted by the test (needs root: mount -t tmpfs -o size=4m),
@@ -178,6 +179,26 @@ grep -q "taking over the stale writer lock.*node-elsewhere.*: no heartbeat for 1
 [ ! -e "$DB.writer" ] || fail "the sweep left its writer lock"
 integrity_ok "$DB"
 same_rows "$T/ref.sqlite" "$DB" "another host's lock: refused while it beats, taken over after 120 s without heartbeat"
+
+# A writer suspended (SIGSTOP: a laptop asleep) whose lock another writer took over
+# meanwhile stops before its next commit, keeping what it committed.
+DB="$T/stop.sqlite"
+"$HEX" sweep "$SW" --db "$DB" "${CMD_OPTS[@]}" 2> "$T/stop.err" & pid=$!
+wait_for 30 runs_at_least "$DB" 1 || fail "the sweep committed nothing"
+kill -STOP $pid
+n=$(count_runs "$DB")
+forge_lock "$DB" 0
+kill -CONT $pid
+rc=0; wait $pid || rc=$?
+[ $rc = 2 ] || fail "a writer whose lock was taken over: exit $rc, expected 2: $(cat "$T/stop.err")"
+grep -q "this writer lost its lock $DB.writer .*it is now held by pid 4242 on host node-elsewhere.*every run committed so far is kept" \
+  "$T/stop.err" || fail "a writer whose lock was taken over: message: $(cat "$T/stop.err")"
+[ "$(count_runs "$DB")" -ge "$n" ] || fail "runs lost"
+integrity_ok "$DB"
+runs_kept "$DB" "a writer resumed after its lock was taken over exits 2 before committing more; its runs kept"
+forge_lock "$DB" 120
+"$HEX" sweep "$SW" --db "$DB" "${CMD_OPTS[@]}" 2>/dev/null || fail "resume after a lost lock"
+same_rows "$T/ref.sqlite" "$DB" "resumed after a lost lock: equal to the uninterrupted sweep"
 
 # ---------------------------------------------------------------- 5. a shard truncated in the middle
 cp "$T/shard1.sqlite" "$T/shard1.good"

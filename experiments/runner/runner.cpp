@@ -83,7 +83,7 @@ std::string format_duration(double s) {
 }
 
 void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersion& code, const std::atomic<int>& stop,
-                std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, const WriterLock& lock,
+                std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, WriterLock& lock,
                 SweepOutcome& out);
 
 }  // namespace
@@ -125,7 +125,7 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
 namespace {
 
 void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersion& code, const std::atomic<int>& stop,
-                std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, const WriterLock& lock,
+                std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, WriterLock& lock,
                 SweepOutcome& out) {
 
   // 2. Which sweep: resume the latest of this name if nothing differs, else refuse (or --force-new).

@@ -218,11 +218,15 @@ void WriterLock::heartbeat_loop() {
   }
 }
 
-void WriterLock::check() const {
-  if (!lost()) return;
+void WriterLock::check() {
+  // The file itself, not only the heartbeat's last look: a writer resumed after a
+  // suspension commits nothing once another has taken the lock over.
   const auto l = read_lock(db_path_);
-  throw InputError(db_path_ + ": this writer lost its lock " + path_ + " while it was suspended or stalled for more than " +
-                   seconds_text(kStaleAfterS) + (l ? "; it is now held by " + holder_text(*l, unix_now()) : std::string()) +
+  if (!lost() && l && l->token == self_.token) return;
+  lost_ = true;
+  throw InputError(db_path_ + ": this writer lost its lock " + path_ + " (suspended or stalled for more than " +
+                   seconds_text(kStaleAfterS) + ", or the file was removed)" +
+                   (l ? "; it is now held by " + holder_text(*l, unix_now()) : std::string()) +
                    ". Stopped before the next commit: every run committed so far is kept.");
 }
 

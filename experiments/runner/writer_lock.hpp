@@ -11,8 +11,8 @@
 //   cluster node, a laptop asleep).  The holder rewrites its heartbeat every
 //   kHeartbeatS seconds from a thread of its own.
 // - A holder whose lock was taken over (it was suspended longer than kStaleAfterS)
-//   notices it at its next heartbeat: lost() becomes true and the writer stops before
-//   its next commit.  Every commit is a whole run, so nothing is lost either way.
+//   notices it at its next commit (check() reads the lock file) or heartbeat, and stops
+//   before committing anything more.  Every commit is a whole run, so nothing is lost either way.
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -51,8 +51,9 @@ class WriterLock {
 
   /// True once the lock file no longer names this writer (taken over while suspended).
   bool lost() const { return lost_.load(); }
-  /// @throws InputError if lost(): what happened, that the committed runs are kept.
-  void check() const;
+  /// Reads the lock file: @throws InputError, if it no longer names this writer, saying
+  /// what happened and that the committed runs are kept.  Called before every commit.
+  void check();
   const std::string& path() const { return path_; }
 
  private:
