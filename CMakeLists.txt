@@ -48,6 +48,17 @@ list(FILTER EXP_SOURCES EXCLUDE REGEX "experiments/cli/")
 add_library(hexclimb_experiments STATIC ${EXP_SOURCES})
 target_link_libraries(hexclimb_experiments PUBLIC hexclimb_core SQLite::SQLite3 OpenMP::OpenMP_CXX Boost::boost)
 
+# The 3-D viewer's page template and script (analysis/view/, see analysis/view.hpp), embedded as
+# C++ strings at build time; three.js itself (Debian's libjs-three) is read when a view is written.
+set(HEXCLIMB_VIEW_ASSETS ${CMAKE_BINARY_DIR}/generated/hexclimb/view_assets.cpp)
+add_custom_command(OUTPUT ${HEXCLIMB_VIEW_ASSETS}
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/analysis/view -DOUT=${HEXCLIMB_VIEW_ASSETS}
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_view.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/analysis/view/viewer.html ${CMAKE_SOURCE_DIR}/analysis/view/viewer.js
+          ${CMAKE_SOURCE_DIR}/cmake/embed_view.cmake
+  COMMENT "Embedding the 3-D viewer (analysis/view/)")
+target_sources(hexclimb_experiments PRIVATE ${HEXCLIMB_VIEW_ASSETS})
+
 # Code version of run keys (git commit, dirty flag, hash of the compiled sources), rewritten at
 # every build when it changes; only experiments/runner/code_version.cpp includes it.
 set(HEXCLIMB_CODE_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/hexclimb/code_version.hpp)

@@ -9,7 +9,7 @@ set -euo pipefail
 pkgs=(build-essential cmake pkg-config git
       libbullet-dev libeigen3-dev libsqlite3-dev sqlite3
       libtomlplusplus-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-      libboost-dev nlohmann-json3-dev python3 bc
+      libboost-dev nlohmann-json3-dev python3 bc libjs-three
       coinor-libclp-dev python3-scipy)
 for arg in "$@"; do
   case "$arg" in

@@ -12,6 +12,7 @@
 #include "analysis/feasibility.hpp"
 #include "analysis/table.hpp"
 #include "experiments/cli/commands.hpp"
+#include "experiments/cli/view_commands.hpp"
 #include "experiments/runner/merge.hpp"
 #include "experiments/runner/runner.hpp"
 #include "experiments/runner/store.hpp"
@@ -229,6 +230,8 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     struct Opts {
       std::string db, run, trace, base_dir;
       bool json = false;
+      std::string view;  // --view FILE.html (experiments/cli/view_commands.cpp)
+      double view_hz = analysis::kDefaultViewHz;
     };
     auto o = std::make_shared<Opts>();
     auto* c = app.add_subcommand("replay", "re-run one stored run with full tracing, for triage");
@@ -237,11 +240,15 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     c->add_option("--trace", o->trace, "write the time series to this CSV file");
     c->add_flag("--json", o->json, "print the full result JSON");
     c->add_option("--base-dir", o->base_dir, "directory the sweep file was in, if the stored one is not valid here");
+    c->add_option("--view", o->view, "write a self-contained 3-D replay of the re-simulated run to this HTML file");
+    c->add_option("--view-hz", o->view_hz, "frames per simulated second in the --view page (default 60)");
     c->callback([o, &exit_code] {
+      if (!o->view.empty()) analysis::check_view_path(o->view);
       runner::Db db = runner::open_store_read_only(o->db);
       const std::string key = runner::resolve_key(db, o->run);
       const auto r = runner::reconstruct(db, key, o->base_dir);
-      const auto engine = runner::real_engine();
+      auto capture = std::make_shared<FrameCapture>();
+      const auto engine = o->view.empty() ? runner::real_engine() : frame_capturing_engine(capture);
       std::cout << "run        " << key << " (sweep '" << r.sweep.name << "', run " << r.run.run_index << ", point "
                 << r.run.point << ", replicate " << r.run.replicate << ")\n"
                 << "scenario   " << r.scenario_path << ", seed " << r.run.seed << "\n";
@@ -262,6 +269,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
         print_mismatches(ms, std::cout);
       }
       if (!o->trace.empty()) std::cout << "trace      " << o->trace << "\n";
+      if (!o->view.empty()) write_replay_view(*capture, key, ms, r, o->view, o->view_hz);
       if (o->json)
         for (const auto& col : rec.columns)
           if (col.name == "result_json") std::cout << runner::sql_text(col.value) << "\n";

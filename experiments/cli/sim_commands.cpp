@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "experiments/cli/commands.hpp"
+#include "experiments/cli/view_commands.hpp"
 #include "experiments/manoeuvres/pole_top_stance.hpp"
 #include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
@@ -25,6 +26,8 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
     std::uint64_t seed = 0;
     bool json = false;
     std::string trace;
+    std::string view;                         // --view FILE.html (experiments/cli/view_commands.cpp)
+    double view_hz = analysis::kDefaultViewHz;
   };
   auto opts = std::make_shared<Opts>();
   auto* sim = app.add_subcommand("sim", "run one manoeuvre; exits 0 whenever the simulation ran, whatever its outcome");
@@ -33,9 +36,11 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
   sim->add_option("--seed", opts->seed, "seed of the run's random generator (perturbations)");
   sim->add_flag("--json", opts->json, "print the full result as one JSON object");
   sim->add_option("--trace", opts->trace, "write time series to this CSV file");
+  sim->add_option("--view", opts->view, "write a self-contained 3-D replay of the run to this HTML file");
+  sim->add_option("--view-hz", opts->view_hz, "frames per simulated second in the --view page (default 60)");
   sim->callback([opts, &exit_code] {
     RunRequest req{opts->scenario, opts->sets, opts->seed, opts->trace, 0};
-    RunJson r = run_scenario(req);
+    RunJson r = opts->view.empty() ? run_scenario(req) : run_and_write_view(req, opts->view, opts->view_hz);
     if (opts->json) {
       std::cout << r.dump() << "\n";
     } else {

@@ -1,0 +1,65 @@
+#pragma once
+// Views of runs (analysis/view.hpp) for the commands: `sim --view`, `replay --view` and the
+// report's pre-rendered views.  A view's frames come from simulate_for_view(), run beside
+// run_scenario() on a second thread; the JSON of run_scenario() is what is compared with
+// the stored run (replay, verify), and the frame run must agree with it.
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analysis/view.hpp"
+#include "experiments/runner/plan.hpp"
+#include "experiments/runner/verify.hpp"
+#include "experiments/view_run.hpp"
+
+namespace hexclimb {
+
+/// run_scenario(req) and simulate_for_view(req) on two threads; the frame run's
+/// disagreements with the JSON (a bug) are returned in `mismatches`.
+struct RunWithFrames {
+  RunJson json;
+  ViewRun view;
+  std::vector<std::string> mismatches;
+};
+RunWithFrames run_with_frames(const RunRequest& req);
+
+/// An Engine (experiments/runner/plan.hpp) that runs run_with_frames and keeps the last one.
+struct FrameCapture {
+  std::mutex m;
+  std::optional<RunWithFrames> last;
+};
+runner::Engine frame_capturing_engine(std::shared_ptr<FrameCapture> capture);
+
+/// "hexclimb sim SCENARIO --seed N --set k=v …"
+std::string sim_command(const std::string& scenario, std::uint64_t seed, const std::vector<std::string>& overrides);
+
+struct ViewWritten {
+  std::filesystem::path file;
+  std::uintmax_t bytes = 0;
+  std::size_t frames = 0;     ///< frames in the page
+  double write_s = 0;         ///< rendering and writing the page (after the simulation) [s]
+};
+/// Writes the page of a frame run.  `warning` is shown at the top of the page when not empty.
+ViewWritten write_run_view(const RunWithFrames& run, const std::string& title, std::vector<std::string> facts,
+                           const std::string& warning, const std::filesystem::path& file, double hz);
+
+/// Re-simulates stored run `key` (as `hexclimb replay` does), compares it with the stored run
+/// (runner::compare, as verify does) and writes its view; a mismatch is stated in the page.
+struct StoredRunView {
+  ViewWritten written;
+  std::vector<runner::Mismatch> mismatches;
+  runner::Reconstructed run;
+};
+StoredRunView write_stored_run_view(runner::Db& db, const std::string& key, const std::string& base_dir,
+                                    const std::filesystem::path& file, double hz);
+
+/// The text of a digest mismatch for the page and stderr ("" when none).
+std::string mismatch_warning(const std::string& key, const std::vector<runner::Mismatch>& ms);
+
+/// "hexclimb replay --db DB --run KEY --view FILE"
+std::string replay_view_command(const std::string& db, const std::string& key, const std::string& file);
+
+}  // namespace hexclimb

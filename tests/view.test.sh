@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# 3-D replay pages (`sim --view`, `replay --view`): Debian's chromium, headless with software
+# WebGL (SwiftShader), opens each page offline with ?selftest and reads back the page's own
+# self-test from the DOM (analysis/view/viewer.js: no console error, no network request,
+# canvas not blank, frames differ where the robot moved, event jump sets the scrubber,
+# view.state() at the ends = body_initial / body_final within 1 mm, side-camera projection
+# within 3 px of the drawn body).  A page with a wrong body_final must fail (the check can
+# fail); a stored run that does not reproduce says so on stderr and in the page; bad input
+# exits 2.
+# Usage: bash tests/view.test.sh path/to/hexclimb   (from the source root; ctest does this)
+set -euo pipefail
+HEXCLIMB=$(realpath "${1:?usage: view.test.sh HEXCLIMB}")
+cd "$(dirname "$0")/.."
+
+scripts/install-deps.sh --browser   # idempotent: chromium and libjs-three (three.js r111)
+CHROMIUM=$(command -v chromium || true)
+[ -n "$CHROMIUM" ] || { echo "FAIL: scripts/install-deps.sh --browser did not provide 'chromium'" >&2; exit 1; }
+
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+selftest() {  # selftest PAGE: prints the #selftest text of PAGE?selftest
+  rm -rf "$T/profile"
+  timeout 180 "$CHROMIUM" --headless --no-sandbox --disable-gpu --use-angle=swiftshader --enable-unsafe-swiftshader \
+    --disable-background-networking --disable-component-update --disable-sync --no-first-run --disable-quic \
+    --disable-extensions --user-data-dir="$T/profile" --force-device-scale-factor=1 --window-size=1280,900 \
+    --virtual-time-budget=10000 --dump-dom "file://$1?selftest" >"$T/dom.html" 2>"$T/chromium.log" ||
+    { tail -20 "$T/chromium.log" >&2; fail "chromium exited with an error on $1"; }
+  python3 - "$T/dom.html" <<'PY'
+import html, re, sys
+dom = open(sys.argv[1], encoding="utf-8").read()
+m = re.search(r'<div id="selftest"[^>]*>(.*?)</div>', dom, re.S)
+print(html.unescape(m.group(1)) if m else "NO SELFTEST ELEMENT")
+PY
+}
+
+# 1. sim --view of the default pole climb: under 10 MB, self-test passes.
+"$HEXCLIMB" sim configs/scenarios/pole_climb.toml --view "$T/pole.html" >"$T/sim.out" 2>"$T/sim.err" ||
+  { cat "$T/sim.err" >&2; fail "sim --view exited non-zero"; }
+grep -q '^view: ' "$T/sim.err" || fail "sim --view did not report the page it wrote"
+size=$(stat -c %s "$T/pole.html")
+[ "$size" -lt 10000000 ] || fail "pole climb view is $size bytes (limit 10 MB)"
+echo "ok: $(cat "$T/sim.err")"
+r=$(selftest "$T/pole.html")
+echo "$r"
+case "$r" in "SELFTEST PASS"*) ;; *) fail "pole climb view: $r" ;; esac
+
+# 2. The check can fail: the same page with body_final moved by 1 cm.
+python3 - "$T/pole.html" "$T/bad.html" <<'PY'
+import re, sys
+s = open(sys.argv[1], encoding="utf-8").read()
+m = re.search(r'"body_final":\[([-0-9.e]+)', s)
+s = s[:m.start(1)] + repr(float(m.group(1)) + 0.01) + s[m.end(1):]
+open(sys.argv[2], "w", encoding="utf-8").write(s)
+PY
+r=$(selftest "$T/bad.html")
+case "$r" in "SELFTEST FAIL:"*"body_final"*) echo "ok: a page with a wrong body_final fails: ${r:0:120}" ;;
+  *) fail "the self-test accepted a page whose body_final is 1 cm off: $r" ;; esac
+
+# 3. replay --view of a stored run: reproduces, self-test passes.
+"$HEXCLIMB" sweep tests/data/report_tiny.toml --db "$T/r.sqlite" -j 2 --progress-interval 60 2>"$T/sweep.log"
+key=$(sqlite3 "$T/r.sqlite" "SELECT key FROM runs WHERE status='done' ORDER BY success DESC, run_index LIMIT 1")
+"$HEXCLIMB" replay --db "$T/r.sqlite" --run "$key" --view "$T/replay.html" >"$T/replay.out" 2>"$T/replay.err" ||
+  { cat "$T/replay.out" "$T/replay.err" >&2; fail "replay --view exited non-zero"; }
+grep -q "reproduces the stored run" "$T/replay.out" || fail "replay --view: run does not reproduce"
+r=$(selftest "$T/replay.html")
+echo "$r"
+case "$r" in "SELFTEST PASS"*) ;; *) fail "replay view: $r" ;; esac
+
+# 4. A stored run that the re-simulation does not reproduce: said on stderr and in the page.
+sqlite3 "$T/r.sqlite" "UPDATE runs SET result_json = replace(result_json, '\"success\":', '\"success\" :') WHERE key = '$key'"
+set +e
+"$HEXCLIMB" replay --db "$T/r.sqlite" --run "$key" --view "$T/mismatch.html" >"$T/mm.out" 2>"$T/mm.err"
+rc=$?
+set -e
+[ "$rc" -eq 1 ] || fail "replay --view of a tampered run exited $rc (expected 1)"
+grep -q "does NOT reproduce stored run" "$T/mm.err" || fail "replay --view: no mismatch on stderr: $(cat "$T/mm.err")"
+grep -q "This re-simulation does NOT reproduce stored run" "$T/mismatch.html" || fail "the page does not state the mismatch"
+echo "ok: a run that does not reproduce is flagged on stderr and in the page"
+
+# 5. Bad input: exit code 2 and a clear message.
+expect2() {  # expect2 WHAT PATTERN CMD...
+  local what=$1 pat=$2; shift 2
+  set +e; "$@" >"$T/bad.out" 2>"$T/bad.err"; local rc=$?; set -e
+  [ "$rc" -eq 2 ] || fail "$what: exit code $rc (expected 2): $(cat "$T/bad.err")"
+  grep -q "$pat" "$T/bad.err" || fail "$what: message '$(cat "$T/bad.err")' lacks '$pat'"
+  echo "ok: $what: $(cat "$T/bad.err")"
+}
+expect2 "unknown run key" "no stored run" "$HEXCLIMB" replay --db "$T/r.sqlite" --run ffffffffffff --view "$T/x.html"
+expect2 "unwritable view path (replay)" "cannot write the view" \
+  "$HEXCLIMB" replay --db "$T/r.sqlite" --run "$key" --view "$T/no/such/dir/x.html"
+expect2 "unwritable view path (sim)" "cannot write the view" \
+  "$HEXCLIMB" sim configs/scenarios/walk.toml --view "$T/no/such/dir/x.html"
+expect2 "view path is a directory" "cannot write the view" "$HEXCLIMB" sim configs/scenarios/walk.toml --view "$T"
+echo "view.test.sh: all checks passed"
