@@ -261,7 +261,7 @@ name = "hang"
 scenario = "$ROOT/configs/scenarios/walk.toml"
 seed = 11
 [grid]
-"walk.distance" = [0.1, 8.0]
+"walk.distance" = [0.1, 16.0]   # the 16 m walks take ~1.6 s, well over the 0.6 s limit
 "contact.friction" = [0.6, 1.0]
 TOML
 "$HEX" sweep "$T/hang.toml" --db "$T/hang-ref.sqlite" -j 2 --wall-limit 0 2>/dev/null
@@ -270,11 +270,11 @@ rc=$(rc_of "$HEX" sweep "$T/hang.toml" --db "$DB" -j 2 --wall-limit 0.6 2> "$T/h
 [ "$rc" = 1 ] || fail "wall limit: exit $rc, expected 1: $(cat "$T/hang.err")"
 grep -q "2 run(s) hit the wall-clock limit and are stored as 'aborted'; rerun the same command" "$T/hang.err" ||
   fail "wall limit: message: $(cat "$T/hang.err")"
-[ "$(sqlite3 "$DB" "SELECT p_walk_distance, status FROM runs ORDER BY 1, 2" | sort -u | tr '\n' ' ')" = "0.1|done 8.0|aborted " ] ||
+[ "$(sqlite3 "$DB" "SELECT p_walk_distance, status FROM runs ORDER BY 1, 2" | sort -u | tr '\n' ' ')" = "0.1|done 16.0|aborted " ] ||
   fail "wall limit: statuses $(sqlite3 "$DB" "SELECT p_walk_distance, status FROM runs")"
 "$HEX" query --db "$DB" --summary --csv > "$T/hang.sum"
 [ "$(cut -d, -f4-8 "$T/hang.sum" | tail -1)" = "4,2,0,2,2" ] || fail "wall limit: summary counts: $(cat "$T/hang.sum")"
-"$HEX" query --db "$DB" --feasibility walk.distance contact.friction --csv | awk -F, '$1 == 8 && $3 != 0 { bad = 1 } END { exit bad }' ||
+"$HEX" query --db "$DB" --feasibility walk.distance contact.friction --csv | awk -F, '$1 == 16 && $3 != 0 { bad = 1 } END { exit bad }' ||
   fail "wall limit: aborted runs counted in the feasibility table"
 [ -z "$(sqlite3 "$DB" "SELECT finished_at FROM sweeps")" ] || fail "wall limit: sweep marked finished with aborted runs"
 integrity_ok "$DB"
