@@ -162,7 +162,7 @@ std::vector<StageCheckRow> check_scenario(const std::string& path, const std::ve
     for (auto& r : rows)
       if (r.stage == c.name) row = &r;
     if (!row) {
-      rows.push_back({c.name, 0, 0, 0, 1e9, 0, 1e9, "", 0, 0, ""});
+      rows.push_back({c.name, 0, 0, 0, 1e9, 0, 1e9, "", 0, 0, "", NAN});
       row = &rows.back();
     }
     row->samples += c.samples;
@@ -177,8 +177,31 @@ std::vector<StageCheckRow> check_scenario(const std::string& path, const std::ve
     }
     if (row->worst_stop.empty()) row->worst_stop = c.worst_stop;
     row->max_joint_jump_deg = std::max(row->max_joint_jump_deg, c.max_joint_jump_deg);
+    if (!(row->min_friction >= c.min_friction)) row->min_friction = c.min_friction;  // NaN-aware maximum
   }
   return rows;
+}
+
+ProgrammeStatics statics_scenario(const std::string& path, const std::vector<std::string>& overrides, double sample_s,
+                                  const std::string& csv) {
+  if (!(sample_s > 0)) throw InputError("--sample-s must be a positive time in seconds");
+  LoadedScenario sc = load_scenario(path, overrides);
+  ProgrammeStaticsOptions opts;
+  opts.sample_s = sample_s;
+  const StaticsInput in = statics_input(sc.model, opts);
+  if (!csv.empty()) {
+    std::ofstream out(csv);
+    if (!out) throw InputError("cannot write the statics CSV '" + csv + "'");
+    out << "t_s,stage,min_friction,standing,reason\n";
+    const std::vector<SampleStatics> per = sample_statics(in);
+    for (std::size_t k = 0; k < per.size(); ++k) {
+      const StaticsSample& s = in.stances.samples[k];
+      out << format_double(s.t_s) << "," << in.stage_names[s.stage] << ","
+          << (std::isfinite(per[k].min_friction) ? format_double(per[k].min_friction) : std::string("inf")) << ","
+          << standing_feet(s.stance) << ",\"" << per[k].reason << "\"\n";
+    }
+  }
+  return programme_statics(in);
 }
 
 RunJson physical_part(const RunJson& r) {

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/statics/programme_statics.hpp"
+
 namespace hexclimb {
 
 struct RunRequest {
@@ -55,9 +57,15 @@ struct StageCheckRow {
   double closest_t;        ///< when the smallest clearance occurs [s]
   double max_joint_jump_deg;  ///< largest change of a programmed joint angle between two samples [deg]
   std::string worst_stop;  ///< the joint furthest past a stop, or empty
+  double min_friction = NAN;  ///< statics: the largest μ* (a lower bound on the friction needed; +inf: none enough)
 };
 std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
                                           double sample_s, const std::string& trace_csv = "");
+
+/// The statics of a scenario's programme (SPEC §9; core/statics/programme_statics.hpp),
+/// sampled every `sample_s`.  `csv` (optional): μ* of every sample (full bisection).
+ProgrammeStatics statics_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
+                                  double sample_s, const std::string& csv = "");
 
 /// Same JSON without its wall-clock field (wall_time_s): the
 /// part of a result that must be bit-identical across runs.

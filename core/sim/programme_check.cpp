@@ -4,6 +4,7 @@
 
 #include "core/kinematics/robot_points.hpp"
 #include "core/physics/collision.hpp"
+#include "core/statics/programme_statics.hpp"
 
 namespace hexclimb {
 
@@ -92,6 +93,13 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
         *trace << "," << q_deg[leg][0] << "," << q_deg[leg][1] << "," << q_deg[leg][2] << "," << margin[leg];
       *trace << "," << pair << "," << (hit ? hit->distance_m : 1.0) << "\n";
     }
+  }
+  ProgrammeStaticsOptions so;
+  so.sample_s = sample_s;
+  const ProgrammeStatics statics = programme_statics(m, so);
+  for (std::size_t k = 0; k < out.size() && k < statics.stages.size(); ++k) {
+    out[k].min_friction = statics.stages[k].min_friction;
+    out[k].friction_binding = statics.stages[k].binding;
   }
   return out;
 }

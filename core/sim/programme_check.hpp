@@ -5,6 +5,7 @@
 // how close the legs come to their reach and joint stops and how close any link
 // comes to a forbidden contact.  It explains why a programme must fail before
 // one runs it; it decides nothing about success (only `simulate` does).
+#include <cmath>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -26,8 +27,12 @@ struct StageCheck {
   double closest_t = 0;                 ///< when [s]
   double max_joint_jump_deg = 0;        ///< largest change of a programmed joint angle between samples [deg]
   std::string worst_stop;               ///< the joint furthest past a stop, e.g. "leg 5 alpha -1.52 rad", or empty
+  double min_friction = NAN;            ///< statics (SPEC §9): the largest μ* of the stage's stances, a lower
+                                        ///< bound on the friction it needs (+inf: none is enough; NaN: no stance)
+  std::string friction_binding;         ///< what binds at that stance (core/statics/programme_statics.hpp)
 };
 
+/// The statics columns come from programme_statics with the same sampling period.
 /// `trace` (optional): one CSV row per sample — t, stage, each leg's (α, β, γ) in
 /// degrees and reach margin, the closest forbidden pair and its clearance.
 std::vector<StageCheck> check_programme(const Model& model, double sample_s, std::ostream* trace = nullptr);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include <ClpSimplex.hpp>
+#include <Eigen/LU>
 
 namespace hexclimb {
 
@@ -51,7 +52,9 @@ struct StaticsSolver::Clp {
   std::vector<int> col_contact;          ///< contact of each force column, −1: an elastic slack
   std::vector<Eigen::Vector3d> col_gen;  ///< its force per unit value [N]
   std::vector<int> slack_joint;          ///< elastic slack columns: joint index
-  std::vector<double> solution;
+  std::vector<double> cos_k, sin_k;      ///< the pyramid's edge directions θ_k = 2πk/K
+  std::vector<double> cos_f, sin_f;      ///< its face normals' directions φ_k = 2π(k + ½)/K
+  std::vector<std::vector<int>> contact_joints;  ///< per contact: joints with a torque row it loads
   Clp() {
     model.setLogLevel(0);
     model.scaling(0);  // rows are O(1) already; scaling dominated the cost of these tiny LPs
@@ -61,6 +64,14 @@ struct StaticsSolver::Clp {
 StaticsSolver::StaticsSolver(StaticsOptions opts) : clp_(std::make_unique<Clp>()), opts_(opts) {
   if (opts_.pyramid_sides < kPyramidSides)
     throw std::logic_error("StaticsSolver: the friction pyramid needs at least 32 sides");
+  for (int k = 0; k < opts_.pyramid_sides; ++k) {
+    const double th = 2 * M_PI * k / opts_.pyramid_sides;
+    clp_->cos_k.push_back(std::cos(th));
+    clp_->sin_k.push_back(std::sin(th));
+    const double ph = 2 * M_PI * (k + 0.5) / opts_.pyramid_sides;
+    clp_->cos_f.push_back(std::cos(ph));
+    clp_->sin_f.push_back(std::sin(ph));
+  }
 }
 StaticsSolver::~StaticsSolver() = default;
 
@@ -105,6 +116,9 @@ Built build_lp(const StaticsProblem& p, const StaticsOptions& o, double mu, cons
   c.slack_joint.clear();
   c.shape.assign({b.rows, int(elastic), limits ? 1 : 0, relax.joint});
   const int K = o.pyramid_sides;
+  c.contact_joints.assign(p.contacts.size(), {});
+  for (std::size_t j = 0; j < p.joints.size(); ++j)
+    if (b.joint_row[j] >= 0) c.contact_joints[p.joints[j].contact].push_back(int(j));
   for (std::size_t i = 0; i < p.contacts.size(); ++i) {
     const StaticsContact& ct = p.contacts[i];
     const Form form = (std::isinf(mu) || int(i) == relax.cone) ? Form::HalfSpace : mu == 0 ? Form::Normal : Form::Pyramid;
@@ -120,8 +134,7 @@ Built build_lp(const StaticsProblem& p, const StaticsOptions& o, double mu, cons
       for (int d = 0; d < 3; ++d) {
         if (m[d] != 0) { c.index.push_back(3 + d); c.value.push_back(m[d]); }
       }
-      for (std::size_t j = 0; j < p.joints.size(); ++j) {
-        if (b.joint_row[j] < 0 || p.joints[j].contact != int(i)) continue;
+      for (int j : c.contact_joints[i]) {
         const double a = p.joints[j].world_a.dot(g);
         if (a != 0) { c.index.push_back(b.joint_row[j]); c.value.push_back(a); }
       }
@@ -133,10 +146,7 @@ Built build_lp(const StaticsProblem& p, const StaticsOptions& o, double mu, cons
     };
     switch (form) {
       case Form::Pyramid:
-        for (int k = 0; k < K; ++k) {
-          const double th = 2 * M_PI * k / K;
-          column(ct.world_n + mu * (std::cos(th) * t1 + std::sin(th) * t2), 0, COIN_DBL_MAX);
-        }
+        for (int k = 0; k < K; ++k) column(ct.world_n + mu * (c.cos_k[k] * t1 + c.sin_k[k] * t2), 0, COIN_DBL_MAX);
         break;
       case Form::Normal: column(ct.world_n, 0, COIN_DBL_MAX); break;
       case Form::HalfSpace:  // n·f ≥ 0, any tangential force (non-negative columns: Clp's dual
@@ -169,7 +179,7 @@ Built build_lp(const StaticsProblem& p, const StaticsOptions& o, double mu, cons
 
 /// Largest violation of the LP's constraints by `forces`, relative to the weight scale.
 double violation(const StaticsProblem& p, const StaticsOptions& o, const Relax& relax, double mu,
-                 const std::vector<Eigen::Vector3d>& f) {
+                 const std::vector<Eigen::Vector3d>& f, const StaticsSolver::Clp& c) {
   const double scale = std::max(1.0, p.mass_kg * p.world_gravity.norm());
   Eigen::Vector3d F = p.mass_kg * p.world_gravity, M = Eigen::Vector3d::Zero();
   double worst = 0;
@@ -183,11 +193,9 @@ double violation(const StaticsProblem& p, const StaticsOptions& o, const Relax& 
       // the polygon's inradius is μ N cos(π/K): the norm may exceed that (up to μN), so check the faces
       const auto [t1, t2] = pyramid_basis(p.contacts[i].world_n);
       const int K = o.pyramid_sides;
-      for (int k = 0; k < K; ++k) {
-        const double ph = 2 * M_PI * (k + 0.5) / K;
-        const double s = (std::cos(ph) * t1 + std::sin(ph) * t2).dot(ft) - mu * std::cos(M_PI / K) * N;
-        worst = std::max(worst, s / scale);
-      }
+      const double inner = mu * std::cos(M_PI / K) * N;
+      const double a = t1.dot(ft), b = t2.dot(ft);
+      for (int k = 0; k < K; ++k) worst = std::max(worst, (c.cos_f[k] * a + c.sin_f[k] * b - inner) / scale);
     }
   }
   worst = std::max({worst, F.norm() / scale, M.norm() / scale});
@@ -199,6 +207,49 @@ double violation(const StaticsProblem& p, const StaticsOptions& o, const Relax& 
       worst = std::max(worst, (std::fabs(tau) - J.u_max_nm) / scale);
     }
   return worst;
+}
+
+/// The basic solution of the current LP data for the basis stored in c.status (nonbasic
+/// columns at 0, nonbasic rows at the bound their status names), as contact forces; false
+/// when the basis does not fit or is singular.  Whether it is feasible is for the caller
+/// to check.
+bool basis_certificate(const StaticsSolver::Clp& c, int rows, std::vector<Eigen::Vector3d>& f) {
+  const int ncol = int(c.cl.size());
+  if (c.status.size() != std::size_t(ncol + rows)) return false;
+  std::vector<int> basic, row_pos(rows, -1);
+  std::vector<double> rhs;
+  for (int j = 0; j < ncol; ++j) {
+    const int st = c.status[j] & 7;
+    if (st == ClpSimplex::basic) basic.push_back(j);
+    else if (st != ClpSimplex::atLowerBound || c.cl[j] != 0) return false;
+  }
+  for (int i = 0; i < rows; ++i) {
+    const int st = c.status[ncol + i] & 7;
+    if (st == ClpSimplex::basic) continue;
+    double v;
+    if (st == ClpSimplex::atLowerBound) v = c.rl[i];
+    else if (st == ClpSimplex::atUpperBound) v = c.ru[i];
+    else if (st == ClpSimplex::isFixed && c.rl[i] == c.ru[i]) v = c.rl[i];
+    else return false;
+    row_pos[i] = int(rhs.size());
+    rhs.push_back(v);
+  }
+  const int m = int(basic.size());
+  if (m != int(rhs.size()) || m == 0) return false;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, m);
+  for (int k = 0; k < m; ++k)
+    for (int e = c.start[basic[k]]; e < c.start[basic[k] + 1]; ++e)
+      if (row_pos[c.index[e]] >= 0) A(row_pos[c.index[e]], k) = c.value[e];
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(A);
+  if (!(std::fabs(lu.determinant()) > 1e-300)) return false;
+  const Eigen::VectorXd x = lu.solve(Eigen::Map<const Eigen::VectorXd>(rhs.data(), m));
+  if (!x.allFinite()) return false;
+  std::size_t contacts = 0;
+  for (int cc : c.col_contact) contacts = std::max<std::size_t>(contacts, cc + 1);
+  f.assign(contacts, Eigen::Vector3d::Zero());
+  for (int k = 0; k < m; ++k)
+    if (c.col_contact[basic[k]] >= 0) f[c.col_contact[basic[k]]] += x[k] * c.col_gen[basic[k]];
+  return true;
 }
 
 }  // namespace
@@ -232,12 +283,20 @@ bool StaticsSolver::feasible(const StaticsProblem& p, double mu, const Relax& re
     for (std::size_t k = 0; k < c.col_contact.size(); ++k)
       if (c.col_contact[k] >= 0) f[c.col_contact[k]] += x[k] * c.col_gen[k];
   };
-  int st = solve(true);
   std::vector<Eigen::Vector3d> f;
+  // The last basis, if it has the same shape, may still be feasible for this LP (a nearby
+  // stance, or the same stance at a nearby μ): its basic solution, checked against every
+  // constraint, is then a certificate and Clp is not called.  Otherwise Clp solves, warm.
+  if (c.shape == c.last_shape && basis_certificate(c, b.rows, f) && violation(p, opts_, relax, mu, f, c) <= 1e-9) {
+    ++certified_;
+    if (forces) *forces = std::move(f);
+    return true;
+  }
+  int st = solve(true);
   if (st == 0) {
     extract(f);
     // A warm start that ends on a bad point is retried cold (never seen; cheap insurance).
-    if (violation(p, opts_, relax, mu, f) > 1e-6) {
+    if (violation(p, opts_, relax, mu, f, c) > 1e-6) {
       st = solve(false);
       if (st == 0) extract(f);
     }
@@ -291,7 +350,7 @@ std::string StaticsSolver::infinite_reason(const StaticsProblem& p) {
   return "balance (pushing forces at the standing feet cannot carry the weight and its moment)";
 }
 
-LeastFriction StaticsSolver::least_friction(const StaticsProblem& p, long hint) {
+LeastFriction StaticsSolver::least_friction(const StaticsProblem& p, long hint, long first_step) {
   LeastFriction r;
   const int lps0 = lps_;
   auto finish = [&](LeastFriction& out) -> LeastFriction& {
@@ -299,41 +358,52 @@ LeastFriction StaticsSolver::least_friction(const StaticsProblem& p, long hint) 
     return out;
   };
   auto at = [&](long k, std::vector<Eigen::Vector3d>* f) { return feasible(p, lattice_mu(k), {}, f); };
-  if (p.contacts.empty() || !feasible(p, kInf)) {
+  auto infinite = [&]() -> LeastFriction& {
     r.reason = infinite_reason(p);
     return finish(r);
-  }
+  };
+  if (p.contacts.empty()) return infinite();
   std::vector<Eigen::Vector3d> f;
-  if (at(0, &f)) {
-    r.mu = 0;
-    r.lattice = 0;
-    r.forces = std::move(f);
-    return finish(r);
-  }
   long lo = 0, hi = -1, step = kLatticeOne;
-  if (hint >= 1) {
+  if (hint >= 0) {
+    // The common case of a caller after the largest μ*: one LP at the hint.
+    hint = std::min(hint, kLatticeMax);
     if (at(hint, &f)) {
       r.mu = lattice_mu(hint);
       r.lattice = hint;
-      r.at_most = true;
+      r.at_most = hint > 0;
       r.forces = std::move(f);
       return finish(r);
     }
     lo = hint;
-    step = 1;
+    step = std::max(1L, first_step);
+  } else {
+    if (!feasible(p, kInf)) return infinite();
+    if (at(0, &f)) {
+      r.mu = 0;
+      r.lattice = 0;
+      r.forces = std::move(f);
+      return finish(r);
+    }
   }
   std::vector<Eigen::Vector3d> f_hi;
-  // Gallop up from lo (infeasible) until a feasible lattice point, then bisect.
-  while (hi < 0) {
+  // Gallop up from lo (infeasible) until a feasible lattice point, then bisect.  From a
+  // hint, whether any friction is enough is asked only once a few steps found none.
+  bool bounded = hint < 0;
+  for (int steps = 0; hi < 0; ++steps) {
+    if (!bounded && steps == 4) {
+      if (!feasible(p, kInf)) return infinite();
+      bounded = true;
+    }
+    if (lo >= kLatticeMax) {
+      r.reason = "needs friction above " + std::to_string(int(kFrictionMax));
+      return finish(r);
+    }
     const long k = std::min(lo + step, kLatticeMax);
     if (at(k, &f)) {
       hi = k;
       f_hi = f;
     } else {
-      if (k == kLatticeMax) {
-        r.reason = "needs friction above " + std::to_string(int(kFrictionMax));
-        return finish(r);
-      }
       lo = k;
       step *= 2;
     }
@@ -357,7 +427,11 @@ std::vector<std::string> StaticsSolver::binding(const StaticsProblem& p, const L
   std::vector<std::string> out;
   if (r.lattice <= 0 || r.at_most) return out;
   const double below = lattice_mu(r.lattice - 1);
+  // Candidates: a binding constraint is (all but) active at every force distribution at μ*,
+  // so only those within 1 % of their limit at r.forces are tried.
+  const std::vector<Slack> slack = constraint_slack(p, r.forces, r.mu, opts_);
   for (std::size_t i = 0; i < p.contacts.size(); ++i) {
+    if (slack.size() == p.contacts.size() + p.joints.size() && slack[i].relative > 0.01) continue;
     Relax rx;
     rx.cone = int(i);
     if (feasible(p, below, rx)) out.push_back(foot_name(p.contacts[i].leg) + " cone");
@@ -365,6 +439,7 @@ std::vector<std::string> StaticsSolver::binding(const StaticsProblem& p, const L
   if (opts_.torque_limits)
     for (std::size_t j = 0; j < p.joints.size(); ++j) {
       if (p.joints[j].contact < 0) continue;
+      if (slack.size() == p.contacts.size() + p.joints.size() && slack[p.contacts.size() + j].relative > 0.01) continue;
       Relax rx;
       rx.joint = int(j);
       if (feasible(p, below, rx)) out.push_back(p.joints[j].name + " torque");
@@ -372,9 +447,9 @@ std::vector<std::string> StaticsSolver::binding(const StaticsProblem& p, const L
   return out;
 }
 
-std::vector<std::string> active_constraints(const StaticsProblem& p, const std::vector<Eigen::Vector3d>& f, double mu,
-                                            const StaticsOptions& o) {
-  std::vector<std::string> out;
+std::vector<Slack> constraint_slack(const StaticsProblem& p, const std::vector<Eigen::Vector3d>& f, double mu,
+                                    const StaticsOptions& o) {
+  std::vector<Slack> out;
   if (f.size() != p.contacts.size()) return out;
   const int K = o.pyramid_sides;
   for (std::size_t i = 0; i < p.contacts.size(); ++i) {
@@ -382,18 +457,26 @@ std::vector<std::string> active_constraints(const StaticsProblem& p, const std::
     const double N = n.dot(f[i]);
     const Eigen::Vector3d ft = f[i] - N * n;
     const auto [t1, t2] = pyramid_basis(n);
-    double worst = -kInf;
+    double worst = -kInf;  // the largest face value d_k·f_t − μ cos(π/K) N
     for (int k = 0; k < K; ++k) {
       const double ph = 2 * M_PI * (k + 0.5) / K;
       worst = std::max(worst, (std::cos(ph) * t1 + std::sin(ph) * t2).dot(ft) - mu * std::cos(M_PI / K) * N);
     }
-    if (worst > -1e-6 * std::max(1.0, f[i].norm())) out.push_back(foot_name(p.contacts[i].leg) + " cone");
+    const double cap = mu * std::cos(M_PI / K) * N;  // the face's reach: slack relative to it
+    out.push_back({foot_name(p.contacts[i].leg) + " cone", cap > 0 ? -worst / cap : (worst >= -1e-9 ? 0.0 : kInf)});
   }
-  if (o.torque_limits)
-    for (const StaticsJoint& J : p.joints) {
-      const double tau = J.g_nm - (J.contact >= 0 ? J.world_a.dot(f[J.contact]) : 0.0);
-      if (std::fabs(tau) >= J.u_max_nm * (1 - 1e-6)) out.push_back(J.name + " torque");
-    }
+  for (const StaticsJoint& J : p.joints) {
+    const double tau = J.g_nm - (J.contact >= 0 ? J.world_a.dot(f[J.contact]) : 0.0);
+    out.push_back({J.name + " torque", o.torque_limits ? (J.u_max_nm - std::fabs(tau)) / std::max(J.u_max_nm, 1e-9) : kInf});
+  }
+  return out;
+}
+
+std::vector<std::string> active_constraints(const StaticsProblem& p, const std::vector<Eigen::Vector3d>& f, double mu,
+                                            const StaticsOptions& o) {
+  std::vector<std::string> out;
+  for (const Slack& s : constraint_slack(p, f, mu, o))
+    if (s.relative <= 1e-6) out.push_back(s.name);
   return out;
 }
 

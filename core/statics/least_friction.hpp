@@ -102,17 +102,19 @@ class StaticsSolver {
                 std::vector<Eigen::Vector3d>* forces = nullptr);
 
   /// μ* of a stance.  With `hint_lattice` ≥ 0: if the stance is feasible at that
-  /// lattice point, stop there (at_most = true): a caller after the largest μ*
-  /// over many stances needs no more.  The answer is the same lattice point as a
-  /// full bisection would give whenever it exceeds the hint.
-  LeastFriction least_friction(const StaticsProblem& p, long hint_lattice = -1);
+  /// lattice point, stop there (at_most = true unless the hint is 0, where μ* = 0
+  /// exactly): a caller after the largest μ* over many stances needs no more.
+  /// Above the hint the answer is the lattice point a full bisection gives; the search
+  /// gallops up from the hint, `first_step` lattice points first (e.g. the last rise).
+  LeastFriction least_friction(const StaticsProblem& p, long hint_lattice = -1, long first_step = 1);
 
   /// Constraint groups binding at a finite μ* > 0 (lattice point k): those whose
   /// relaxation alone makes lattice point k − 1 feasible — "foot 3 cone",
   /// "leg 3 beta torque".  Empty when none does alone (see active_constraints).
   std::vector<std::string> binding(const StaticsProblem& p, const LeastFriction& r);
 
-  int lps() const { return lps_; }
+  int lps() const { return lps_; }            ///< LPs Clp solved
+  int certified() const { return certified_; } ///< feasibility shown by the last basis, without Clp
 
   struct Clp;  ///< the Clp model and the LP arrays (opaque)
 
@@ -121,7 +123,17 @@ class StaticsSolver {
   std::unique_ptr<Clp> clp_;
   StaticsOptions opts_;
   int lps_ = 0;
+  int certified_ = 0;
 };
+
+/// How far each constraint is from its limit at a force distribution, relative to
+/// the limit (cones: to μ cos(π/K) N, torques: to U_max): contacts in order, then joints.
+struct Slack {
+  std::string name;  ///< "foot 3 cone", "leg 3 beta torque"
+  double relative;   ///< 0: at the limit; +inf: unlimited
+};
+std::vector<Slack> constraint_slack(const StaticsProblem& p, const std::vector<Eigen::Vector3d>& forces, double mu,
+                                    const StaticsOptions& opts = {});
 
 /// Constraints active (within 1e-6 relative) at a force distribution: the
 /// fall-back description of what binds when no single relaxation helps.

@@ -77,14 +77,15 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
     const auto rows = check_scenario(copts->scenario, copts->sets, copts->sample_s, copts->trace);
     std::cout << std::left << std::setw(18) << "stage" << std::right << std::setw(8) << "samples" << std::setw(12)
               << "unreachable" << std::setw(12) << "past_stop" << std::setw(14) << "reach_margin" << std::setw(12)
-              << "max|alpha|" << std::setw(10) << "jump" << std::setw(12) << "clearance" << "  closest\n";
+              << "max|alpha|" << std::setw(10) << "jump" << std::setw(9) << "mu*" << std::setw(12) << "clearance"
+              << "  closest\n";
     bool bad = false, stops = false, jumps = false;
     constexpr double kJumpDeg = 30;
     for (const auto& r : rows) {
       std::cout << std::left << std::setw(18) << r.stage << std::right << std::setw(8) << r.samples << std::setw(12)
                 << r.unreachable << std::setw(12) << r.joint_limit << std::setw(12) << std::fixed << std::setprecision(3)
                 << r.min_reach_margin_m << " m" << std::setw(8) << std::setprecision(1) << r.max_abs_alpha_deg << " deg"
-                << std::setw(6) << r.max_joint_jump_deg << " deg"
+                << std::setw(6) << r.max_joint_jump_deg << " deg" << std::setw(9) << friction_text(r.min_friction)
                 << std::setw(10) << std::setprecision(3) << (r.min_clearance_m < 1e8 ? r.min_clearance_m : NAN) << " m  "
                 << r.closest << (r.min_clearance_m < 1e8 ? " at " + fixed2(r.closest_t) + " s" : "")
                 << (r.worst_stop.empty() ? "" : "; past stop: " + r.worst_stop) << std::defaultfloat << "\n";
@@ -97,6 +98,7 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
     if (stops) std::cout << "some programmed joint angles pass the joint stops (past_stop above)\n";
     if (jumps) std::cout << "some programmed joint angles jump by more than " << kJumpDeg
                          << " deg between samples (an IK branch flip: the leg would whip round)\n";
+    std::cout << "\n" << statics_meaning() << "(largest per stage; `hexclimb statics` names the binding constraints)\n";
     exit_code = 0;
   });
 

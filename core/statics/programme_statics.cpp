@@ -1,0 +1,308 @@
+#include "core/statics/programme_statics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <cstdio>
+
+#include "core/kinematics/leg.hpp"
+#include "core/kinematics/robot_points.hpp"
+
+namespace hexclimb {
+
+namespace {
+
+constexpr double kTouchTolM = 0.01;   ///< a standing foot's centre is this close to touching a surface [m]
+constexpr double kChordEndM = 1e-6;   ///< a swing foot this close to its chord end is on the surface [m]
+
+std::string format_time(double t) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", t);
+  return b;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+std::string standing_feet(const Stance& s) {
+  std::string out;
+  for (int leg = 0; leg < kLegs; ++leg)
+    if (s.standing[leg]) out += (out.empty() ? "" : " ") + std::to_string(leg + 1);
+  return out.empty() ? "-" : out;
+}
+
+ProgrammeStances programme_stances(const Model& m, double sample_s) {
+  ProgrammeStances out;
+  const Programme& prog = m.programme;
+  if (prog.stages.empty()) {
+    out.no_stances = "the programme has no stage";
+    return out;
+  }
+  if (!(sample_s > 0)) throw std::invalid_argument("programme_stances: sample_s must be positive");
+  // Sample times: the grid, plus the middle of any stage the grid misses.
+  std::vector<double> times;
+  const double end = prog.end_time();
+  for (long k = 0;; ++k) {
+    const double t = double(k) * sample_s;
+    if (t > end + 1e-12) break;
+    times.push_back(t);
+  }
+  {
+    std::vector<int> hits(prog.stages.size(), 0);
+    for (double t : times) ++hits[prog.stage_at(t)];
+    for (std::size_t st = 0; st < prog.stages.size(); ++st)
+      if (!hits[st]) times.push_back((prog.stages[st].t0 + prog.stages[st].t1) / 2);
+    std::sort(times.begin(), times.end());
+  }
+  std::array<double, kLegs> alpha_hint{};  // the simulation's initial IK starts from α = 0
+  for (double t : times) {
+    StaticsSample smp;
+    smp.t_s = t;
+    const ProgrammedState ps = prog.eval(t);
+    smp.stage = ps.stage;
+    const Stage& st = prog.stages[ps.stage];
+    Stance& s = smp.stance;
+    s.world_p_body = ps.body.p;
+    s.world_q_body = ps.body.q;
+    const Eigen::Matrix3d R = ps.body.q.toRotationMatrix();
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const LegPlan& lp = st.legs[leg];
+      Eigen::Vector3d foot;
+      bool on_support;
+      if (lp.mode == LegMode::Stance) {
+        foot = lp.foothold - lp.press;  // the press is servo error the surface stops
+        on_support = true;
+      } else {
+        StepCycle c = lp.swing;
+        c.press_A.setZero();
+        c.press_B.setZero();
+        foot = step_cycle(c, std::min(t, st.t1), st.t0, st.t1 - st.t0).p;
+        on_support = (foot - c.A).norm() <= kChordEndM || (foot - c.B).norm() <= kChordEndM;
+      }
+      const Eigen::Vector3d target = R.transpose() * (foot - ps.body.p) - m.robot.body_p_attach[leg];
+      const IkResult ik = leg_ik(leg_geometry(m.robot, leg), target, alpha_hint[leg], lp.straighten);
+      alpha_hint[leg] = ik.q[0];
+      s.q[leg] = ik.q;
+      if (ik.status != IkStatus::Ok && smp.unreachable_leg < 0) smp.unreachable_leg = leg;
+      if (!on_support) continue;
+      // The surface under the foot: the nearest one, if the ball (nearly) touches it.
+      int best = -1;
+      SurfaceQuery q{};
+      for (int k = 0; k < int(m.obstacles.size()); ++k) {
+        const SurfaceQuery qk = query(m.obstacles[k], foot);
+        if (best < 0 || qk.distance < q.distance) {
+          best = k;
+          q = qk;
+        }
+      }
+      if (best < 0 || std::fabs(q.distance - m.robot.p.foot_radius) > kTouchTolM) continue;
+      s.standing[leg] = true;
+      s.world_p_contact[leg] = foot - q.distance * q.normal;
+      s.world_n[leg] = q.normal;
+    }
+    if (out.samples.empty() && smp.unreachable_leg >= 0) {
+      out.no_stances = "initial stance: foot of leg " + std::to_string(smp.unreachable_leg + 1) + " is out of reach";
+      return out;
+    }
+    out.samples.push_back(std::move(smp));
+  }
+  return out;
+}
+
+StaticsInput statics_input(const Model& m, const ProgrammeStaticsOptions& opts) {
+  StaticsInput in;
+  in.robot = m.robot;
+  in.u_max = drive_limits(m.drives, m.perturb);
+  for (const Stage& s : m.programme.stages) {
+    in.stage_names.push_back(s.name);
+    in.stage_times.push_back({s.t0, s.t1});
+  }
+  in.stances = programme_stances(m, opts.sample_s);
+  in.opts = opts;
+  return in;
+}
+
+namespace {
+/// Two independent 64-bit lanes of a bijective mix (SplitMix64's finaliser) over every word.
+struct Digest {
+  std::uint64_t a = 0x243f6a8885a308d3ULL, b = 0x13198a2e03707344ULL;
+  static std::uint64_t mix(std::uint64_t x) {
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  }
+  void word(std::uint64_t w) {
+    a = mix(a ^ w);
+    b = mix(b + (w ^ 0xa4093822299f31d0ULL) * 0xff51afd7ed558ccdULL);
+  }
+  void num(double x) {
+    std::uint64_t w;
+    std::memcpy(&w, &x, sizeof w);
+    word(w);
+  }
+  void vec(const Eigen::Vector3d& v) { num(v.x()), num(v.y()), num(v.z()); }
+  void str(const std::string& s) {
+    word(s.size());
+    for (unsigned char c : s) word(c);
+  }
+  struct Fields {  // RobotParams::fields visitor
+    Digest* d;
+    template <class T>
+    void operator()(const std::string& key, T& value, const std::string&, double, double, const std::string&) {
+      d->str(key);
+      d->num(double(value));
+    }
+  };
+  std::string hex() const {
+    char out[33];
+    std::snprintf(out, sizeof out, "%016llx%016llx", static_cast<unsigned long long>(a), static_cast<unsigned long long>(b));
+    return out;
+  }
+};
+}  // namespace
+
+std::string statics_digest(const StaticsInput& in) {
+  Digest d;
+  d.str("hexclimb statics 1");
+  RobotParams p = in.robot.p;
+  Digest::Fields f{&d};
+  p.fields(f);
+  for (double u : in.u_max) d.num(u);
+  d.word(in.stage_names.size());
+  for (std::size_t k = 0; k < in.stage_names.size(); ++k) {
+    d.str(in.stage_names[k]);
+    d.num(in.stage_times[k][0]);
+    d.num(in.stage_times[k][1]);
+  }
+  d.str(in.stances.no_stances);
+  d.word(in.stances.samples.size());
+  for (const StaticsSample& s : in.stances.samples) {
+    d.num(s.t_s);
+    d.word(std::uint64_t(s.stage));
+    d.word(std::uint64_t(s.unreachable_leg + 1));
+    d.vec(s.stance.world_p_body);
+    d.num(s.stance.world_q_body.w());
+    d.vec(s.stance.world_q_body.vec());
+    for (int leg = 0; leg < kLegs; ++leg) {
+      d.vec(s.stance.q[leg]);
+      d.word(s.stance.standing[leg]);
+      if (!s.stance.standing[leg]) continue;
+      d.vec(s.stance.world_p_contact[leg]);
+      d.vec(s.stance.world_n[leg]);
+    }
+  }
+  d.num(in.opts.sample_s);
+  d.vec(in.opts.world_gravity);
+  d.word(std::uint64_t(in.opts.lp.pyramid_sides));
+  d.word(in.opts.lp.torque_limits);
+  return d.hex();
+}
+
+ProgrammeStatics programme_statics(const StaticsInput& in) {
+  ProgrammeStatics out;
+  for (std::size_t k = 0; k < in.stage_names.size(); ++k) {
+    StageStatics s;
+    s.name = in.stage_names[k];
+    s.t0 = in.stage_times[k][0];
+    s.t1 = in.stage_times[k][1];
+    out.stages.push_back(std::move(s));
+  }
+  if (in.stances.samples.empty()) {
+    out.reason = "no stances: " + (in.stances.no_stances.empty() ? std::string("nothing sampled") : in.stances.no_stances);
+    return out;
+  }
+  StaticsSolver solver(in.opts.lp);
+  struct Worst {
+    long lattice = -1;             ///< the stage's largest μ* so far on the lattice, −1 none yet
+    long rise = 1;                 ///< its last rise (the first step of the next search)
+    bool infinite = false;
+    const StaticsSample* at = nullptr;
+    LeastFriction r;
+  };
+  std::vector<Worst> worst(out.stages.size());
+  for (const StaticsSample& smp : in.stances.samples) {
+    StageStatics& st = out.stages[smp.stage];
+    Worst& w = worst[smp.stage];
+    ++st.samples;
+    if (w.infinite) continue;
+    if (smp.unreachable_leg >= 0) {
+      w.infinite = true;
+      w.at = &smp;
+      w.r = LeastFriction{};
+      w.r.reason = "leg " + std::to_string(smp.unreachable_leg + 1) + ": programmed foot out of reach";
+      continue;
+    }
+    const StaticsProblem p = stance_problem(in.robot, in.u_max, smp.stance, in.opts.world_gravity);
+    LeastFriction r = solver.least_friction(p, w.lattice, w.rise);
+    if (r.at_most) continue;
+    if (std::isinf(r.mu)) {
+      w.infinite = true;
+      w.at = &smp;
+      w.r = std::move(r);
+    } else if (r.lattice > w.lattice) {
+      if (w.lattice >= 0) w.rise = r.lattice - w.lattice;
+      w.lattice = r.lattice;
+      w.at = &smp;
+      w.r = std::move(r);
+    }
+  }
+  int worst_stage = -1;
+  for (std::size_t k = 0; k < out.stages.size(); ++k) {
+    StageStatics& st = out.stages[k];
+    Worst& w = worst[k];
+    if (!w.at) continue;  // no sample in this stage (cannot happen: every stage is sampled)
+    st.time_s = w.at->t_s;
+    st.standing = standing_feet(w.at->stance);
+    if (w.infinite) {
+      st.min_friction = INFINITY;
+      st.binding = w.r.reason;
+    } else {
+      st.min_friction = w.r.mu;
+      if (w.lattice == 0) {
+        st.binding = "none";
+      } else {
+        const StaticsProblem p = stance_problem(in.robot, in.u_max, w.at->stance, in.opts.world_gravity);
+        std::vector<std::string> b = solver.binding(p, w.r);
+        if (b.empty()) {
+          b = active_constraints(p, w.r.forces, w.r.mu, in.opts.lp);
+          st.binding = "together: " + (b.empty() ? std::string("?") : join(b));
+        } else {
+          st.binding = join(b);
+        }
+      }
+    }
+    if (worst_stage < 0 || st.min_friction > out.stages[worst_stage].min_friction) worst_stage = int(k);
+  }
+  const StageStatics& ws = out.stages[worst_stage];
+  out.min_friction = ws.min_friction;
+  out.reason = ws.name + " at " + format_time(ws.time_s) + " s: " + ws.binding;
+  out.lps = solver.lps();
+  out.certified = solver.certified();
+  return out;
+}
+
+ProgrammeStatics programme_statics(const Model& m, const ProgrammeStaticsOptions& opts) {
+  return programme_statics(statics_input(m, opts));
+}
+
+std::vector<SampleStatics> sample_statics(const StaticsInput& in) {
+  std::vector<SampleStatics> out;
+  StaticsSolver solver(in.opts.lp);
+  for (const StaticsSample& smp : in.stances.samples) {
+    if (smp.unreachable_leg >= 0) {
+      out.push_back({INFINITY, "leg " + std::to_string(smp.unreachable_leg + 1) + ": programmed foot out of reach"});
+      continue;
+    }
+    const LeastFriction r = solver.least_friction(stance_problem(in.robot, in.u_max, smp.stance, in.opts.world_gravity));
+    out.push_back({r.mu, r.reason});
+  }
+  return out;
+}
+
+}  // namespace hexclimb

@@ -1,0 +1,164 @@
+// The statics of whole programmes: sampling, per-stage bounds, the run's JSON and its cache.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/sim/programme_check.hpp"
+#include "core/statics/programme_statics.hpp"
+#include "experiments/run.hpp"
+#include "experiments/scenario.hpp"
+
+using namespace hexclimb;
+
+namespace {
+const char* kWalk = "configs/scenarios/walk.toml";
+const char* kPole = "configs/scenarios/pole_climb.toml";
+const std::vector<std::string> kShortPole = {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=1"};
+
+bool same(const ProgrammeStatics& a, const ProgrammeStatics& b) {
+  auto eq = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
+  if (!eq(a.min_friction, b.min_friction) || a.reason != b.reason || a.stages.size() != b.stages.size()) return false;
+  for (std::size_t k = 0; k < a.stages.size(); ++k) {
+    const StageStatics &x = a.stages[k], &y = b.stages[k];
+    if (x.name != y.name || !eq(x.min_friction, y.min_friction) || !eq(x.time_s, y.time_s) || x.binding != y.binding ||
+        x.standing != y.standing || x.samples != y.samples)
+      return false;
+  }
+  return true;
+}
+}  // namespace
+
+TEST(ProgrammeStatics, LevelWalkNeedsNoFrictionAndTiltedGravityNeedsTanTheta) {
+  LoadedScenario sc = load_scenario(kWalk, {"walk.distance=0.5"});
+  const ProgrammeStatics level = programme_statics(sc.model);
+  EXPECT_EQ(level.min_friction, 0.0);
+  ASSERT_EQ(level.stages.size(), sc.model.programme.stages.size());
+  for (const StageStatics& s : level.stages) {
+    EXPECT_GT(s.samples, 0) << s.name;
+    EXPECT_EQ(s.min_friction, 0.0) << s.name;
+    EXPECT_EQ(s.binding, "none");
+  }
+  // The settle stage (six feet on level ground) under gravity tilted 10° along x: tan 10°.
+  ProgrammeStaticsOptions o;
+  o.world_gravity = kGravity * Eigen::Vector3d(std::sin(10 * M_PI / 180), 0, -std::cos(10 * M_PI / 180));
+  const ProgrammeStatics tilted = programme_statics(sc.model, o);
+  ASSERT_EQ(tilted.stages.front().name, "settle");
+  EXPECT_GE(tilted.stages.front().min_friction, std::tan(10 * M_PI / 180));
+  EXPECT_LE(tilted.stages.front().min_friction, std::tan(10 * M_PI / 180) + 1e-3);
+  EXPECT_NE(tilted.stages.front().binding.find("cone"), std::string::npos) << tilted.stages.front().binding;
+  EXPECT_EQ(tilted.stages.front().standing, "1 2 3 4 5 6");
+}
+
+TEST(ProgrammeStatics, PressedPoleFootholdsStandOnTheSurfaceNotAtTheInset) {
+  LoadedScenario sc = load_scenario(kPole, kShortPole);
+  const ProgrammeStances st = programme_stances(sc.model);
+  ASSERT_FALSE(st.samples.empty());
+  const Obstacle* pole = nullptr;
+  for (const Obstacle& o : sc.model.obstacles)
+    if (o.name == "pole") pole = &o;
+  ASSERT_NE(pole, nullptr);
+  int on_pole = 0;
+  for (const StaticsSample& s : st.samples)
+    for (int leg = 0; leg < kLegs; ++leg)
+      if (s.stance.standing[leg]) {
+        EXPECT_NEAR(query(*pole, s.stance.world_p_contact[leg]).distance, 0.0, 1e-9);
+        ++on_pole;
+      }
+  EXPECT_GT(on_pole, 1000);
+}
+
+TEST(ProgrammeStatics, ASwingsReleaseAndPressPhasesCountAsStanding) {
+  LoadedScenario sc = load_scenario(kPole, kShortPole);  // pole.press_fraction = 0.2
+  const Programme& prog = sc.model.programme;
+  const ProgrammeStances st = programme_stances(sc.model, 0.005);
+  int checked = 0;
+  for (const StaticsSample& s : st.samples) {
+    const Stage& stage = prog.stages[s.stage];
+    int swinging = 0;
+    for (const LegPlan& lp : stage.legs) swinging += lp.mode == LegMode::Swing;
+    if (swinging != 2) continue;
+    const double u = (s.t_s - stage.t0) / (stage.t1 - stage.t0);
+    int standing = 0;
+    for (bool b : s.stance.standing) standing += b;
+    if (u > 0.02 && u < 0.18) {  // release
+      EXPECT_EQ(standing, 6) << stage.name << " t " << s.t_s;
+      ++checked;
+    } else if (u > 0.82 && u < 0.98) {  // press
+      EXPECT_EQ(standing, 6) << stage.name << " t " << s.t_s;
+      ++checked;
+    } else if (u > 0.3 && u < 0.7) {  // in the air
+      EXPECT_EQ(standing, 4) << stage.name << " t " << s.t_s;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(ProgrammeStatics, PoleClimbHasAFiniteBoundBindingConesAndDrives) {
+  LoadedScenario sc = load_scenario(kPole, kShortPole);
+  const ProgrammeStatics s = programme_statics(sc.model);
+  ASSERT_TRUE(std::isfinite(s.min_friction)) << s.reason;
+  EXPECT_GT(s.min_friction, 0.05);
+  EXPECT_LT(s.min_friction, 1.0);
+  double worst = 0;
+  for (const StageStatics& st : s.stages) worst = std::max(worst, st.min_friction);
+  EXPECT_EQ(worst, s.min_friction);
+  EXPECT_NE(s.reason.find("cone"), std::string::npos) << s.reason;
+}
+
+TEST(ProgrammeStatics, IsAPureFunctionOfItsDigestedInput) {
+  LoadedScenario a = load_scenario(kPole, kShortPole);
+  std::vector<std::string> other = kShortPole;
+  other.insert(other.end(), {"contact.friction=0.3", "contact.stiffness=2e5", "perturb.noise.angle_rad=0.001",
+                             "drive.beta.kp=900", "perturb.init.pos_sigma_m=0.003"});
+  LoadedScenario b = load_scenario(kPole, other);
+  const StaticsInput ia = statics_input(a.model), ib = statics_input(b.model);
+  EXPECT_EQ(statics_digest(ia), statics_digest(ib)) << "friction, contact, gains and noise do not enter";
+  EXPECT_TRUE(same(programme_statics(ia), programme_statics(ia)));
+  EXPECT_TRUE(same(programme_statics(ia), programme_statics(ib)));
+  // What enters: the drive limits, a derated drive, the robot, the programme.
+  for (const char* change : {"drive.beta.u_max=60", "perturb.drive.joint=7", "robot.shank_mass=0.7", "pole.x_star=0.032"}) {
+    std::vector<std::string> o = kShortPole;
+    o.push_back(change);
+    if (std::string(change).rfind("perturb.drive.joint", 0) == 0) o.push_back("perturb.drive.factor=0.5");
+    EXPECT_NE(statics_digest(statics_input(load_scenario(kPole, o).model)), statics_digest(ia)) << change;
+  }
+}
+
+TEST(ProgrammeStatics, AFailedDriveOfASwingingLegIsInfiniteAndNamed) {
+  std::vector<std::string> o = kShortPole;
+  o.insert(o.end(), {"perturb.drive.joint=7", "perturb.drive.factor=0"});  // leg 3 beta
+  const ProgrammeStatics s = programme_statics(load_scenario(kPole, o).model);
+  EXPECT_TRUE(std::isinf(s.min_friction));
+  EXPECT_NE(s.reason.find("leg 3 beta"), std::string::npos) << s.reason;
+}
+
+TEST(ProgrammeStatics, AnUnreachableInitialStanceHasNoStances) {
+  LoadedScenario sc = load_scenario(kWalk, {"walk.body_height=0.7"});
+  const ProgrammeStatics s = programme_statics(sc.model);
+  EXPECT_TRUE(std::isnan(s.min_friction));
+  EXPECT_NE(s.reason.find("no stances: initial stance"), std::string::npos) << s.reason;
+}
+
+TEST(ProgrammeStatics, SampleStaticsNeverExceedTheirStagesBound) {
+  LoadedScenario sc = load_scenario(kPole, kShortPole);
+  const StaticsInput in = statics_input(sc.model);
+  const ProgrammeStatics s = programme_statics(in);
+  const std::vector<SampleStatics> per = sample_statics(in);
+  ASSERT_EQ(per.size(), in.stances.samples.size());
+  std::vector<double> stage_max(s.stages.size(), 0.0);
+  for (std::size_t k = 0; k < per.size(); ++k)
+    stage_max[in.stances.samples[k].stage] = std::max(stage_max[in.stances.samples[k].stage], per[k].min_friction);
+  for (std::size_t k = 0; k < s.stages.size(); ++k) EXPECT_EQ(stage_max[k], s.stages[k].min_friction) << k;
+}
+
+TEST(ProgrammeStatics, CheckShowsTheLargestMuStarPerStageName) {
+  const auto rows = check_scenario(kPole, kShortPole, 0.01);
+  const ProgrammeStatics s = programme_statics(load_scenario(kPole, kShortPole).model);
+  for (const auto& r : rows) {
+    double worst = 0;
+    for (const StageStatics& st : s.stages)
+      if (st.name == r.stage) worst = std::max(worst, st.min_friction);
+    EXPECT_EQ(r.min_friction, worst) << r.stage;
+  }
+}

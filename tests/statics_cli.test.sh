@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# `hexclimb statics`: per-stage table, the static bound, the per-sample CSV; `check` shows mu*.
+set -euo pipefail
+HEXCLIMB=${1:?usage: statics_cli.test.sh HEXCLIMB}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+pole=(configs/scenarios/pole_climb.toml --set 'pole.start="pole"' --set 'pole.until="cycles"' --set pole.cycles=1)
+
+"$HEXCLIMB" statics "${pole[@]}" --sample-s 0.02 --csv "$tmp/mu.csv" > "$tmp/out.txt" || fail "statics ran"
+grep -q "LOWER BOUND" "$tmp/out.txt" || fail "statics does not say that mu* is a lower bound"
+grep -q "0.48 %" "$tmp/out.txt" || fail "statics does not state the pyramid's overstatement"
+grep -Eq "^static bound of the programme: mu\* = 0\.[0-9]{4}" "$tmp/out.txt" || fail "no finite static bound: $(tail -2 "$tmp/out.txt")"
+grep -Eq "^[0-9]+ +climb .* (foot [1-6] cone|leg [1-6] (alpha|beta|gamma) torque)" "$tmp/out.txt" || fail "no binding constraint named"
+head -1 "$tmp/mu.csv" | grep -q "^t_s,stage,min_friction,standing,reason$" || fail "CSV header: $(head -1 "$tmp/mu.csv")"
+rows=$(($(wc -l < "$tmp/mu.csv") - 1))
+samples=$(awk '$1 ~ /^[0-9]+$/ && NF >= 6 {s += $5} END {print s}' "$tmp/out.txt")
+[ "$rows" = "$samples" ] || fail "CSV has $rows rows, the table counts $samples samples"
+
+"$HEXCLIMB" check "${pole[@]}" > "$tmp/check.txt" || fail "check ran"
+grep -q "mu\*" "$tmp/check.txt" || fail "check has no mu* column"
+
+echo "statics_cli: ok"
