@@ -1,7 +1,11 @@
 #include "experiments/run.hpp"
 
 #include <chrono>
+#include <cstdlib>
+#include <deque>
 #include <fstream>
+#include <mutex>
+#include <unordered_map>
 
 #include "core/sim/programme_check.hpp"
 #include "core/sim/simulate.hpp"
@@ -43,7 +47,8 @@ nlohmann::ordered_json class_peaks(const std::array<double, kJoints>& per_joint,
 
 nlohmann::ordered_json nullable(const std::string& s) { return s.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s); }
 
-RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r, double wall_s) {
+RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r, double wall_s,
+                const ProgrammeStatics& statics) {
   RunJson j;
   j["scenario"] = sc.path;
   j["manoeuvre"] = sc.manoeuvre;
@@ -110,10 +115,89 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
                   {"link", nullable(e.link)},
                   {"detail", e.detail}});
   j["events"] = ev;
+  j["statics"] = statics_json(statics);
   return j;
 }
 
+nlohmann::ordered_json friction_or_null(double mu) {
+  return std::isfinite(mu) ? nlohmann::ordered_json(mu) : nlohmann::ordered_json(nullptr);
+}
+
+/// The process-wide cache of programme statics (see programme_statics_cached).
+struct StaticsCache {
+  static constexpr std::size_t kCapacity = 64;  ///< distinct programmes kept (oldest dropped first)
+  std::mutex mutex;
+  std::unordered_map<std::string, std::shared_ptr<const ProgrammeStatics>> map;
+  std::deque<std::string> order;
+  StaticsCacheStats stats;
+};
+StaticsCache& statics_cache() {
+  static StaticsCache c;
+  return c;
+}
+bool statics_cache_enabled() {
+  static const bool on = [] {
+    const char* e = std::getenv("HEXCLIMB_STATICS_CACHE");
+    return !(e && std::string(e) == "0");
+  }();
+  return on;
+}
+
 }  // namespace
+
+RunJson statics_json(const ProgrammeStatics& s) {
+  nlohmann::ordered_json j;
+  j["min_friction"] = friction_or_null(s.min_friction);
+  j["reason"] = s.reason;
+  auto stages = nlohmann::ordered_json::array();
+  for (const StageStatics& st : s.stages)
+    stages.push_back({{"stage", st.name},
+                      {"min_friction", friction_or_null(st.min_friction)},
+                      {"time_s", std::isfinite(st.time_s) ? nlohmann::ordered_json(st.time_s) : nlohmann::ordered_json(nullptr)},
+                      {"binding", st.binding}});
+  j["per_stage"] = stages;
+  return j;
+}
+
+std::shared_ptr<const ProgrammeStatics> programme_statics_cached(const Model& model) {
+  const StaticsInput in = statics_input(model);
+  if (!statics_cache_enabled()) return std::make_shared<const ProgrammeStatics>(programme_statics(in));
+  const std::string key = statics_digest(in);
+  StaticsCache& c = statics_cache();
+  {
+    std::lock_guard<std::mutex> lock(c.mutex);
+    auto it = c.map.find(key);
+    if (it != c.map.end()) {
+      ++c.stats.hits;
+      return it->second;
+    }
+    ++c.stats.misses;
+  }
+  // Computed outside the lock; two threads may both compute one programme, with the same result.
+  auto result = std::make_shared<const ProgrammeStatics>(programme_statics(in));
+  std::lock_guard<std::mutex> lock(c.mutex);
+  if (c.map.emplace(key, result).second) {
+    c.order.push_back(key);
+    if (c.order.size() > StaticsCache::kCapacity) {
+      c.map.erase(c.order.front());
+      c.order.pop_front();
+    }
+  }
+  return result;
+}
+
+StaticsCacheStats statics_cache_stats() {
+  std::lock_guard<std::mutex> lock(statics_cache().mutex);
+  return statics_cache().stats;
+}
+
+void statics_cache_clear() {
+  StaticsCache& c = statics_cache();
+  std::lock_guard<std::mutex> lock(c.mutex);
+  c.map.clear();
+  c.order.clear();
+  c.stats = {};
+}
 
 RunJson run_scenario(const RunRequest& req) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -128,8 +212,9 @@ RunJson run_scenario(const RunRequest& req) {
     opts.trace = &trace;
   }
   const SimResult r = simulate(sc.model, opts);
+  const std::shared_ptr<const ProgrammeStatics> statics = programme_statics_cached(sc.model);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return to_json(sc, req.seed, r, wall);
+  return to_json(sc, req.seed, r, wall, *statics);
 }
 
 std::vector<ParamRow> list_params(const std::string& path, const std::vector<std::string>& overrides) {

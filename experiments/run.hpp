@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <memory>
+
 #include <nlohmann/json.hpp>
 
 #include "core/statics/programme_statics.hpp"
@@ -31,7 +33,11 @@ struct RunRequest {
 /// tracking{...}, slip{total_m, events, peak_speed_mps, peak_utilization, per_foot_m[6]},
 /// torque_peak_nm{alpha,beta,gamma,per_joint[18]}, torque_peak_norm{...},
 /// saturation_s{total, per_joint[18]}, work_j{total, per_joint[18]},
-/// stage_torque_peak_norm{stage: {alpha,beta,gamma}}, events[{t,kind,stage,leg,link,detail}].
+/// stage_torque_peak_norm{stage: {alpha,beta,gamma}}, events[{t,kind,stage,leg,link,detail}],
+/// statics{min_friction, reason, per_stage[{stage, min_friction, time_s, binding}]}: the
+/// programme's static bound (SPEC §9; null where no friction is enough or there are no
+/// stances, with the reason), a lower bound on the friction it needs, computed from the
+/// programme — not the dynamics — and cached (see programme_statics_cached).
 using RunJson = nlohmann::ordered_json;
 
 /// Loads, validates and simulates.  Throws InputError for bad input (before
@@ -66,6 +72,21 @@ std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, cons
 /// sampled every `sample_s`.  `csv` (optional): μ* of every sample (full bisection).
 ProgrammeStatics statics_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
                                   double sample_s, const std::string& csv = "");
+
+/// The programme statics of a model, from a process-wide cache keyed by the digest of
+/// everything they depend on (statics_digest: programme as sampled, robot, drive limits):
+/// a friction sweep computes them once per distinct programme.  A pure function, so
+/// the results are bit-identical with or without the cache; HEXCLIMB_STATICS_CACHE=0
+/// in the environment turns it off (to measure it).  Thread-safe.
+std::shared_ptr<const ProgrammeStatics> programme_statics_cached(const Model& model);
+struct StaticsCacheStats {
+  long hits = 0, misses = 0;
+};
+StaticsCacheStats statics_cache_stats();
+void statics_cache_clear();
+
+/// The `statics` object of a run's JSON.
+RunJson statics_json(const ProgrammeStatics& s);
 
 /// Same JSON without its wall-clock field (wall_time_s): the
 /// part of a result that must be bit-identical across runs.

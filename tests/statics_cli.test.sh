@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# `hexclimb statics`: per-stage table, the static bound, the per-sample CSV; `check` shows mu*.
+# `hexclimb statics`: per-stage table, the static bound, the per-sample CSV; `check` shows mu*;
+# `sim --json` carries statics{min_friction, reason, per_stage[...]}.
 set -euo pipefail
 HEXCLIMB=${1:?usage: statics_cli.test.sh HEXCLIMB}
 tmp=$(mktemp -d)
@@ -20,4 +21,19 @@ samples=$(awk '$1 ~ /^[0-9]+$/ && NF >= 6 {s += $5} END {print s}' "$tmp/out.txt
 "$HEXCLIMB" check "${pole[@]}" > "$tmp/check.txt" || fail "check ran"
 grep -q "mu\*" "$tmp/check.txt" || fail "check has no mu* column"
 
+"$HEXCLIMB" sim "${pole[@]}" --set contact.friction=0.8 --json > "$tmp/sim.json" || fail "sim ran"
+python3 - "$tmp/sim.json" <<'PY' || fail "sim --json statics"
+import json, sys
+d = json.load(open(sys.argv[1]))
+s = d["statics"]
+assert set(s) == {"min_friction", "reason", "per_stage"}, s.keys()
+assert 0 < s["min_friction"] < 1, s
+assert s["per_stage"] and all(set(p) == {"stage", "min_friction", "time_s", "binding"} for p in s["per_stage"])
+assert max(p["min_friction"] for p in s["per_stage"]) == s["min_friction"]
+PY
+
+# No friction is enough: a failed drive of a leg that swings; JSON says null with the joint.
+"$HEXCLIMB" sim "${pole[@]}" --set perturb.drive.joint=7 --set perturb.drive.factor=0 --set sim.max_steps=10 --json > "$tmp/inf.json"
+python3 -c "import json; s=json.load(open('$tmp/inf.json'))['statics']; assert s['min_friction'] is None and 'leg 3 beta' in s['reason'], s['reason']" \
+  || fail "infeasible bound is not null naming leg 3 beta"
 echo "statics_cli: ok"

@@ -1,5 +1,6 @@
 // The statics of whole programmes: sampling, per-stage bounds, the run's JSON and its cache.
 #include <cmath>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -138,6 +139,9 @@ TEST(ProgrammeStatics, AnUnreachableInitialStanceHasNoStances) {
   const ProgrammeStatics s = programme_statics(sc.model);
   EXPECT_TRUE(std::isnan(s.min_friction));
   EXPECT_NE(s.reason.find("no stances: initial stance"), std::string::npos) << s.reason;
+  const RunJson j = statics_json(s);
+  EXPECT_TRUE(j["min_friction"].is_null());
+  EXPECT_TRUE(j["per_stage"].is_array());
 }
 
 TEST(ProgrammeStatics, SampleStaticsNeverExceedTheirStagesBound) {
@@ -161,4 +165,42 @@ TEST(ProgrammeStatics, CheckShowsTheLargestMuStarPerStageName) {
       if (st.name == r.stage) worst = std::max(worst, st.min_friction);
     EXPECT_EQ(r.min_friction, worst) << r.stage;
   }
+}
+
+TEST(RunStatics, JsonCarriesTheBoundAndIsBitIdenticalWithOrWithoutTheCache) {
+  statics_cache_clear();
+  std::vector<std::string> o = kShortPole;
+  o.push_back("contact.friction=0.9");
+  const RunJson first = run_scenario({kPole, o, 0, "", 0});
+  ASSERT_TRUE(first.contains("statics"));
+  const RunJson& st = first["statics"];
+  const ProgrammeStatics direct = programme_statics(load_scenario(kPole, o).model);
+  EXPECT_EQ(st.dump(), statics_json(direct).dump());
+  EXPECT_EQ(st["per_stage"].size(), direct.stages.size());
+  EXPECT_EQ(statics_cache_stats().misses, 1);
+  // Another friction, the same programme: served from the cache, the same bytes.
+  o.back() = "contact.friction=0.5";
+  const RunJson second = run_scenario({kPole, o, 0, "", 0});
+  EXPECT_EQ(statics_cache_stats().hits, 1);
+  EXPECT_EQ(second["statics"].dump(), st.dump());
+  // The rest of the result is the run's own.
+  EXPECT_TRUE(first["events"].is_array());
+  EXPECT_EQ(physical_part(run_scenario({kPole, o, 0, "", 0})).dump(), physical_part(second).dump());
+}
+
+TEST(RunStatics, ConcurrentCachedComputationsEqualSerialOnes) {
+  statics_cache_clear();
+  std::vector<std::vector<std::string>> variants;
+  for (const char* x : {"pole.x_star=0.03", "pole.x_star=0.031", "pole.x_star=0.029", "pole.x_star=0.03"}) {
+    variants.push_back(kShortPole);
+    variants.back().push_back(x);
+  }
+  std::vector<ProgrammeStatics> serial;
+  for (const auto& v : variants) serial.push_back(programme_statics(load_scenario(kPole, v).model));
+  std::vector<std::shared_ptr<const ProgrammeStatics>> par(variants.size());
+  std::vector<std::thread> threads;
+  for (std::size_t k = 0; k < variants.size(); ++k)
+    threads.emplace_back([&, k] { par[k] = programme_statics_cached(load_scenario(kPole, variants[k]).model); });
+  for (auto& t : threads) t.join();
+  for (std::size_t k = 0; k < variants.size(); ++k) EXPECT_TRUE(same(*par[k], serial[k])) << k;
 }
