@@ -72,6 +72,7 @@ const std::vector<RunColumn>& metric_columns() {
     add("final_contact_force_z_n", "REAL", "/final_contact_force_z_n");
     // Statics (minimum friction coefficient the programme needs; per stage: its own table).
     add("static_min_friction", "REAL", "/statics/min_friction");
+    add("static_reason", "TEXT", "/statics/reason");
     // Ledge facts.
     add("ledge_delta_a", "REAL", "/ledge/delta_a");
     add("ledge_variant", "TEXT", "/ledge/variant");

@@ -324,7 +324,7 @@ TEST(Schema, TheRealResultsFitTheList) {
     ASSERT_EQ(rec.status, RunStatus::Done);
     EXPECT_TRUE(rec.schema_violations.empty()) << rec.schema_violations[0];
     // Every metric column is filled but those of results not produced yet.
-    const std::set<std::string> later{"static_min_friction", "ledge_delta_a", "ledge_variant"};
+    const std::set<std::string> later{"ledge_delta_a", "ledge_variant"};
     std::set<std::string> filled;
     for (const auto& c : rec.columns)
       if (c.value.index() != 0) filled.insert(c.name);

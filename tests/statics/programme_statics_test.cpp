@@ -110,7 +110,7 @@ TEST(ProgrammeStatics, PoleClimbHasAFiniteBoundBindingConesAndDrives) {
 TEST(ProgrammeStatics, IsAPureFunctionOfItsDigestedInput) {
   LoadedScenario a = load_scenario(kPole, kShortPole);
   std::vector<std::string> other = kShortPole;
-  other.insert(other.end(), {"contact.friction=0.3", "contact.stiffness=2e5", "perturb.noise.angle_rad=0.001",
+  other.insert(other.end(), {"contact.friction=0.3", "contact.stiffness=1.2e5", "perturb.noise.angle_rad=0.001",
                              "drive.beta.kp=900", "perturb.init.pos_sigma_m=0.003"});
   LoadedScenario b = load_scenario(kPole, other);
   const StaticsInput ia = statics_input(a.model), ib = statics_input(b.model);
