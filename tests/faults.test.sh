@@ -26,13 +26,13 @@ cleanup() {
 trap cleanup EXIT
 command -v strace > /dev/null || fail "strace is needed (scripts/install-deps.sh installs it)"
 
-SW="$T/faults.toml"   # 20 runs of ~0.06 s; sweeps to be interrupted run on one thread (> 1 s, batches of 1 s)
+SW="$T/faults.toml"   # 20 runs of ~0.15 s (2 m walks: sweeps outlast their first commit); sweeps to be interrupted run on one thread (> 1 s, batches of 1 s)
 cat > "$SW" <<TOML
 name = "faults"
 scenario = "$ROOT/configs/scenarios/walk.toml"
 seed = 11
 [set]
-"walk.distance" = 0.1
+"walk.distance" = 2.0
 [grid]
 "contact.friction" = [0.15, 0.3, 0.6, 1.0]
 "walk.step_length" = { start = 0.1, stop = 0.3, count = 5 }
@@ -261,7 +261,7 @@ name = "hang"
 scenario = "$ROOT/configs/scenarios/walk.toml"
 seed = 11
 [grid]
-"walk.distance" = [0.1, 16.0]   # the 16 m walks take ~1.6 s, well over the 0.6 s limit
+"walk.distance" = [0.1, 40.0]   # the 40 m walks take ~2 s, well over the 0.6 s limit
 "contact.friction" = [0.6, 1.0]
 TOML
 "$HEX" sweep "$T/hang.toml" --db "$T/hang-ref.sqlite" -j 2 --wall-limit 0 2>/dev/null
@@ -270,11 +270,11 @@ rc=$(rc_of "$HEX" sweep "$T/hang.toml" --db "$DB" -j 2 --wall-limit 0.6 2> "$T/h
 [ "$rc" = 1 ] || fail "wall limit: exit $rc, expected 1: $(cat "$T/hang.err")"
 grep -q "2 run(s) hit the wall-clock limit and are stored as 'aborted'; rerun the same command" "$T/hang.err" ||
   fail "wall limit: message: $(cat "$T/hang.err")"
-[ "$(sqlite3 "$DB" "SELECT p_walk_distance, status FROM runs ORDER BY 1, 2" | sort -u | tr '\n' ' ')" = "0.1|done 16.0|aborted " ] ||
+[ "$(sqlite3 "$DB" "SELECT p_walk_distance, status FROM runs ORDER BY 1, 2" | sort -u | tr '\n' ' ')" = "0.1|done 40.0|aborted " ] ||
   fail "wall limit: statuses $(sqlite3 "$DB" "SELECT p_walk_distance, status FROM runs")"
 "$HEX" query --db "$DB" --summary --csv > "$T/hang.sum"
 [ "$(cut -d, -f4-8 "$T/hang.sum" | tail -1)" = "4,2,0,2,2" ] || fail "wall limit: summary counts: $(cat "$T/hang.sum")"
-"$HEX" query --db "$DB" --feasibility walk.distance contact.friction --csv | awk -F, '$1 == 16 && $3 != 0 { bad = 1 } END { exit bad }' ||
+"$HEX" query --db "$DB" --feasibility walk.distance contact.friction --csv | awk -F, '$1 == 40 && $3 != 0 { bad = 1 } END { exit bad }' ||
   fail "wall limit: aborted runs counted in the feasibility table"
 [ -z "$(sqlite3 "$DB" "SELECT finished_at FROM sweeps")" ] || fail "wall limit: sweep marked finished with aborted runs"
 integrity_ok "$DB"
