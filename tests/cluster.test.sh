@@ -228,6 +228,8 @@ dump() {  # dump DB > rows of the comparable runs columns, in key order, then
                             quote(link), quote(detail) FROM events;" | LC_ALL=C sort
   sqlite3 -readonly "$1" "SELECT 'stage_metrics', quote(key), stage_index, quote(stage), quote(metric),
                             quote(value) FROM stage_metrics;" | LC_ALL=C sort
+  sqlite3 -readonly "$1" "SELECT 'stage_statics', quote(key), stage_index, quote(stage), quote(min_friction),
+                            quote(time_s), quote(binding) FROM stage_statics;" | LC_ALL=C sort
 }
 dump "$tmp/local.sqlite" > "$tmp/local.rows"
 nruns=$(sqlite3 "$tmp/local.sqlite" "SELECT count(*) FROM runs;")

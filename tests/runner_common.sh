@@ -36,6 +36,7 @@ dump_rows() {
   sqlite3 "$db" "SELECT key, joint, quote(peak_nm), quote(peak_norm), quote(saturation_s) FROM torque_peaks ORDER BY key, joint"
   sqlite3 "$db" "SELECT key, quote(t), kind, stage, leg, link, detail FROM events ORDER BY key, rowid"
   sqlite3 "$db" "SELECT key, stage_index, stage, metric, quote(value) FROM stage_metrics ORDER BY key, stage_index, metric"
+  sqlite3 "$db" "SELECT key, stage_index, stage, quote(min_friction), quote(time_s), quote(binding) FROM stage_statics ORDER BY key, stage_index"
   sqlite3 "$db" "SELECT sweep, run_index, key FROM sweep_runs ORDER BY sweep, run_index"
 }
 

@@ -13,6 +13,8 @@ same_columns "$T/j1.sqlite" "$T/j2.sqlite" "-j 1 and -j 2 give the same columns 
   fail "runs has per-stage columns"
 [ "$(sqlite3 "$T/j1.sqlite" "SELECT count(DISTINCT key) FROM stage_metrics")" = 30 ] || fail "not every run has stage_metrics rows"
 pass "per-stage values are rows of stage_metrics"
+[ "$(sqlite3 "$T/j1.sqlite" "SELECT count(DISTINCT key) FROM stage_statics")" = 30 ] || fail "not every run has stage_statics rows"
+pass "every run has its programme's statics per stage (stage_statics)"
 
 for k in 0 1 2; do "$HEX" sweep $SW --db "$T/shard$k.sqlite" -j 2 --shard $k/3 --wall-limit 0 2>/dev/null; done
 [ "$(count_runs "$T/shard1.sqlite")" = 10 ] || fail "shard 1/3 should hold 10 runs"

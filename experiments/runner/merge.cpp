@@ -180,6 +180,9 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
       out.exec(
           "INSERT INTO main.stage_metrics (key, stage_index, stage, metric, value) SELECT key, stage_index, stage, metric, "
           "value FROM s.stage_metrics WHERE key IN (SELECT key FROM temp.take)");
+      out.exec(
+          "INSERT INTO main.stage_statics (key, stage_index, stage, min_friction, time_s, binding) SELECT key, stage_index, "
+          "stage, min_friction, time_s, binding FROM s.stage_statics WHERE key IN (SELECT key FROM temp.take)");
       out.exec("INSERT OR IGNORE INTO main.sweep_runs (sweep, run_index, key) SELECT " + std::to_string(out_id) +
                ", run_index, key FROM s.sweep_runs WHERE sweep = " + std::to_string(in_id));
       out.exec(

@@ -265,6 +265,13 @@ RunRecord record_from_result(const PlannedRun& run, const std::string& scenario,
   add_metric_columns(rec.columns, std::move(metrics));
   add_params(rec.columns, run);
   stage_rows(phys, rec.stage_metrics, rec.schema_violations);
+  if (phys.contains("statics") && phys["statics"].is_object() && phys["statics"].contains("per_stage") &&
+      phys["statics"]["per_stage"].is_array()) {
+    const RunJson& ps = phys["statics"]["per_stage"];
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      rec.stage_statics.push_back({std::int64_t(i), ps[i].value("stage", std::string()), member(ps[i], "min_friction"),
+                                   member(ps[i], "time_s"), member(ps[i], "binding")});
+  }
 
   auto per_joint = [&](const char* group) -> const RunJson* {
     if (!phys.contains(group) || !phys[group].is_object() || !phys[group].contains("per_joint")) return nullptr;

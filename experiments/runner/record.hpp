@@ -41,6 +41,15 @@ struct StageMetricRow {
   SqlValue value;
 };
 
+/// One stage of the programme's statics (table stage_statics; the result's statics.per_stage).
+struct StageStaticRow {
+  std::int64_t stage_index;  ///< position in statics.per_stage: the programme's stage number
+  std::string stage;         ///< stage name
+  SqlValue min_friction;     ///< the stage's largest μ* (NULL: infinite) [-]
+  SqlValue time_s;           ///< when it occurs [s]
+  SqlValue binding;          ///< the binding constraints there
+};
+
 enum class RunStatus { Done, Error, Aborted };
 std::string to_string(RunStatus s);
 
@@ -52,6 +61,7 @@ struct RunRecord {
   std::vector<TorquePeakRow> torque_peaks;
   std::vector<EventRow> events;
   std::vector<StageMetricRow> stage_metrics;  ///< ordered by (stage_index, metric)
+  std::vector<StageStaticRow> stage_statics;  ///< ordered by stage_index
   /// Result values the schema has no place for (a metric missing from metric_columns(),
   /// a value of the wrong type, a per-stage value that is not a number): a bug; the
   /// writer refuses the record, verify reports it.

@@ -111,6 +111,15 @@ CREATE TABLE stage_metrics (
   value       REAL,
   PRIMARY KEY (key, stage_index, metric)
 ) WITHOUT ROWID;
+CREATE TABLE stage_statics (
+  key          TEXT NOT NULL REFERENCES runs(key),
+  stage_index  INTEGER NOT NULL,
+  stage        TEXT NOT NULL,
+  min_friction REAL,
+  time_s       REAL,
+  binding      TEXT,
+  PRIMARY KEY (key, stage_index)
+) WITHOUT ROWID;
 )SQL");
 }
 
@@ -394,7 +403,7 @@ std::vector<std::string> run_columns(Db& db) {
 }
 
 const std::vector<std::string>& run_child_tables() {
-  static const std::vector<std::string> t{"torque_peaks", "events", "stage_metrics"};
+  static const std::vector<std::string> t{"torque_peaks", "events", "stage_metrics", "stage_statics"};
   return t;
 }
 
@@ -413,6 +422,9 @@ RunWriter::RunWriter(Db& db, std::int64_t sweep)
       del_tp_(db.prepare("DELETE FROM torque_peaks WHERE key = ?1")),
       del_ev_(db.prepare("DELETE FROM events WHERE key = ?1")),
       del_sm_(db.prepare("DELETE FROM stage_metrics WHERE key = ?1")),
+      del_ss_(db.prepare("DELETE FROM stage_statics WHERE key = ?1")),
+      ins_ss_(db.prepare("INSERT INTO stage_statics (key, stage_index, stage, min_friction, time_s, binding) "
+                         "VALUES (?1, ?2, ?3, ?4, ?5, ?6)")),
       ins_ev_(db.prepare("INSERT INTO events (key, t, kind, stage, leg, link, detail) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)")),
       ins_member_(db.prepare("INSERT OR IGNORE INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)")) {
   for (auto& c : run_columns(db)) {
@@ -521,6 +533,10 @@ void RunWriter::write(const std::vector<RunRecord>& records, const std::string& 
     del_tp_.bind(1, r.key).run();
     del_ev_.bind(1, r.key).run();
     del_sm_.bind(1, r.key).run();
+    del_ss_.bind(1, r.key).run();
+    for (const auto& st : r.stage_statics)
+      ins_ss_.bind(1, r.key).bind(2, st.stage_index).bind(3, st.stage).bind(4, st.min_friction).bind(5, st.time_s)
+          .bind(6, st.binding).run();
     insert_torque_peaks(r);
     for (const auto& e : r.events)
       ins_ev_.bind(1, r.key).bind(2, e.t).bind(3, e.kind).bind(4, e.stage).bind(5, e.leg).bind(6, e.link).bind(7, e.detail).run();
@@ -552,6 +568,10 @@ std::optional<StoredRun> load_run(Db& db, const std::string& key) {
                         "ORDER BY stage_index, metric");
     m.bind(1, key);
     while (m.step()) r.stage_metrics.push_back({m.column_int(0), m.column_str(1), m.column_str(2), m.column(3)});
+    Stmt ss = db.prepare("SELECT stage_index, stage, min_friction, time_s, binding FROM stage_statics WHERE key = ?1 "
+                         "ORDER BY stage_index");
+    ss.bind(1, key);
+    while (ss.step()) r.stage_statics.push_back({ss.column_int(0), ss.column_str(1), ss.column(2), ss.column(3), ss.column(4)});
   }
   return r;
 }

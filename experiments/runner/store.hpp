@@ -121,7 +121,7 @@ class RunWriter {
   std::unordered_map<std::string, int> column_index_;  ///< name → position in columns_
   int key_slot_ = -1, sweep_slot_ = -1, finished_slot_ = -1, run_index_slot_ = -1;
   Stmt insert_run_;                                    ///< over columns_
-  Stmt del_tp_, del_ev_, del_sm_, ins_ev_, ins_member_;
+  Stmt del_tp_, del_ev_, del_sm_, del_ss_, ins_ss_, ins_ev_, ins_member_;  ///< del_ss_, ins_ss_: stage_statics rows
   std::map<std::size_t, Stmt> ins_tp_, ins_sm_;        ///< torque_peaks / stage_metrics rows per statement → statement
   std::vector<int> slots_;                             ///< of each record column of a batch: its position in columns_
   int slot_of(const RunRecord& r, const Column& c) const;  ///< @throws std::logic_error if `runs` lacks the column
@@ -140,6 +140,7 @@ struct StoredRun {
   std::vector<TorquePeakRow> torque_peaks;
   std::vector<EventRow> events;
   std::vector<StageMetricRow> stage_metrics;  ///< by (stage_index, metric); none before schema version 3
+  std::vector<StageStaticRow> stage_statics;  ///< by stage_index; none before schema version 3
 };
 std::optional<StoredRun> load_run(Db& db, const std::string& key);
 /// Keys of stored runs with status 'done' or 'error', optionally of one sweep, in key order.

@@ -125,6 +125,22 @@ std::vector<Mismatch> compare(const StoredRun& stored, const RunRecord& rec) {
         else if (!same_value(a.value, b.value))
           out.push_back({stored.key, at, sql_text(a.value), sql_text(b.value)});
       }
+    if (stored.stage_statics.size() != rec.stage_statics.size())
+      out.push_back({stored.key, "stage_statics rows", std::to_string(stored.stage_statics.size()),
+                     std::to_string(rec.stage_statics.size())});
+    else
+      for (std::size_t i = 0; i < rec.stage_statics.size(); ++i) {
+        const auto &a = stored.stage_statics[i], &b = rec.stage_statics[i];
+        const std::string at = "stage_statics[" + std::to_string(b.stage_index) + " " + b.stage + "]";
+        if (a.stage_index != b.stage_index || a.stage != b.stage)
+          out.push_back({stored.key, "stage_statics row " + std::to_string(i), a.stage, b.stage});
+        for (const auto& [name, v] : {std::pair<const char*, std::pair<const SqlValue*, const SqlValue*>>{
+                                          "min_friction", {&a.min_friction, &b.min_friction}},
+                                      {"time_s", {&a.time_s, &b.time_s}},
+                                      {"binding", {&a.binding, &b.binding}}})
+          if (!same_value(*v.first, *v.second))
+            out.push_back({stored.key, at + "." + name, sql_text(*v.first), sql_text(*v.second)});
+      }
   }
   return out;
 }

@@ -337,5 +337,10 @@ TEST(Schema, TheRealResultsFitTheList) {
     EXPECT_EQ(metrics, (std::set<std::string>{"stance_slip_max_m", "torque_peak_norm_alpha", "torque_peak_norm_beta",
                                               "torque_peak_norm_gamma"}));
     EXPECT_EQ(rec.stage_metrics.back().stage, "hold");
+    // The programme's statics per stage: one row per programme stage, in order.
+    ASSERT_FALSE(rec.stage_statics.empty());
+    EXPECT_EQ(rec.stage_statics[0].stage, "settle");
+    EXPECT_EQ(rec.stage_statics.back().stage, "hold");
+    for (std::size_t i = 0; i < rec.stage_statics.size(); ++i) EXPECT_EQ(rec.stage_statics[i].stage_index, std::int64_t(i));
   }
 }
