@@ -17,31 +17,31 @@ void report(benchmark::State& st, double wall_s_total, double sim_s, std::int64_
   st.counters["x_realtime"] = sim_s / wall_per_run;
 }
 
+// Simulates the model once per benchmark iteration: the last result and the summed wall time.
+std::pair<SimResult, double> simulate_repeatedly(benchmark::State& st, const Model& model) {
+  SimResult r;
+  double wall = 0;
+  for (auto _ : st) {
+    r = simulate(model, {});
+    wall += r.wall_time_s;
+    benchmark::DoNotOptimize(r.body_final);
+  }
+  return {r, wall};
+}
+
 void BM_Stand(benchmark::State& st) {
   LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/walk.toml", {});
   ProgrammeBuilder pb(sc.model.programme.initial_body, sc.model.programme.initial_feet);
   pb.stage_path("hold", 5.0, hold_pose(sc.model.programme.initial_body), sc.model.programme.initial_body, {});
   sc.model.programme = std::move(pb).build();
   sc.model.goal = nullptr;
-  SimResult r;
-  double wall = 0;
-  for (auto _ : st) {
-    r = simulate(sc.model, {});
-    wall += r.wall_time_s;
-    benchmark::DoNotOptimize(r.body_final);
-  }
+  const auto [r, wall] = simulate_repeatedly(st, sc.model);
   report(st, wall, r.sim_time_s, r.steps);
 }
 
 void BM_Walk(benchmark::State& st) {
   LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/walk.toml", {});
-  SimResult r;
-  double wall = 0;
-  for (auto _ : st) {
-    r = simulate(sc.model, {});
-    wall += r.wall_time_s;
-    benchmark::DoNotOptimize(r.body_final);
-  }
+  const auto [r, wall] = simulate_repeatedly(st, sc.model);
   if (!r.success) st.SkipWithError("walk did not succeed");
   report(st, wall, r.sim_time_s, r.steps);
 }
@@ -50,13 +50,7 @@ void BM_Walk(benchmark::State& st) {
 void pole_climb(benchmark::State& st, const char* mode) {
   LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/pole_climb.toml",
                                     {std::string("sim.collision_check=\"") + mode + "\""});
-  SimResult r;
-  double wall = 0;
-  for (auto _ : st) {
-    r = simulate(sc.model, {});
-    wall += r.wall_time_s;
-    benchmark::DoNotOptimize(r.body_final);
-  }
+  const auto [r, wall] = simulate_repeatedly(st, sc.model);
   st.counters["full_checks_per_step"] = double(r.collision_checks) / double(r.steps);
   report(st, wall, r.sim_time_s, r.steps);
 }

@@ -455,56 +455,42 @@ int RunWriter::slot_of(const RunRecord& r, const Column& c) const {
                          " (the p_* columns are added by ensure_param_columns() when the sweep is created)");
 }
 
-// One statement per run (18 rows) rather than one per row; the same rows in the same order.
-void RunWriter::insert_torque_peaks(const RunRecord& r) {
-  constexpr std::size_t kChunk = 32;  // rows per statement at most
-  const auto& rows = r.torque_peaks;
-  for (std::size_t at = 0; at < rows.size(); at += kChunk) {
-    const std::size_t n = std::min(kChunk, rows.size() - at);
-    Stmt& s = ins_tp_[n];
+// Child rows are inserted with up to kChunk rows per statement (one statement per run
+// for the 18 torque peaks, a few for a walk's ~120 stage metrics); prepared statements
+// are kept per row count.  `bind4(stmt, first_parameter, row)` binds a row's 4 values.
+template <class Row, class Bind4>
+void insert_chunked(Db& db, std::map<std::size_t, Stmt>& cache, const std::string& insert_prefix, std::size_t chunk,
+                    const std::string& key, const std::vector<Row>& rows, Bind4 bind4) {
+  for (std::size_t at = 0; at < rows.size(); at += chunk) {
+    const std::size_t n = std::min(chunk, rows.size() - at);
+    Stmt& s = cache[n];
     if (!s.prepared()) {
-      std::string sql = "INSERT INTO torque_peaks (key, joint, peak_nm, peak_norm, saturation_s) VALUES ";
+      std::string sql = insert_prefix;
       for (std::size_t i = 0; i < n; ++i) {
         const std::size_t p = 2 + 4 * i;
         sql += (i ? ", (?1, ?" : "(?1, ?") + std::to_string(p) + ", ?" + std::to_string(p + 1) + ", ?" +
                std::to_string(p + 2) + ", ?" + std::to_string(p + 3) + ")";
       }
-      s = db_.prepare(sql);
+      s = db.prepare(sql);
     }
-    s.bind(1, r.key);
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto& t = rows[at + i];
-      const int p = int(2 + 4 * i);
-      s.bind(p, t.joint).bind(p + 1, t.peak_nm).bind(p + 2, t.peak_norm).bind(p + 3, t.saturation_s);
-    }
+    s.bind(1, key);
+    for (std::size_t i = 0; i < n; ++i) bind4(s, int(2 + 4 * i), rows[at + i]);
     s.run();
   }
 }
 
-// As torque peaks: up to kChunk rows per statement (a walk has ~120 rows per run).
+void RunWriter::insert_torque_peaks(const RunRecord& r) {
+  insert_chunked(db_, ins_tp_, "INSERT INTO torque_peaks (key, joint, peak_nm, peak_norm, saturation_s) VALUES ", 32,
+                 r.key, r.torque_peaks, [](Stmt& s, int p, const TorquePeakRow& t) {
+                   s.bind(p, t.joint).bind(p + 1, t.peak_nm).bind(p + 2, t.peak_norm).bind(p + 3, t.saturation_s);
+                 });
+}
+
 void RunWriter::insert_stage_metrics(const RunRecord& r) {
-  constexpr std::size_t kChunk = 64;
-  const auto& rows = r.stage_metrics;
-  for (std::size_t at = 0; at < rows.size(); at += kChunk) {
-    const std::size_t n = std::min(kChunk, rows.size() - at);
-    Stmt& s = ins_sm_[n];
-    if (!s.prepared()) {
-      std::string sql = "INSERT INTO stage_metrics (key, stage_index, stage, metric, value) VALUES ";
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t p = 2 + 4 * i;
-        sql += (i ? ", (?1, ?" : "(?1, ?") + std::to_string(p) + ", ?" + std::to_string(p + 1) + ", ?" +
-               std::to_string(p + 2) + ", ?" + std::to_string(p + 3) + ")";
-      }
-      s = db_.prepare(sql);
-    }
-    s.bind(1, r.key);
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto& m = rows[at + i];
-      const int p = int(2 + 4 * i);
-      s.bind(p, m.stage_index).bind(p + 1, m.stage).bind(p + 2, m.metric).bind(p + 3, m.value);
-    }
-    s.run();
-  }
+  insert_chunked(db_, ins_sm_, "INSERT INTO stage_metrics (key, stage_index, stage, metric, value) VALUES ", 64, r.key,
+                 r.stage_metrics, [](Stmt& s, int p, const StageMetricRow& m) {
+                   s.bind(p, m.stage_index).bind(p + 1, m.stage).bind(p + 2, m.metric).bind(p + 3, m.value);
+                 });
 }
 
 void RunWriter::write(const std::vector<RunRecord>& records, const std::string& finished_at) {
