@@ -10,6 +10,8 @@ differential evolution (population NP, ITERATIONS generations); 2 processes.
   scripts/search-onto-top.py ALPHA_LIMIT_DEG SEED ITERATIONS [START.json]
 environment: HEXCLIMB (default build/hexclimb), MARGIN (m, 0.08), NINIT (400),
   ONLY=stage,stage (penalise only those), VARY=key,key (mutate only those),
+  MU (static bound target: each onto-top stage's largest mu* above it is penalised,
+  an infinite one heavily; 0 = ignore the statics), MUW (weight of the largest mu* itself, 0.05),
   FIX=file.json (start values), OUT=front,rear (keep those feet outside the hip
   lines, y > 0.165 m), LEVER (m: standing pairs on the side at least this far apart
   while a pair swings in stages 3 and 4), TIE=1 (middle footholds at the final body x: a planar
@@ -33,7 +35,7 @@ P={'top_rise':(-0.3,0.3),'top_front_polar_deg':(-40,50),'rim_margin_m':(0.03,0.1
    'top_turn_x':(-0.25,0.1),'top_turn_deg':(10,90),'top_body5_deg':(10,90),'top_turn_z':(0.08,0.4),'top_turn_split':(0,0.8),
    'fr_r':(0.1,0.215),'fr_t':(0,90),'m5_r':(0.05,0.215),'m5_t':(20,160),'re_r':(0.1,0.215),'re_t':(90,180),
    'mf_r':(0.05,0.215),'mf_t':(45,135),'top_body_x':(-0.05,0.05),'top_body5_x':(-0.2,0.1),'top_body5_z':(0.08,0.45),'top_body_z':(0.15,0.45),'top_step_height':(0.03,0.15),
-   'x_star_top':(0.03,0.045)}
+   'x_star_top':(0.03,0.045),'top_body6_x':(-0.25,0.1),'top_body6_z':(0.0,0.45),'top_body6_deg':(30,90)}
 def sets(x):
     s={k:v for k,v in x.items() if not k[:3] in ('fr_','m5_','re_','mf_')}
     for pre,name in (('fr','front'),('m5','middle5'),('re','rear'),('mf','middle')):
@@ -60,6 +62,7 @@ def hull_margin(pts, c):
         m=min(m,cross(a,b,c)/L)
     return m
 MARGIN=float(os.environ.get('MARGIN','0.08'))
+MU=float(os.environ.get('MU','0')); MUW=float(os.environ.get('MUW','0.05')) if MU>0 else 0.0
 def stance_pen(s):
     pts=[]
     for n in ('front','middle','rear'):
@@ -77,26 +80,30 @@ def evaluate(x):
         if 'pole.top_rear_first=true' not in os.environ.get('EXTRA',''):
             outpen+=10*max(0,LEVER-(-s['rim_margin_m']-s['top_middle_z']))
         outpen+=10*max(0,LEVER-(s['top_middle_z']-s['top_rear_z']))
-    args=[HEX,'check',SC,'--set','pole.until="top"','--set','pole.start="pole"','--set','pole.start_height=0.77']
+    args=[HEX,'check',SC,'--set','pole.until="top"','--set','pole.start="pole"','--set','pole.start_height='+os.environ.get('START_HEIGHT','0.77')]
     for k,v in s.items(): args+=['--set','pole.%s=%.5f'%(k,v)]
     for e in os.environ.get('EXTRA','').split():
         args+=['--set',e]
     out=subprocess.run(args,capture_output=True,text=True)
     if out.returncode!=0 and 'stage' not in out.stdout: return 1e3, out.stderr.strip()[:200]
-    pen=0.0; worst=[]
+    pen=0.0; worst=[]; mumax=0.0
     for line in out.stdout.splitlines():
-        m=re.match(r'(\S+)\s+(\d+)\s+(\d+)\s+(\d+)\s+([-\d.]+) m\s+([-\d.]+) deg\s+([-\d.]+) deg\s+([-\d.na]+) m',line)
+        m=re.match(r'(\S+)\s+(\d+)\s+(\d+)\s+(\d+)\s+([-\d.]+) m\s+([-\d.]+) deg\s+([-\d.]+) deg\s+(\S+)\s+([-\d.na]+) m',line)
         if not m: continue
         st=m.group(1)
         if not (st in ONLY if ONLY else (st.startswith('onto_top') or st=='hold')): continue
         unr,past=int(m.group(3)),int(m.group(4)); reach=float(m.group(5)); alpha=float(m.group(6)); jump=float(m.group(7))
-        clr=float(m.group(8)) if m.group(8)!='nan' else 1
+        clr=float(m.group(9)) if m.group(9)!='nan' else 1
+        mu=float(m.group(8)) if m.group(8) not in ('-','nan') else 0.0
         # A thigh hanging straight down from its hip touches the body box exactly at the end
         # of the hip housing (clearance 0 by construction): thigh-body pairs need no margin.
         need=0.0 if re.search(r'thigh - body', line) else 0.012
         p=10*max(0,need-clr)+0.05*unr+2*max(0,0.01-reach)+0.02*max(0,alpha-(ALPHA_LIM-2))+0.005*max(0,jump-15)
+        if MU>0: p+=(4.0 if mu==float('inf') else 4*max(0,mu-MU)); mumax=max(mumax,min(mu,3.0))
         if p>0: worst.append((st,round(p,3)))
         pen+=p
+    pen+=MUW*mumax
+    if MU>0: worst.append(('mu*',round(mumax,3)))
     sp=stance_pen(s)
     if sp>0: worst.append(('stance',round(sp,3)))
     return pen+sp+outpen, worst
@@ -136,7 +143,7 @@ if os.environ.get('DE'):
         if g%10==0:
             print(g,round(fit[bi],4),evaluate(popl[bi])[1],flush=True)
             json.dump(popl[bi],open(out,'w'),indent=1)
-        if fit[bi]==0: break
+        if MU==0 and fit[bi]==0: break
     json.dump(popl[bi],open(out,'w'),indent=1)
     print('final',fit[bi],evaluate(popl[bi])[1]); print(json.dumps(sets(popl[bi]),indent=1))
     sys.exit(0)
