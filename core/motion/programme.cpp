@@ -1,6 +1,7 @@
 #include "core/motion/programme.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "core/motion/blend.hpp"
@@ -144,6 +145,56 @@ void ProgrammeBuilder::stage_path(const std::string& name, double duration, Body
   prog_.stages.push_back(std::move(s));
   t_ += duration;
   body_ = body_end;
+}
+
+void ProgrammeBuilder::append(std::vector<Stage> stages) {
+  for (Stage& s : stages) {
+    if (std::fabs(s.t0 - t_) > 1e-9 || !(s.t1 > s.t0)) throw std::logic_error("stage " + s.name + ": not contiguous with the programme");
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const LegPlan& lp = s.legs[leg];
+      const Eigen::Vector3d from = lp.mode == LegMode::Swing ? Eigen::Vector3d(lp.swing.A + lp.swing.press_A) : lp.foothold;
+      if ((from - foot(leg)).norm() > 1e-9)
+        throw std::logic_error("stage " + s.name + ": leg " + std::to_string(leg + 1) + " does not start at its foothold");
+      if (lp.mode == LegMode::Swing) {
+        chord_[leg] = lp.swing.B;
+        press_[leg] = lp.swing.press_B;
+      }
+    }
+    t_ = s.t1;
+    body_ = s.body(s.t1);
+    body_.v.setZero();
+    body_.w.setZero();
+    prog_.stages.push_back(std::move(s));
+  }
+}
+
+std::vector<Stage> time_reversed(const std::vector<Stage>& stages, double t0) {
+  std::vector<Stage> out;
+  double t = t0;
+  for (auto it = stages.rbegin(); it != stages.rend(); ++it) {
+    Stage s = *it;
+    const double b = it->t1, start = t;
+    s.t0 = t;
+    s.t1 = t + (b - it->t0);
+    s.body = [path = it->body, b, start](double tt) {  // tt = start ↔ the original's end
+      BodyPose p = path(b - (tt - start));
+      p.v = -p.v;
+      p.w = -p.w;
+      return p;
+    };
+    for (LegPlan& lp : s.legs) {
+      if (lp.mode != LegMode::Swing) continue;
+      StepCycle& c = lp.swing;
+      std::swap(c.A, c.B);
+      std::swap(c.press_A, c.press_B);
+      c.normal_A.setZero();  // set from the sensed support at run time
+      lp.foothold = c.A + c.press_A;
+      lp.press = c.press_A;
+    }
+    out.push_back(std::move(s));
+    t = out.back().t1;
+  }
+  return out;
 }
 
 Programme ProgrammeBuilder::build() && { return std::move(prog_); }

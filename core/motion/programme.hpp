@@ -134,8 +134,15 @@ class ProgrammeBuilder {
   void stage_path(const std::string& name, double duration, BodyPath path, const BodyPose& body_end,
                   const std::vector<Swing>& swings);
 
+  /// Appends stages built elsewhere (e.g. time_reversed ones): they must start at now()
+  /// and from the builder's current footholds (a broken contract is a std::logic_error);
+  /// the body then stands where the last one ends, each leg where its last swing lands.
+  void append(std::vector<Stage> stages);
+
   double now() const { return t_; }
   const BodyPose& body() const { return body_; }
+  /// The stages so far (a stage element's stages are the ones it appended).
+  const std::vector<Stage>& stages() const { return prog_.stages; }
   /// Current stance foothold (chord end + press) and chord end of a leg.
   Eigen::Vector3d foot(int leg) const { return chord_[leg] + press_[leg]; }
   const Eigen::Vector3d& chord_end(int leg) const { return chord_[leg]; }
@@ -148,6 +155,12 @@ class ProgrammeBuilder {
   std::array<Eigen::Vector3d, kLegs> chord_;  ///< last chord end per leg (on the support) [m]
   std::array<Eigen::Vector3d, kLegs> press_;  ///< its press [m]
 };
+
+/// The stages in reverse time, the first starting at t0: in reverse order, each body path
+/// run backwards (velocities negated), each swing from its touch-down point back to its
+/// lift-off point (its presses and release/press shares swapped with them), each stance
+/// where it was.  A reversed element ends in the stance it started from.
+std::vector<Stage> time_reversed(const std::vector<Stage>& stages, double t0);
 
 /// Gait schedules as data (SPEC §5): which legs (0-based) swing together, in order.
 struct GaitSchedule {

@@ -1,0 +1,116 @@
+#include "core/stages/onto_top.hpp"
+
+#include <array>
+#include <cmath>
+
+#include "core/motion/blend.hpp"
+
+namespace hexclimb {
+
+double onto_top_start_z(const PoleFrame& f, const OntoTopParams& p) { return f.p.height - p.x_star_top - f.robot.p.a / 2; }
+
+double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const OntoTopParams& p,
+                       double stage_time, double zc) {
+  const double a = f.robot.p.a, dur = stage_time;
+  const double xtop = p.x_star_top, h = f.p.height;
+  const double zt = onto_top_start_z(f, p);  // ζ_C(t0) of the onto-top stages
+  // The last part of the climb: the body rises to ζ_C(t0) = h − x*_top − a/2, then the
+  // feet re-arrange into the onto-top gallop stance on the generatrices.
+  if (zt > zc + 1e-9) {
+    zc = zt;
+    b.stage("climb", dur, f.on_pole(zc), {});
+  }
+  const std::array<double, kLegs> z0 = {zt - a / 2 + xtop, zt - a / 2 + xtop, zt, zt, zt + a / 2 - xtop, zt + a / 2 - xtop};
+  for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}})
+    if (p.top_rearrange && std::fabs(b.chord_end(pair[0]).z() - z0[pair[0]]) > 1e-3)
+      b.stage("climb", dur, b.body(), {onto_pole(f, sw, pair[0], z0[pair[0]], b.body()), onto_pole(f, sw, pair[1], z0[pair[1]], b.body())});
+  // Stages 1–3 (SPEC §6.2; footholds: configs/scenarios/pole_climb.toml): the feet are
+  // re-placed up the side while the body centre rises to h + pole.top_rise.
+  const double tt = p.top_stage_time > 0 ? p.top_stage_time : dur;
+  const double t0 = b.now();
+  const BodyPose rim = f.on_pole(h + p.top_rise);
+  const BodyPath rise = blended_move(b.body(), rim, t0, 3 * tt);
+  auto at = [&](double t) { BodyPose e = rise(t); e.v.setZero(); e.w.setZero(); return e; };
+  auto side = [&](int leg, double z, double polar_deg, const BodyPose& when) {
+    ProgrammeBuilder::Swing s = onto_pole_at(f, sw, leg, h + z, polar_deg * M_PI / 180, when);
+    s.height_m = p.top_step_height;
+    return s;
+  };
+  b.stage_path("onto_top.1", tt, rise, at(t0 + tt),
+               {side(4, -f.p.rim_margin_m, p.top_front_polar_deg, at(t0 + tt)),
+                side(5, -f.p.rim_margin_m, p.top_front_polar_deg, at(t0 + tt))});
+  // Stages 2 and 3: the middle pair, then the rear pair (the paper's order); with
+  // pole.top_rear_first the rear pair first, so that the middle pair — the upper support
+  // while the front pair goes onto the top — can land high with the front and rear feet
+  // standing far apart.
+  auto pair_up = [&](const std::string& name, int first, double z, double polar_deg, const BodyPose& end) {
+    b.stage_path(name, tt, rise, end, {side(first, z, polar_deg, end), side(first + 1, z, polar_deg, end)});
+  };
+  const int second = p.top_rear_first ? 0 : 2, third = p.top_rear_first ? 2 : 0;
+  auto z_of = [&](int leg) { return leg == 0 ? p.top_rear_z : p.top_middle_z; };
+  auto polar_of = [&](int leg) { return leg == 0 ? p.top_rear_polar_deg : p.top_middle_polar_deg; };
+  pair_up("onto_top.2", second, z_of(second), polar_of(second), at(t0 + 2 * tt));
+  pair_up("onto_top.3", third, z_of(third), polar_of(third), rim);
+  // Stage 4: the body turns horizontal over the top, rotated by τ = (π/2) λ (SPEC §6.2;
+  // λ so that it ends at rest), its centre on the quarter ellipse
+  // X = −d cos τ + X4 sin τ, Z = z3 + (Z4 − z3) sin τ (the paper's: X4 = 0, Z4 − z3 = 0.67 h0);
+  // the front feet go onto the top.
+  const double d = f.p.d, z3 = h + p.top_rise, X4 = p.top_turn_x, Z4 = h + p.top_turn_z;
+  // The body over the top: centre X ahead of the axis at height z, turned by τ from
+  // vertical (long axis up) towards horizontal (τ = π/2).
+  auto turned = [D = f.D](double X, double z, double tau) {  // by value: body paths outlive this function
+    BodyPose e;
+    e.p = Eigen::Vector3d(D + X, 0, z);
+    e.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - tau), Eigen::Vector3d::UnitY()));
+    return e;
+  };
+  auto turn_at = [=](double tau) {
+    return turned(-d * std::cos(tau) + X4 * std::sin(tau), z3 + (Z4 - z3) * std::sin(tau), tau);
+  };
+  auto turn_path = [&](double tau0, double tau1) {  // τ from tau0 to tau1 over the next stage, λ-blended
+    const double ts = b.now();
+    return differentiated_path([=](double t) { return turn_at(tau0 + (tau1 - tau0) * blend(t, ts, tt).lambda); });
+  };
+  const Eigen::Vector3d up(0, 0, 1);
+  // A step onto the top: from the side it leaves along the outward normal and up (so it
+  // clears the rim), on the top straight up.
+  auto on_top = [&](int leg, double x, double y) {
+    const Eigen::Vector3d from = b.chord_end(leg);
+    Eigen::Vector3d radial(from.x() - f.D, from.y(), 0);
+    const bool on_side = from.z() < h - 1e-6 && radial.norm() > 1e-9;
+    const Eigen::Vector3d e_n = on_side ? Eigen::Vector3d(up + radial.normalized()).normalized() : up;
+    return ProgrammeBuilder::Swing{leg, Eigen::Vector3d(f.D + x, f.robot.side[leg] * y, h + f.robot.p.foot_radius), e_n,
+                                   p.top_step_height, false, Eigen::Vector3d::Zero(), sw.chord_window, sw.press_fraction};
+  };
+  // pole.top_turn_deg < 90: stage 4 ends with the body still pitched (the turn is
+  // finished in stages 5–6); pole.top_turn_split > 0: the body first turns that share
+  // with all six feet standing (a second stage of the same name), then the front pair swings.
+  const double tau4 = p.top_turn_deg * M_PI / 180, tau_a = tau4 * p.top_turn_split;
+  if (p.top_turn_split > 0) b.stage_path("onto_top.4", tt, turn_path(0, tau_a), turn_at(tau_a), {});
+  BodyPose level = turn_at(tau4);
+  b.stage_path("onto_top.4", tt, turn_path(tau_a, tau4), level,
+               {on_top(4, p.top_front_x, p.top_front_y), on_top(5, p.top_front_x, p.top_front_y)});
+  // Stage 5: the middle pair steps onto the top while the body moves to (top_body5_x,
+  // top_body5_z) pitched by top_body5_deg (top_body5_z = 0: it stays where stage 4 left it).
+  BodyPose mid5 = level;
+  if (p.top_body5_z > 0) mid5 = turned(p.top_body5_x, h + p.top_body5_z, p.top_body5_deg * M_PI / 180);
+  b.stage("onto_top.5", tt, mid5, {on_top(2, p.top_middle5_x, p.top_middle5_y), on_top(3, p.top_middle5_x, p.top_middle5_y)});
+  level = mid5;
+  if (p.top_body6_z > 0) {
+    // Six feet standing (front and middle on the top, rear on the side): the body moves over
+    // the top before the rear pair lets go, so that the feet on the top carry it alone.
+    level = turned(p.top_body6_x, h + p.top_body6_z, p.top_body6_deg * M_PI / 180);
+    b.stage("onto_top.6", tt, level, {});
+  }
+  BodyPose high = level;  // final: horizontal
+  high.p = Eigen::Vector3d(f.D + p.top_body_x, 0, h + p.top_body_z);
+  high.q = Eigen::Quaterniond::Identity();
+  const double t5 = b.now();
+  const BodyPath lift = blended_move(level, high, t5 + tt / 8, tt * 7 / 8);
+  b.stage_path("onto_top.6", tt, [lift, level, t5, tt](double t) { return t < t5 + tt / 8 ? level : lift(t); }, high,
+               {on_top(0, p.top_rear_x, p.top_rear_y), on_top(1, p.top_rear_x, p.top_rear_y)});
+  b.stage("onto_top.7", tt, high, {on_top(2, p.top_middle_x, p.top_middle_y), on_top(3, p.top_middle_x, p.top_middle_y)});
+  return high.p.z();
+}
+
+}  // namespace hexclimb
