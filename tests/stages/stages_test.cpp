@@ -1,0 +1,158 @@
+// Stage elements (core/stages/): contracts on the programmes they append.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "core/stages/ground_to_pole.hpp"
+#include "core/stages/turn_in_place.hpp"
+
+using namespace hexclimb;
+
+namespace {
+
+/// Per leg, the footholds it stands on in turn (support points, without the press).
+std::array<std::vector<Eigen::Vector3d>, kLegs> foothold_sequence(const std::vector<Stage>& stages) {
+  std::array<std::vector<Eigen::Vector3d>, kLegs> out;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const LegPlan& first = stages.front().legs[leg];
+    out[leg].push_back(first.mode == LegMode::Swing ? first.swing.A : Eigen::Vector3d(first.foothold - first.press));
+    for (const Stage& s : stages)
+      if (s.legs[leg].mode == LegMode::Swing) out[leg].push_back(s.legs[leg].swing.B);
+  }
+  return out;
+}
+
+double yaw(const Eigen::Quaterniond& q) {
+  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
+}  // namespace
+
+TEST(Stages, DescentIsTheGroundToPoleTransitionInReverseTime) {
+  const RobotModel r;
+  PoleGeometry geo;
+  geo.d = 0.33;
+  geo.h0 = 0.21;
+  const PoleFrame f{r, geo, geo.d + r.p.a / 2};
+  const PoleSwingParams sw;
+  const GroundToPoleParams tp;
+  const GallopClimbParams g;
+  const GroundStance ground = ground_stance(f, tp);
+  ProgrammeBuilder b(ground.body, ground.feet);
+  append_ground_to_pole(b, f, sw, tp, g);
+  const std::vector<Stage> up = b.stages();
+  const double t_top = b.now();
+  ASSERT_EQ(up.size(), 5u);  // ground_to_pole.1 … .4, the front re-placement a second .4
+
+  const std::vector<Stage> down = descent_of(up, t_top);
+  b.append(down);
+  ASSERT_EQ(down.size(), up.size());
+  // The same footholds, in reverse order, for every leg.
+  const auto seq_up = foothold_sequence(up), seq_down = foothold_sequence(down);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    ASSERT_EQ(seq_up[leg].size(), seq_down[leg].size()) << "leg " << leg + 1;
+    for (std::size_t k = 0; k < seq_up[leg].size(); ++k)
+      EXPECT_LT((seq_down[leg][k] - seq_up[leg][seq_up[leg].size() - 1 - k]).norm(), 1e-12) << "leg " << leg + 1 << " foothold " << k;
+  }
+  // Stage by stage: the same legs swing, each from where the transition's swing landed back
+  // to where it lifted off, with its presses swapped; the stages' names are descent.k.
+  for (std::size_t k = 0; k < up.size(); ++k) {
+    const Stage& u = up[up.size() - 1 - k];
+    const Stage& d = down[k];
+    EXPECT_EQ(d.name, "descent." + std::to_string(k + 1));
+    EXPECT_NEAR(d.t1 - d.t0, u.t1 - u.t0, 1e-12);
+    for (int leg = 0; leg < kLegs; ++leg) {
+      ASSERT_EQ(d.legs[leg].mode, u.legs[leg].mode) << d.name << " leg " << leg + 1;
+      if (u.legs[leg].mode == LegMode::Swing) {
+        EXPECT_EQ(d.legs[leg].swing.A, u.legs[leg].swing.B);
+        EXPECT_EQ(d.legs[leg].swing.B, u.legs[leg].swing.A);
+        EXPECT_EQ(d.legs[leg].swing.press_B, u.legs[leg].swing.press_A);
+      } else {
+        EXPECT_EQ(d.legs[leg].foothold, u.legs[leg].foothold);
+      }
+    }
+    // The body runs the transition's path backwards, its velocity reversed.
+    for (double x : {0.0, 0.3, 0.5, 0.9, 1.0}) {
+      const double td = d.t0 + x * (d.t1 - d.t0), tu = u.t1 - x * (u.t1 - u.t0);
+      const BodyPose pd = d.body(td), pu = u.body(tu);
+      EXPECT_LT((pd.p - pu.p).norm(), 1e-9) << d.name << " at " << x;
+      EXPECT_LT(pd.q.angularDistance(pu.q), 1e-9) << d.name << " at " << x;
+      EXPECT_LT((pd.v + pu.v).norm(), 1e-6) << d.name << " at " << x;
+    }
+  }
+  // It ends where the transition started: the ground stance.
+  EXPECT_LT((b.body().p - ground.body.p).norm(), 1e-12);
+  for (int leg = 0; leg < kLegs; ++leg) EXPECT_LT((b.foot(leg) - ground.feet[leg]).norm(), 1e-12) << "leg " << leg + 1;
+  EXPECT_NEAR(b.now(), 2 * t_top, 1e-9);
+}
+
+TEST(Stages, AppendRefusesStagesThatDoNotStartAtTheFootholds) {
+  const RobotModel r;
+  const TripodStance stance = tripod_stance(r, 0.24);
+  BodyPose body;
+  body.p = Eigen::Vector3d(0, 0, 0.18);
+  ProgrammeBuilder b(body, tripod_feet(stance, body));
+  append_turn_in_place(b, stance, {90, 30, {}});
+  std::vector<Stage> again = time_reversed(b.stages(), b.now());
+  again.erase(again.begin());  // skips the first reversed stage: legs no longer start where they stand
+  EXPECT_THROW(b.append(again), std::logic_error);
+}
+
+class TurnInPlace : public ::testing::TestWithParam<double> {};
+
+TEST_P(TurnInPlace, FeetStayOnTheGroundOneTripodSwingsAndTheYawEndsAtTheGoal) {
+  const double angle_deg = GetParam(), max_step_deg = 30;
+  const RobotModel r;
+  const double ground_z = 0.4;  // a ledge top
+  const TripodStance stance = tripod_stance(r, 0.24, ground_z);
+  BodyPose body;
+  body.p = Eigen::Vector3d(1.0, -0.5, ground_z + 0.18);
+  body.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()));
+  ProgrammeBuilder b(body, tripod_feet(stance, body));
+  const BodyPose end = append_turn_in_place(b, stance, {angle_deg, max_step_deg, {}});
+  const Programme p = std::move(b).build();
+  ASSERT_GE(p.stages.size(), 2u);
+  const std::set<int> tripod_a{0, 3, 4}, tripod_b{1, 2, 5};
+  for (const Stage& s : p.stages) {
+    std::set<int> swinging;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const LegPlan& lp = s.legs[leg];
+      if (lp.mode == LegMode::Swing) {
+        swinging.insert(leg);
+        EXPECT_NEAR(lp.swing.A.z(), stance.world_z_foot, 1e-12) << s.name;
+        EXPECT_NEAR(lp.swing.B.z(), stance.world_z_foot, 1e-12) << s.name;
+        // A foot turns about the body's axis by at most the largest swing.
+        const Eigen::Vector3d a = lp.swing.A - body.p, c = lp.swing.B - body.p;
+        EXPECT_LE(std::fabs(std::atan2(a.x() * c.y() - a.y() * c.x(), a.x() * c.x() + a.y() * c.y())),
+                  max_step_deg * M_PI / 180 + 1e-9) << s.name << " leg " << leg + 1;
+      } else {
+        EXPECT_NEAR(lp.foothold.z(), stance.world_z_foot, 1e-12) << s.name;
+      }
+    }
+    EXPECT_FALSE(swinging.empty()) << s.name;
+    auto within = [&](const std::set<int>& tripod) { return std::includes(tripod.begin(), tripod.end(), swinging.begin(), swinging.end()); };
+    EXPECT_TRUE(within(tripod_a) || within(tripod_b)) << s.name << ": more than one tripod swings";
+    EXPECT_TRUE(s.expect_stance);
+    // The body stays put, turning only about the vertical.
+    const BodyPose mid = s.body(0.5 * (s.t0 + s.t1));
+    EXPECT_LT((mid.p - body.p).norm(), 1e-12) << s.name;
+    EXPECT_NEAR((mid.q * Eigen::Vector3d::UnitZ()).z(), 1.0, 1e-12) << s.name;
+  }
+  const BodyPose last = p.stages.back().body(p.stages.back().t1);
+  const double turned = std::remainder(yaw(last.q) - 0.7 - angle_deg * M_PI / 180, 2 * M_PI);
+  EXPECT_NEAR(turned, 0.0, 1e-9);
+  EXPECT_LT(last.q.angularDistance(end.q), 1e-12);
+  // All six feet end at their tripod stance for the final yaw.
+  const auto goal = tripod_feet(stance, last);
+  const Stage& close = p.stages.back();
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const LegPlan& lp = close.legs[leg];
+    const Eigen::Vector3d at = lp.mode == LegMode::Swing ? lp.swing.B : lp.foothold;
+    EXPECT_LT((at - goal[leg]).norm(), 1e-9) << "leg " << leg + 1;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Angles, TurnInPlace, ::testing::Values(180.0, -90.0, 45.0, 10.0));
