@@ -17,8 +17,8 @@ golden_dump "$HEX" "$T/now" "$T"
 status=0
 for f in runs.txt programmes.txt; do
   if ! cmp -s "tests/data/golden/$f" "$T/now/$f"; then
-    echo "FAIL: $f differs from tests/data/golden/$f (first differences; a changed run shows every column):" >&2
-    diff "tests/data/golden/$f" "$T/now/$f" | head -20 | cut -c1-400 >&2
+    echo "FAIL: $f differs from tests/data/golden/$f (first differences, a column a line):" >&2
+    diff <(tr '|' '\n' < "tests/data/golden/$f") <(tr '|' '\n' < "$T/now/$f") | head -20 | cut -c1-300 >&2
     status=1
   else
     echo "ok: $f as in tests/data/golden/$f"
