@@ -30,7 +30,7 @@ struct RobotParams {
   double thigh_mass = 0.9;   ///< [kg]
   double shank_mass = 0.6;   ///< [kg]
   double hip_radius = 0.03;  ///< hip housing radius (inertia only) [m]
-  double hip_offset = 0.0;   ///< attachments (α axes) this far outboard of the side faces; SPEC §1: 0 [m]
+  double hip_offset = 0.03;  ///< attachments (α axes) this far outboard of the side faces: the hip housings; SPEC §1: 0.03 [m]
   double thigh_radius = 0.025; ///< thigh collision capsule radius [m]
   double shank_radius = 0.018; ///< shank collision capsule radius [m]
   double body_margin = 0.005;  ///< collision margin around the body box [m]

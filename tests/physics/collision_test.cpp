@@ -45,7 +45,9 @@ TEST(Collision, AShankThroughTheBodyIsACollisionWithTheBody) {
 }
 
 TEST(Collision, AThighAlongTheBodySideIsACollisionPastTheHipHousing) {
-  const RobotModel m;
+  RobotParams p;
+  p.hip_offset = 0;  // the attachments on the side faces: a thigh along the face lies on it
+  const RobotModel m(p);
   const BaseState body{Eigen::Vector3d(0, 0, 1), Eigen::Quaterniond::Identity(), {}, {}};
   auto legs = legs_out(m, body);
   // Leg 6 (front left) turned to point straight back along the body's side face (alpha = 90 deg, level).

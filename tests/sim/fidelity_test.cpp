@@ -219,7 +219,7 @@ TEST(Outcome, UnreachableInitialStanceIsAnOutcomeNotAnError) {
 
 TEST(StepGuard, AcceptsTheStableRangeAndRefusesTenMilliseconds) {
   EXPECT_NO_THROW(load_scenario(kWalk, {"sim.dt_s=0.001"}));
-  EXPECT_NO_THROW(load_scenario(kWalk, {"sim.dt_s=0.0012"}));
+  EXPECT_NO_THROW(load_scenario(kWalk, {"sim.dt_s=0.00115"}));  // h* = 1.19 ms for the default walk
   try {
     load_scenario(kWalk, {"sim.dt_s=0.01"});
     FAIL() << "10 ms accepted";
@@ -229,7 +229,7 @@ TEST(StepGuard, AcceptsTheStableRangeAndRefusesTenMilliseconds) {
     EXPECT_NE(msg.find("bound"), std::string::npos) << msg;
   }
   const StepBound b = step_bound(load_scenario(kWalk, {}).model);
-  EXPECT_GT(b.allowed_s, 0.0012);
+  EXPECT_GT(b.allowed_s, 0.00115);
   EXPECT_LT(b.allowed_s, 0.0014);  // below the measured chatter onset
   EXPECT_LT(b.h_star_s, b.drives_only_s);  // the contacts stiffen the fastest mode
 }

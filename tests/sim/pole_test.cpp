@@ -41,7 +41,10 @@ TEST(Pole, HoldingStillMidPoleCarriesTheWeightWithoutSliding) {
 }
 
 TEST(Pole, SlipperyPoleCannotBeHeld) {
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=0.2"}, 0, "", 0});
+  // Friction 0.1, below the hold stance's static bound (mu* = 0.129 with the default keys): no
+  // force distribution holds it, so the dynamics must not (measured: 0.15 slips, 0.2 holds).
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=0.1"}, 0, "", 0});
+  ASSERT_GT(r["statics"]["min_friction"].get<double>(), 0.1);
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;

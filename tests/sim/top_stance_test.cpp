@@ -19,8 +19,9 @@ TopStanceQuery on_axis(double radius) {
   return q;
 }
 
-TEST(TopStance, TheDefaultDiscLeavesOnlyMillimetresForTheEndThighs) {
-  const RobotModel m = shipped_robot();
+TEST(TopStance, ThighsOnTheSideFacesLeaveOnlyMillimetresOnTheDefaultDisc) {
+  // The paper's robot: the attachments on the body's side faces (robot.hip_offset = 0).
+  const RobotModel m = shipped_robot({"robot.hip_offset=0"});
   const TopStance s = best_top_stance(m, on_axis(0.24));
   ASSERT_TRUE(s.found);
   // The front and rear thighs pass the body box near the hips: a stance exists, by a few mm only.
@@ -48,14 +49,15 @@ TEST(TopStance, ALargerDiscLeavesCentimetres) {
 TEST(TopStance, ASmallerHipHousingLeavesNoStanceOnTheDefaultDisc) {
   // The thighs are checked against the body from the end of the hip housing on: with a
   // 2 cm housing a thigh leaving the hip upright already overlaps the body box.
-  const TopStance s = best_top_stance(shipped_robot({"robot.hip_radius=0.02"}), on_axis(0.24));
+  const TopStance s = best_top_stance(shipped_robot({"robot.hip_offset=0", "robot.hip_radius=0.02"}), on_axis(0.24));
   EXPECT_LT(s.bound_m, 0.0);
   EXPECT_LT(s.clearance_m, 0.0);
 }
 
-TEST(TopStance, HipsOutboardOfTheSideFacesLeaveCentimetresOnTheDefaultDisc) {
-  // robot.hip_offset moves the attachments outboard (SPEC §1 has them on the side faces).
-  const TopStance s = best_top_stance(shipped_robot({"robot.hip_offset=0.03"}), on_axis(0.24));
+TEST(TopStance, TheDefaultRobotsOutboardHipsLeaveCentimetresOnTheDefaultDisc) {
+  // The default robot has its hip housings 30 mm outboard of the side faces (SPEC §1).
+  ASSERT_DOUBLE_EQ(shipped_robot().p.hip_offset, 0.03);
+  const TopStance s = best_top_stance(shipped_robot(), on_axis(0.24));
   ASSERT_TRUE(s.found);
   EXPECT_GT(s.clearance_m, 0.015) << s.closest;
 }
