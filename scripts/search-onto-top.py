@@ -122,7 +122,7 @@ if os.environ.get('DE'):
     # Differential evolution (rand/1/bin, F in [0.4, 0.9], CR 0.3), population NP; the
     # best so far is written every 10 generations.
     from concurrent.futures import ThreadPoolExecutor
-    pool=ThreadPoolExecutor(2); keys=list(P); NP=int(os.environ.get('NP','40'))
+    pool=ThreadPoolExecutor(2); keys=VARY if VARY else list(P); NP=int(os.environ.get("NP","40"))
     popl=[rnd(rng) for _ in range(NP)]
     if len(sys.argv)>4: popl[0]=json.load(open(sys.argv[4]))
     fit=[r[0] for r in pool.map(evaluate,popl)]

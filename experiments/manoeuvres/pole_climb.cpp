@@ -20,6 +20,7 @@ namespace {
 struct PoleClimbParams {
   PoleGeometry pole;
   double height_ratio = 0;  ///< h / a; > 0 sets h = height_ratio · robot.a (the paper's axis) [-]
+  double belly_clearance = 0;  ///< > 0 sets d = r + c/2 + belly_clearance, so that d follows the radius [m]
   GallopClimbParams gallop;
   PoleSwingParams swing;
   GroundToPoleParams transition;  ///< its stage_time: 0 = the gallop's
@@ -40,6 +41,8 @@ struct PoleClimbParams {
     v("pole.inset_m", pole.inset_m, "m", 0.0, 0.2, "footholds lie this far inside the pole surface (squeeze)");
     v("pole.rim_margin_m", pole.rim_margin_m, "m", 0.0, 0.5, "front feet stop this far below the top rim");
     v("pole.d", pole.d, "m", 0.05, 2.0, "distance of the body centre from the pole axis on the pole");
+    v("pole.belly_clearance", belly_clearance, "m", 0, 1.0,
+      "> 0: the belly's distance from the pole surface, setting pole.d = pole.radius + robot.c/2 + this (d follows the radius in a sweep)");
     v("pole.h0", pole.h0, "m", 0.05, 1.0, "height of the body's edges before the transition");
     v("pole.x_star", gallop.x_star, "m", 0.005, 0.5, "x*, half the nominal step");
     v("pole.stage_time", gallop.stage_time, "s", 0.05, 100, "t*, duration of a stage");
@@ -74,6 +77,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   PoleClimbParams pp = read_fields<PoleClimbParams>(ps);
   const RobotModel& r = m->robot;
   if (pp.height_ratio > 0) pp.pole.height = pp.height_ratio * r.p.a;
+  if (pp.belly_clearance > 0) pp.pole.d = pp.pole.radius + r.p.c / 2 + pp.belly_clearance;
   if (!(pp.transition.stage_time > 0)) pp.transition.stage_time = pp.gallop.stage_time;
   const PoleGeometry& pole = pp.pole;
   const PoleFrame f{r, pole, pole.d + r.p.a / 2};

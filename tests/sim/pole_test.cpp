@@ -5,6 +5,7 @@
 
 #include "core/sim/params.hpp"
 #include "experiments/run.hpp"
+#include "experiments/scenario.hpp"
 
 using namespace hexclimb;
 
@@ -123,3 +124,23 @@ TEST(Pole, HeightRatioSetsThePoleHeightAndATallerPoleTakesMoreCycles) {
   EXPECT_GT(zc + 0.3, 1.44 - 0.06 - 2 * 0.03 - 0.03);
   EXPECT_LT(zc + 0.3, 1.44);
 }
+
+namespace hexclimb {
+namespace {
+TEST(Pole, BellyClearanceMakesTheBodyDistanceFollowTheRadius) {
+  // pole.belly_clearance > 0: d = r + c/2 + clearance, so a radius sweep keeps the belly's gap.
+  for (double r : {0.18, 0.30}) {
+    const Model m = load_scenario(kPole, {"pole.radius=" + std::to_string(r), "pole.belly_clearance=0.045"}).model;
+    const double d = r + m.robot.p.c / 2 + 0.045;
+    bool found = false;
+    for (const Obstacle& o : m.obstacles)
+      if (o.name == "pole") {
+        found = true;
+        EXPECT_NEAR(o.centre.x(), d + m.robot.p.a / 2, 1e-12);  // the axis at D = d + a/2
+        EXPECT_NEAR(o.size.x(), r, 1e-12);
+      }
+    EXPECT_TRUE(found);
+  }
+}
+}  // namespace
+}  // namespace hexclimb
