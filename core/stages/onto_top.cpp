@@ -92,6 +92,12 @@ double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingP
                {on_top(4, p.top_front_x, p.top_front_y), on_top(5, p.top_front_x, p.top_front_y)});
   // Stage 5: the middle pair steps onto the top while the body moves to (top_body5_x,
   // top_body5_z) pitched by top_body5_deg (top_body5_z = 0: it stays where stage 4 left it).
+  if (p.top_body45_z > 0) {
+    // Six feet standing (front on the top, middle and rear on the side): the body moves over
+    // the rim before the middle pair lets go.
+    level = turned(p.top_body45_x, h + p.top_body45_z, p.top_body45_deg * M_PI / 180);
+    b.stage("onto_top.5", tt, level, {});
+  }
   BodyPose mid5 = level;
   if (p.top_body5_z > 0) mid5 = turned(p.top_body5_x, h + p.top_body5_z, p.top_body5_deg * M_PI / 180);
   b.stage("onto_top.5", tt, mid5, {on_top(2, p.top_middle5_x, p.top_middle5_y), on_top(3, p.top_middle5_x, p.top_middle5_y)});

@@ -30,6 +30,7 @@ struct OntoTopParams {
   double top_rear_x = -0.147, top_rear_y = 0.15;       ///< stage 6 rear footholds [m]
   double top_middle_x = 0.0, top_middle_y = 0.21;      ///< stage 7 (final) middle footholds [m]
   double top_body5_x = 0.0, top_body5_z = 0.0;  ///< body centre at the end of stage 5 (z = 0: stays where stage 4 ended) [m]
+  double top_body45_x = 0.0, top_body45_z = 0.0, top_body45_deg = 90;  ///< body pose before the middle pair leaves the side (z = 0: no such move) [m, m, deg]
   double top_body6_x = 0.0, top_body6_z = 0.0, top_body6_deg = 90;  ///< body pose before the rear pair leaves the side (z = 0: no such move) [m, m, deg]
   double top_body_x = 0.0;           ///< final body centre X [m]
   double top_body_z = 0.2625;        ///< final body centre height [m] (paper 1.25 h0)
@@ -66,6 +67,11 @@ struct OntoTopParams {
     v("pole.top_middle_y", top_middle_y, "m", 0, 1, "onto top, stage 7: final middle footholds' lateral distance");
     v("pole.top_body5_x", top_body5_x, "m", -1, 1, "onto top: body centre ahead of the axis at the end of stage 5");
     v("pole.top_body5_z", top_body5_z, "m", 0, 2, "onto top: body centre height at the end of stage 5 (0: as at the end of stage 4)");
+    v("pole.top_body45_x", top_body45_x, "m", -1, 1,
+      "onto top: with top_body45_z > 0, once the front pair stands on the top and before the middle pair leaves the side, the body "
+      "moves (six feet standing) to this centre X");
+    v("pole.top_body45_z", top_body45_z, "m", 0, 2, "onto top: ... and this height above the top (0: no such move)");
+    v("pole.top_body45_deg", top_body45_deg, "deg", 10, 90, "onto top: ... turned by this tau (90: horizontal)");
     v("pole.top_body6_x", top_body6_x, "m", -1, 1,
       "onto top: with top_body6_z > 0, before the rear pair leaves the side the body moves (six feet standing) to this centre X");
     v("pole.top_body6_z", top_body6_z, "m", 0, 2, "onto top: ... and this height above the top (0: no such move)");
