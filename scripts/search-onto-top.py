@@ -36,7 +36,8 @@ P={'top_rise':(-0.3,0.3),'top_front_polar_deg':(-40,50),'rim_margin_m':(0.03,0.1
    'fr_r':(0.1,0.215),'fr_t':(0,90),'m5_r':(0.05,0.215),'m5_t':(20,160),'re_r':(0.1,0.215),'re_t':(90,180),
    'mf_r':(0.05,0.215),'mf_t':(45,135),'top_body_x':(-0.05,0.05),'top_body5_x':(-0.2,0.1),'top_body5_z':(0.08,0.45),'top_body_z':(0.15,0.45),'top_step_height':(0.03,0.15),
    'x_star_top':(0.03,0.045),'top_body6_x':(-0.25,0.1),'top_body6_z':(0.0,0.45),'top_body6_deg':(30,90),
-   'top_body45_x':(-0.3,0.1),'top_body45_z':(0.0,0.45),'top_body45_deg':(10,90)}
+   'top_body45_x':(-0.3,0.1),'top_body45_z':(0.0,0.45),'top_body45_deg':(10,90),
+   'top_roll_gap':(0.01,0.12),'top_roll_x':(-0.1,0.1)}
 def sets(x):
     s={k:v for k,v in x.items() if not k[:3] in ('fr_','m5_','re_','mf_')}
     for pre,name in (('fr','front'),('m5','middle5'),('re','rear'),('mf','middle')):

@@ -64,8 +64,20 @@ double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingP
     e.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - tau), Eigen::Vector3d::UnitY()));
     return e;
   };
+  // pole.top_turn_law = roll: the belly rolls over the rim at a gap.  With the body's long
+  // axis e_x = (sin τ, cos τ) and its back e_z = (−cos τ, sin τ) in (X, z), the rim point
+  // R = (−r, h) lies at body x = s below the belly at the gap g:
+  // C = R − s e_x + (c/2 + g) e_z, with s and g linear in τ from the vertical pose at the end
+  // of stage 3 (s = −top_rise, g = d − r − c/2) to the horizontal one (C at X = top_roll_x,
+  // g = top_roll_gap).  No point of the body then comes nearer the rim than the gap.
+  const bool roll = p.top_turn_law == "roll";
+  const double r = f.p.radius, half_c = f.robot.p.c / 2;
+  const double s0 = -p.top_rise, s1 = -r - p.top_roll_x, g0 = d - r - half_c, g1 = p.top_roll_gap;
   auto turn_at = [=](double tau) {
-    return turned(-d * std::cos(tau) + X4 * std::sin(tau), z3 + (Z4 - z3) * std::sin(tau), tau);
+    if (!roll) return turned(-d * std::cos(tau) + X4 * std::sin(tau), z3 + (Z4 - z3) * std::sin(tau), tau);
+    const double u = tau / (M_PI / 2), s = s0 + (s1 - s0) * u, g = g0 + (g1 - g0) * u;
+    const double ex = std::sin(tau), ez = std::cos(tau);  // e_x = (ex, ez), e_z = (−ez, ex)
+    return turned(-r - s * ex - (half_c + g) * ez, h - s * ez + (half_c + g) * ex, tau);
   };
   auto turn_path = [&](double tau0, double tau1) {  // τ from tau0 to tau1 over the next stage, λ-blended
     const double ts = b.now();
@@ -92,22 +104,33 @@ double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingP
                {on_top(4, p.top_front_x, p.top_front_y), on_top(5, p.top_front_x, p.top_front_y)});
   // Stage 5: the middle pair steps onto the top while the body moves to (top_body5_x,
   // top_body5_z) pitched by top_body5_deg (top_body5_z = 0: it stays where stage 4 left it).
-  if (p.top_body45_z > 0) {
-    // Six feet standing (front on the top, middle and rear on the side): the body moves over
-    // the rim before the middle pair lets go.
-    level = turned(p.top_body45_x, h + p.top_body45_z, p.top_body45_deg * M_PI / 180);
-    b.stage("onto_top.5", tt, level, {});
-  }
-  BodyPose mid5 = level;
-  if (p.top_body5_z > 0) mid5 = turned(p.top_body5_x, h + p.top_body5_z, p.top_body5_deg * M_PI / 180);
-  b.stage("onto_top.5", tt, mid5, {on_top(2, p.top_middle5_x, p.top_middle5_y), on_top(3, p.top_middle5_x, p.top_middle5_y)});
-  level = mid5;
-  if (p.top_body6_z > 0) {
-    // Six feet standing (front and middle on the top, rear on the side): the body moves over
-    // the top before the rear pair lets go, so that the feet on the top carry it alone.
-    level = turned(p.top_body6_x, h + p.top_body6_z, p.top_body6_deg * M_PI / 180);
-    b.stage("onto_top.6", tt, level, {});
-  }
+  // With the roll law every later move turns on along it, from the τ reached so far to the
+  // stage's own (a move happens where that τ is larger); otherwise straight to the pose.
+  double tau_now = tau4;
+  auto move = [&](const std::string& name, double X, double z, double deg, bool wanted,
+                  std::vector<ProgrammeBuilder::Swing> swings) {
+    const double tau = deg * M_PI / 180;
+    if (roll) {
+      if (tau > tau_now + 1e-9) {
+        level = turn_at(tau);
+        b.stage_path(name, tt, turn_path(tau_now, tau), level, std::move(swings));
+        tau_now = tau;
+      } else if (!swings.empty()) {
+        b.stage(name, tt, level, std::move(swings));
+      }
+      return;
+    }
+    if (wanted) level = turned(X, h + z, tau);
+    if (wanted || !swings.empty()) b.stage(name, tt, level, std::move(swings));
+  };
+  // Six feet standing (front on the top, middle and rear on the side): the body moves over
+  // the rim before the middle pair lets go.
+  move("onto_top.5", p.top_body45_x, p.top_body45_z, p.top_body45_deg, p.top_body45_z > 0, {});
+  move("onto_top.5", p.top_body5_x, p.top_body5_z, p.top_body5_deg, p.top_body5_z > 0,
+       {on_top(2, p.top_middle5_x, p.top_middle5_y), on_top(3, p.top_middle5_x, p.top_middle5_y)});
+  // Six feet standing (front and middle on the top, rear on the side): the body moves over
+  // the top before the rear pair lets go, so that the feet on the top carry it alone.
+  move("onto_top.6", p.top_body6_x, p.top_body6_z, p.top_body6_deg, p.top_body6_z > 0, {});
   BodyPose high = level;  // final: horizontal
   high.p = Eigen::Vector3d(f.D + p.top_body_x, 0, h + p.top_body_z);
   high.q = Eigen::Quaterniond::Identity();

@@ -35,6 +35,9 @@ struct OntoTopParams {
   double top_body_x = 0.0;           ///< final body centre X [m]
   double top_body_z = 0.2625;        ///< final body centre height [m] (paper 1.25 h0)
   double top_step_height = 0.05;     ///< apex of the onto-top steps [m]
+  std::string top_turn_law = "ellipse";  ///< body law of the turn: "ellipse" (the paper's) or "roll" (over the rim at a gap)
+  double top_roll_gap = 0.045;       ///< roll: gap between the belly and the rim once horizontal [m]
+  double top_roll_x = 0.0;           ///< roll: body centre X once horizontal [m]
 
   template <class V>
   void fields(V& v) {
@@ -79,6 +82,14 @@ struct OntoTopParams {
     v("pole.top_body_x", top_body_x, "m", -1, 1, "onto top: final body centre ahead of the axis");
     v("pole.top_body_z", top_body_z, "m", 0, 2, "onto top: final body centre height above the top");
     v("pole.top_step_height", top_step_height, "m", 0, 0.5, "onto top: apex of the steps");
+    v("pole.top_turn_law", top_turn_law,
+      "onto top: body law of the turn: 'ellipse' (the paper's quarter ellipse, pole.top_turn_x/_z; body moves of stages 5-6 "
+      "are straight to their poses) or 'roll' (the belly rolls over the rim at a gap: every turn, stages 4-6, follows it to "
+      "the stage's tau, pole.top_turn_deg / top_body45_deg / top_body5_deg / top_body6_deg; their _x/_z keys unused)",
+      {"ellipse", "roll"});
+    v("pole.top_roll_gap", top_roll_gap, "m", 0.0, 0.5,
+      "onto top, roll: gap between the belly and the rim when horizontal (from pole.d - r - c/2 when vertical, linear in tau)");
+    v("pole.top_roll_x", top_roll_x, "m", -1, 1, "onto top, roll: body centre ahead of the axis when horizontal");
   }
 };
 
