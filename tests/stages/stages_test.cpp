@@ -156,3 +156,45 @@ TEST_P(TurnInPlace, FeetStayOnTheGroundOneTripodSwingsAndTheYawEndsAtTheGoal) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Angles, TurnInPlace, ::testing::Values(180.0, -90.0, 45.0, 10.0));
+
+#include "experiments/scenario.hpp"
+
+namespace {
+// pole.top_turn_law = roll: in every turning stage (onto_top.4 to .6) the rim point below
+// the body (world (D - r, 0, h)) lies under the belly at the gap, which goes linearly in the
+// turn from pole.d - r - c/2 (vertical) to pole.top_roll_gap (horizontal): the body never
+// comes nearer the rim than the smaller of the two, whatever the footholds.
+TEST(Stages, RollingTurnKeepsTheBellyAtItsGapAboveTheRim) {
+  const std::vector<std::string> sets = {"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
+                                         "pole.top_turn_law=\"roll\"", "pole.top_roll_gap=0.02", "pole.top_rise=-0.1", "pole.d=0.315",
+                                         "pole.top_turn_deg=40", "pole.top_body5_deg=70", "pole.top_body6_deg=90"};
+  const Model m = hexclimb::load_scenario("configs/scenarios/pole_climb.toml", sets).model;
+  const Obstacle* pole = nullptr;
+  for (const Obstacle& o : m.obstacles)
+    if (o.name == "pole") pole = &o;
+  ASSERT_NE(pole, nullptr);
+  const double r = pole->size.x(), h = pole->size.z(), half_c = m.robot.p.c / 2;
+  const Eigen::Vector3d rim(pole->centre.x() - r, 0, h);
+  const double g0 = 0.315 - r - half_c, g1 = 0.02;  // pole.d of the scenario
+  int samples = 0;
+  double last_tau = 0;
+  for (const Stage& s : m.programme.stages) {
+    if (s.name != "onto_top.4" && s.name != "onto_top.5" && s.name != "onto_top.6") continue;
+    for (int k = 0; k <= 20; ++k) {
+      const BodyPose b = s.body(s.t0 + (s.t1 - s.t0) * k / 20.0);
+      const Eigen::Vector3d ex = b.q * Eigen::Vector3d::UnitX();
+      const double tau = std::atan2(ex.x(), ex.z());  // 0 vertical, pi/2 horizontal
+      if (tau > 1.5707) break;                         // stage 6 lifts off the law once horizontal
+      const Eigen::Vector3d rel = b.q.conjugate() * (rim - b.p);
+      const double gap = g0 + (g1 - g0) * tau / (M_PI / 2);
+      EXPECT_NEAR(-rel.z() - half_c, gap, 1e-9) << s.name << " tau " << tau;
+      EXPECT_NEAR(rel.y(), 0, 1e-12);
+      EXPECT_GE(tau, last_tau - 1e-9) << "the turn runs one way";
+      last_tau = tau;
+      ++samples;
+    }
+  }
+  EXPECT_GT(samples, 40);
+  EXPECT_GT(last_tau, 1.55);  // the turn reaches the horizontal (the last samples lie on the lift)
+}
+}  // namespace
