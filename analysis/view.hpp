@@ -20,7 +20,7 @@ struct ViewInput {
   std::string warning;               ///< shown prominently when not empty (digest mismatch)
   const Model* model = nullptr;      ///< robot and obstacles
   const SimResult* result = nullptr; ///< events, stage names, body_initial, body_final
-  const std::vector<Frame>* frames = nullptr;  ///< every step (simulate_for_view); resampled at `hz`
+  const std::vector<Frame>* frames = nullptr;  ///< every step (run_scenario with a ViewRun); resampled at `hz`
   double hz = kDefaultViewHz;
 };
 

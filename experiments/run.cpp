@@ -212,7 +212,8 @@ void statics_cache_clear() {
   c.stats = {};
 }
 
-RunJson run_scenario(const RunRequest& req) {
+namespace {
+RunJson run_and_record(const RunRequest& req, ViewRun* view) {
   const auto wall0 = std::chrono::steady_clock::now();
   LoadedScenario sc = load_scenario(req.scenario_path, req.overrides);
   std::ofstream trace;
@@ -224,11 +225,25 @@ RunJson run_scenario(const RunRequest& req) {
     if (!trace) throw InputError(req.trace_path + ": cannot write the trace file");
     opts.trace = &trace;
   }
+  if (view) {
+    view->frames.clear();
+    opts.frames = &view->frames;
+    opts.frame_hz = 1e12;  // every step: simulate() samples when t >= the next sample time
+  }
   const SimResult r = simulate(sc.model, opts);
   const std::shared_ptr<const ProgrammeStatics> statics = programme_statics_cached(sc.model);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return to_json(sc, req.seed, r, wall, *statics);
+  RunJson j = to_json(sc, req.seed, r, wall, *statics);
+  if (view) {
+    view->result = r;
+    view->scenario = std::move(sc);
+  }
+  return j;
 }
+}  // namespace
+
+RunJson run_scenario(const RunRequest& req) { return run_and_record(req, nullptr); }
+RunJson run_scenario_with_frames(const RunRequest& req, ViewRun& view) { return run_and_record(req, &view); }
 
 std::vector<ParamRow> list_params(const std::string& path, const std::vector<std::string>& overrides) {
   LoadedScenario sc = load_scenario(path, overrides);

@@ -10,7 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/sim/simulate.hpp"
 #include "core/statics/programme_statics.hpp"
+#include "experiments/scenario.hpp"
 
 namespace hexclimb {
 
@@ -40,12 +42,24 @@ struct RunRequest {
 /// programme — not the dynamics — and cached (see programme_statics_cached).
 using RunJson = nlohmann::ordered_json;
 
+/// What a viewer needs of a run beside its JSON: the loaded scenario (robot, obstacles,
+/// programme), the simulation's result and a frame at every step (SimOptions::frames), the
+/// first at t = 0 and the last the final state.
+struct ViewRun {
+  LoadedScenario scenario;
+  SimResult result;
+  std::vector<Frame> frames;  ///< one per simulation step (analysis/view.cpp resamples them)
+};
+
 /// Loads, validates and simulates.  Throws InputError for bad input (before
 /// simulating).  A simulation that goes bad is a result (failure_mode
 /// "numerical"), not an exception.  An exception thrown while simulating is
 /// a bug; callers that must survive it (the sweep runner) catch std::exception
 /// and record status "error".
 RunJson run_scenario(const RunRequest& req);
+/// run_scenario that also hands back the run's scenario, result and frames in `view`: one
+/// simulation gives both.  Frames only observe, so the JSON is bit-identical to run_scenario's.
+RunJson run_scenario_with_frames(const RunRequest& req, ViewRun& view);
 
 /// Resolved parameter listing for `hexclimb params`: key, value text, unit, range, doc.
 struct ParamRow {

@@ -1,7 +1,6 @@
 #include "experiments/view_replay.hpp"
 
 #include <chrono>
-#include <future>
 #include <algorithm>
 #include <cstdio>
 
@@ -25,20 +24,8 @@ std::string outcome_text(const SimResult& r) {
 }  // namespace
 
 RunWithFrames run_with_frames(const RunRequest& req) {
-  RunRequest plain = req;
-  auto json = std::async(std::launch::async, [plain] { return run_scenario(plain); });
   RunWithFrames out;
-  try {
-    out.view = simulate_for_view(req);
-  } catch (...) {
-    try {
-      json.get();
-    } catch (...) {
-    }
-    throw;
-  }
-  out.json = json.get();
-  out.mismatches = view_run_mismatches(out.view, out.json);
+  out.json = run_scenario_with_frames(req, out.view);
   return out;
 }
 
@@ -72,16 +59,10 @@ ViewWritten write_run_view(const RunWithFrames& run, const std::string& title, s
   char buf[96];
   std::snprintf(buf, sizeof buf, "%.2f s simulated, %lld steps", r.sim_time_s, (long long)r.steps);
   facts.push_back(buf);
-  std::string warn = warning;
-  if (!run.mismatches.empty()) {
-    warn += warn.empty() ? "" : " ";
-    warn += "The frame run disagrees with the run's result (a bug):";
-    for (const auto& m : run.mismatches) warn += " " + m + ";";
-  }
   analysis::ViewInput in;
   in.title = title;
   in.facts = facts;
-  in.warning = warn;
+  in.warning = warning;
   in.model = &run.view.scenario.model;
   in.result = &r;
   in.frames = &run.view.frames;

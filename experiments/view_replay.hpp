@@ -1,8 +1,8 @@
 #pragma once
 // Views of runs (analysis/view.hpp) for the commands: `sim --view`, `replay --view` and the
-// report's pre-rendered views.  A view's frames come from simulate_for_view(), run beside
-// run_scenario() on a second thread; the JSON of run_scenario() is what is compared with
-// the stored run (replay, verify), and the frame run must agree with it.
+// report's pre-rendered views.  A view's frames come from the run itself (run_scenario with
+// a ViewRun, SimOptions::frames): one simulation gives the JSON that is compared with the
+// stored run (replay, verify) and the frames the page shows.
 #include <filesystem>
 #include <memory>
 #include <mutex>
@@ -13,16 +13,14 @@
 #include "analysis/view.hpp"
 #include "experiments/runner/plan.hpp"
 #include "experiments/runner/verify.hpp"
-#include "experiments/view_run.hpp"
+#include "experiments/run.hpp"
 
 namespace hexclimb {
 
-/// run_scenario(req) and simulate_for_view(req) on two threads; the frame run's
-/// disagreements with the JSON (a bug) are returned in `mismatches`.
+/// run_scenario(req) with its frames: the JSON and the view of one simulation.
 struct RunWithFrames {
   RunJson json;
   ViewRun view;
-  std::vector<std::string> mismatches;
 };
 RunWithFrames run_with_frames(const RunRequest& req);
 

@@ -46,6 +46,22 @@ r=$(selftest "$T/pole.html")
 echo "$r"
 case "$r" in "SELFTEST PASS"*) ;; *) fail "pole climb view: $r" ;; esac
 
+# 1b. One simulation gives the result and the view: `sim --json --view` prints the same result,
+# bit for bit (all but the wall time), as `sim --json` without a view.
+"$HEXCLIMB" sim configs/scenarios/walk.toml --seed 3 --set perturb.noise.angle_rad=0.004 --json >"$T/plain.json"
+"$HEXCLIMB" sim configs/scenarios/walk.toml --seed 3 --set perturb.noise.angle_rad=0.004 --json \
+  --view "$T/walk.html" >"$T/viewed.json" 2>"$T/walk.err"
+python3 - "$T/plain.json" "$T/viewed.json" <<'PY' || fail "sim --view changed the run's result"
+import hashlib, json, sys
+def physical(path):
+    r = json.load(open(path))
+    r.pop("wall_time_s")
+    return hashlib.sha1(json.dumps(r, sort_keys=False).encode()).hexdigest()
+a, b = physical(sys.argv[1]), physical(sys.argv[2])
+print("ok: sim --json with and without --view: digest %s / %s" % (a[:12], b[:12]))
+sys.exit(0 if a == b else 1)
+PY
+
 # 2. The check can fail: the same page with body_final moved by 1 cm.
 python3 - "$T/pole.html" "$T/bad.html" <<'PY'
 import re, sys
