@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cstring>
 #include <algorithm>
+#include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -19,6 +21,7 @@
 #include "experiments/run.hpp"
 #include "experiments/runner/code_version.hpp"
 #include "experiments/runner/record.hpp"
+#include "experiments/view_replay.hpp"
 
 namespace hexclimb::analysis {
 
@@ -199,6 +202,75 @@ runner::AxisScale scale_of(const SweepData& d, const std::string& key) {
   return it == d.scales.end() ? runner::AxisScale::Linear : it->second;
 }
 
+const char* kLowerBoundText =
+    "a LOWER bound on the friction needed: the LP picks the best force distribution; the servo does not";
+
+/// The static bound over a map with friction on an axis (std::nullopt otherwise, or when no
+/// run has one): per bin of the other axis, the largest programme bound (runs.static_min_friction)
+/// among the runs of that column of the map, placed along the friction axis by axis_position().
+std::optional<svg::BoundOverlay> static_bound_overlay(const SweepData& d, const FeasibilityTable& t,
+                                                      const std::string& of = "") {
+  if (!d.has_statics) return std::nullopt;
+  const bool along_y = is_friction_key(t.y.key);
+  if (!along_y && !is_friction_key(t.x.key)) return std::nullopt;
+  const AxisBinning& fa = along_y ? t.y : t.x;  // the friction axis
+  const AxisBinning& oa = along_y ? t.x : t.y;  // one mark per bin of this one
+  if (!axis_position(fa, fa.bin_lo(0)).pos) return std::nullopt;  // a grid that is not numeric and monotonic
+  const std::size_t ix = varied_index(d, t.x.key), iy = varied_index(d, t.y.key);
+  struct Col {
+    std::uint64_t n = 0;
+    double max = -std::numeric_limits<double>::infinity();
+    const ReportRun* at = nullptr;
+  };
+  std::vector<Col> cols(std::size_t(oa.bin_count()));
+  for (const auto& r : d.runs) {
+    if (std::isnan(r.static_bound)) continue;
+    const int bx = t.x.bin_of(r.params[ix]), by = t.y.bin_of(r.params[iy]);
+    if (bx < 0 || by < 0) continue;
+    Col& c = cols[std::size_t(along_y ? bx : by)];
+    ++c.n;
+    if (r.static_bound > c.max) {
+      c.max = r.static_bound;
+      c.at = &r;
+    }
+  }
+  svg::BoundOverlay b;
+  b.along_y = along_y;
+  b.title = "static bound" + of + ": the largest programme bound μ* among the runs at each " + oa.key + " — " +
+            kLowerBoundText;
+  b.legend_lines = {"static bound μ*" + of + ":", "a LOWER bound on the", "friction needed (the LP",
+                    "picks the best force", "distribution; the servo", "does not)"};
+  for (int k = 0; k < oa.bin_count(); ++k) {
+    const Col& c = cols[std::size_t(k)];
+    if (!c.n) continue;
+    svg::BoundMark m;
+    m.bin = k;
+    const bool inf = std::isinf(c.max);
+    const AxisPosition ap = inf ? AxisPosition{} : axis_position(fa, c.max);
+    m.kind = inf ? svg::BoundMark::Kind::Infinite
+             : ap.pos ? svg::BoundMark::Kind::Inside
+             : ap.below ? svg::BoundMark::Kind::Below
+                        : svg::BoundMark::Kind::Above;
+    if (ap.pos) m.pos = *ap.pos;
+    const std::string value = inf ? std::string("∞ (no friction is enough)") : g4(c.max);
+    m.tooltip = "static bound" + of + " μ* = " + value + " at " + oa.key + " = " + display_label(oa, k) +
+                "\nthe largest programme bound of the " + std::to_string(c.n) + " run" + (c.n == 1 ? "" : "s") +
+                " in this " + (along_y ? "column" : "row") +
+                (m.kind == svg::BoundMark::Kind::Below   ? "\n(below the " + fa.key + " axis)"
+                 : m.kind == svg::BoundMark::Kind::Above ? "\n(above the " + fa.key + " axis)"
+                                                         : "") +
+                (c.at->static_reason.empty() ? "" : "\n" + c.at->static_reason) + "\n" + kLowerBoundText;
+    m.data = {{"bin", std::to_string(k)},
+              {"bound", inf ? std::string("inf") : format_double(c.max)},
+              {"pos", ap.pos ? format_double(*ap.pos) : std::string()},
+              {"runs", std::to_string(c.n)},
+              {"key", c.at->key}};
+    b.marks.push_back(std::move(m));
+  }
+  if (b.marks.empty()) return std::nullopt;
+  return b;
+}
+
 svg::MapSpec base_map(const SweepData& d, const FeasibilityTable& t, const std::string& id, const std::string& title) {
   svg::MapSpec m;
   m.id = id;
@@ -207,6 +279,7 @@ svg::MapSpec base_map(const SweepData& d, const FeasibilityTable& t, const std::
   m.y_title = axis_title(t.y.key, unit_of(d, t.y.key));
   m.x_labels = display_labels(t.x);
   m.y_labels = display_labels(t.y);
+  if (auto b = static_bound_overlay(d, t)) m.bounds.push_back(std::move(*b));
   return m;
 }
 
@@ -287,8 +360,13 @@ std::string spacing_note(const SweepData& d, const FeasibilityTable& t) {
   return text.empty() ? "" : "<p class=\"note\" id=\"axis-spacing-note\">" + text + "</p>\n";
 }
 
+std::string views_row_id(const ViewLinks::Cell& c, std::size_t index) {
+  return c.x_bin >= 0 ? "views-cell-" + std::to_string(c.x_bin) + "-" + std::to_string(c.y_bin)
+                      : "views-cell-" + std::to_string(index);
+}
+
 std::string feasibility_map(const SweepData& d, const FeasibilityTable& t, const std::vector<CellAgg>& agg,
-                            int min_runs, const std::string& id) {
+                            int min_runs, const std::string& id, const ViewLinks* links = nullptr) {
   svg::MapSpec m = base_map(d, t, id, "Feasibility: success rate per cell over " + t.x.key + " and " + t.y.key);
   const int ny = t.y.bin_count();
   const auto modes = modes_present(d.runs);
@@ -318,6 +396,7 @@ std::string feasibility_map(const SweepData& d, const FeasibilityTable& t, const
                {"ci-hi", format_double(c.ci95.hi)},
                {"few", mc.few ? "1" : "0"},
                {"fill", svg::hex(mc.fill)}};
+    if (links && c.runs) mc.href = "#views-cell-" + std::to_string(c.x_bin) + "-" + std::to_string(c.y_bin);
     m.cells.push_back(std::move(mc));
   }
   m.contour = contour_50(t);
@@ -621,6 +700,144 @@ std::string scatter_of_runs(const SweepData& d, const FeasibilityTable& t) {
   return svg::render_scatter(ch);
 }
 
+// ------------------------------------------------------------------ static bound and views
+
+std::string friction_text(double mu) {
+  if (std::isinf(mu)) return "∞";
+  if (std::isnan(mu)) return "–";
+  return fmt("%.4g", mu);
+}
+
+/// The run's value of the first varied friction key (NaN when none is varied).
+std::pair<std::string, double> run_friction(const SweepData& d, const ReportRun& r) {
+  for (std::size_t i = 0; i < d.varied.size(); ++i)
+    if (is_friction_key(d.varied[i])) return {d.varied[i], as_real(r.params[i])};
+  return {"", std::numeric_limits<double>::quiet_NaN()};
+}
+
+const ReportRun* run_by_key(const SweepData& d, const std::string& key) {
+  for (const auto& r : d.runs)
+    if (r.key == key) return &r;
+  return nullptr;
+}
+
+std::string outcome_of(const ReportRun& r) {
+  if (r.success) return "success";
+  return r.outcome + (r.failure_stage.empty() ? "" : " in " + r.failure_stage) +
+         (std::isfinite(r.failure_time_s) ? " at " + fmt("%.2f", r.failure_time_s) + " s" : "");
+}
+
+/// The per-stage chart of μ* of one run (table stage_statics) and its table.
+std::string stage_statics_section(const ReportInput& in, const ViewLinks& links) {
+  const SweepData& d = in.data;
+  std::ostringstream o;
+  o << "<h2 id=\"statics\">The static bound per stage</h2>\n";
+  if (!d.has_statics) {
+    o << "<p class=\"note\">This database predates the statics (no column <code>static_min_friction</code>).</p>\n";
+    return o.str();
+  }
+  const ReportRun* r = run_by_key(d, in.stage_statics_key);
+  if (!r || in.stage_statics.empty()) {
+    o << "<p class=\"note\" id=\"no-stage-statics\">No run of this sweep has per-stage statics (table "
+         "<code>stage_statics</code>).</p>\n";
+    return o.str();
+  }
+  const bool boundary = links.boundary >= 0 && d.runs[std::size_t(links.boundary)].key == r->key;
+  svg::BarChart ch;
+  ch.id = "stage-statics-chart";
+  ch.title = "Static bound μ* per stage of run " + r->key.substr(0, 12) + " — " + kLowerBoundText;
+  ch.x_title = "stage (programme order)";
+  ch.y_title = "μ* [–]";
+  for (const auto& row : in.stage_statics) {
+    svg::Bar b;
+    b.label = row.stage;
+    b.missing = std::isnan(row.min_friction);
+    if (std::isfinite(row.min_friction)) b.value = row.min_friction;
+    b.tooltip = "stage " + std::to_string(row.stage_index) + ": " + row.stage + "\nμ* = " +
+                (b.missing ? std::string("– (no sample)") : friction_text(row.min_friction)) +
+                (std::isfinite(row.time_s) ? " at " + fmt("%.2f", row.time_s) + " s" : "") +
+                "\nbinding: " + (row.binding.empty() ? std::string("–") : row.binding) + "\n" + kLowerBoundText;
+    b.data = {{"stage-index", std::to_string(row.stage_index)},
+              {"stage", row.stage},
+              {"min-friction", b.missing ? std::string() : std::isinf(row.min_friction) ? "inf" : format_double(row.min_friction)},
+              {"binding", row.binding}};
+    ch.bars.push_back(std::move(b));
+  }
+  const auto [fkey, kf] = run_friction(d, *r);
+  if (std::isfinite(kf)) ch.ref_lines.push_back({kf, "this run: " + fkey + " = " + g4(kf)});
+  o << "<figure id=\"stage-statics\" data-key=\"" << esc(r->key) << "\">" << svg::render_bar_chart(ch)
+    << "<figcaption>Static bound μ* of each stage of run <code>"
+    << esc(r->key.substr(0, 16)) << "</code> (" << esc(outcome_of(*r)) << "; "
+    << (boundary ? "the run " + esc(links.boundary_why) : std::string("the first run with per-stage statics"))
+    << "): the least friction at which the stage's stances can stand still, the largest over its samples, "
+       "from table <code>stage_statics</code>. It is a <strong>lower bound</strong> on the friction the robot "
+       "needs: the LP picks the best force distribution; the servo does not get to choose one. "
+    << (r->static_reason.empty() ? "" : "The run's bound: " + esc(r->static_reason) + ". ")
+    << "Hover a bar for its binding constraint, or read the table.</figcaption></figure>\n";
+  o << "<details><summary>Per-stage table (" << in.stage_statics.size()
+    << " stages)</summary>\n<table class=\"facts\" id=\"stage-statics-table\"><tr><th>#</th><th>stage</th>"
+       "<th>μ*</th><th>at [s]</th><th>binding</th></tr>\n";
+  for (const auto& row : in.stage_statics)
+    o << "<tr><td class=\"num\">" << row.stage_index << "</td><td>" << esc(row.stage) << "</td><td class=\"num\">"
+      << friction_text(row.min_friction) << "</td><td class=\"num\">"
+      << (std::isfinite(row.time_s) ? fmt("%.2f", row.time_s) : std::string("–")) << "</td><td>" << esc(row.binding)
+      << "</td></tr>\n";
+  o << "</table></details>\n";
+  return o.str();
+}
+
+/// A link to a run's pre-rendered view, or the command that writes it.
+std::string view_ref(const ReportInput& in, const ReportRun& r) {
+  std::ostringstream o;
+  auto it = in.views.find(r.key);
+  const RenderedView* v = it == in.views.end() ? nullptr : &it->second;
+  o << "<code>" << esc(r.key.substr(0, 12)) << "</code> " << esc(outcome_of(r)) << " ";
+  if (v && !v->file.empty()) {
+    o << "<a class=\"view-link\" href=\"" << esc(v->file) << "\" data-key=\"" << esc(r.key) << "\">3-D view</a>";
+    if (!v->reproduces)
+      o << " <span class=\"warn\" title=\"" << esc(v->note) << "\">does NOT reproduce the stored run</span>";
+  } else {
+    if (v) o << "<span class=\"warn\">" << esc(v->note) << "</span> ";
+    o << "<code class=\"view-command\" data-key=\"" << esc(r.key) << "\">"
+      << esc(replay_view_command(in.data.db_path, r.key, in.views_dir + "/" + r.key + ".html")) << "</code>";
+  }
+  return o.str();
+}
+
+std::string views_section(const ReportInput& in, const ViewLinks& links) {
+  const SweepData& d = in.data;
+  std::ostringstream o;
+  int written = 0;
+  for (const auto& [key, v] : in.views) written += v.file.empty() ? 0 : 1;
+  o << "<h2 id=\"views\">Runs to look at: 3-D views</h2>\n<p class=\"note\" id=\"views-note\" data-limit=\""
+    << links.limit << "\" data-linked=\"" << links.linked << "\" data-written=\"" << written
+    << "\">Each cell links its earliest failure and its first success; the run nearest the 50 % boundary comes first. "
+       "Up to "
+    << links.limit << " views are pre-rendered into <code>views/</code> beside this page (<code>hexclimb report "
+    << "--views N</code>, default " << kDefaultViews << "; copy the report folder with them): " << written << " of the "
+    << links.linked << " linked runs here, re-simulated as <code>hexclimb replay --view</code> does (a run whose "
+       "re-simulation differs from the stored one is marked, and its page says so). For any other run, the "
+       "command shown writes its view (<code>hexclimb replay --db DB --run KEY --view FILE.html</code>).</p>\n";
+  if (links.boundary >= 0) {
+    const ReportRun& r = d.runs[std::size_t(links.boundary)];
+    o << "<p id=\"boundary-run\" data-key=\"" << esc(r.key) << "\">Nearest the boundary (" << esc(links.boundary_why)
+      << "): " << view_ref(in, r) << "</p>\n";
+  }
+  o << "<table class=\"facts\" id=\"views-table\"><tr><th>cell</th><th>success</th><th>earliest failure</th>"
+       "<th>a success</th></tr>\n";
+  for (std::size_t c = 0; c < links.cells.size(); ++c) {
+    const auto& cell = links.cells[c];
+    if (!cell.runs) continue;
+    o << "<tr id=\"" << views_row_id(cell, c) << "\"" << (cell.failure >= 0 ? " data-failure=\"" + esc(d.runs[std::size_t(cell.failure)].key) + "\"" : "")
+      << (cell.success >= 0 ? " data-success=\"" + esc(d.runs[std::size_t(cell.success)].key) + "\"" : "") << "><td>"
+      << esc(cell.where) << "</td><td class=\"num\">" << cell.successes << "/" << cell.runs << "</td><td>"
+      << (cell.failure >= 0 ? view_ref(in, d.runs[std::size_t(cell.failure)]) : std::string("–")) << "</td><td>"
+      << (cell.success >= 0 ? view_ref(in, d.runs[std::size_t(cell.success)]) : std::string("–")) << "</td></tr>\n";
+  }
+  o << "</table>\n";
+  return o.str();
+}
+
 // ------------------------------------------------------------------ page
 
 const char* kCss = R"CSS(
@@ -785,6 +1002,13 @@ std::string method_notes(const SweepData& d, const std::optional<FeasibilityTabl
     << " runs (<code>--min-runs</code>); a crossed white cell holds none.</li>\n";
   o << "<li>The dashed black line is the 50 % contour of the success rate, drawn by marching squares between cell "
        "centres (cells without runs are left out).</li>\n";
+  o << "<li>Static bound (maps with friction on an axis): each run's programme bound μ* (<code>runs.static_min_friction"
+       "</code>, SPEC §9: the least friction at which every stance of the programme can stand still, with the "
+       "drives' torque limits), the largest among the runs of each column (row) of the map — per grid value, or per "
+       "bin of a sampled range — placed on the friction axis as the contour is (between the centres of neighbouring "
+       "grid values; to scale within the bins of a sampled range). A filled triangle at the edge: no friction is "
+       "enough; a hollow one: the bound lies beyond the axis. It is a lower bound: the LP picks the best force "
+       "distribution, the servo does not.</li>\n";
   o << "<li>Colours: viridis (sampled at 9 fixed stops) for quantities — monotonic in lightness, so it prints in "
        "grey, and readable with colour-vision deficiencies; the Okabe–Ito palette for outcomes, with the mode "
        "written in the cell. Hover a cell for its exact numbers.</li>\n";
@@ -831,6 +1055,204 @@ std::string known_unit(const std::string& key) {
   if (ends("_n")) return "N";
   if (ends("_mps")) return "m/s";
   return "";
+}
+
+bool is_friction_key(const std::string& key) { return key.find("friction") != std::string::npos; }
+
+AxisPosition axis_position(const AxisBinning& b, double v) {
+  AxisPosition out;
+  const bool log = b.scale == runner::AxisScale::Log;
+  auto t = [&](double x) { return log ? std::log(x) : x; };
+  auto place = [&](double pos, double n) {
+    if (pos < -0.5) out.below = true;
+    else if (pos > n - 0.5) out.above = true;
+    else out.pos = pos;
+  };
+  if (!b.exact) {
+    if (!(b.hi > b.lo) || (log && !(b.lo > 0))) return out;
+    if (log && !(v > 0)) {
+      out.below = true;
+      return out;
+    }
+    place((t(v) - t(b.lo)) / (t(b.hi) - t(b.lo)) * b.bins - 0.5, b.bins);
+    return out;
+  }
+  std::vector<double> c;  // the values' centres, transformed
+  for (const auto& x : b.values) {
+    const double r = as_real(x);
+    if (!std::isfinite(r) || (log && !(r > 0))) return out;
+    c.push_back(t(r));
+  }
+  if (c.empty()) return out;
+  if (c.size() == 1) {  // no spacing to scale by: only the value itself is on the axis
+    if (!(log && !(v > 0)) && t(v) == c[0]) out.pos = 0;
+    else (v < b.bin_lo(0) ? out.below : out.above) = true;
+    return out;
+  }
+  const double sign = c[1] > c[0] ? 1 : -1;
+  for (std::size_t k = 1; k < c.size(); ++k)
+    if (!(sign * (c[k] - c[k - 1]) > 0)) return out;  // not strictly monotonic
+  if (log && !(v > 0)) {
+    (sign > 0 ? out.below : out.above) = true;
+    return out;
+  }
+  const double tv = t(v);
+  const std::size_t n = c.size();
+  double pos;
+  if (sign * (tv - c[0]) <= 0) pos = (tv - c[0]) / (c[1] - c[0]);
+  else if (sign * (tv - c[n - 1]) >= 0) pos = double(n - 1) + (tv - c[n - 1]) / (c[n - 1] - c[n - 2]);
+  else {
+    std::size_t k = 1;
+    while (sign * (tv - c[k]) > 0) ++k;
+    pos = double(k - 1) + (tv - c[k - 1]) / (c[k] - c[k - 1]);
+  }
+  place(pos, double(n));
+  return out;
+}
+
+std::vector<StageStaticsRow> load_stage_statics(runner::Db& db, const std::string& key) {
+  std::vector<StageStaticsRow> out;
+  if (db.rows("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'stage_statics'").empty()) return out;
+  for (const auto& row : db.rows("SELECT stage_index, stage, min_friction, time_s, binding FROM stage_statics "
+                                 "WHERE key = ?1 ORDER BY stage_index",
+                                 {key})) {
+    StageStaticsRow r;
+    r.stage_index = int(as_real(row[0], -1));
+    r.stage = as_text(row[1]);
+    r.time_s = as_real(row[3]);
+    r.binding = as_text(row[4]);
+    // NULL: no friction is enough where the stage has a sample (a time), else no sample.
+    r.min_friction = std::holds_alternative<std::monostate>(row[2])
+                         ? (std::isfinite(r.time_s) ? std::numeric_limits<double>::infinity()
+                                                    : std::numeric_limits<double>::quiet_NaN())
+                         : as_real(row[2]);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+namespace {
+/// A run's place on the map in the contour's cell-centre coordinates (grid axes: its bin).
+std::optional<std::pair<double, double>> run_position(const SweepData& d, const FeasibilityTable& t, const ReportRun& r) {
+  auto one = [&](const AxisBinning& b, const SqlValue& v) -> std::optional<double> {
+    const int bin = b.bin_of(v);
+    if (bin < 0) return std::nullopt;
+    if (b.exact) return double(bin);
+    const AxisPosition p = axis_position(b, as_real(v));
+    return p.pos ? *p.pos : double(bin);
+  };
+  const auto x = one(t.x, r.params[varied_index(d, t.x.key)]), y = one(t.y, r.params[varied_index(d, t.y.key)]);
+  if (!x || !y) return std::nullopt;
+  return std::make_pair(*x, *y);
+}
+
+double segment_distance(double px, double py, const svg::Segment& s) {
+  const double dx = s.x1 - s.x0, dy = s.y1 - s.y0, l2 = dx * dx + dy * dy;
+  const double u = l2 > 0 ? std::clamp(((px - s.x0) * dx + (py - s.y0) * dy) / l2, 0.0, 1.0) : 0.0;
+  return std::hypot(px - (s.x0 + u * dx), py - (s.y0 + u * dy));
+}
+}  // namespace
+
+ViewLinks choose_view_links(const SweepData& d, const std::optional<FeasibilityTable>& t, int limit) {
+  ViewLinks out;
+  out.limit = std::max(0, limit);
+  std::vector<std::vector<int>> members;  // per cell: its runs, in run order
+  if (t) {
+    const int ny = t->y.bin_count();
+    for (const auto& c : t->cells) {
+      ViewLinks::Cell cell;
+      cell.where = cell_where(*t, c);
+      cell.x_bin = c.x_bin;
+      cell.y_bin = c.y_bin;
+      out.cells.push_back(cell);
+    }
+    members.resize(out.cells.size());
+    const std::size_t ix = varied_index(d, t->x.key), iy = varied_index(d, t->y.key);
+    for (std::size_t i = 0; i < d.runs.size(); ++i) {
+      const int bx = t->x.bin_of(d.runs[i].params[ix]), by = t->y.bin_of(d.runs[i].params[iy]);
+      if (bx >= 0 && by >= 0) members[std::size_t(bx * ny + by)].push_back(int(i));
+    }
+  } else if (!d.varied.empty()) {
+    const AxisBinning b = binning_for(d.spec, d.varied[0]);
+    for (int k = 0; k < b.bin_count(); ++k) out.cells.push_back({b.key + " = " + display_label(b, k), -1, -1, 0, 0, -1, -1});
+    members.resize(out.cells.size());
+    const std::size_t ix = varied_index(d, b.key);
+    for (std::size_t i = 0; i < d.runs.size(); ++i) {
+      const int bin = b.bin_of(d.runs[i].params[ix]);
+      if (bin >= 0) members[std::size_t(bin)].push_back(int(i));
+    }
+  } else {
+    out.cells.push_back({"all runs", -1, -1, 0, 0, -1, -1});
+    members.resize(1);
+    for (std::size_t i = 0; i < d.runs.size(); ++i) members[0].push_back(int(i));
+  }
+  auto failure_time = [&](int i) {
+    const double ft = d.runs[std::size_t(i)].failure_time_s;
+    return std::isfinite(ft) ? ft : std::numeric_limits<double>::infinity();
+  };
+  for (std::size_t c = 0; c < out.cells.size(); ++c) {
+    ViewLinks::Cell& cell = out.cells[c];
+    for (int i : members[c]) {
+      const ReportRun& r = d.runs[std::size_t(i)];
+      ++cell.runs;
+      if (r.success) {
+        ++cell.successes;
+        if (cell.success < 0) cell.success = i;
+      } else if (cell.failure < 0 || failure_time(i) < failure_time(cell.failure)) {
+        cell.failure = i;  // the earliest failure (ties: the first); an error run has no time
+      }
+    }
+  }
+  // The boundary run: nearest the 50 % contour of the map; without one, the first run of the
+  // cell whose success rate is nearest 50 %.
+  const std::vector<svg::Segment> contour = t ? contour_50(*t) : std::vector<svg::Segment>{};
+  if (!contour.empty()) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < d.runs.size(); ++i) {
+      const auto p = run_position(d, *t, d.runs[i]);
+      if (!p) continue;
+      double dist = std::numeric_limits<double>::infinity();
+      for (const auto& sg : contour) dist = std::min(dist, segment_distance(p->first, p->second, sg));
+      if (dist < best) {
+        best = dist;
+        out.boundary = int(i);
+      }
+    }
+    out.boundary_why = "nearest the 50 % contour of the map (" + fmt("%.2f", best) + " cells from it)";
+  }
+  if (out.boundary < 0) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < out.cells.size(); ++c) {
+      if (!out.cells[c].runs) continue;
+      const double gap = std::abs(double(out.cells[c].successes) / double(out.cells[c].runs) - 0.5);
+      if (gap < best) {
+        best = gap;
+        out.boundary = members[c].front();
+        out.boundary_why = "the first run of the cell whose success rate is nearest 50 % (" + out.cells[c].where +
+                           "; the map has no 50 % contour)";
+      }
+    }
+  }
+  // Priority: the boundary run, then the cells nearest 50 % success (stable: table order).
+  std::vector<std::size_t> order(out.cells.size());
+  for (std::size_t c = 0; c < order.size(); ++c) order[c] = c;
+  auto gap = [&](std::size_t c) {
+    const auto& cell = out.cells[c];
+    return cell.runs ? std::abs(double(cell.successes) / double(cell.runs) - 0.5) : 1.0;
+  };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return gap(a) < gap(b); });
+  std::vector<int> all;
+  auto add = [&](int i) {
+    if (i >= 0 && std::find(all.begin(), all.end(), i) == all.end()) all.push_back(i);
+  };
+  add(out.boundary);
+  for (std::size_t c : order) {
+    add(out.cells[c].failure);
+    add(out.cells[c].success);
+  }
+  out.linked = all.size();
+  out.render.assign(all.begin(), all.begin() + long(std::min<std::size_t>(all.size(), std::size_t(out.limit))));
+  return out;
 }
 
 std::string axis_title(const std::string& key, const std::string& unit) {
@@ -950,6 +1372,8 @@ SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
       throw InputError(db.path() + ": sweep '" + sweep.name + "' varies '" + key + "' but table runs has no column " + c);
     sel += ", r.\"" + c + "\"";
   }
+  d.has_statics = has("static_min_friction") && has("static_reason");
+  sel += d.has_statics ? ", r.static_min_friction, r.static_reason" : ", NULL, NULL";
   sel += " FROM runs r JOIN sweep_runs m ON m.key = r.key WHERE m.sweep = ?1 AND r.status IN ('done', 'error') "
          "ORDER BY m.run_index";
   std::map<std::string, std::size_t> index;
@@ -966,6 +1390,13 @@ SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
     r.slip_total_m = as_real(row[7]);
     r.saturation_s = as_real(row[8]);
     for (std::size_t i = 0; i < d.varied.size(); ++i) r.params.push_back(row[9 + i]);
+    // The static bound: NULL with a reason is "no friction is enough", unless the programme
+    // has no stances at all (then there is no bound); an error run has neither.
+    const SqlValue& bound = row[9 + d.varied.size()];
+    r.static_reason = as_text(row[10 + d.varied.size()]);
+    if (!std::holds_alternative<std::monostate>(bound)) r.static_bound = as_real(bound);
+    else if (status == "done" && !r.static_reason.empty() && r.static_reason.rfind("no stances", 0) != 0)
+      r.static_bound = std::numeric_limits<double>::infinity();
     for (double& t : r.torque_peak_norm) t = std::numeric_limits<double>::quiet_NaN();
     index[r.key] = d.runs.size();
     d.runs.push_back(std::move(r));
@@ -1011,15 +1442,24 @@ std::string render_report_html(const ReportInput& in) {
 
   std::optional<std::vector<CellAgg>> agg;
   if (in.table) agg = aggregate(d, *in.table);
+  const ViewLinks links = choose_view_links(d, in.table, in.view_limit);
 
   o << "<section id=\"map-block\" data-page-left=\"" << kPagePadPx << "\" data-page-top=\""
     << kHeaderHeightPx + kMapTopGapPx << "\">\n";
   if (in.table) {
     const auto& t = *in.table;
-    o << feasibility_map(d, t, *agg, in.min_runs, "feasibility-map") << "\n";
+    o << feasibility_map(d, t, *agg, in.min_runs, "feasibility-map", &links) << "\n";
+    const bool bound = static_bound_overlay(d, t).has_value();
     o << "<p class=\"caption\"><strong>Feasibility map.</strong> Success rate per cell over <code>" << esc(t.x.key)
       << "</code> and <code>" << esc(t.y.key) << "</code>: percentage and successes/runs in each cell, hatched when "
-      << "fewer than " << in.min_runs << " runs, dashed line at 50 %. Same cells and numbers as <code>hexclimb query --db "
+      << "fewer than " << in.min_runs << " runs, dashed line at 50 %"
+      << (bound ? std::string(", solid line: the static bound μ* (the largest programme bound among the runs of each ") +
+                      (is_friction_key(t.y.key) ? "column" : "row") +
+                      "; a filled triangle at the edge where no friction is enough) — a <strong>lower bound</strong> on "
+                      "the friction needed, since the LP picks the best force distribution and the servo does not; "
+                      "the gap to the 50 % line is the dynamic margin"
+                : std::string())
+      << ". Click a cell for its runs' 3-D views. Same cells and numbers as <code>hexclimb query --db "
       << esc(d.db_path) << " --feasibility " << esc(t.x.key) << " " << esc(t.y.key) << " --sweep " << d.sweep.id
       << "</code>.</p>\n" << spacing_note(d, t);
   } else {
@@ -1036,6 +1476,7 @@ std::string render_report_html(const ReportInput& in) {
            "</figure>\n";
   }
 
+  o << stage_statics_section(in, links);
   o << "<h2 id=\"summary\">Summary</h2>\n" << sweep_facts_table(d);
 
   if (in.table) {
@@ -1090,6 +1531,7 @@ std::string render_report_html(const ReportInput& in) {
   for (const auto& key : d.varied) o << "<figure>" << one_parameter_chart(d, key) << "</figure>\n";
   o << "</div>\n";
 
+  o << views_section(in, links);
   o << reproduce_section(d);
   o << method_notes(d, in.table, in.min_runs);
   o << "<p class=\"note\">Generated " << esc(in.generated_at) << " by " << esc(in.generator) << ".</p>\n";
@@ -1113,6 +1555,16 @@ std::string render_compare_html(const CompareInput& in) {
   o << "<header class=\"top\"><h1>Comparison — B − A: " << esc(name) << "</h1><span class=\"facts\">A: "
     << esc(in.a.db_path) << " · B: " << esc(in.b.db_path) << "</span></header>\n";
   svg::MapSpec m = base_map(in.a, ta, "difference-map", "Difference of success rates B − A per cell");
+  m.bounds.clear();
+  if (auto ba = static_bound_overlay(in.a, ta, " of A")) {
+    ba->css_class = "static-bound static-bound-a";
+    ba->dash = "2 3";
+    m.bounds.push_back(std::move(*ba));
+  }
+  if (auto bb = static_bound_overlay(in.b, tb, " of B")) {
+    bb->css_class = "static-bound static-bound-b";
+    m.bounds.push_back(std::move(*bb));
+  }
   for (std::size_t i = 0; i < ta.cells.size(); ++i) {
     const auto &ca = ta.cells[i], &cb = tb.cells[i];
     svg::MapCell mc;
@@ -1259,8 +1711,59 @@ std::pair<std::string, std::string> axes_for(const SweepData& d, const std::stri
 
 }  // namespace
 
-fs::path write_report(const ReportOptions& opt) {
+namespace {
+
+bool is_view_file_name(const std::string& name) {  // KEY.html, KEY a run key (40 hex digits)
+  if (name.size() != 45 || name.compare(40, 5, ".html") != 0) return false;
+  return std::all_of(name.begin(), name.begin() + 40, [](char c) { return std::isxdigit(static_cast<unsigned char>(c)); });
+}
+
+/// Re-simulates and writes the views of `links.render` into DIR/views (as `replay --view`),
+/// recording each in in.views; removes view files of earlier reports that are not linked now.
+void write_views(runner::Db& db, const ViewLinks& links, const std::string& base_dir, const fs::path& dir,
+                 ReportInput& in, ReportWritten& w) {
+  const fs::path vdir = dir / "views";
+  std::set<std::string> keep;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!links.render.empty()) {
+    std::error_code ec;
+    fs::create_directories(vdir, ec);
+    if (ec) throw InputError(vdir.string() + ": cannot create the views directory (" + ec.message() + ")");
+  }
+  for (int i : links.render) {
+    const std::string& key = in.data.runs[std::size_t(i)].key;
+    const std::string name = key + ".html";
+    RenderedView v;
+    try {
+      const StoredRunView sv = write_stored_run_view(db, key, base_dir, vdir / name, analysis::kDefaultViewHz);
+      v.file = "views/" + name;
+      v.bytes = sv.written.bytes;
+      v.reproduces = sv.mismatches.empty();
+      v.note = mismatch_warning(key, sv.mismatches);
+      keep.insert(name);
+      ++w.views;
+      w.view_bytes += v.bytes;
+      if (!v.reproduces) ++w.views_not_reproduced;
+    } catch (const InputError& e) {
+      v.note = std::string("could not be re-simulated here: ") + e.what();
+      ++w.views_failed;
+    }
+    in.views[key] = std::move(v);
+  }
+  std::error_code ec;
+  if (fs::is_directory(vdir, ec))
+    for (const auto& e : fs::directory_iterator(vdir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (is_view_file_name(name) && !keep.count(name)) fs::remove(e.path(), ec);
+    }
+  w.view_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+fs::path write_report(const ReportOptions& opt, ReportWritten* written) {
   if (opt.min_runs < 1) throw InputError("report: --min-runs must be at least 1 (got " + std::to_string(opt.min_runs) + ")");
+  if (opt.views < 0) throw InputError("report: --views must be 0 or more (got " + std::to_string(opt.views) + ")");
   runner::Db db = runner::open_store_read_only(opt.db_path);
   db.require_intact();
   std::optional<ReadSnapshot> snapshot(std::in_place, db);
@@ -1269,14 +1772,32 @@ fs::path write_report(const ReportOptions& opt) {
   in.data = load_sweep_data(db, sweep);
   const auto [x, y] = axes_for(in.data, opt.x_key, opt.y_key);
   if (!x.empty()) in.table = table_for(db, in.data, x, y);
+  in.view_limit = opt.views;
+  const ViewLinks links = choose_view_links(in.data, in.table, in.view_limit);
+  // The per-stage chart: the boundary run, else the first run with per-stage statics.
+  if (links.boundary >= 0) {
+    in.stage_statics_key = in.data.runs[std::size_t(links.boundary)].key;
+    in.stage_statics = load_stage_statics(db, in.stage_statics_key);
+  }
+  if (in.stage_statics.empty() &&
+      !db.rows("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'stage_statics'").empty()) {
+    const auto first = db.rows("SELECT s.key FROM stage_statics s JOIN sweep_runs m ON m.key = s.key "
+                               "WHERE m.sweep = ?1 ORDER BY m.run_index LIMIT 1",
+                               {sweep.id});
+    in.stage_statics_key = first.empty() ? "" : as_text(first[0][0]);
+    if (!first.empty()) in.stage_statics = load_stage_statics(db, in.stage_statics_key);
+  }
   snapshot.reset();
   in.min_runs = opt.min_runs;
   in.generated_at = runner::utc_now();
   in.generator = generator_text();
   const fs::path dir = opt.out_dir.empty() ? fs::path("results") / sweep.name / "report" : fs::path(opt.out_dir);
-  fs::path out;
-  write_file(dir, render_report_html(in), &out);
-  return out;
+  in.views_dir = (dir / "views").string();
+  ReportWritten w;
+  write_views(db, links, opt.base_dir, dir, in, w);
+  write_file(dir, render_report_html(in), &w.index);
+  if (written) *written = w;
+  return w.index;
 }
 
 fs::path write_compare(const CompareOptions& opt) {

@@ -10,6 +10,7 @@
 // 'done' or 'error'; an error is a failure with mode "error"; 'aborted' never counts).
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -36,6 +37,11 @@ struct ReportRun {
   double slip_total_m = 0;               ///< total slip distance of the run (runs.slip_total_m)
   double saturation_s = 0;               ///< time at saturation, all joints (runs.saturation_s_total, else Σ torque_peaks)
   double torque_peak_norm[3] = {0, 0, 0};  ///< peak |M| / T_n per joint class α, β, γ (max over torque_peaks)
+  /// The programme's static bound (runs.static_min_friction, SPEC §9): +inf where no friction
+  /// is enough (NULL with a reason), NaN where the run has none (no stances, an error run, an
+  /// older database).
+  double static_bound = std::numeric_limits<double>::quiet_NaN();
+  std::string static_reason;             ///< runs.static_reason
 };
 
 /// Everything one sweep's report shows, read from the database.
@@ -54,6 +60,7 @@ struct SweepData {
   std::int64_t stored_done = 0, stored_error = 0, stored_aborted = 0;  ///< rows by status
   std::vector<std::vector<std::string>> executions;  ///< started, finished, host, threads, shard, max_runs, completed, outcome, command
   bool has_slip = false, has_saturation = false, has_torque = false;  ///< which cost data the database holds
+  bool has_statics = false;              ///< runs has static_min_friction (schema version 3)
 };
 
 /// Picks a sweep: `selector` = a sweep name (its latest sweep of that name) or a numeric id;
@@ -74,12 +81,77 @@ std::string known_unit(const std::string& key);
 /// Axis title: "key [unit]"; "-" shows as "[–]" (dimensionless), unknown units show nothing.
 std::string axis_title(const std::string& key, const std::string& unit);
 
+/// Is `key` a friction coefficient, so that a map over it shows the static bound beside the
+/// 50 % contour?  ("contact.friction", per-surface "contact.friction_pole", …)
+bool is_friction_key(const std::string& key);
+
+/// Position of a value along a map axis in the contour's cell-centre coordinates (bin b's
+/// centre at b, the grid's edges at −0.5 and n − 0.5): a sampled range to scale (linear or
+/// log, as binned); a numeric grid axis linearly (in log for a log axis) between the centres
+/// of neighbouring values, as the contour interpolates, and half a cell beyond the end values
+/// with the end interval's spacing.  No `pos` when the value lies beyond the edges, with
+/// `below` (before −0.5: under the map, or left of it) or `above` (beyond n − 0.5) set; none of
+/// the three for a grid axis whose values are not numeric and strictly monotonic.
+struct AxisPosition {
+  std::optional<double> pos;
+  bool below = false, above = false;
+};
+AxisPosition axis_position(const AxisBinning& b, double v);
+
+/// One row of table stage_statics.
+struct StageStaticsRow {
+  int stage_index = 0;
+  std::string stage;
+  double min_friction = std::numeric_limits<double>::quiet_NaN();  ///< +inf: no friction is enough; NaN: no sample
+  double time_s = std::numeric_limits<double>::quiet_NaN();        ///< [s]
+  std::string binding;
+};
+/// The stage_statics rows of run `key`, by stage index (empty when the table or the rows are missing).
+std::vector<StageStaticsRow> load_stage_statics(runner::Db& db, const std::string& key);
+
+inline constexpr int kDefaultViews = 12;  ///< views a report pre-renders unless told otherwise (--views)
+
+/// The runs a report links to 3-D views (issue 19), chosen from the data alone: per map cell
+/// the failure with the earliest failure time and the first success (run order), where the cell
+/// has them, and the run nearest the 50 % boundary.
+struct ViewLinks {
+  struct Cell {
+    std::string where;             ///< "contact.friction = 0.3, walk.step_length = 0.15"
+    int x_bin = -1, y_bin = -1;    ///< the map cell (−1 without a map: a one-parameter bin)
+    std::uint64_t runs = 0, successes = 0;
+    int failure = -1;              ///< index into SweepData::runs, −1 none
+    int success = -1;
+  };
+  std::vector<Cell> cells;         ///< the map's cells in table order (or the one varied key's bins)
+  int boundary = -1;               ///< the run nearest the 50 % boundary, −1 none
+  std::string boundary_why;        ///< how it was chosen
+  int limit = 0;                   ///< at most this many views are pre-rendered
+  /// Runs to pre-render, at most `limit`, in priority order: the boundary run, then the cells
+  /// from the one whose success rate is nearest 50 %, each with its failure then its success.
+  std::vector<int> render;
+  std::size_t linked = 0;          ///< distinct runs linked
+};
+ViewLinks choose_view_links(const SweepData& d, const std::optional<FeasibilityTable>& t, int limit);
+
+/// A view write_report pre-rendered (or tried to).
+struct RenderedView {
+  std::string file;                ///< relative to index.html ("views/KEY.html"); empty: not written
+  bool reproduces = false;         ///< the re-simulation's digest and columns equal the stored run's
+  std::string note;                ///< why it was not written, or how it differs from the stored run
+  std::uintmax_t bytes = 0;
+};
+
 struct ReportInput {
   SweepData data;
   std::optional<FeasibilityTable> table;  ///< absent when the sweep varies a single key
   int min_runs = kDefaultMinRuns;
   std::string generated_at;                ///< UTC time stamp printed on the page
   std::string generator;                   ///< "hexclimb VERSION (COMMIT)"
+  int view_limit = kDefaultViews;          ///< as given to choose_view_links
+  std::string views_dir = "views";         ///< where `replay --view` commands on the page write (DIR/views)
+  std::map<std::string, RenderedView> views;  ///< run key → its pre-rendered view
+  std::string stage_statics_key;           ///< run of the per-stage chart ("" none)
+  std::vector<StageStaticsRow> stage_statics;  ///< its rows
 };
 
 /// The whole page.  Pure: the same input gives the same bytes.
@@ -100,9 +172,22 @@ struct ReportOptions {
   std::string x_key, y_key;  ///< empty = default_axes()
   std::string out_dir;     ///< empty = results/<sweep name>/report
   int min_runs = kDefaultMinRuns;
+  int views = kDefaultViews;  ///< views pre-rendered into DIR/views (0: none)
+  std::string base_dir = {};  ///< directory the sweep file was in, if the stored one is not valid here (views)
 };
-/// Builds and writes DIR/index.html; returns its path.  @throws InputError for bad input
-std::filesystem::path write_report(const ReportOptions& opt);
+/// What write_report wrote besides the page.
+struct ReportWritten {
+  std::filesystem::path index;
+  int views = 0;                 ///< view pages written
+  int views_not_reproduced = 0;  ///< of which the re-simulation differs from the stored run
+  int views_failed = 0;          ///< runs that could not be re-simulated
+  std::uintmax_t view_bytes = 0;
+  double view_s = 0;             ///< time to re-simulate and write them [s]
+};
+/// Builds and writes DIR/index.html and its views (DIR/views/KEY.html, re-simulated as
+/// `replay --view` does; view files of earlier reports that are no longer linked are removed);
+/// returns the page's path.  @throws InputError for bad input
+std::filesystem::path write_report(const ReportOptions& opt, ReportWritten* written = nullptr);
 
 struct CompareOptions {
   std::string db_a, db_b;

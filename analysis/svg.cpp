@@ -223,6 +223,166 @@ double legend_width(const Legend& lg) {
     for (const auto& c : lg.categories) w = std::max(w, 19 + text_width(c.first) + 8);
   return std::ceil(w);
 }
+
+// Entries under a map's colour legend that explain the lines drawn over it: the contour, each
+// bound, and the bound's edge markers where the map has them.
+struct LineEntry {
+  enum class Kind { Contour, Bound, Infinite, Off } kind;
+  const BoundOverlay* bound;
+  std::vector<std::string> lines;
+};
+std::vector<LineEntry> line_entries(const MapSpec& spec) {
+  std::vector<LineEntry> out;
+  if (spec.bounds.empty()) return out;  // the colour legend's mark explains a lone contour
+  if (!spec.contour.empty()) out.push_back({LineEntry::Kind::Contour, nullptr, {"50 % success", "(simulated)"}});
+  for (const auto& b : spec.bounds) {
+    out.push_back({LineEntry::Kind::Bound, &b, b.legend_lines});
+    bool inf = false, off = false;
+    for (const auto& m : b.marks) {
+      inf |= m.kind == BoundMark::Kind::Infinite;
+      off |= m.kind == BoundMark::Kind::Below || m.kind == BoundMark::Kind::Above;
+    }
+    if (inf) out.push_back({LineEntry::Kind::Infinite, &b, {"no friction is enough"}});
+    if (off) out.push_back({LineEntry::Kind::Off, &b, {"bound beyond the axis"}});
+  }
+  return out;
+}
+constexpr double kEntryLinePx = 13;
+double entries_height(const std::vector<LineEntry>& es) {
+  double h = 0;
+  for (const auto& e : es) h += kEntryLinePx * double(std::max<std::size_t>(1, e.lines.size())) + 8;
+  return h;
+}
+double entries_width(const std::vector<LineEntry>& es) {
+  double w = 0;
+  for (const auto& e : es)
+    for (const auto& l : e.lines) w = std::max(w, 30 + text_width(l) + 8);
+  return std::ceil(w);
+}
+/// Height of the colour legend below its top (title excluded), as render_map draws it.
+double legend_height(const Legend& lg, double grid_h) {
+  return lg.continuous ? std::max(100.0, grid_h - 14) : 19.0 * double(lg.categories.size());
+}
+
+/// A triangle marker centred at (x, y) pointing up (dir 0), right (1), down (2) or left (3).
+std::string triangle(double x, double y, int dir, double r) {
+  // The up triangle's corners, turned by dir quarter turns (clockwise on screen).
+  const double cs[4][2] = {{0, -r}, {r, r * 0.8}, {-r, r * 0.8}, {0, 0}};
+  std::string p;
+  for (int k = 0; k < 3; ++k) {
+    double dx = cs[k][0], dy = cs[k][1];
+    for (int t = 0; t < dir; ++t) {
+      const double nx = -dy, ny = dx;
+      dx = nx;
+      dy = ny;
+    }
+    p += (k ? " " : "") + num(x + dx) + "," + num(y + dy);
+  }
+  return p;
+}
+
+std::string render_bound(const BoundOverlay& b, const MapLayout& L, int nx, int ny) {
+  // Pixel of a position along the bound's axis, and the span of bin k across it.
+  auto along = [&](double pos) {
+    return b.along_y ? L.top + (ny - 1 - pos + 0.5) * L.cell_h : L.left + (pos + 0.5) * L.cell_w;
+  };
+  auto span = [&](int k) {
+    return b.along_y ? std::pair(L.left + k * L.cell_w, L.left + (k + 1) * L.cell_w)
+                     : std::pair(L.top + (ny - 1 - k) * L.cell_h, L.top + (ny - k) * L.cell_h);
+  };
+  auto xy = [&](double a, double c) { return b.along_y ? num(c) + " " + num(a) : num(a) + " " + num(c); };
+  std::ostringstream d;
+  const BoundMark* prev = nullptr;
+  for (const auto& m : b.marks) {
+    if (m.kind != BoundMark::Kind::Inside) {
+      prev = nullptr;
+      continue;
+    }
+    const auto [c0, c1] = span(m.bin);
+    const double a = along(m.pos);
+    // along y the bins run left to right; along x bottom to top, so row k spans [c1 → c0].
+    const double from = b.along_y ? c0 : c1, to = b.along_y ? c1 : c0;
+    if (prev && prev->bin + 1 == m.bin) d << "L" << xy(a, from);
+    else d << "M" << xy(a, from);
+    d << "L" << xy(a, to);
+    prev = &m;
+  }
+  const std::string col = hex(b.colour);
+  std::ostringstream o;
+  o << "<g class=\"" << escape(b.css_class) << "\" data-axis=\"" << (b.along_y ? "y" : "x") << "\"><title>"
+    << escape(b.title) << "</title>";
+  if (!d.str().empty()) {
+    o << "<path d=\"" << d.str() << "\" fill=\"none\" stroke=\"#fff\" stroke-width=\"5.5\" pointer-events=\"none\"/>";
+    o << "<path class=\"bound-line\" d=\"" << d.str() << "\" fill=\"none\" stroke=\"" << col
+      << "\" stroke-width=\"2.6\"" << (b.dash.empty() ? "" : " stroke-dasharray=\"" + b.dash + "\"")
+      << " pointer-events=\"none\"/>";
+  }
+  const double edge_hi = b.along_y ? L.top : L.left + nx * L.cell_w;  // the top (right) edge
+  const double edge_lo = b.along_y ? L.top + ny * L.cell_h : L.left;
+  for (const auto& m : b.marks) {
+    const auto [c0, c1] = span(m.bin);
+    const double c = (c0 + c1) / 2;
+    o << "<g class=\"bound-mark\" data-kind=\""
+      << (m.kind == BoundMark::Kind::Inside ? "inside" : m.kind == BoundMark::Kind::Infinite ? "infinite"
+          : m.kind == BoundMark::Kind::Below ? "below" : "above")
+      << "\"" << data_attrs(m.data) << "><title>" << escape(m.tooltip) << "</title>";
+    if (m.kind == BoundMark::Kind::Inside) {
+      const double a = along(m.pos);
+      o << "<circle cx=\"" << num(b.along_y ? c : a) << "\" cy=\"" << num(b.along_y ? a : c) << "\" r=\"4\" fill=\""
+        << col << "\" stroke=\"#fff\" stroke-width=\"1.5\"/>";
+    } else {
+      const bool hi = m.kind != BoundMark::Kind::Below;
+      const double a = hi ? edge_hi : edge_lo;
+      const int dir = b.along_y ? (hi ? 0 : 2) : (hi ? 1 : 3);
+      const double x = b.along_y ? c : a, y = b.along_y ? a : c;
+      o << "<polygon points=\"" << triangle(x, y, dir, 6) << "\" fill=\""
+        << (m.kind == BoundMark::Kind::Infinite ? col : std::string("#fff")) << "\" stroke=\""
+        << (m.kind == BoundMark::Kind::Infinite ? std::string("#fff") : col) << "\" stroke-width=\"1.5\"/>";
+    }
+    o << "</g>";
+  }
+  o << "</g>";
+  return o.str();
+}
+
+std::string render_line_entries(const std::vector<LineEntry>& es, double x, double y) {
+  std::ostringstream o;
+  o << "<g class=\"legend-lines\">";
+  for (const auto& e : es) {
+    const double yc = y + 6;
+    const std::string col = e.bound ? hex(e.bound->colour) : "#000";
+    o << "<g class=\"legend-entry\" data-entry=\""
+      << (e.kind == LineEntry::Kind::Contour ? "contour" : e.kind == LineEntry::Kind::Bound ? "bound"
+          : e.kind == LineEntry::Kind::Infinite ? "infinite" : "off-axis")
+      << "\">";
+    switch (e.kind) {
+      case LineEntry::Kind::Contour:
+        o << "<line x1=\"" << num(x) << "\" y1=\"" << num(yc) << "\" x2=\"" << num(x + 24) << "\" y2=\"" << num(yc)
+          << "\" stroke=\"#000\" stroke-width=\"2.2\" stroke-dasharray=\"7 3\"/>";
+        break;
+      case LineEntry::Kind::Bound:
+        o << "<line x1=\"" << num(x) << "\" y1=\"" << num(yc) << "\" x2=\"" << num(x + 24) << "\" y2=\"" << num(yc)
+          << "\" stroke=\"" << col << "\" stroke-width=\"2.6\""
+          << (e.bound->dash.empty() ? "" : " stroke-dasharray=\"" + e.bound->dash + "\"") << "/><circle cx=\""
+          << num(x + 12) << "\" cy=\"" << num(yc) << "\" r=\"4\" fill=\"" << col
+          << "\" stroke=\"#fff\" stroke-width=\"1.5\"/>";
+        break;
+      case LineEntry::Kind::Infinite:
+      case LineEntry::Kind::Off:
+        o << "<polygon points=\"" << triangle(x + 12, yc, 0, 6) << "\" fill=\""
+          << (e.kind == LineEntry::Kind::Infinite ? col : std::string("#fff")) << "\" stroke=\""
+          << (e.kind == LineEntry::Kind::Infinite ? std::string("#fff") : col) << "\" stroke-width=\"1.5\"/>";
+        break;
+    }
+    for (std::size_t k = 0; k < e.lines.size(); ++k)
+      o << "<text x=\"" << num(x + 30) << "\" y=\"" << num(y + 10 + kEntryLinePx * double(k))
+        << "\" class=\"tick\">" << escape(e.lines[k]) << "</text>";
+    o << "</g>";
+    y += kEntryLinePx * double(std::max<std::size_t>(1, e.lines.size())) + 8;
+  }
+  o << "</g>";
+  return o.str();
+}
 }  // namespace
 
 MapLayout layout_of(const MapSpec& spec) {
@@ -235,9 +395,12 @@ MapLayout layout_of(const MapSpec& spec) {
   const bool rot = rotate_x_labels(spec.x_labels, L.cell_w);
   const double bottom = (rot ? 0.72 * max_text_width(spec.x_labels) + 18 : 20) + 28;
   const double grid_h = L.cell_h * ny;
-  L.width = std::ceil(L.left + L.cell_w * nx + 24 + legend_width(spec.legend));
+  const auto entries = line_entries(spec);
+  L.width = std::ceil(L.left + L.cell_w * nx + 24 + std::max(legend_width(spec.legend), entries_width(entries)));
   L.height = std::ceil(L.top + std::max(grid_h, spec.legend.continuous ? 120.0 : 20.0 * spec.legend.categories.size()) +
                        bottom);
+  if (!entries.empty())
+    L.height = std::max(L.height, std::ceil(L.top + 14 + legend_height(spec.legend, grid_h) + 22 + entries_height(entries)));
   return L;
 }
 
@@ -268,6 +431,7 @@ std::string render_map(const MapSpec& spec) {
   o << "<g class=\"cells\">";
   for (const auto& c : spec.cells) {
     const double x = L.left + c.x_bin * L.cell_w, y = L.top + (ny - 1 - c.y_bin) * L.cell_h;
+    if (!c.href.empty()) o << "<a href=\"" << escape(c.href) << "\">";
     o << "<g class=\"cell-group\">";
     o << "<rect class=\"cell" << (c.few ? " few-runs" : "") << (c.empty ? " empty" : "") << "\" x=\"" << num(x)
       << "\" y=\"" << num(y) << "\" width=\"" << num(L.cell_w) << "\" height=\"" << num(L.cell_h) << "\" fill=\""
@@ -306,6 +470,7 @@ std::string render_map(const MapSpec& spec) {
       o << "</text>";
     }
     o << "</g>";
+    if (!c.href.empty()) o << "</a>";
   }
   o << "</g>";
   // Frame.
@@ -325,6 +490,7 @@ std::string render_map(const MapSpec& spec) {
       << "\" fill=\"none\" stroke=\"#000\" stroke-width=\"2.2\" stroke-linecap=\"round\" stroke-dasharray=\"7 3\"/>";
     o << "</g>";
   }
+  for (const auto& b : spec.bounds) o << render_bound(b, L, nx, ny);
   // Axes.
   const bool rot = rotate_x_labels(spec.x_labels, L.cell_w);
   o << "<g class=\"axis x-axis\">";
@@ -354,6 +520,9 @@ std::string render_map(const MapSpec& spec) {
   o << "<text class=\"axis-title\" text-anchor=\"middle\" transform=\"translate(14," << num(L.top + grid_h / 2)
     << ") rotate(-90)\">" << escape(spec.y_title) << "</text></g>";
   o << render_legend(spec.legend, L.left + grid_w + 24, L.top + 14, std::max(100.0, grid_h - 14));
+  const auto entries = line_entries(spec);
+  if (!entries.empty())
+    o << render_line_entries(entries, L.left + grid_w + 24, L.top + 14 + legend_height(spec.legend, grid_h) + 22);
   o << "</svg>";
   return o.str();
 }
@@ -523,6 +692,90 @@ std::string render_stacked_chart(const StackedChart& ch) {
   lg.continuous = false;
   lg.categories = ch.categories;
   o << render_legend(lg, legend_x, top + 4, 0);
+  o << "</svg>";
+  return o.str();
+}
+
+std::string render_bar_chart(const BarChart& ch) {
+  const int n = int(ch.bars.size());
+  const double left = 56, top = 22, plot_h = 180;
+  const double step = std::clamp(std::floor(640.0 / std::max(1, n)), 12.0, 48.0);
+  const double plot_w = step * std::max(1, n);
+  double maxw = 0, vmax = 0;
+  for (const auto& b : ch.bars) {
+    maxw = std::max(maxw, text_width(b.label));
+    if (b.value) vmax = std::max(vmax, *b.value);
+  }
+  for (const auto& r : ch.ref_lines) vmax = std::max(vmax, r.first);
+  // A round top for the axis: 1, 2 or 5 times a power of ten, at least 10 % above the largest value.
+  double top_v = 0.1;
+  if (vmax > 0) {
+    const double e = std::pow(10.0, std::floor(std::log10(vmax * 1.1)));
+    for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+      if (m * e >= vmax * 1.1) {
+        top_v = m * e;
+        break;
+      }
+  }
+  const bool rot = maxw > step - 4;
+  const double bottom = (rot ? 0.72 * maxw + 18 : 20) + 30;
+  double ref_w = 0;
+  for (const auto& r : ch.ref_lines) ref_w = std::max(ref_w, text_width(r.second) + 8);
+  const double W = std::ceil(left + plot_w + 20 + ref_w), H = std::ceil(top + plot_h + bottom);
+  auto py = [&](double v) { return top + plot_h * (1 - std::min(v, top_v) / top_v); };
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"" << escape(ch.id) << "\" class=\"chart\" width=\"" << num(W)
+    << "\" height=\"" << num(H) << "\" role=\"img\" data-top=\"" << num(top) << "\" data-plot-h=\"" << num(plot_h)
+    << "\" data-value-top=\"" << top_v << "\"><title>" << escape(ch.title) << "</title>";
+  o << "<defs><pattern id=\"" << escape(ch.id) << "-inf\" width=\"6\" height=\"6\" patternUnits=\"userSpaceOnUse\" "
+       "patternTransform=\"rotate(45)\"><rect width=\"6\" height=\"6\" fill=\"#fff\"/><line x1=\"0\" y1=\"0\" "
+       "x2=\"0\" y2=\"6\" stroke=\""
+    << hex(ch.colour) << "\" stroke-width=\"3\"/></pattern></defs>";
+  for (int k = 0; k <= 4; ++k) {
+    const double v = top_v * k / 4.0;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    o << "<line x1=\"" << num(left) << "\" y1=\"" << num(py(v)) << "\" x2=\"" << num(left + plot_w) << "\" y2=\""
+      << num(py(v)) << "\" stroke=\"#ddd\"/><text class=\"tick\" text-anchor=\"end\" x=\"" << num(left - 6)
+      << "\" y=\"" << num(py(v) + 4) << "\">" << buf << "</text>";
+  }
+  o << "<rect x=\"" << num(left) << "\" y=\"" << num(top) << "\" width=\"" << num(plot_w) << "\" height=\""
+    << num(plot_h) << "\" fill=\"none\" stroke=\"#333\"/>";
+  const double yb = top + plot_h, bw = std::max(4.0, step * 0.7);
+  for (int i = 0; i < n; ++i) {
+    const Bar& b = ch.bars[std::size_t(i)];
+    const double x = left + (i + 0.5) * step;
+    o << "<g class=\"bar\"" << data_attrs(b.data) << "><title>" << escape(b.tooltip) << "</title>";
+    if (b.missing) {
+      o << "<text class=\"tick\" text-anchor=\"middle\" x=\"" << num(x) << "\" y=\"" << num(yb - 4) << "\">–</text>";
+    } else if (b.value) {
+      const double y = py(*b.value);
+      o << "<rect x=\"" << num(x - bw / 2) << "\" y=\"" << num(y) << "\" width=\"" << num(bw) << "\" height=\""
+        << num(std::max(0.0, yb - y)) << "\" fill=\"" << hex(ch.colour) << "\"/>";
+    } else {
+      o << "<rect x=\"" << num(x - bw / 2) << "\" y=\"" << num(top) << "\" width=\"" << num(bw) << "\" height=\""
+        << num(plot_h) << "\" fill=\"url(#" << escape(ch.id) << "-inf)\" stroke=\"" << hex(ch.colour)
+        << "\"/><text class=\"tick\" text-anchor=\"middle\" x=\"" << num(x) << "\" y=\"" << num(top - 5)
+        << "\">∞</text>";
+    }
+    o << "</g>";
+    if (rot)
+      o << "<text class=\"tick\" text-anchor=\"end\" transform=\"translate(" << num(x + 3) << "," << num(yb + 10)
+        << ") rotate(-45)\">" << escape(b.label) << "</text>";
+    else
+      o << "<text class=\"tick\" text-anchor=\"middle\" x=\"" << num(x) << "\" y=\"" << num(yb + 16) << "\">"
+        << escape(b.label) << "</text>";
+  }
+  for (const auto& [v, label] : ch.ref_lines) {
+    o << "<g class=\"ref-line\" data-value=\"" << v << "\"><line x1=\"" << num(left) << "\" y1=\"" << num(py(v))
+      << "\" x2=\"" << num(left + plot_w) << "\" y2=\"" << num(py(v))
+      << "\" stroke=\"#000\" stroke-width=\"1.5\" stroke-dasharray=\"6 3\"/><text class=\"tick\" x=\""
+      << num(left + plot_w + 4) << "\" y=\"" << num(py(v) + 4) << "\">" << escape(label) << "</text></g>";
+  }
+  o << "<text class=\"axis-title\" text-anchor=\"middle\" x=\"" << num(left + plot_w / 2) << "\" y=\"" << num(H - 8)
+    << "\">" << escape(ch.x_title) << "</text>";
+  o << "<text class=\"axis-title\" text-anchor=\"middle\" transform=\"translate(13," << num(top + plot_h / 2)
+    << ") rotate(-90)\">" << escape(ch.y_title) << "</text>";
   o << "</svg>";
   return o.str();
 }

@@ -53,6 +53,7 @@ struct MapCell {
   std::string text;                   ///< drawn inside the cell if it fits ('\n' separates lines)
   std::string tooltip;                ///< <title>: exact numbers
   std::vector<std::pair<std::string, std::string>> data;  ///< data-* attributes (name without "data-")
+  std::string href;                   ///< the cell links here when not empty (e.g. "#views-cell-0-1")
   /// Optional horizontal stacked breakdown drawn instead of a flat fill: (fraction, colour).
   std::vector<std::pair<double, Rgb>> stack;
 };
@@ -71,6 +72,30 @@ struct Legend {
   std::vector<std::pair<std::string, Rgb>> categories;
 };
 
+/// A bound drawn over a map beside the 50 % contour (the static friction bound): one value per
+/// column when it is a value of the y axis (`along_y`), else one per row, each placed in the
+/// contour's cell-centre coordinates (the centre of bin b at b, the grid's edges at −0.5 and
+/// n − 0.5).  Drawn as a level across each column, joined into a staircase between neighbours,
+/// with a marker at the column's centre; an infinite bound is a filled triangle at the top
+/// (right) edge, a finite one beyond the axis' range a hollow triangle at that edge.
+struct BoundMark {
+  enum class Kind { Inside, Below, Above, Infinite };
+  int bin = 0;                        ///< x bin (along_y) or y bin
+  double pos = 0;                     ///< Inside: position along the bound's axis (cell-centre coordinates)
+  Kind kind = Kind::Inside;
+  std::string tooltip;
+  std::vector<std::pair<std::string, std::string>> data;  ///< data-* attributes of the marker
+};
+struct BoundOverlay {
+  std::string css_class = "static-bound";  ///< class of its <g> (also data-* on it: data-axis)
+  std::string title;                  ///< <title> of the line
+  bool along_y = true;
+  std::vector<BoundMark> marks;       ///< ascending bins
+  Rgb colour{0xD5, 0x5E, 0x00};
+  std::string dash;                   ///< stroke-dasharray ("" solid)
+  std::vector<std::string> legend_lines;  ///< its legend entry, one text line each
+};
+
 struct MapSpec {
   std::string id;                     ///< SVG element id (unique in the page)
   std::string css_class = "map";
@@ -80,6 +105,7 @@ struct MapSpec {
   std::vector<MapCell> cells;
   std::vector<Segment> contour;       ///< drawn over the cells (cell-centre coordinates)
   std::string contour_title;
+  std::vector<BoundOverlay> bounds;   ///< drawn over the contour; with a bound, the legend also explains the lines
   Legend legend;
   int target_width_px = 480, target_height_px = 360;  ///< size of the cell area, before clamping
 };
@@ -129,6 +155,24 @@ struct StackedChart {
   std::vector<std::pair<std::string, Rgb>> categories;  ///< legend order
 };
 std::string render_stacked_chart(const StackedChart& chart);
+
+/// Vertical bars over categories (labels rotated when they do not fit), on a linear value axis
+/// from 0: the static bound of each stage of a run.  An infinite value is a full-height bar
+/// drawn hatched with "∞" above it; a missing one a dash.
+struct Bar {
+  std::string label;
+  std::optional<double> value;        ///< finite value; none: infinite (unless missing)
+  bool missing = false;               ///< no value (e.g. a stage without a sample)
+  std::string tooltip;
+  std::vector<std::pair<std::string, std::string>> data;  ///< data-* attributes of the bar's <g>
+};
+struct BarChart {
+  std::string id, title, x_title, y_title;
+  std::vector<Bar> bars;
+  Rgb colour{0xD5, 0x5E, 0x00};
+  std::vector<std::pair<double, std::string>> ref_lines;  ///< dashed horizontal lines (value, label)
+};
+std::string render_bar_chart(const BarChart& chart);
 
 /// Runs as points over two continuous axes: successes as filled circles, failures as
 /// crosses (the shape tells them apart in grey), both in their outcome colour.

@@ -13,15 +13,34 @@
   report_check.py pixels INDEX.html SCREENSHOT.png
       The screenshot shows the feasibility map's cells in their own colours:
       inside each cell box (from the page's layout attributes) a pixel of the
-      cell's fill colour, and more than one colour of the scale overall.
+      cell's fill colour, and more than one colour of the scale overall; and
+      the static bound's markers in the bound's colour where the page puts them.
+  report_check.py bound INDEX.html DB.sqlite
+      Every map of the page over a friction axis draws the static bound: per
+      column (row) the largest runs.static_min_friction (NULL with a reason:
+      infinite) of the runs there, recomputed here from the database with this
+      file's own binning; each marker at the position its value has on the
+      axis (recomputed), its circle at that pixel; the legend says it is a
+      LOWER bound.
+  report_check.py stages INDEX.html DB.sqlite
+      The per-stage chart shows the stage_statics rows of its run, in order,
+      with their binding constraint; its run is the one nearest the boundary.
+  report_check.py views INDEX.html DB.sqlite LIMIT
+      The views: each cell's row links the cell's earliest failure and first
+      success (recomputed here), every linked run has a view file that exists
+      or the replay --view command, at most LIMIT view files exist, and every
+      map cell with runs links its row.
 Exits non-zero with a message on the first failed check.
 """
 import csv
 import html.parser
 import math
+import os
 import re
+import sqlite3
 import struct
 import sys
+import tomllib
 import zlib
 
 VOID = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source", "track", "wbr"}
@@ -76,12 +95,18 @@ def parse(path):
         fail(path + ": not well-formed: " + "; ".join(p.errors[:5]))
     if p.stack:
         fail(path + ": unclosed elements at the end: " + ", ".join(t for t, _ in p.stack))
-    # Self-contained: no script/style/image/font fetched from anywhere.
+    # Self-contained: no script/style/image/font fetched from anywhere; links only within the
+    # page or to a view file of the report folder that exists.
     for tag, a, _ in p.elements:
         for k in ("src", "href", "xlink:href"):
             v = a.get(k)
-            if v is not None and not v.startswith("#"):
-                fail("%s: <%s %s=%r> refers outside the page" % (path, tag, k, v))
+            if v is None or v.startswith("#"):
+                continue
+            if tag == "a" and k == "href" and re.fullmatch(r"views/[0-9a-f]{40}\.html", v):
+                if not os.path.isfile(os.path.join(os.path.dirname(path), v)):
+                    fail("%s: link to %s, which does not exist" % (path, v))
+                continue
+            fail("%s: <%s %s=%r> refers outside the page" % (path, tag, k, v))
         if tag == "link" or (tag == "script" and "src" in a):
             fail("%s: external <%s>" % (path, tag))
     for pattern in (r"url\((?!#)", r"@import", r"https?://(?!www\.w3\.org/2000/svg)"):
@@ -259,8 +284,305 @@ def check_pixels(html_path, png_path, tol=10):
            for j in range(0, int(ch * ny), 3) if int(oy + j) < h and int(ox + i) < w}
     if len(box) < 3:
         fail("%s: the map box holds only %d distinct colours" % (png_path, len(box)))
-    print("report_check: %s: %d of %d cells in their colour, %d distinct scale colours, %d colours in the box"
-          % (png_path, matched, checked, len(colours), len(box)))
+    # The static bound: each marker's circle shows the bound's colour at its centre.
+    bound = [(a, ids) for tag, a, ids in elements if tag == "path" and "bound-line" in a.get("class", "").split()
+             and "feasibility-map" in ids]
+    grid_right = float(svg["data-grid-left"]) + cw * int(svg["data-nx"])  # the legend's sample lies beyond
+    marks = [a for tag, a, ids in elements if tag == "circle" and a.get("r") == "4" and "feasibility-map" in ids
+             and float(a["cx"]) <= grid_right]
+    if not bound or not marks:
+        fail(html_path + ": the feasibility map draws no static bound to check")
+    want = hex_rgb(bound[0][0]["stroke"])
+    pl, pt = float(block["data-page-left"]), float(block["data-page-top"])
+    shown = 0
+    for c in marks:
+        X, Y = int(pl + float(c["cx"])), int(pt + float(c["cy"]))
+        near = [px[Y + dy][X + dx] for dx in (-1, 0, 1) for dy in (-1, 0, 1) if 0 <= Y + dy < h and 0 <= X + dx < w]
+        if any(all(abs(p - q) <= tol for p, q in zip(v, want)) for v in near):
+            shown += 1
+    if shown < len(marks):
+        fail("%s: only %d of %d static-bound markers show the bound's colour" % (png_path, shown, len(marks)))
+    print("report_check: %s: %d of %d cells in their colour, %d distinct scale colours, %d colours in the box, "
+          "%d static-bound markers drawn" % (png_path, matched, checked, len(colours), len(box), shown))
+
+
+# ---------------------------------------------------------------- the database's runs, binned here
+
+class Axis:
+    """A varied key's binning, from the sweep file text (an independent copy of feasibility.hpp)."""
+
+    def __init__(self, key, spec):
+        self.key = key
+        grid = spec.get("grid", {})
+        ranges = spec.get("sample", {}).get("ranges", {})
+        if key in grid:
+            g = grid[key]
+            if isinstance(g, dict):
+                n = g["count"]
+                g = [g["start"] + (g["stop"] - g["start"]) * k / (n - 1) for k in range(n)] if n > 1 else [g["start"]]
+            self.exact, self.values, self.log = True, g, False
+        elif key in ranges:
+            r = ranges[key]
+            self.exact, self.lo, self.hi, self.bins = False, r["lo"], r["hi"], r.get("bins", 1)
+            self.log = r.get("scale") == "log"
+        else:
+            fail("key %s is not varied by the sweep" % key)
+
+    def t(self, v):
+        return math.log(v) if self.log else v
+
+    def count(self):
+        return len(self.values) if self.exact else self.bins
+
+    def bin_of(self, v):
+        if v is None:
+            return -1
+        if self.exact:
+            for i, g in enumerate(self.values):
+                if float(g) == float(v):
+                    return i
+            return -1
+        if not (self.lo <= v <= self.hi):
+            return -1
+        f = (self.t(v) - self.t(self.lo)) / (self.t(self.hi) - self.t(self.lo))
+        return min(max(int(math.floor(f * self.bins)), 0), self.bins - 1)
+
+    def position(self, v):
+        """Cell-centre coordinate of v, or 'below' / 'above' beyond the grid's edges."""
+        if self.exact:
+            c = [self.t(float(g)) for g in self.values]
+            n = len(c)
+            tv = self.t(v)
+            if n == 1:
+                pos = 0.0 if tv == c[0] else (-1.0 if tv < c[0] else 1.0)
+            else:
+                k = 0
+                while k < n - 2 and (tv - c[k + 1]) * (c[1] - c[0]) > 0:
+                    k += 1
+                pos = k + (tv - c[k]) / (c[k + 1] - c[k])
+        else:
+            n = self.bins
+            pos = (self.t(v) - self.t(self.lo)) / (self.t(self.hi) - self.t(self.lo)) * n - 0.5
+        if pos < -0.5:
+            return "below"
+        if pos > n - 0.5:
+            return "above"
+        return pos
+
+
+def sweep_of(db, path):
+    row = db.execute("SELECT id, sweep_text FROM sweeps ORDER BY id DESC LIMIT 1").fetchone()
+    if row is None:
+        fail(path + ": no sweep")
+    return row[0], tomllib.loads(row[1])
+
+
+def column(key):
+    return "p_" + re.sub(r"[^A-Za-z0-9]", "_", key)
+
+
+def counted_runs(db, sweep, keys):
+    cols = ", ".join('r."%s"' % column(k) for k in keys)
+    q = ("SELECT r.key, r.status, r.success, r.failure_time_s, r.static_min_friction, r.static_reason, %s "
+         "FROM runs r JOIN sweep_runs m ON m.key = r.key WHERE m.sweep = ? AND r.status IN ('done', 'error') "
+         "ORDER BY m.run_index" % cols)
+    return db.execute(q, (sweep,)).fetchall()
+
+
+def run_bound(row):
+    """The static bound of a run as the report reads it: a number, inf, or None (no bound)."""
+    _, status, _, _, mu, reason = row[:6]
+    if mu is not None:
+        return mu
+    if status == "done" and reason and not reason.startswith("no stances"):
+        return math.inf
+    return None
+
+
+def svg_elements(elements, svg_id):
+    return [(tag, a, ids) for tag, a, ids in elements if svg_id in ids]
+
+
+def check_bound(html_path, db_path):
+    text, elements = parse(html_path)
+    db = sqlite3.connect("file:%s?mode=ro" % db_path, uri=True)
+    sweep, spec = sweep_of(db, db_path)
+    maps = [a for tag, a, _ in elements if tag == "svg" and "map" in a.get("class", "").split()]
+    if not maps:
+        fail(html_path + ": no map")
+    checked = 0
+    for m in maps:
+        mid = m["id"]
+        cells = [a for tag, a, ids in svg_elements(elements, mid) if tag == "rect" and "cell" in a.get("class", "").split()]
+        # The map's axes: the two keys whose labels the cells carry, from the page's query hint.
+        hint = re.search(r"--feasibility (\S+) (\S+) --sweep", text)
+        xk, yk = hint.group(1), hint.group(2)
+        if mid == "difference-map":
+            continue
+        if "friction" not in xk and "friction" not in yk:
+            continue
+        along_y = "friction" in yk
+        fa, oa = (Axis(yk, spec), Axis(xk, spec)) if along_y else (Axis(xk, spec), Axis(yk, spec))
+        rows = counted_runs(db, sweep, [xk, yk])
+        want = {}
+        for row in rows:
+            bx = Axis(xk, spec).bin_of(row[6])
+            by = Axis(yk, spec).bin_of(row[7])
+            b = run_bound(row)
+            if bx < 0 or by < 0 or b is None:
+                continue
+            k = bx if along_y else by
+            want[k] = max(want.get(k, -math.inf), b)
+        groups = [a for tag, a, ids in svg_elements(elements, mid) if tag == "g"
+                  and "static-bound" in a.get("class", "").split()]
+        if not want:
+            if groups:
+                fail("%s: #%s draws a static bound but no run has one" % (html_path, mid))
+            continue
+        if len(groups) != 1:
+            fail("%s: #%s has friction on an axis but %d static-bound overlays (expected 1)" % (html_path, mid, len(groups)))
+        if groups[0].get("data-axis") != ("y" if along_y else "x"):
+            fail("%s: #%s: the bound is drawn along %s" % (html_path, mid, groups[0].get("data-axis")))
+        marks = [(tag, a, ids) for tag, a, ids in svg_elements(elements, mid) if tag == "g"
+                 and "bound-mark" in a.get("class", "").split()]
+        got = {int(a["data-bin"]): a for _, a, _ in marks}
+        if sorted(got) != sorted(want):
+            fail("%s: #%s: bound marks at bins %s, runs with a bound in bins %s" % (html_path, mid, sorted(got), sorted(want)))
+        top, ch = float(m["data-grid-top"]), float(m["data-cell-h"])
+        left, cw = float(m["data-grid-left"]), float(m["data-cell-w"])
+        ny = int(m["data-ny"])
+        for k, w in want.items():
+            a = got[k]
+            b = math.inf if a["data-bound"] == "inf" else float(a["data-bound"])
+            if b != w:
+                fail("%s: #%s bin %d: static bound %r, the largest static_min_friction of its runs is %r"
+                     % (html_path, mid, k, a["data-bound"], w))
+            p = "infinite" if w == math.inf else fa.position(w)
+            kind = a["data-kind"]
+            if p in ("below", "above", "infinite"):
+                if kind != p:
+                    fail("%s: #%s bin %d: bound %r drawn as %s, expected %s" % (html_path, mid, k, w, kind, p))
+                continue
+            if kind != "inside" or abs(float(a["data-pos"]) - p) > 1e-9:
+                fail("%s: #%s bin %d: bound %r at position %s (%s), expected %.6f"
+                     % (html_path, mid, k, w, a.get("data-pos"), kind, p))
+            circles = [ca for tag, ca, ids in elements if tag == "circle" and ids and ids[-1] == mid
+                       and ca.get("r") == "4"]
+            px = (top + (ny - 1 - p + 0.5) * ch) if along_y else (left + (p + 0.5) * cw)
+            centre = (left + (k + 0.5) * cw) if along_y else (top + (ny - 1 - k + 0.5) * ch)
+            hit = [c for c in circles if abs(float(c["cy" if along_y else "cx"]) - px) <= 0.011
+                   and abs(float(c["cx" if along_y else "cy"]) - centre) <= 0.011]
+            if not hit:
+                fail("%s: #%s bin %d: no marker circle at the pixel of %r (%.2f)" % (html_path, mid, k, w, px))
+        texts = "".join(t for t in re.findall(r'<g class="legend-entry" data-entry="bound">(.*?)</g>',
+                                               svg_text(text, mid)))
+        if "LOWER bound" not in texts:
+            fail("%s: #%s: the static bound's legend entry does not say it is a LOWER bound" % (html_path, mid))
+        checked += 1
+    if checked == 0:
+        fail(html_path + ": no map with a static bound to check")
+    print("report_check: %s: static bound on %d map(s) equal to the runs' largest static_min_friction per column"
+          % (html_path, checked))
+
+
+def svg_text(text, svg_id):
+    i = text.find('id="%s"' % svg_id)
+    return text[i:text.find("</svg>", i)] if i >= 0 else ""
+
+
+def check_stages(html_path, db_path):
+    text, elements = parse(html_path)
+    db = sqlite3.connect("file:%s?mode=ro" % db_path, uri=True)
+    fig = [a for tag, a, _ in elements if a.get("id") == "stage-statics"]
+    if len(fig) != 1:
+        fail(html_path + ": no per-stage statics chart (#stage-statics)")
+    key = fig[0]["data-key"]
+    boundary = [a for _, a, _ in elements if a.get("id") == "boundary-run"]
+    if not boundary:
+        fail(html_path + ": no run nearest the boundary (#boundary-run)")
+    if db.execute("SELECT count(*) FROM stage_statics WHERE key = ?", (boundary[0]["data-key"],)).fetchone()[0] \
+            and key != boundary[0]["data-key"]:
+        fail("%s: the per-stage chart shows run %s, not the run nearest the boundary %s"
+             % (html_path, key, boundary[0]["data-key"]))
+    rows = db.execute("SELECT stage_index, stage, min_friction, time_s, binding FROM stage_statics WHERE key = ? "
+                      "ORDER BY stage_index", (key,)).fetchall()
+    bars = [a for tag, a, ids in elements if tag == "g" and "bar" in a.get("class", "").split()
+            and "stage-statics-chart" in ids]
+    if len(bars) != len(rows) or not rows:
+        fail("%s: %d stage bars for the %d stage_statics rows of %s" % (html_path, len(bars), len(rows), key))
+    for b, (i, stage, mu, t, binding) in zip(bars, rows):
+        want = ("inf" if t is not None else "") if mu is None else mu
+        got = b["data-min-friction"]
+        if int(b["data-stage-index"]) != i or b["data-stage"] != stage or b["data-binding"] != (binding or "") or \
+                (got != want if isinstance(want, str) else float(got) != want):
+            fail("%s: stage bar %s (%s, %s, %s) differs from stage_statics (%d, %s, %r, %s)"
+                 % (html_path, b["data-stage-index"], b["data-stage"], got, b["data-binding"], i, stage, mu, binding))
+    labels = re.findall(r'<text class="tick"[^>]*rotate\(-45\)">([^<]*)</text>|<text class="tick" text-anchor="middle"'
+                        r'[^>]*>([^<]*)</text>', svg_text(text, "stage-statics-chart"))
+    shown = [a or b for a, b in labels]
+    for _, stage, _, _, _ in rows:
+        if stage not in shown:
+            fail("%s: stage %s is not named on the per-stage chart's axis" % (html_path, stage))
+    print("report_check: %s: per-stage chart of %s equals its %d stage_statics rows" % (html_path, key[:12], len(rows)))
+
+
+def check_views(html_path, db_path, limit):
+    limit = int(limit)
+    text, elements = parse(html_path)  # also: every view link's file exists
+    db = sqlite3.connect("file:%s?mode=ro" % db_path, uri=True)
+    sweep, spec = sweep_of(db, db_path)
+    hint = re.search(r"--feasibility (\S+) (\S+) --sweep", text)
+    xk, yk = hint.group(1), hint.group(2)
+    ax, ay = Axis(xk, spec), Axis(yk, spec)
+    cells = {}
+    for row in counted_runs(db, sweep, [xk, yk]):
+        bx, by = ax.bin_of(row[6]), ay.bin_of(row[7])
+        if bx < 0 or by < 0:
+            continue
+        c = cells.setdefault((bx, by), {"failure": None, "success": None})
+        if row[1] == "done" and row[2] == 1:
+            c["success"] = c["success"] or row[0]
+        else:
+            t = row[3] if row[3] is not None else math.inf
+            if c["failure"] is None or t < c["ft"]:
+                c["failure"], c["ft"] = row[0], t
+    trs = {a["id"]: a for tag, a, _ in elements if tag == "tr" and a.get("id", "").startswith("views-cell-")}
+    for (bx, by), c in cells.items():
+        tr = trs.get("views-cell-%d-%d" % (bx, by))
+        if tr is None:
+            fail("%s: no views row for cell (%d, %d)" % (html_path, bx, by))
+        for what in ("failure", "success"):
+            if tr.get("data-" + what) != c[what]:
+                fail("%s: cell (%d, %d): linked %s %s, expected %s" % (html_path, bx, by, what, tr.get("data-" + what), c[what]))
+    linked = {v for c in cells.values() for v in (c["failure"], c["success"]) if v}
+    boundary = [a for _, a, _ in elements if a.get("id") == "boundary-run"]
+    if boundary:
+        linked.add(boundary[0]["data-key"])
+    viewed = {a["data-key"] for tag, a, _ in elements if tag == "a" and "view-link" in a.get("class", "").split()}
+    commands = {a["data-key"] for tag, a, _ in elements if tag == "code" and "view-command" in a.get("class", "").split()}
+    for k in linked:
+        if k not in viewed and k not in commands:
+            fail("%s: run %s is linked but has neither a view nor a replay --view command" % (html_path, k))
+    for m in re.findall(r'<code class="view-command" data-key="([0-9a-f]+)">([^<]*)</code>', text):
+        if not m[1].startswith("hexclimb replay --db ") or ("--run %s --view " % m[0]) not in m[1]:
+            fail("%s: bad replay command %r" % (html_path, m[1]))
+    vdir = os.path.join(os.path.dirname(html_path), "views")
+    files = sorted(os.listdir(vdir)) if os.path.isdir(vdir) else []
+    if len(files) > limit:
+        fail("%s: %d view files, more than the limit %d" % (html_path, len(files), limit))
+    if sorted(k + ".html" for k in viewed) != files:
+        fail("%s: the view links %s and the files in views/ %s differ" % (html_path, sorted(viewed), files))
+    if len(viewed) != min(limit, len(linked)):
+        fail("%s: %d views for %d linked runs and a limit of %d" % (html_path, len(viewed), len(linked), limit))
+    note = [a for _, a, _ in elements if a.get("id") == "views-note"][0]
+    if int(note["data-written"]) != len(viewed) or int(note["data-limit"]) != limit:
+        fail("%s: the views note says %s written, limit %s" % (html_path, note["data-written"], note["data-limit"]))
+    hrefs = {a["href"] for tag, a, ids in elements if tag == "a" and "feasibility-map" in ids}
+    for (bx, by) in cells:
+        if "#views-cell-%d-%d" % (bx, by) not in hrefs:
+            fail("%s: map cell (%d, %d) does not link its views row" % (html_path, bx, by))
+    print("report_check: %s: %d cells link their earliest failure and first success; %d views (limit %d), "
+          "%d commands" % (html_path, len(cells), len(viewed), limit, len(commands - viewed)))
 
 
 def main(argv):
@@ -270,6 +592,12 @@ def main(argv):
         check_compare(*argv[1:])
     elif len(argv) == 3 and argv[0] == "pixels":
         check_pixels(*argv[1:])
+    elif len(argv) == 3 and argv[0] == "bound":
+        check_bound(*argv[1:])
+    elif len(argv) == 3 and argv[0] == "stages":
+        check_stages(*argv[1:])
+    elif len(argv) == 4 and argv[0] == "views":
+        check_views(*argv[1:])
     else:
         fail("usage: see the docstring of tests/report_check.py")
 

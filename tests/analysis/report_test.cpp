@@ -1,6 +1,7 @@
 // The report generator on small hand-made result databases (runner schema, made
 // with the runner's own store functions): cells and counts equal feasibility(),
 // failure and cost maps, continuous samplers, comparison, and bad input.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -27,6 +28,8 @@ struct FakeRun {
   double fail_t = 0;
   double slip_m = 0.01;
   double torque_norm[3] = {0.2, 0.4, 0.3};
+  double bound = NAN;          // runs.static_min_friction (NaN: NULL)
+  std::string reason;          // runs.static_reason ("" : NULL)
 };
 
 const char* kGridSweep = R"(name = "fx_grid"
@@ -85,14 +88,16 @@ std::int64_t add_sweep(runner::Db& db, const std::string& text, const std::vecto
     runner::Stmt s = db.prepare(
         "INSERT INTO runs (key, sweep, run_index, point, replicate, scenario, seed, overrides, status, success, "
         "failure_mode, failure_stage, failure_time_s, wall_time_s, digest, finished_at, p_contact_friction, "
-        "p_walk_step_length, slip_total_m, saturation_s_total) VALUES (?1, ?2, ?3, ?3, 0, 'walk', 0, '', ?4, ?5, ?6, "
-        "?7, ?8, 0.5, 'd', 'now', ?9, ?10, ?11, 0.0)");
+        "p_walk_step_length, slip_total_m, saturation_s_total, static_min_friction, static_reason) VALUES (?1, ?2, "
+        "?3, ?3, 0, 'walk', 0, '', ?4, ?5, ?6, ?7, ?8, 0.5, 'd', 'now', ?9, ?10, ?11, 0.0, ?12, ?13)");
     s.bind(1, key).bind(2, id).bind(3, std::int64_t(i)).bind(4, r.status);
     s.bind(5, r.status == "done" ? runner::SqlValue(std::int64_t(r.success)) : runner::SqlValue{});
     s.bind(6, r.success ? runner::SqlValue{} : runner::SqlValue(r.mode));
     s.bind(7, r.success ? runner::SqlValue{} : runner::SqlValue(r.stage));
     s.bind(8, r.success ? runner::SqlValue{} : runner::SqlValue(r.fail_t));
     s.bind(9, r.x).bind(10, r.y).bind(11, r.slip_m);
+    s.bind(12, std::isnan(r.bound) ? runner::SqlValue{} : runner::SqlValue(r.bound));
+    s.bind(13, r.reason.empty() ? runner::SqlValue{} : runner::SqlValue(r.reason));
     s.run();
     runner::Stmt m = db.prepare("INSERT INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)");
     m.bind(1, id).bind(2, std::int64_t(i)).bind(3, key).run();
@@ -567,4 +572,192 @@ TEST(ReportAxes, UnequallySpacedGridValuesAreDrawnToScaleInTheOneParameterView) 
   EXPECT_NE(svg_by_id(html, "one-param-walk_step_length").find("data-x-scale=\"categorical\""), std::string::npos);
   EXPECT_NE(html.find("Axis <code>contact.friction</code>: its grid values are not equally spaced, but"),
             std::string::npos);
+}
+
+// ------------------------------------------------------------------ the static bound and the views
+
+namespace {
+std::map<std::string, std::string> attrs_of(const std::string& tag) {
+  std::map<std::string, std::string> a;
+  const std::regex attr(" data-([a-z-]+)=\"([^\"]*)\"");
+  for (auto it = std::sregex_iterator(tag.begin(), tag.end(), attr); it != std::sregex_iterator(); ++it)
+    a[(*it)[1]] = (*it)[2];
+  return a;
+}
+/// data-* attributes of every static-bound marker of an SVG, in document order.
+std::vector<std::map<std::string, std::string>> bound_marks(const std::string& svg) {
+  std::vector<std::map<std::string, std::string>> out;
+  const std::regex g("<g class=\"bound-mark\"[^>]*>");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), g); it != std::sregex_iterator(); ++it)
+    out.push_back(attrs_of(it->str()));
+  return out;
+}
+/// The grid fixture with a static bound per run: 0.1 + 0.1·(replicate) + y, one run of step
+/// length 0.3 with no friction enough, one with no stances (no bound).
+std::vector<FakeRun> bounded_grid_runs() {
+  std::vector<FakeRun> v = grid_runs();
+  int k = 0;
+  for (auto& r : v) {
+    r.bound = 0.1 + 0.1 * (k++ % 3) + r.y;
+    r.reason = "step.1 at 0.50 s: foot 1 cone";
+  }
+  v[1].bound = NAN;  // (0.2, 0.1): no stances, no bound
+  v[1].reason = "no stances: initial stance: foot of leg 1 is out of reach";
+  v[10].bound = NAN;  // (0.5, 0.3): no friction is enough
+  v[10].reason = "step.2 at 0.90 s: leg 3 beta torque";
+  return v;
+}
+}  // namespace
+
+TEST(ReportStatics, AxisPositionIsTheContoursCellCentreCoordinate) {
+  AxisBinning g;
+  g.key = "contact.friction";
+  g.exact = true;
+  g.values = {0.2, 0.5, 1.0};
+  EXPECT_DOUBLE_EQ(*axis_position(g, 0.5).pos, 1.0);
+  EXPECT_DOUBLE_EQ(*axis_position(g, 0.35).pos, 0.5);
+  EXPECT_DOUBLE_EQ(*axis_position(g, 0.75).pos, 1.5);
+  EXPECT_DOUBLE_EQ(*axis_position(g, 0.1).pos, -1.0 / 3.0);  // half a cell below, with the first spacing
+  EXPECT_TRUE(axis_position(g, 0.0).below);
+  EXPECT_DOUBLE_EQ(*axis_position(g, 1.2).pos, 2.4);
+  EXPECT_TRUE(axis_position(g, 1.3).above);
+  AxisBinning down = g;  // a decreasing grid: positions follow the values' order
+  down.values = {1.0, 0.5, 0.2};
+  EXPECT_DOUBLE_EQ(*axis_position(down, 0.35).pos, 1.5);
+  EXPECT_TRUE(axis_position(down, 0.0).above);
+  AxisBinning words = g;  // not numeric: no position at all
+  words.values = {std::string("a"), std::string("b")};
+  const AxisPosition w = axis_position(words, 0.5);
+  EXPECT_FALSE(w.pos || w.below || w.above);
+  AxisBinning r;
+  r.exact = false;
+  r.lo = 0.1;
+  r.hi = 1.0;
+  r.bins = 3;
+  EXPECT_DOUBLE_EQ(*axis_position(r, 0.1).pos, -0.5);
+  EXPECT_DOUBLE_EQ(*axis_position(r, 0.4).pos, 0.5);
+  EXPECT_DOUBLE_EQ(*axis_position(r, 1.0).pos, 2.5);
+  EXPECT_TRUE(axis_position(r, 0.05).below);
+  r.scale = runner::AxisScale::Log;
+  r.lo = 0.01;
+  r.hi = 10;
+  EXPECT_NEAR(*axis_position(r, 0.1).pos, 0.5, 1e-12);  // log: one decade per bin
+  EXPECT_TRUE(axis_position(r, 0.0).below);
+}
+
+TEST(ReportStatics, EveryMapOverFrictionDrawsTheLargestBoundPerRow) {
+  const std::string path = fresh_db("bound");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto id = add_sweep(db, kGridSweep, bounded_grid_runs());
+  const std::string html = render_report_html(input_for(db, id, "contact.friction", "walk.step_length"));
+  // Friction is on x: one mark per step length (row), the largest bound among the row's
+  // counted runs (the error run's bound counts too, the aborted run's never).
+  for (const char* map : {"feasibility-map", "failure-mode-map", "failure-breakdown-map", "failure-stage-map",
+                          "torque-beta-map", "slip-map"}) {
+    const std::string svg = svg_by_id(html, map);
+    ASSERT_FALSE(svg.empty()) << map;
+    EXPECT_NE(svg.find("<g class=\"static-bound\" data-axis=\"x\">"), std::string::npos) << map;
+    EXPECT_NE(svg.find("a LOWER bound on the"), std::string::npos) << map;  // its legend entry
+    const auto marks = bound_marks(svg);
+    ASSERT_EQ(marks.size(), 2u) << map;
+    EXPECT_EQ(marks[0].at("bin"), "0");
+    EXPECT_DOUBLE_EQ(std::stod(marks[0].at("bound")), 0.1 + 0.2 + 0.1);  // step 0.1: max over replicates
+    EXPECT_EQ(marks[0].at("kind"), "inside");
+    EXPECT_DOUBLE_EQ(std::stod(marks[0].at("pos")), *axis_position(binning_for(
+                                                         runner::parse_sweep_text(kGridSweep, "t"), "contact.friction"),
+                                                     0.4).pos);
+    EXPECT_EQ(marks[1].at("bin"), "1");
+    EXPECT_EQ(marks[1].at("bound"), "inf");  // step 0.3: one run needs more than any friction
+    EXPECT_EQ(marks[1].at("kind"), "infinite");
+  }
+  EXPECT_NE(html.find("no friction is enough"), std::string::npos);
+  EXPECT_NE(html.find("leg 3 beta torque"), std::string::npos);  // the infinite mark's reason
+}
+
+TEST(ReportStatics, NoBoundWithoutFrictionOnAnAxisOrWithoutBounds) {
+  const std::string path = fresh_db("nobound");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto plain = add_sweep(db, kGridSweep, grid_runs());  // no run has a bound
+  EXPECT_EQ(render_report_html(input_for(db, plain, "contact.friction", "walk.step_length")).find("static-bound"),
+            std::string::npos);
+}
+
+TEST(ReportStatics, ThePerStageChartShowsTheStagesOfItsRun) {
+  const std::string path = fresh_db("stages");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto id = add_sweep(db, kGridSweep, bounded_grid_runs());
+  ReportInput in = input_for(db, id, "contact.friction", "walk.step_length");
+  const std::string key = in.data.runs[4].key;
+  db.exec("INSERT INTO stage_statics VALUES ('" + key + "', 0, 'settle', 0.0, 0.0, 'none'), ('" + key +
+          "', 1, 'step.1', 0.25, 0.5, 'foot 1 cone'), ('" + key + "', 2, 'step.2', NULL, 0.9, 'leg 3 beta torque')");
+  in.stage_statics_key = key;
+  in.stage_statics = load_stage_statics(db, key);
+  ASSERT_EQ(in.stage_statics.size(), 3u);
+  EXPECT_TRUE(std::isinf(in.stage_statics[2].min_friction));
+  const std::string html = render_report_html(in);
+  const std::string chart = svg_by_id(html, "stage-statics-chart");
+  ASSERT_FALSE(chart.empty());
+  std::vector<std::map<std::string, std::string>> bars;
+  const std::regex g("<g class=\"bar\"[^>]*>");
+  for (auto it = std::sregex_iterator(chart.begin(), chart.end(), g); it != std::sregex_iterator(); ++it)
+    bars.push_back(attrs_of(it->str()));
+  ASSERT_EQ(bars.size(), 3u);
+  EXPECT_EQ(bars[1].at("stage"), "step.1");
+  EXPECT_EQ(bars[1].at("min-friction"), "0.25");
+  EXPECT_EQ(bars[1].at("binding"), "foot 1 cone");
+  EXPECT_EQ(bars[2].at("min-friction"), "inf");
+  EXPECT_NE(chart.find(">step.2</text>"), std::string::npos);  // stage names on the axis
+  EXPECT_NE(chart.find("binding: leg 3 beta torque"), std::string::npos);  // in the tooltip
+  EXPECT_NE(html.find("id=\"stage-statics\" data-key=\"" + key + "\""), std::string::npos);
+  EXPECT_NE(html.find("<td>leg 3 beta torque</td>"), std::string::npos);  // and in the table
+}
+
+TEST(ReportViews, EachCellLinksItsEarliestFailureAndFirstSuccess) {
+  const std::string path = fresh_db("links");
+  runner::Db db = runner::open_store_for_writing(path);
+  const auto id = add_sweep(db, kGridSweep, grid_runs());
+  ReportInput in = input_for(db, id, "contact.friction", "walk.step_length");
+  const ViewLinks l = choose_view_links(in.data, in.table, 4);
+  ASSERT_EQ(l.cells.size(), 6u);
+  auto key = [&](int i) { return i < 0 ? std::string("none") : in.data.runs[std::size_t(i)].key; };
+  // (0.2, 0.1): slips at 1.2, 0.6, 0.6 s: the first of the two earliest; no success.
+  EXPECT_EQ(key(l.cells[0].failure), in.data.runs[1].key);
+  EXPECT_EQ(l.cells[0].success, -1);
+  // (0.5, 0.3): one fall, then successes.
+  EXPECT_EQ(key(l.cells[3].failure), in.data.runs[9].key);
+  EXPECT_EQ(key(l.cells[3].success), in.data.runs[10].key);
+  // (1.0, 0.1): the error run (no failure time) is its only failure.
+  EXPECT_EQ(in.data.runs[size_t(l.cells[4].failure)].outcome, "error");
+  // The boundary run lies next to the 50 % contour between friction 0.2 and 0.5.
+  ASSERT_GE(l.boundary, 0);
+  EXPECT_NE(l.boundary_why.find("50 % contour"), std::string::npos);
+  const double x = std::get<double>(in.data.runs[std::size_t(l.boundary)].params[0]);
+  EXPECT_TRUE(x == 0.2 || x == 0.5);
+  // Bounded: the boundary run first, then the cells nearest 50 %.
+  ASSERT_EQ(l.render.size(), 4u);
+  EXPECT_EQ(l.render[0], l.boundary);
+  EXPECT_EQ(choose_view_links(in.data, in.table, 0).render.size(), 0u);
+  EXPECT_EQ(choose_view_links(in.data, in.table, 100).render.size(), l.linked);
+  // The page links the pre-rendered ones and gives the command for the others.
+  in.view_limit = 4;
+  for (int i : l.render) in.views[in.data.runs[std::size_t(i)].key] = {"views/" + key(i) + ".html", true, "", 1};
+  const std::string html = render_report_html(in);
+  EXPECT_EQ(count(html, "class=\"view-link\""), count(html, "href=\"views/"));
+  EXPECT_GE(count(html, "class=\"view-link\""), 4u);
+  EXPECT_NE(html.find("hexclimb replay --db " + path + " --run "), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"#views-cell-0-0\">"), std::string::npos);  // the map's cells link their rows
+  EXPECT_NE(html.find("id=\"views-cell-0-0\""), std::string::npos);
+  EXPECT_EQ(render_report_html(in), html);  // still pure
+}
+
+TEST(ReportViews, ANegativeViewCountIsABadInput) {
+  ReportOptions opt;
+  opt.db_path = fresh_db("views_neg");
+  opt.views = -1;
+  try {
+    write_report(opt);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--views"), std::string::npos);
+  }
 }
