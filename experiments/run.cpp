@@ -173,9 +173,8 @@ RunJson statics_json(const ProgrammeStatics& s) {
 }
 
 std::shared_ptr<const ProgrammeStatics> programme_statics_cached(const Model& model) {
-  const StaticsInput in = statics_input(model);
-  if (!statics_cache_enabled()) return std::make_shared<const ProgrammeStatics>(programme_statics(in));
-  const std::string key = statics_digest(in);
+  if (!statics_cache_enabled()) return std::make_shared<const ProgrammeStatics>(programme_statics(statics_input(model)));
+  const std::string key = statics_key(model);
   StaticsCache& c = statics_cache();
   {
     std::lock_guard<std::mutex> lock(c.mutex);
@@ -187,7 +186,7 @@ std::shared_ptr<const ProgrammeStatics> programme_statics_cached(const Model& mo
     ++c.stats.misses;
   }
   // Computed outside the lock; two threads may both compute one programme, with the same result.
-  auto result = std::make_shared<const ProgrammeStatics>(programme_statics(in));
+  auto result = std::make_shared<const ProgrammeStatics>(programme_statics(statics_input(model)));
   std::lock_guard<std::mutex> lock(c.mutex);
   if (c.map.emplace(key, result).second) {
     c.order.push_back(key);

@@ -87,8 +87,9 @@ std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, cons
 ProgrammeStatics statics_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
                                   double sample_s, const std::string& csv = "");
 
-/// The programme statics of a model, from a process-wide cache keyed by the digest of
-/// everything they depend on (statics_digest: programme as sampled, robot, drive limits):
+/// The programme statics of a model, from a process-wide cache keyed by a digest of
+/// everything they depend on (statics_key: the programme where it is sampled, the robot,
+/// the drive limits, the obstacles' surfaces):
 /// a friction sweep computes them once per distinct programme.  A pure function, so
 /// the results are bit-identical with or without the cache; HEXCLIMB_STATICS_CACHE=0
 /// in the environment turns it off (to measure it).  Thread-safe.

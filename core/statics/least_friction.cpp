@@ -47,6 +47,14 @@ struct StaticsSolver::Clp {
   ClpSimplex model;
   std::vector<int> shape, last_shape;  ///< what the basis below belongs to
   std::vector<unsigned char> status;
+  /// The last basis whose basic solution was feasible, and its shape: in a bisection the last
+  /// LP is often the infeasible end, and this one the better guess for the next μ.
+  std::vector<unsigned char> feasible_status;
+  std::vector<int> feasible_shape;
+  /// What each column and row of the LP is (a foot's generator, a joint's torque row, …), for
+  /// the LP just built and for the one `status` belongs to: a basis is carried over to an LP
+  /// of another shape (another set of standing feet, a relaxed constraint) by these names.
+  std::vector<int> col_id, row_id, last_col_id, last_row_id;
   std::vector<int> start, index;
   std::vector<double> value, cl, cu, obj, rl, ru;
   std::vector<int> col_contact;          ///< contact of each force column, −1: an elastic slack
@@ -114,6 +122,11 @@ Built build_lp(const StaticsProblem& p, const StaticsOptions& o, double mu, cons
   c.col_contact.clear();
   c.col_gen.clear();
   c.slack_joint.clear();
+  c.col_id.clear();
+  c.row_id.assign(b.rows, 0);
+  for (int d = 0; d < 6; ++d) c.row_id[d] = d;
+  for (std::size_t j = 0; j < p.joints.size(); ++j)
+    if (b.joint_row[j] >= 0) c.row_id[b.joint_row[j]] = 6 + int(j);
   c.shape.assign({b.rows, int(elastic), limits ? 1 : 0, relax.joint});
   const int K = o.pyramid_sides;
   c.contact_joints.assign(p.contacts.size(), {});
@@ -125,7 +138,9 @@ Built build_lp(const StaticsProblem& p, const StaticsOptions& o, double mu, cons
     c.shape.push_back(int(form));
     const auto [t1, t2] = pyramid_basis(ct.world_n);
     const Eigen::Vector3d r = ct.world_p - p.world_com;
+    int generator = 0;  // the column's place in its foot's form (its name: foot, form, place)
     auto column = [&](const Eigen::Vector3d& g, double lo, double hi) {
+      c.col_id.push_back((ct.leg * 4 + int(form)) * 64 + generator++);
       c.start.push_back(int(c.index.size()));
       const Eigen::Vector3d m = r.cross(g);
       for (int d = 0; d < 3; ++d) {
@@ -162,6 +177,7 @@ Built build_lp(const StaticsProblem& p, const StaticsOptions& o, double mu, cons
       if (r < 0) continue;
       const double w = 1.0 / std::max(p.joints[j].u_max_nm, 1e-3);
       for (double sign : {-1.0, 1.0}) {
+        c.col_id.push_back(-1 - 2 * int(j) - (sign > 0));
         c.start.push_back(int(c.index.size()));
         c.index.push_back(r);
         c.value.push_back(sign);
@@ -213,18 +229,19 @@ double violation(const StaticsProblem& p, const StaticsOptions& o, const Relax& 
 /// columns at 0, nonbasic rows at the bound their status names), as contact forces; false
 /// when the basis does not fit or is singular.  Whether it is feasible is for the caller
 /// to check.
-bool basis_certificate(const StaticsSolver::Clp& c, int rows, std::vector<Eigen::Vector3d>& f) {
+bool basis_certificate(const StaticsSolver::Clp& c, const std::vector<unsigned char>& status, int rows,
+                       std::vector<Eigen::Vector3d>& f) {
   const int ncol = int(c.cl.size());
-  if (c.status.size() != std::size_t(ncol + rows)) return false;
+  if (status.size() != std::size_t(ncol + rows)) return false;
   std::vector<int> basic, row_pos(rows, -1);
   std::vector<double> rhs;
   for (int j = 0; j < ncol; ++j) {
-    const int st = c.status[j] & 7;
+    const int st = status[j] & 7;
     if (st == ClpSimplex::basic) basic.push_back(j);
     else if (st != ClpSimplex::atLowerBound || c.cl[j] != 0) return false;
   }
   for (int i = 0; i < rows; ++i) {
-    const int st = c.status[ncol + i] & 7;
+    const int st = status[ncol + i] & 7;
     if (st == ClpSimplex::basic) continue;
     double v;
     if (st == ClpSimplex::atLowerBound) v = c.rl[i];
@@ -252,6 +269,27 @@ bool basis_certificate(const StaticsSolver::Clp& c, int rows, std::vector<Eigen:
   return true;
 }
 
+/// The last basis, mapped by name onto the LP just loaded (of another shape): columns and rows
+/// it also has keep their status, new columns start at their lower bound (0), new rows basic.
+/// Any basis is dual feasible for these zero-objective LPs, and Clp repairs a basis with too
+/// many or too few basic variables or a singular one, so this only decides where it starts.
+void carry_basis(StaticsSolver::Clp& c, int ncol, int rows) {
+  auto find = [](const std::vector<int>& ids, int id) {
+    const auto it = std::find(ids.begin(), ids.end(), id);
+    return it == ids.end() ? -1 : int(it - ids.begin());
+  };
+  unsigned char* st = c.model.statusArray();
+  const int last_ncol = int(c.last_col_id.size());
+  for (int j = 0; j < ncol; ++j) {
+    const int k = find(c.last_col_id, c.col_id[j]);
+    st[j] = k >= 0 ? c.status[std::size_t(k)] : (unsigned char)ClpSimplex::atLowerBound;
+  }
+  for (int i = 0; i < rows; ++i) {
+    const int k = find(c.last_row_id, c.row_id[i]);
+    st[ncol + i] = k >= 0 ? c.status[std::size_t(last_ncol + k)] : (unsigned char)ClpSimplex::basic;
+  }
+}
+
 }  // namespace
 
 bool StaticsSolver::feasible(const StaticsProblem& p, double mu, const Relax& relax,
@@ -271,10 +309,14 @@ bool StaticsSolver::feasible(const StaticsProblem& p, double mu, const Relax& re
                         c.obj.data(), c.rl.data(), c.ru.data());
     if (warm && c.shape == c.last_shape && c.status.size() == std::size_t(ncol + b.rows))
       std::memcpy(c.model.statusArray(), c.status.data(), c.status.size());
+    else if (warm && !c.last_col_id.empty())
+      carry_basis(c, ncol, b.rows);
     c.model.dual(0, 0);
     const int st = c.model.status();
     c.status.assign(c.model.statusArray(), c.model.statusArray() + ncol + b.rows);
     c.last_shape = c.shape;
+    c.last_col_id = c.col_id;
+    c.last_row_id = c.row_id;
     return st;
   };
   auto extract = [&](std::vector<Eigen::Vector3d>& f) {
@@ -286,9 +328,20 @@ bool StaticsSolver::feasible(const StaticsProblem& p, double mu, const Relax& re
   std::vector<Eigen::Vector3d> f;
   // The last basis, if it has the same shape, may still be feasible for this LP (a nearby
   // stance, or the same stance at a nearby μ): its basic solution, checked against every
-  // constraint, is then a certificate and Clp is not called.  Otherwise Clp solves, warm.
-  if (c.shape == c.last_shape && basis_certificate(c, b.rows, f) && violation(p, opts_, relax, mu, f, c) <= 1e-9) {
+  // constraint, is then a certificate and Clp is not called; so may the last basis that was
+  // feasible (in a bisection, the upper end's).  Otherwise Clp solves, warm.
+  auto certified = [&](const std::vector<unsigned char>& status) {
+    return basis_certificate(c, status, b.rows, f) && violation(p, opts_, relax, mu, f, c) <= 1e-9;
+  };
+  const bool from_last = c.shape == c.last_shape && certified(c.status);
+  if (from_last || (c.shape == c.feasible_shape && c.feasible_status != c.status && certified(c.feasible_status))) {
     ++certified_;
+    if (!from_last) c.status = c.feasible_status;  // the basis that holds goes on
+    c.last_shape = c.shape;
+    c.last_col_id = c.col_id;
+    c.last_row_id = c.row_id;
+    c.feasible_status = c.status;
+    c.feasible_shape = c.shape;
     if (forces) *forces = std::move(f);
     return true;
   }
@@ -305,7 +358,11 @@ bool StaticsSolver::feasible(const StaticsProblem& p, double mu, const Relax& re
     if (st == 0) extract(f);
   }
   if (st != 0 && st != 1) throw std::logic_error("Clp returned status " + std::to_string(st) + " on a statics LP");
-  if (st == 0 && forces) *forces = std::move(f);
+  if (st == 0) {
+    c.feasible_status = c.status;
+    c.feasible_shape = c.shape;
+    if (forces) *forces = std::move(f);
+  }
   return st == 0;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <cstdio>
+#include <tuple>
 
 #include "core/kinematics/leg.hpp"
 #include "core/kinematics/robot_points.hpp"
@@ -36,15 +37,11 @@ std::string standing_feet(const Stance& s) {
   return out.empty() ? "-" : out;
 }
 
-ProgrammeStances programme_stances(const Model& m, double sample_s) {
-  ProgrammeStances out;
-  const Programme& prog = m.programme;
-  if (prog.stages.empty()) {
-    out.no_stances = "the programme has no stage";
-    return out;
-  }
+namespace {
+/// The statics' sample times of a programme: t = k · sample_s up to its end, plus the middle
+/// of any stage no grid time falls in.
+std::vector<double> sample_times(const Programme& prog, double sample_s) {
   if (!(sample_s > 0)) throw std::invalid_argument("programme_stances: sample_s must be positive");
-  // Sample times: the grid, plus the middle of any stage the grid misses.
   std::vector<double> times;
   const double end = prog.end_time();
   for (long k = 0;; ++k) {
@@ -52,13 +49,23 @@ ProgrammeStances programme_stances(const Model& m, double sample_s) {
     if (t > end + 1e-12) break;
     times.push_back(t);
   }
-  {
-    std::vector<int> hits(prog.stages.size(), 0);
-    for (double t : times) ++hits[prog.stage_at(t)];
-    for (std::size_t st = 0; st < prog.stages.size(); ++st)
-      if (!hits[st]) times.push_back((prog.stages[st].t0 + prog.stages[st].t1) / 2);
-    std::sort(times.begin(), times.end());
+  std::vector<int> hits(prog.stages.size(), 0);
+  for (double t : times) ++hits[prog.stage_at(t)];
+  for (std::size_t st = 0; st < prog.stages.size(); ++st)
+    if (!hits[st]) times.push_back((prog.stages[st].t0 + prog.stages[st].t1) / 2);
+  std::sort(times.begin(), times.end());
+  return times;
+}
+}  // namespace
+
+ProgrammeStances programme_stances(const Model& m, double sample_s) {
+  ProgrammeStances out;
+  const Programme& prog = m.programme;
+  if (prog.stages.empty()) {
+    out.no_stances = "the programme has no stage";
+    return out;
   }
+  const std::vector<double> times = sample_times(prog, sample_s);
   std::array<double, kLegs> alpha_hint{};  // the simulation's initial IK starts from α = 0
   for (double t : times) {
     StaticsSample smp;
@@ -204,6 +211,82 @@ std::string statics_digest(const StaticsInput& in) {
   return d.hex();
 }
 
+namespace {
+/// The order in which programme_statics visits the samples: stage by stage; within a stage
+/// every 16th sample first, then every 4th, then the rest, each level in time order.  The
+/// stage's largest μ* is then found early, and most samples only confirm that they stay at
+/// or below it — one feasibility question, usually answered by the previous basis — where
+/// in time order a μ* that grows through a stage raises the maximum at nearly every sample,
+/// each rise a gallop and a bisection.
+std::vector<std::size_t> search_order(const std::vector<StaticsSample>& samples) {
+  struct Key {
+    int stage, level;
+    std::size_t index;
+  };
+  std::vector<Key> keys;
+  int stage = -1, at = 0;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    at = samples[k].stage == stage ? at + 1 : 0;
+    stage = samples[k].stage;
+    keys.push_back({stage, at % 16 == 0 ? 0 : at % 4 == 0 ? 1 : 2, k});
+  }
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    return std::tie(a.stage, a.level, a.index) < std::tie(b.stage, b.level, b.index);
+  });
+  std::vector<std::size_t> out;
+  for (const Key& k : keys) out.push_back(k.index);
+  return out;
+}
+}  // namespace
+
+std::string statics_key(const Model& m, const ProgrammeStaticsOptions& opts) {
+  Digest d;
+  d.str("hexclimb statics key 1");
+  RobotParams p = m.robot.p;  // the robot model is made from its parameters
+  Digest::Fields f{&d};
+  p.fields(f);
+  for (double u : drive_limits(m.drives, m.perturb)) d.num(u);
+  d.word(m.obstacles.size());
+  for (const Obstacle& o : m.obstacles) {  // where the surfaces are (their friction does not enter)
+    d.str(o.name);
+    d.word(std::uint64_t(o.kind));
+    d.vec(o.centre);
+    d.vec(o.size);
+    d.num(o.heading_rad);
+  }
+  const Programme& prog = m.programme;
+  d.word(prog.stages.size());
+  for (const Stage& st : prog.stages) {
+    d.str(st.name);
+    d.num(st.t0);
+    d.num(st.t1);
+    for (const LegPlan& lp : st.legs) {
+      d.word(std::uint64_t(lp.mode));
+      d.word(lp.straighten);
+      d.vec(lp.foothold);
+      d.vec(lp.press);
+      const StepCycle& c = lp.swing;
+      d.vec(c.A), d.vec(c.B), d.vec(c.e_n), d.num(c.height_m), d.vec(c.press_A), d.vec(c.press_B);
+      d.num(c.press_fraction), d.num(c.chord_window), d.vec(c.normal_A), d.num(c.shear_share);
+    }
+  }
+  // The body path is a function: its poses where the statics sample it.
+  if (!prog.stages.empty())
+    for (double t : sample_times(prog, opts.sample_s)) {
+      const Stage& st = prog.stages[prog.stage_at(t)];
+      const BodyPose b = st.body(std::min(t, st.t1));
+      d.num(t);
+      d.vec(b.p);
+      d.num(b.q.w());
+      d.vec(b.q.vec());
+    }
+  d.num(opts.sample_s);
+  d.vec(opts.world_gravity);
+  d.word(std::uint64_t(opts.lp.pyramid_sides));
+  d.word(opts.lp.torque_limits);
+  return d.hex();
+}
+
 ProgrammeStatics programme_statics(const StaticsInput& in) {
   ProgrammeStatics out;
   for (std::size_t k = 0; k < in.stage_names.size(); ++k) {
@@ -220,33 +303,57 @@ ProgrammeStatics programme_statics(const StaticsInput& in) {
   StaticsSolver solver(in.opts.lp);
   struct Worst {
     long lattice = -1;             ///< the stage's largest μ* so far on the lattice, −1 none yet
-    long rise = 1;                 ///< its last rise (the first step of the next search)
+    long rise = 256;               ///< its last rise, the first step of the next search (at first 0.0256,
+                                   ///< about a rise between the coarse samples of a stage)
     bool infinite = false;
     const StaticsSample* at = nullptr;
     LeastFriction r;
   };
   std::vector<Worst> worst(out.stages.size());
-  for (const StaticsSample& smp : in.stances.samples) {
-    StageStatics& st = out.stages[smp.stage];
+  auto unreachable = [](const StaticsSample& smp) {
+    LeastFriction r;
+    r.reason = "leg " + std::to_string(smp.unreachable_leg + 1) + ": programmed foot out of reach";
+    return r;
+  };
+  for (const std::size_t k : search_order(in.stances.samples)) {
+    const StaticsSample& smp = in.stances.samples[k];
+    ++out.stages[smp.stage].samples;
     Worst& w = worst[smp.stage];
-    ++st.samples;
-    if (w.infinite) continue;
+    // A sample earlier than the stage's worst so far must be asked whether it reaches that
+    // worst (the stage's bound is reported where it first occurs); a later one only whether
+    // it exceeds it.
+    const bool earlier = w.at && smp.t_s < w.at->t_s;
+    if (w.infinite) {
+      if (!earlier) continue;
+      if (smp.unreachable_leg >= 0) {
+        w.at = &smp;
+        w.r = unreachable(smp);
+        continue;
+      }
+      const StaticsProblem p = stance_problem(in.robot, in.u_max, smp.stance, in.opts.world_gravity);
+      if (solver.feasible(p, INFINITY)) continue;
+      w.at = &smp;
+      w.r = solver.least_friction(p);  // infinite: finds the reason
+      continue;
+    }
     if (smp.unreachable_leg >= 0) {
       w.infinite = true;
       w.at = &smp;
-      w.r = LeastFriction{};
-      w.r.reason = "leg " + std::to_string(smp.unreachable_leg + 1) + ": programmed foot out of reach";
+      w.r = unreachable(smp);
       continue;
     }
     const StaticsProblem p = stance_problem(in.robot, in.u_max, smp.stance, in.opts.world_gravity);
-    LeastFriction r = solver.least_friction(p, w.lattice, w.rise);
+    // Earlier: feasible one lattice point below the worst means below it; else the search
+    // above that point gives the exact lattice point, the worst itself when it ties.
+    const long hint = earlier ? std::max(0L, w.lattice - 1) : w.lattice;
+    LeastFriction r = solver.least_friction(p, hint, w.rise);
     if (r.at_most) continue;
     if (std::isinf(r.mu)) {
       w.infinite = true;
       w.at = &smp;
       w.r = std::move(r);
-    } else if (r.lattice > w.lattice) {
-      if (w.lattice >= 0) w.rise = r.lattice - w.lattice;
+    } else if (r.lattice > w.lattice || (earlier && r.lattice == w.lattice)) {
+      if (w.lattice >= 0 && r.lattice > w.lattice) w.rise = r.lattice - w.lattice;
       w.lattice = r.lattice;
       w.at = &smp;
       w.r = std::move(r);

@@ -83,9 +83,18 @@ StaticsInput statics_input(const Model& m, const ProgrammeStaticsOptions& opts =
 /// cache of programme_statics, which is a pure function of it.
 std::string statics_digest(const StaticsInput& in);
 
+/// 128-bit key (32 hex digits) of everything statics_input(m, opts) is made from — the robot's
+/// parameters, the drive limits, where the obstacles' surfaces are, every stage's name, times
+/// and leg plans, the body path's poses at the sample times, the options — without solving
+/// the IK or finding the surfaces under the feet: a cache of programme_statics keyed by it
+/// costs a fraction of sampling the stances.  Equal keys give equal StaticsInputs.
+std::string statics_key(const Model& m, const ProgrammeStaticsOptions& opts = {});
+
 /// Per-stage bounds.  Each stance is solved only as far as it can raise its
 /// stage's maximum (one LP at that maximum when it cannot), then the binding
-/// constraints of each stage's worst stance are found by relaxation.
+/// constraints of each stage's worst stance are found by relaxation.  The stances of a
+/// stage are visited coarse to fine (every 16th, every 4th, then the rest), so that the
+/// maximum is found early; the result is that of visiting them in time order.
 ProgrammeStatics programme_statics(const StaticsInput& in);
 ProgrammeStatics programme_statics(const Model& m, const ProgrammeStaticsOptions& opts = {});
 

@@ -115,6 +115,7 @@ TEST(ProgrammeStatics, IsAPureFunctionOfItsDigestedInput) {
   LoadedScenario b = load_scenario(kPole, other);
   const StaticsInput ia = statics_input(a.model), ib = statics_input(b.model);
   EXPECT_EQ(statics_digest(ia), statics_digest(ib)) << "friction, contact, gains and noise do not enter";
+  EXPECT_EQ(statics_key(a.model), statics_key(b.model)) << "nor into the cache's key";
   EXPECT_TRUE(same(programme_statics(ia), programme_statics(ia)));
   EXPECT_TRUE(same(programme_statics(ia), programme_statics(ib)));
   // What enters: the drive limits, a derated drive, the robot, the programme.
@@ -122,8 +123,17 @@ TEST(ProgrammeStatics, IsAPureFunctionOfItsDigestedInput) {
     std::vector<std::string> o = kShortPole;
     o.push_back(change);
     if (std::string(change).rfind("perturb.drive.joint", 0) == 0) o.push_back("perturb.drive.factor=0.5");
-    EXPECT_NE(statics_digest(statics_input(load_scenario(kPole, o).model)), statics_digest(ia)) << change;
+    const LoadedScenario c = load_scenario(kPole, o);
+    EXPECT_NE(statics_digest(statics_input(c.model)), statics_digest(ia)) << change;
+    EXPECT_NE(statics_key(c.model), statics_key(a.model)) << change;
   }
+  // The key also changes with the surfaces the feet stand on and with the sampling.
+  std::vector<std::string> wider = kShortPole;
+  wider.push_back("pole.radius=0.11");
+  EXPECT_NE(statics_key(load_scenario(kPole, wider).model), statics_key(a.model));
+  ProgrammeStaticsOptions fine;
+  fine.sample_s = 0.005;
+  EXPECT_NE(statics_key(a.model, fine), statics_key(a.model));
 }
 
 TEST(ProgrammeStatics, AFailedDriveOfASwingingLegIsInfiniteAndNamed) {
@@ -150,10 +160,20 @@ TEST(ProgrammeStatics, SampleStaticsNeverExceedTheirStagesBound) {
   const ProgrammeStatics s = programme_statics(in);
   const std::vector<SampleStatics> per = sample_statics(in);
   ASSERT_EQ(per.size(), in.stances.samples.size());
-  std::vector<double> stage_max(s.stages.size(), 0.0);
-  for (std::size_t k = 0; k < per.size(); ++k)
-    stage_max[in.stances.samples[k].stage] = std::max(stage_max[in.stances.samples[k].stage], per[k].min_friction);
-  for (std::size_t k = 0; k < s.stages.size(); ++k) EXPECT_EQ(stage_max[k], s.stages[k].min_friction) << k;
+  // Each stage's bound is the largest μ* of its samples, at the first sample reaching it, as
+  // visiting them in time order finds it (programme_statics visits them coarse to fine).
+  std::vector<double> stage_max(s.stages.size(), -1.0), stage_at(s.stages.size(), NAN);
+  for (std::size_t k = 0; k < per.size(); ++k) {
+    const int st = in.stances.samples[k].stage;
+    if (per[k].min_friction > stage_max[st]) {
+      stage_max[st] = per[k].min_friction;
+      stage_at[st] = in.stances.samples[k].t_s;
+    }
+  }
+  for (std::size_t k = 0; k < s.stages.size(); ++k) {
+    EXPECT_EQ(stage_max[k], s.stages[k].min_friction) << k;
+    EXPECT_EQ(stage_at[k], s.stages[k].time_s) << k;
+  }
 }
 
 TEST(ProgrammeStatics, CheckShowsTheLargestMuStarPerStageName) {
