@@ -527,6 +527,23 @@ std::string render_map(const MapSpec& spec) {
   return o.str();
 }
 
+namespace {
+/// A category's label under a chart's x axis (at yb), rotated by 45° when the labels do not fit.
+std::string category_label(const std::string& label, double x, double yb, bool rotated) {
+  if (rotated)
+    return "<text class=\"tick\" text-anchor=\"end\" transform=\"translate(" + num(x + 3) + "," + num(yb + 10) +
+           ") rotate(-45)\">" + escape(label) + "</text>";
+  return "<text class=\"tick\" text-anchor=\"middle\" x=\"" + num(x) + "\" y=\"" + num(yb + 16) + "\">" +
+         escape(label) + "</text>";
+}
+/// A chart's x axis title centred at (x, y) and its y axis title, turned, centred at height y_mid.
+std::string chart_titles(const std::string& x_title, const std::string& y_title, double x, double y, double y_mid) {
+  return "<text class=\"axis-title\" text-anchor=\"middle\" x=\"" + num(x) + "\" y=\"" + num(y) + "\">" +
+         escape(x_title) + "</text><text class=\"axis-title\" text-anchor=\"middle\" transform=\"translate(13," +
+         num(y_mid) + ") rotate(-90)\">" + escape(y_title) + "</text>";
+}
+}  // namespace
+
 std::vector<double> log_ticks(double lo, double hi) {
   if (!(lo > 0) || !(hi > lo)) return {lo, hi};
   const int e0 = int(std::floor(std::log10(lo))), e1 = int(std::ceil(std::log10(hi)));
@@ -626,19 +643,11 @@ std::string render_interval_chart(const IntervalChart& ch) {
     }
     o << "</g>";
     if (numeric) continue;  // the axis has its own ticks
-    if (rot)
-      o << "<text class=\"tick\" text-anchor=\"end\" transform=\"translate(" << num(x + 3) << "," << num(yb + 10)
-        << ") rotate(-45)\">" << escape(p.label) << "</text>";
-    else
-      o << "<text class=\"tick\" text-anchor=\"middle\" x=\"" << num(x) << "\" y=\"" << num(yb + 16) << "\">"
-        << escape(p.label) << "</text>";
+    o << category_label(p.label, x, yb, rot);
   }
   if (!first)
     o << "<path d=\"" << line.str() << "\" fill=\"none\" stroke=\"#000\" stroke-width=\"1\" stroke-opacity=\"0.5\"/>";
-  o << "<text class=\"axis-title\" text-anchor=\"middle\" x=\"" << num(left + plot_w / 2) << "\" y=\"" << num(H - 8)
-    << "\">" << escape(ch.x_title) << "</text>";
-  o << "<text class=\"axis-title\" text-anchor=\"middle\" transform=\"translate(13," << num(top + plot_h / 2)
-    << ") rotate(-90)\">" << escape(ch.y_title) << "</text>";
+  o << chart_titles(ch.x_title, ch.y_title, left + plot_w / 2, H - 8, top + plot_h / 2);
   o << "</svg>";
   return o.str();
 }
@@ -759,12 +768,7 @@ std::string render_bar_chart(const BarChart& ch) {
         << "\">∞</text>";
     }
     o << "</g>";
-    if (rot)
-      o << "<text class=\"tick\" text-anchor=\"end\" transform=\"translate(" << num(x + 3) << "," << num(yb + 10)
-        << ") rotate(-45)\">" << escape(b.label) << "</text>";
-    else
-      o << "<text class=\"tick\" text-anchor=\"middle\" x=\"" << num(x) << "\" y=\"" << num(yb + 16) << "\">"
-        << escape(b.label) << "</text>";
+    o << category_label(b.label, x, yb, rot);
   }
   for (const auto& [v, label] : ch.ref_lines) {
     o << "<g class=\"ref-line\" data-value=\"" << v << "\"><line x1=\"" << num(left) << "\" y1=\"" << num(py(v))
@@ -772,10 +776,7 @@ std::string render_bar_chart(const BarChart& ch) {
       << "\" stroke=\"#000\" stroke-width=\"1.5\" stroke-dasharray=\"6 3\"/><text class=\"tick\" x=\""
       << num(left + plot_w + 4) << "\" y=\"" << num(py(v) + 4) << "\">" << escape(label) << "</text></g>";
   }
-  o << "<text class=\"axis-title\" text-anchor=\"middle\" x=\"" << num(left + plot_w / 2) << "\" y=\"" << num(H - 8)
-    << "\">" << escape(ch.x_title) << "</text>";
-  o << "<text class=\"axis-title\" text-anchor=\"middle\" transform=\"translate(13," << num(top + plot_h / 2)
-    << ") rotate(-90)\">" << escape(ch.y_title) << "</text>";
+  o << chart_titles(ch.x_title, ch.y_title, left + plot_w / 2, H - 8, top + plot_h / 2);
   o << "</svg>";
   return o.str();
 }
