@@ -12,6 +12,7 @@ const std::vector<RunColumn>& fixed_columns() {
       {"run_index", "INTEGER", "NOT NULL", ""},
       {"point", "INTEGER", "NOT NULL", ""},
       {"replicate", "INTEGER", "NOT NULL", ""},
+      {"adaptive_round", "INTEGER", "", ""},
       {"scenario", "TEXT", "NOT NULL", ""},
       {"manoeuvre", "TEXT", "", ""},
       {"seed", "INTEGER", "NOT NULL", ""},

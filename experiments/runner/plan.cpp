@@ -6,12 +6,22 @@
 #include <fstream>
 #include <sstream>
 
+#include "experiments/runner/adaptive.hpp"
 #include "experiments/runner/hash.hpp"
 #include "experiments/runner/samplers.hpp"
+#include "experiments/runner/synthetic_engine.hpp"
 
 namespace hexclimb::runner {
 
-Engine real_engine() { return Engine{run_scenario, list_params}; }
+// A scenario with engine = "synthetic" is the test engine's (synthetic_engine.hpp), not physics.
+Engine real_engine() {
+  Engine e;
+  e.run = [](const RunRequest& r) { return is_synthetic_scenario(r.scenario_path) ? synthetic_run(r) : run_scenario(r); };
+  e.resolve = [](const std::string& path, const std::vector<std::string>& overrides) {
+    return is_synthetic_scenario(path) ? synthetic_params(path, overrides) : list_params(path, overrides);
+  };
+  return e;
+}
 
 std::string scenario_path_of(const SweepSpec& spec) {
   std::filesystem::path p(spec.scenario);
@@ -20,7 +30,7 @@ std::string scenario_path_of(const SweepSpec& spec) {
 }
 
 std::vector<std::vector<double>> unit_samples_of(const SweepSpec& spec) {
-  if (spec.sampler == SamplerKind::None) return {};
+  if (spec.sampler == SamplerKind::None || spec.sampler == SamplerKind::Adaptive) return {};
   return sample_unit_cube(spec.sampler, spec.seed, spec.ranges.size(), std::uint64_t(spec.sample_count));
 }
 
@@ -36,6 +46,23 @@ PlannedRun plan_run(const SweepSpec& spec, const std::vector<std::vector<double>
   for (std::size_t i = 0; i < keys.size(); ++i) {
     r.varied.emplace_back(keys[i], values[i]);
     r.overrides.push_back(keys[i] + "=" + to_text(values[i]));
+  }
+  return r;
+}
+
+PlannedRun plan_design_run(const SweepSpec& spec, const DesignRun& d) {
+  PlannedRun r;
+  r.run_index = d.run_index;
+  r.point = d.point;
+  r.replicate = d.replicate;
+  r.seed = derive_run_seed(spec.seed, r.point, r.replicate);
+  r.adaptive_round = d.round;
+  const auto keys = spec.varied_keys();
+  const auto values = design_values(spec, d);
+  r.overrides = spec.fixed_overrides;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    r.varied.emplace_back(keys[i], values[i]);
+    r.overrides.push_back(keys[i] + "=" + to_text(ParamValue(values[i])));
   }
   return r;
 }
@@ -112,11 +139,12 @@ SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, cons
       o.push_back(ax.key + "=" + to_text(v));
       check("grid." + ax.key, o);
     }
+  const std::string ranges = spec.sampler == SamplerKind::Adaptive ? "adaptive.ranges." : "sample.ranges.";
   for (const auto& r : spec.ranges)
     for (double v : {r.lo, r.hi}) {
       auto o = spec.fixed_overrides;
       o.push_back(r.key + "=" + to_text(v));
-      check("sample.ranges." + r.key, o);
+      check(ranges + r.key, o);
     }
 
   const auto unit = unit_samples_of(spec);
@@ -138,6 +166,24 @@ SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, cons
       throw InputError(spec.source + ": run " + std::to_string(selected[i]) + " (point " +
                        std::to_string(selected[i] / std::uint64_t(spec.replicates)) + "): " + errors[i]);
   return plan;
+}
+
+void key_runs(const SweepPlan& plan, const Engine& engine, std::vector<PlannedRun>& runs, int threads) {
+  std::vector<std::string> errors(runs.size());
+  const long n = long(runs.size());
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 16)
+  for (long i = 0; i < n; ++i) {
+    try {
+      PlannedRun& r = runs[std::size_t(i)];
+      r.key = run_key(plan.code_version, plan.scenario_sha1, engine.resolve(plan.scenario_path, r.overrides), r.seed);
+    } catch (const std::exception& e) {
+      errors[std::size_t(i)] = e.what();
+    }
+  }
+  for (std::size_t i = 0; i < errors.size(); ++i)
+    if (!errors[i].empty())
+      throw InputError(plan.spec.source + ": run " + std::to_string(runs[i].run_index) + " (point " +
+                       std::to_string(runs[i].point) + "): " + errors[i]);
 }
 
 }  // namespace hexclimb::runner

@@ -29,7 +29,12 @@ struct PlannedRun {
   std::vector<std::pair<std::string, ParamValue>> varied;  ///< varied key → value, spec.varied_keys() order
   std::vector<std::string> overrides;                      ///< fixed overrides, then varied, as "key=value"
   std::string key;              ///< run key (empty until computed)
+  std::optional<std::int64_t> adaptive_round;  ///< adaptive sweeps: the round that placed the run (0 = initial design)
 };
+
+struct DesignRun;
+/// A run of an adaptive design (adaptive.hpp) as a planned run (without key).
+PlannedRun plan_design_run(const SweepSpec& spec, const DesignRun& run);
 
 /// The scenario path of a sweep: relative paths are taken from the sweep file's directory.
 std::string scenario_path_of(const SweepSpec& spec);
@@ -69,6 +74,9 @@ struct SweepPlan {
 /// @throws InputError naming the sweep file and the key (e.g. "grid.contact.friction").
 SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, const Engine& engine,
                     const std::vector<std::uint64_t>& selected, int threads);
+
+/// Computes the keys of `runs` (in parallel on `threads`).  @throws InputError naming the sweep file and run
+void key_runs(const SweepPlan& plan, const Engine& engine, std::vector<PlannedRun>& runs, int threads);
 
 /// Recomputes the planned runs of a stored sweep (verify / replay) from its text.
 std::vector<std::vector<double>> unit_samples_of(const SweepSpec& spec);

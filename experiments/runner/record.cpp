@@ -213,6 +213,7 @@ std::vector<Column> common_columns(const PlannedRun& run, const std::string& sce
   return {{"run_index", std::int64_t(run.run_index)},
           {"point", std::int64_t(run.point)},
           {"replicate", std::int64_t(run.replicate)},
+          {"adaptive_round", run.adaptive_round ? SqlValue(*run.adaptive_round) : SqlValue{}},
           {"scenario", scenario},
           {"manoeuvre", std::monostate{}},
           {"seed", std::int64_t(run.seed)},

@@ -3,6 +3,9 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <functional>
+#include <limits>
+#include <memory>
 #include <exception>
 #include <filesystem>
 #include <iomanip>
@@ -11,6 +14,7 @@
 #include <thread>
 #include <time.h>
 
+#include "experiments/runner/adaptive.hpp"
 #include "experiments/runner/hash.hpp"
 #include "experiments/runner/store.hpp"
 #include "experiments/runner/writer_lock.hpp"
@@ -82,9 +86,82 @@ std::string format_duration(double s) {
   return os.str();
 }
 
+/// The runs of the next round given the database (committed runs so far); empty: the sweep is at its end.
+/// A plain sweep has one round (its planned runs); an adaptive one a round per call (adaptive.hpp).
+/// `finished` is set when the sweep reached its end (rather than a --max-runs / --shard slice).
+using NextRound = std::function<std::vector<PlannedRun>(Db& db, bool& finished)>;
+
 void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersion& code, const std::atomic<int>& stop,
                 std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, WriterLock& lock,
-                SweepOutcome& out);
+                SweepOutcome& out, const NextRound& next_round);
+
+/// The rounds of an adaptive sweep: round 0 (the initial design, sliced by --max-runs / --shard),
+/// then, on one machine, each round from the outcomes stored so far, until target or budget.
+NextRound adaptive_rounds(const SweepOptions& opts, const Engine& engine, const SweepPlan& plan, std::ostream& progress) {
+  struct State {
+    std::vector<DesignRun> design;
+    std::vector<std::string> keys;
+    std::int64_t round = -1;
+  };
+  auto st = std::make_shared<State>();
+  return [st, &opts, &engine, &plan, &progress](Db& db, bool& finished) -> std::vector<PlannedRun> {
+    const SweepSpec& spec = plan.spec;
+    const std::uint64_t limit = opts.max_runs ? *opts.max_runs : std::numeric_limits<std::uint64_t>::max();
+    std::vector<DesignRun> fresh;
+    if (st->round < 0) {
+      fresh = initial_design(spec);
+      st->round = 0;
+    } else {
+      if (opts.shard.count > 1) return {};  // shards run the initial design only; refine on one machine
+      // Outcomes of every run so far, in run-index order, from the database (resumed and new alike).
+      std::vector<Outcome> outcomes(st->design.size(), -1);
+      {
+        std::unordered_map<std::string, std::size_t> at;
+        for (std::size_t i = 0; i < st->keys.size(); ++i) at[st->keys[i]] = i;
+        Stmt s = db.prepare("SELECT key, status, coalesce(success, 0) FROM runs");
+        while (s.step()) {
+          auto it = at.find(s.column_str(0));
+          if (it != at.end() && s.column_str(1) == "done") outcomes[it->second] = s.column_int(2) != 0 ? 1 : 0;
+        }
+      }
+      const BoundaryEstimate e = estimate_boundary(spec, st->design, outcomes);
+      int done = 0;
+      for (const auto& sl : e.slices) done += sl.done;
+      std::ostringstream os;
+      os << "adaptive round " << st->round << ": " << st->design.size() << " of " << spec.adaptive.budget
+         << " runs, slices at target " << done << "/" << e.slices.size() << ", widest band +-"
+         << format_double(e.worst_half_width);
+      if (spec.adaptive.wilson_half_width > 0) os << ", worst Wilson +-" << format_double(e.worst_wilson);
+      progress << os.str() << "\n" << std::flush;
+      if (e.target_met) {
+        finished = true;
+        return {};
+      }
+      if (st->design.size() >= limit) return {};
+      fresh = next_round(spec, st->design, outcomes, st->round + 1);
+      if (fresh.empty()) {
+        finished = true;  // the budget is spent
+        return {};
+      }
+      ++st->round;
+    }
+    std::vector<PlannedRun> runs;
+    for (const auto& d : fresh) {
+      st->design.push_back(d);
+      runs.push_back(plan_design_run(spec, d));
+    }
+    key_runs(plan, engine, runs, std::max(1, opts.threads));
+    for (const auto& r : runs) st->keys.push_back(r.key);
+    // This invocation's slice: --max-runs caps the design's run index; --shard slices round 0.
+    std::vector<PlannedRun> mine;
+    for (auto& r : runs) {
+      if (r.run_index >= limit) continue;
+      if (st->round == 0 && r.run_index % opts.shard.count != opts.shard.index) continue;
+      mine.push_back(std::move(r));
+    }
+    return mine;
+  };
+}
 
 }  // namespace
 
@@ -92,8 +169,16 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
                        const std::atomic<int>& stop, std::ostream& progress) {
   // 1. Everything that can be wrong with the input is found here, before any run starts.
   const SweepSpec spec = load_sweep_file(opts.sweep_path);
-  const auto selected = select_runs(spec.run_count(), opts.max_runs, opts.shard);
+  const bool adaptive = spec.sampler == SamplerKind::Adaptive;
+  const auto selected = adaptive ? std::vector<std::uint64_t>{} : select_runs(spec.run_count(), opts.max_runs, opts.shard);
   const SweepPlan plan = make_plan(spec, code.id(), engine, selected, std::max(1, opts.threads));
+  NextRound next = adaptive ? adaptive_rounds(opts, engine, plan, progress)
+                            : NextRound([&plan, once = std::make_shared<bool>(false)](Db&, bool& finished) {
+                                finished = true;
+                                if (*once) return std::vector<PlannedRun>{};
+                                *once = true;
+                                return plan.runs;
+                              });
   param_columns(spec);  // two varied keys for one p_* column are refused here
 
   // One writer at a time: the lock is taken before the database is opened (or created).
@@ -103,7 +188,7 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
   SweepOutcome out;
   out.planned = plan.runs.size();
   try {
-    sweep_into(opts, engine, code, stop, progress, spec, plan, db, lock, out);
+    sweep_into(opts, engine, code, stop, progress, spec, plan, db, lock, out, next);
   } catch (const InputError& e) {
     // A database failure (disk full, I/O error) part-way: say what is safely stored and how to go on.
     const std::string what = e.what();
@@ -126,7 +211,7 @@ namespace {
 
 void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersion& code, const std::atomic<int>& stop,
                 std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, WriterLock& lock,
-                SweepOutcome& out) {
+                SweepOutcome& out, const NextRound& next_round) {
 
   // 2. Which sweep: resume the latest of this name if nothing differs, else refuse (or --force-new).
   std::optional<SweepRow> stored = latest_sweep_named(db, spec.name);
@@ -160,26 +245,6 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
     tx.commit();
   }
 
-  // 3. Resume: runs stored as done (or error, unless --retry-errors) are skipped.
-  const auto outcomes = stored_outcomes(db);
-  std::vector<std::size_t> pending;
-  std::vector<std::pair<std::uint64_t, std::string>> kept;
-  for (std::size_t i = 0; i < plan.runs.size(); ++i) {
-    auto it = outcomes.find(plan.runs[i].key);
-    const bool keep = it != outcomes.end() &&
-                      (it->second.status == "done" || (it->second.status == "error" && !opts.retry_errors));
-    if (!keep) {
-      pending.push_back(i);
-      continue;
-    }
-    kept.emplace_back(plan.runs[i].run_index, plan.runs[i].key);
-    ++out.skipped;
-    if (it->second.success) ++out.successes;
-    else ++out.failures_by_mode[it->second.failure_mode];
-    if (it->second.status == "error") ++out.errors;
-  }
-  add_memberships(db, out.sweep_id, kept);
-
   ExecutionRow ex;
   ex.sweep = out.sweep_id;
   ex.started_at = utc_now();
@@ -190,14 +255,8 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
   ex.planned = std::int64_t(plan.runs.size());
   ex.command = opts.command_line;
   const std::int64_t execution = begin_execution(db, ex);
-
-  // 4. Workers (OpenMP) produce records; one writer thread commits them in batches.
-  std::mutex mu;
-  std::condition_variable cv;
-  std::deque<RunRecord> queue;
-  bool workers_done = false;
-  std::atomic<bool> writer_failed{false};
-  std::exception_ptr writer_error;
+  out.planned = 0;
+  bool finished = false;
   const auto t0 = Clock::now();
 
   auto print_progress = [&](bool final_line) {
@@ -217,6 +276,38 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
     if (opts.progress_tty) progress << "\r\033[K" << os.str() << (final_line ? "\n" : "") << std::flush;
     else progress << os.str() << "\n" << std::flush;
   };
+
+  for (;;) {  // one round per pass (a plain sweep: one)
+  const std::vector<PlannedRun> round_runs = next_round(db, finished);
+  if (round_runs.empty()) break;
+  out.planned += round_runs.size();
+  // 3. Resume: runs stored as done (or error, unless --retry-errors) are skipped.
+  const auto outcomes = stored_outcomes(db);
+  std::vector<std::size_t> pending;
+  std::vector<std::pair<std::uint64_t, std::string>> kept;
+  for (std::size_t i = 0; i < round_runs.size(); ++i) {
+    auto it = outcomes.find(round_runs[i].key);
+    const bool keep = it != outcomes.end() &&
+                      (it->second.status == "done" || (it->second.status == "error" && !opts.retry_errors));
+    if (!keep) {
+      pending.push_back(i);
+      continue;
+    }
+    kept.emplace_back(round_runs[i].run_index, round_runs[i].key);
+    ++out.skipped;
+    if (it->second.success) ++out.successes;
+    else ++out.failures_by_mode[it->second.failure_mode];
+    if (it->second.status == "error") ++out.errors;
+  }
+  add_memberships(db, out.sweep_id, kept);
+
+  // 4. Workers (OpenMP) produce records; one writer thread commits them in batches.
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<RunRecord> queue;
+  bool workers_done = false;
+  std::atomic<bool> writer_failed{false};
+  std::exception_ptr writer_error;
 
   std::thread writer([&] {
     try {
@@ -276,7 +367,7 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
   for (long i = 0; i < n; ++i) {
     if (stop.load() != 0 || writer_failed.load()) continue;
-    const PlannedRun& run = plan.runs[pending[std::size_t(i)]];
+    const PlannedRun& run = round_runs[pending[std::size_t(i)]];
     RunRecord rec = execute_run(engine, plan.scenario_path, spec.scenario, run, opts.wall_limit_s);
     {
       std::lock_guard lk(mu);
@@ -292,12 +383,19 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
   writer.join();
   out.wall_s = seconds_since(t0);
   if (writer_error) std::rethrow_exception(writer_error);
-
   out.interrupted = stop.load() != 0 && out.skipped + out.executed < out.planned;
+  if (out.interrupted || out.aborted > 0) {  // a later round needs every outcome of this one
+    finished = false;
+    break;
+  }
+  if (spec.sampler == SamplerKind::Adaptive) print_progress(false);
+  }  // rounds
+
+  out.wall_s = seconds_since(t0);
   print_progress(true);
-  const bool complete = !out.interrupted && out.aborted == 0;
-  end_execution(db, execution, utc_now(), std::int64_t(out.executed), complete ? "complete"
-                                                                      : out.interrupted ? "interrupted" : "aborted-runs");
+  const bool complete = !out.interrupted && out.aborted == 0 && finished;
+  end_execution(db, execution, utc_now(), std::int64_t(out.executed),
+                out.interrupted ? "interrupted" : out.aborted ? "aborted-runs" : "complete");
   if (complete) mark_sweep_finished(db, out.sweep_id, utc_now());
 }
 

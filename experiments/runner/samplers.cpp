@@ -16,6 +16,7 @@ std::vector<std::vector<double>> sample_unit_cube(SamplerKind kind, std::uint64_
   std::vector<std::vector<double>> u(count, std::vector<double>(dims, 0.0));
   switch (kind) {
     case SamplerKind::None:
+    case SamplerKind::Adaptive:  // its initial design asks for sobol or lhs (adaptive.cpp)
       return {};
     case SamplerKind::Random:
       for (std::uint64_t s = 0; s < count; ++s)

@@ -17,6 +17,7 @@ std::string to_string(SamplerKind k) {
     case SamplerKind::Random: return "random";
     case SamplerKind::Lhs: return "lhs";
     case SamplerKind::Sobol: return "sobol";
+    case SamplerKind::Adaptive: return "adaptive";
   }
   return "?";
 }
@@ -27,7 +28,7 @@ std::uint64_t SweepSpec::grid_point_count() const {
   return n;
 }
 std::uint64_t SweepSpec::samples_per_grid_point() const {
-  return sampler == SamplerKind::None ? 1 : std::uint64_t(sample_count);
+  return sampler == SamplerKind::None || sampler == SamplerKind::Adaptive ? 1 : std::uint64_t(sample_count);
 }
 std::vector<std::string> SweepSpec::varied_keys() const {
   std::vector<std::string> k;
@@ -191,15 +192,24 @@ void parse_grid(const Ctx& c, const toml::table& t, const std::string& prefix, S
   }
 }
 
-void parse_ranges(const Ctx& c, const toml::table& t, const std::string& prefix, SweepSpec& s) {
-  const std::set<std::string> spec{"lo", "hi", "scale", "bins"};
+void parse_ranges(const Ctx& c, const toml::table& t, const std::string& prefix, SweepSpec& s,
+                  const std::string& table = "sample.ranges") {
+  const bool adaptive = table == "adaptive.ranges";
+  const std::set<std::string> spec = adaptive ? std::set<std::string>{"lo", "hi", "scale", "bins", "slices"}
+                                              : std::set<std::string>{"lo", "hi", "scale", "bins"};
   for (const auto& [k, node] : in_file_order(t)) {
     const std::string key = prefix.empty() ? k : prefix + "." + k;
-    const std::string where = "sample.ranges." + key;
+    const std::string where = table + "." + key;
     auto sub = node->as_table();
-    if (!sub) c.fail(where, "expected { lo, hi[, scale][, bins] }, got " + node_kind(*node));
+    if (!sub) {
+      if (adaptive && (node->is_array() || node->is_string()))
+        c.fail(where, "a categorical or listed axis is not supported by the adaptive sampler yet (expected a "
+                      "continuous range { lo, hi[, scale][, slices] })");
+      c.fail(where, std::string("expected { lo, hi[, scale][, bins]") + (adaptive ? "[, slices]" : "") + " }, got " +
+                        node_kind(*node));
+    }
     if (!looks_like(*sub, spec, "lo") && !looks_like(*sub, spec, "hi")) {
-      parse_ranges(c, *sub, key, s);
+      parse_ranges(c, *sub, key, s, table);
       continue;
     }
     check_keys(c, where, *sub, spec);
@@ -209,6 +219,7 @@ void parse_ranges(const Ctx& c, const toml::table& t, const std::string& prefix,
     r.hi = number(c, where + ".hi", sub->get("hi"));
     r.scale = scale_of(c, where + ".scale", sub->get("scale"));
     if (auto b = sub->get("bins")) r.bins = int(integer(c, where + ".bins", b, 1));
+    if (auto n = sub->get("slices")) r.slices = int(integer(c, where + ".slices", n, 1));
     if (!std::isfinite(r.lo) || !std::isfinite(r.hi) || !(r.lo < r.hi))
       c.fail(where, "empty range: expected finite lo < hi, got lo = " + format_double(r.lo) + ", hi = " + format_double(r.hi));
     if (r.scale == AxisScale::Log && r.lo <= 0) c.fail(where + ".scale", "log scale expects lo > 0");
@@ -229,6 +240,99 @@ void flatten_set(const Ctx& c, const toml::table& t, const std::string& prefix, 
 
 std::string override_key(const std::string& o) { return o.substr(0, o.find('=')); }
 
+// sampler = "adaptive": the [adaptive] table and its ranges (see sweep_spec.hpp).
+void parse_adaptive(const Ctx& c, const toml::table& root, SweepSpec& s) {
+  if (auto g = root.get("grid")) {
+    // The first axis named: a categorical one (strings) is named as such.
+    std::string key = "grid", what = "an adaptive sweep varies continuous ranges only ([adaptive.ranges]), not [grid] axes";
+    SweepSpec tmp;
+    if (auto t = g->as_table()) {
+      parse_grid(c, *t, "", tmp);
+      if (!tmp.grid.empty()) {
+        key = "grid." + tmp.grid[0].key;
+        for (const auto& ax : tmp.grid)
+          for (const auto& v : ax.values)
+            if (std::holds_alternative<std::string>(v) || std::holds_alternative<bool>(v)) {
+              key = "grid." + ax.key;
+              what = "a categorical axis is not supported by the adaptive sampler yet (expected continuous ranges "
+                     "in [adaptive.ranges]; run one adaptive sweep per value, the value in [set])";
+              c.fail(key, what);
+            }
+      }
+    }
+    c.fail(key, what + " (move the axis to [adaptive.ranges] as { lo, hi })");
+  }
+  if (root.get("sample")) c.fail("sample", "an adaptive sweep has no [sample] table (its design is in [adaptive])");
+  const toml::node* n = root.get("adaptive");
+  if (!n || !n->as_table()) c.fail("adaptive", "missing (expected a table: sampler = \"adaptive\" needs [adaptive])");
+  const toml::table& t = *n->as_table();
+  check_keys(c, "adaptive", t,
+             {"initial", "initial_count", "budget", "batch", "boundary_axis", "resolution", "wilson_half_width", "ranges"});
+  s.sampler = SamplerKind::Adaptive;
+  AdaptiveSpec& a = s.adaptive;
+  if (auto i = t.get("initial")) {
+    auto v = i->as_string();
+    if (!v) c.fail("adaptive.initial", "expected one of \"sobol\", \"lhs\", \"grid\", got " + node_kind(*i));
+    a.initial = v->get();
+    if (a.initial != "sobol" && a.initial != "lhs" && a.initial != "grid")
+      c.fail("adaptive.initial", "unknown initial design \"" + a.initial + "\" (expected one of \"sobol\", \"lhs\", \"grid\")");
+  }
+  a.initial_count = integer(c, "adaptive.initial_count", t.get("initial_count"), 1);
+  a.budget = integer(c, "adaptive.budget", t.get("budget"), 1);
+  a.batch = integer(c, "adaptive.batch", t.get("batch"), 1);
+  const std::int64_t initial_runs = a.initial_count * s.replicates;
+  if (a.budget < initial_runs)
+    c.fail("adaptive.budget", "expected at least the initial design's " + std::to_string(initial_runs) +
+                                  " runs (initial_count " + std::to_string(a.initial_count) + " x replicates " +
+                                  std::to_string(s.replicates) + "), got " + std::to_string(a.budget));
+  auto positive = [&](const char* key, double& out) {
+    const toml::node* v = t.get(key);
+    if (!v) return;
+    out = number(c, std::string("adaptive.") + key, v);
+    if (!(out > 0) || !std::isfinite(out))
+      c.fail(std::string("adaptive.") + key, "expected a positive number, got " + format_double(out));
+  };
+  positive("resolution", a.resolution);
+  positive("wilson_half_width", a.wilson_half_width);
+  if (a.wilson_half_width >= 0.5) c.fail("adaptive.wilson_half_width", "expected a number in (0, 0.5), got " + format_double(a.wilson_half_width));
+  if (a.resolution == 0 && a.wilson_half_width == 0)
+    c.fail("adaptive.resolution", "missing: give a target, resolution = (half-width of the boundary's 95 % band, in "
+                                  "the boundary axis' unit) and/or wilson_half_width = (at boundary points)");
+  const toml::node* r = t.get("ranges");
+  if (!r || !r->as_table()) c.fail("adaptive.ranges", "missing (expected a table of { lo, hi[, scale][, slices] } ranges)");
+  parse_ranges(c, *r->as_table(), "", s, "adaptive.ranges");
+  if (s.ranges.empty() || s.ranges.size() > 3)
+    c.fail("adaptive.ranges", "expected one to three continuous axes, got " + std::to_string(s.ranges.size()));
+  const toml::node* b = t.get("boundary_axis");
+  if (!b || !b->as_string())
+    c.fail("adaptive.boundary_axis", "missing (expected the key of one of [adaptive.ranges], along which the 50 % "
+                                     "point is located)");
+  a.boundary_axis = b->as_string()->get();
+  bool found = false;
+  std::string keys;
+  for (auto& rg : s.ranges) {
+    keys += (keys.empty() ? "" : ", ") + rg.key;
+    if (rg.key == a.boundary_axis) {
+      found = true;
+      if (rg.slices != 0)
+        c.fail("adaptive.ranges." + rg.key + ".slices", "the boundary axis is continuous: slices apply to the other axes");
+    } else if (rg.slices == 0) {
+      rg.slices = 5;
+    }
+    if (rg.slices > 0) rg.bins = rg.slices;
+  }
+  if (!found)
+    c.fail("adaptive.boundary_axis", "expected one of the [adaptive.ranges] keys (" + keys + "), got \"" + a.boundary_axis + "\"");
+  if (a.initial == "grid") {
+    std::int64_t slices = 1;
+    for (const auto& rg : s.ranges) slices *= std::max(1, rg.slices);
+    if (a.initial_count % slices != 0)
+      c.fail("adaptive.initial_count", "a grid initial design puts the same number of points on each of the " +
+                                           std::to_string(slices) + " slices: expected a multiple of " +
+                                           std::to_string(slices) + ", got " + std::to_string(a.initial_count));
+  }
+}
+
 }  // namespace
 
 SweepSpec parse_sweep_text(const std::string& text, const std::string& source) {
@@ -241,7 +345,8 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source) {
     throw InputError(os.str());
   }
   Ctx c{source};
-  check_keys(c, "", root, {"name", "description", "scenario", "seed", "replicates", "set", "grid", "sample"});
+  check_keys(c, "", root,
+             {"name", "description", "scenario", "seed", "replicates", "set", "grid", "sample", "sampler", "adaptive"});
   SweepSpec s;
   s.source = source;
   s.text = text;
@@ -291,6 +396,17 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source) {
     if (!r || !r->as_table()) c.fail("sample.ranges", "missing (expected a table of { lo, hi } ranges)");
     parse_ranges(c, *r->as_table(), "", s);
     if (s.ranges.empty()) c.fail("sample.ranges", "empty (expected at least one range)");
+  }
+
+  if (auto n = root.get("sampler")) {
+    auto v = n->as_string();
+    if (!v || v->get() != "adaptive")
+      c.fail("sampler", std::string("expected \"adaptive\" (the other samplers are [sample] method = \"random\" | "
+                                    "\"lhs\" | \"sobol\"), got ") +
+                            (v ? "\"" + v->get() + "\"" : node_kind(*n)));
+    parse_adaptive(c, root, s);
+  } else if (root.get("adaptive")) {
+    c.fail("adaptive", "an [adaptive] table needs sampler = \"adaptive\" at the top of the file");
   }
 
   // A key may be set or varied once only.

@@ -18,6 +18,19 @@
 //   [sample.ranges]
 //   "drive.beta.kp" = { lo = 50.0, hi = 400.0, scale = "log", bins = 8 }    # bins: feasibility binning, default 10
 //
+//   sampler = "adaptive"                # instead of [grid] / [sample]: rounds placed at the 50 % boundary
+//   [adaptive]                          # (experiments/runner/adaptive.hpp)
+//   initial = "sobol"                   # initial design: "sobol" | "lhs" | "grid"
+//   initial_count = 20                  # runs of the initial design (grid: a multiple of the slice count)
+//   budget = 120                        # at most this many runs in all (>= initial_count)
+//   batch = 5                           # runs per later round
+//   boundary_axis = "contact.friction"  # the range along which the 50 % point is located, per slice
+//   resolution = 0.025                  # target: half-width of the boundary's 95 % band, in its unit
+//   wilson_half_width = 0.2             # and/or: 95 % Wilson half-width at each slice's boundary point
+//   [adaptive.ranges]                   # one to three continuous axes, in physical units
+//   "contact.friction" = { lo = 0.3, hi = 1.3 }
+//   "pole.height_ratio" = { lo = 1.6, hi = 4.0, slices = 5 }  # other axes: slices, ends included
+//
 // Parsing checks structure and types only; whether the keys exist in the scenario
 // is checked when the runs are planned (plan.hpp), before any run starts.
 #include <cstdint>
@@ -29,7 +42,7 @@
 namespace hexclimb::runner {
 
 enum class AxisScale { Linear, Log };
-enum class SamplerKind { None, Random, Lhs, Sobol };
+enum class SamplerKind { None, Random, Lhs, Sobol, Adaptive };
 
 std::string to_string(AxisScale s);
 std::string to_string(SamplerKind k);
@@ -46,6 +59,18 @@ struct SampledRange {
   double lo = 0, hi = 1;  ///< inclusive-exclusive sampling range, in the parameter's unit
   AxisScale scale = AxisScale::Linear;
   int bins = 10;          ///< number of equal-width bins (in `scale`) for feasibility tables
+  int slices = 0;         ///< adaptive sweeps: slices of a non-boundary axis (ends included); 0 on the boundary axis
+};
+
+/// The `[adaptive]` table of a sweep file (sampler = "adaptive").
+struct AdaptiveSpec {
+  std::string initial = "sobol";          ///< initial design: "sobol" | "lhs" | "grid"
+  std::int64_t initial_count = 0;         ///< points of the initial design (each run `replicates` times)
+  std::int64_t budget = 0;                ///< most runs in all, initial design included
+  std::int64_t batch = 0;                 ///< runs per later round
+  std::string boundary_axis;              ///< key of the range along which the 50 % point is located
+  double resolution = 0;                  ///< target half-width of the 95 % band [boundary axis unit]; 0 = no target
+  double wilson_half_width = 0;           ///< target 95 % Wilson half-width at boundary points; 0 = no target
 };
 
 struct SweepSpec {
@@ -60,12 +85,16 @@ struct SweepSpec {
   std::vector<GridAxis> grid;                ///< first axis varies slowest
   SamplerKind sampler = SamplerKind::None;
   std::int64_t sample_count = 0;
-  std::vector<SampledRange> ranges;
+  std::vector<SampledRange> ranges;         ///< [sample.ranges], or [adaptive.ranges] of an adaptive sweep
+  AdaptiveSpec adaptive;                    ///< sampler == Adaptive only
 
   std::uint64_t grid_point_count() const;    ///< product of axis sizes (1 without a grid)
   std::uint64_t samples_per_grid_point() const;  ///< sample_count, or 1 without a sampler
   std::uint64_t point_count() const { return grid_point_count() * samples_per_grid_point(); }
-  std::uint64_t run_count() const { return point_count() * std::uint64_t(replicates); }
+  /// Runs of the sweep; an adaptive sweep: its budget (the most it runs).
+  std::uint64_t run_count() const {
+    return sampler == SamplerKind::Adaptive ? std::uint64_t(adaptive.budget) : point_count() * std::uint64_t(replicates);
+  }
   /// Every varied key (grid axes then sampled ranges).
   std::vector<std::string> varied_keys() const;
 };

@@ -29,7 +29,26 @@ Reconstructed reconstruct(Db& db, const std::string& key, const std::string& bas
   if (!sw) throw InputError(db.path() + ": run " + key + " refers to sweep " + std::to_string(sweep) + ", which is not stored");
   r.sweep = *sw;
   const SweepSpec spec = parse_sweep_text(r.sweep.sweep_text, r.sweep.sweep_path + " (stored in " + db.path() + ")");
-  r.run = plan_run(spec, unit_samples_of(spec), std::uint64_t(int_col(r.stored, "run_index")));
+  if (spec.sampler == SamplerKind::Adaptive) {
+    // The design of an adaptive sweep depends on earlier outcomes: the run is read back from its row
+    // (point, replicate, round and the varied values in its p_* columns).
+    r.run.run_index = std::uint64_t(int_col(r.stored, "run_index"));
+    r.run.point = std::uint64_t(int_col(r.stored, "point"));
+    r.run.replicate = std::uint64_t(int_col(r.stored, "replicate"));
+    r.run.seed = derive_run_seed(spec.seed, r.run.point, r.run.replicate);
+    r.run.adaptive_round = int_col(r.stored, "adaptive_round");
+    r.run.overrides = spec.fixed_overrides;
+    for (const auto& k : spec.varied_keys()) {
+      auto it = r.stored.columns.find(param_column(k));
+      if (it == r.stored.columns.end() || !std::holds_alternative<double>(it->second))
+        throw InputError("run " + key + ": column '" + param_column(k) + "' is missing or not a real");
+      const double v = std::get<double>(it->second);
+      r.run.varied.emplace_back(k, v);
+      r.run.overrides.push_back(k + "=" + to_text(ParamValue(v)));
+    }
+  } else {
+    r.run = plan_run(spec, unit_samples_of(spec), std::uint64_t(int_col(r.stored, "run_index")));
+  }
   r.run.key = key;
 
   namespace fs = std::filesystem;

@@ -224,7 +224,7 @@ TEST(SweepParams, UnitsRangesAndScalesAreStoredWithTheSweepAndMerged) {
   {
     Db r = open_store_read_only(db);
     EXPECT_EQ(schema_version(r), kSchemaVersion);
-    EXPECT_EQ(kSchemaVersion, 3);
+    EXPECT_EQ(kSchemaVersion, 4);
     auto rows = load_sweep_params(r, out.sweep_id);
     ASSERT_TRUE(rows);
     ASSERT_EQ(rows->size(), 3u);
@@ -312,7 +312,7 @@ TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
       }
     };
     refused([&] { sweep(f, db, 1); }, "a sweep");
-    const auto shard = (d.path / "shard.sqlite").string();  // of schema version 3
+    const auto shard = (d.path / "shard.sqlite").string();  // of the current schema version
     if (old == 1) sweep(f, shard, 1, test::fake_engine(), 2);
     refused([&] { merge_databases(db, {shard}); }, "merge");
     refused([&] { merge_databases((d.path / ("out" + std::to_string(old) + ".sqlite")).string(), {db}); }, "merge");
@@ -324,7 +324,7 @@ TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
   sweep(f, db, 1, test::fake_engine(), 1);
   {
     Db w(db, Db::Mode::ReadWrite);
-    w.exec("PRAGMA user_version = 4");
+    w.exec("PRAGMA user_version = 5");
   }
   for (int mode = 0; mode < 2; ++mode) {
     try {
@@ -332,7 +332,7 @@ TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
       else open_store_for_writing(db);
       FAIL() << "a database of a newer schema version was accepted";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("schema version 4, newer than this hexclimb reads (1 to 3)"),
+      EXPECT_NE(std::string(e.what()).find("schema version 5, newer than this hexclimb reads (1 to 4)"),
                 std::string::npos)
           << e.what();
     }
