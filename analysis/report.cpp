@@ -1,5 +1,7 @@
 #include "analysis/report.hpp"
 
+#include "analysis/adaptive_report.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
@@ -1090,6 +1092,7 @@ std::string render_report_html(const ReportInput& in) {
   for (const auto& key : d.varied) o << "<figure>" << one_parameter_chart(d, key) << "</figure>\n";
   o << "</div>\n";
 
+  o << adaptive_section(d);  // adaptive sweeps only (analysis/adaptive_report.cpp)
   o << reproduce_section(d);
   o << method_notes(d, in.table, in.min_runs);
   o << "<p class=\"note\">Generated " << esc(in.generated_at) << " by " << esc(in.generator) << ".</p>\n";

@@ -9,6 +9,7 @@
 #include <set>
 #include <thread>
 
+#include "analysis/adaptive_report.hpp"
 #include "analysis/feasibility.hpp"
 #include "analysis/table.hpp"
 #include "experiments/cli/commands.hpp"
@@ -142,7 +143,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
   {
     struct Opts {
       std::string db, sql;
-      bool csv = false, json = false, summary = false;
+      bool csv = false, json = false, summary = false, boundary = false;
       std::vector<std::string> feas;
       std::int64_t sweep = -1;
     };
@@ -155,14 +156,25 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     c->add_flag("--summary", o->summary, "per sweep: runs, success rate, failures by mode, wall time");
     c->add_option("--feasibility", o->feas, "success rate, runs and 95 % Wilson interval per cell of parameters X Y")
         ->expected(2);
-    c->add_option("--sweep", o->sweep, "sweep id for --feasibility (default: the latest sweep varying X and Y)");
+    c->add_flag("--boundary", o->boundary, "adaptive sweep: per slice the estimated 50 % point, its 95 % band and the "
+                                           "boundary point's Wilson half-width");
+    c->add_option("--sweep", o->sweep, "sweep id for --feasibility (default: the latest sweep varying X and Y) or "
+                                       "--boundary (default: the latest adaptive sweep)");
     c->callback([o, &exit_code] {
-      const int modes = int(!o->sql.empty()) + int(o->summary) + int(!o->feas.empty());
-      if (modes != 1) throw InputError("query: give exactly one of SQL, --summary or --feasibility X Y");
+      const int modes = int(!o->sql.empty()) + int(o->summary) + int(!o->feas.empty()) + int(o->boundary);
+      if (modes != 1) throw InputError("query: give exactly one of SQL, --summary, --feasibility X Y or --boundary");
       runner::Db db = runner::open_store_read_only(o->db);
       db.require_intact();  // a damaged file is named, whatever pages the command reads
       analysis::Table t;
-      if (o->summary) {
+      if (o->boundary) {
+        std::optional<runner::SweepRow> pick;
+        for (const auto& sw : runner::load_sweeps(db))
+          if (o->sweep >= 0 ? sw.id == o->sweep : analysis::is_adaptive_sweep(sw)) pick = sw;
+        if (!pick)
+          throw InputError(o->db + ": " + (o->sweep >= 0 ? "no sweep with id " + std::to_string(o->sweep)
+                                                          : std::string("no adaptive sweep (sampler = \"adaptive\")")));
+        t = analysis::boundary_table(analysis::load_adaptive(db, *pick));
+      } else if (o->summary) {
         t = analysis::summary_table(db);
       } else if (!o->feas.empty()) {
         const std::int64_t sweep = o->sweep >= 0 ? o->sweep : analysis::latest_sweep_varying(db, o->feas[0], o->feas[1]);
