@@ -11,9 +11,9 @@ namespace hexclimb::runner {
 
 namespace {
 
-constexpr double kChi2_95 = 3.841458820694124;  ///< 95 % quantile of chi-squared, 1 degree of freedom
-constexpr double kLogBetaMin = 0.0;             ///< slope 1/w in [1, 1e4] (t units): w from the whole range …
-constexpr double kLogBetaMax = 9.210340371976184;  ///< … down to 1e-4 of it (log 1e4)
+constexpr double kChi2_95 = 5.991464547107979;  ///< 95 % quantile of chi-squared, 2 degrees of freedom (m and w jointly)
+constexpr double kLogBetaMin = 0.0;             ///< slope 1/w in [1, 1e3] (t units): w from the whole range …
+constexpr double kLogBetaMax = 6.907755278982137;  ///< … down to 1e-3 of it (log 1e3)
 
 /// log σ(z), stable for large |z|.
 double log_sigmoid(double z) { return z >= 0 ? -std::log1p(std::exp(-z)) : z - std::log1p(std::exp(z)); }
@@ -41,7 +41,7 @@ double profile(const std::vector<Obs>& obs, int dir, double m) {
   double a = kLogBetaMin, b = kLogBetaMax;
   double c = b - g * (b - a), d = a + g * (b - a);
   double fc = log_likelihood(obs, dir, m, c), fd = log_likelihood(obs, dir, m, d);
-  for (int it = 0; it < 48; ++it) {
+  for (int it = 0; it < 32; ++it) {
     if (fc >= fd) {
       b = d; d = c; fd = fc;
       c = b - g * (b - a);
@@ -63,7 +63,7 @@ struct Band {
 Band band_of(const std::vector<Obs>& obs, int dir) {
   if (obs.empty()) return {0, 1, 0.5};
   std::vector<double> cand;
-  for (int i = 0; i <= 256; ++i) cand.push_back(double(i) / 256);
+  for (int i = 0; i <= 64; ++i) cand.push_back(double(i) / 64);
   std::vector<double> ts;
   for (const auto& o : obs) ts.push_back(o.t);
   std::sort(ts.begin(), ts.end());
