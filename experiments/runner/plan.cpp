@@ -148,23 +148,15 @@ SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, cons
     }
 
   const auto unit = unit_samples_of(spec);
-  plan.runs.resize(selected.size());
-  std::vector<std::string> errors(selected.size());
-  const long n = long(selected.size());
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 16)
-  for (long i = 0; i < n; ++i) {
+  for (std::uint64_t i : selected) {
     try {
-      PlannedRun r = plan_run(spec, unit, selected[std::size_t(i)]);
-      r.key = run_key(code_version, plan.scenario_sha1, engine.resolve(plan.scenario_path, r.overrides), r.seed);
-      plan.runs[std::size_t(i)] = std::move(r);
+      plan.runs.push_back(plan_run(spec, unit, i));
     } catch (const std::exception& e) {
-      errors[std::size_t(i)] = e.what();
+      throw InputError(spec.source + ": run " + std::to_string(i) + " (point " +
+                       std::to_string(i / std::uint64_t(spec.replicates)) + "): " + e.what());
     }
   }
-  for (std::size_t i = 0; i < errors.size(); ++i)
-    if (!errors[i].empty())
-      throw InputError(spec.source + ": run " + std::to_string(selected[i]) + " (point " +
-                       std::to_string(selected[i] / std::uint64_t(spec.replicates)) + "): " + errors[i]);
+  key_runs(plan, engine, plan.runs, threads);
   return plan;
 }
 

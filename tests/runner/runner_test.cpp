@@ -302,7 +302,7 @@ TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
     }
     // ... but not written: resuming the sweep, merging into it or from it is refused, saying why.
     const std::string want = "result database of schema version " + std::to_string(old) +
-                             ", written by an older hexclimb; this one reads it but writes only version 3";
+                             ", written by an older hexclimb; this one reads it but writes only version 4";
     auto refused = [&](const std::function<void()>& f, const std::string& what) {
       try {
         f();
