@@ -15,6 +15,7 @@
 #include <set>
 #include <sstream>
 
+#include "analysis/margin_report.hpp"
 #include "analysis/svg.hpp"
 #include "experiments/run.hpp"
 #include "experiments/runner/code_version.hpp"
@@ -859,7 +860,9 @@ std::optional<std::pair<std::string, std::string>> default_axes(const std::vecto
 runner::SweepRow select_sweep(runner::Db& db, const std::string& selector) {
   const auto sweeps = runner::load_sweeps(db);
   if (sweeps.empty()) throw InputError(db.path() + ": the database holds no sweep (run `hexclimb sweep` into it first)");
-  if (selector.empty()) return sweeps.back();
+  if (selector.empty())  // the latest sweep of its own, not one of margin evaluations
+    for (auto it = sweeps.rbegin(); it != sweeps.rend(); ++it)
+      if (!is_margin_sweep(db, it->id)) return *it;
   const bool numeric = std::all_of(selector.begin(), selector.end(), [](char c) { return c >= '0' && c <= '9'; });
   if (numeric)
     for (const auto& s : sweeps)
@@ -1090,6 +1093,7 @@ std::string render_report_html(const ReportInput& in) {
   for (const auto& key : d.varied) o << "<figure>" << one_parameter_chart(d, key) << "</figure>\n";
   o << "</div>\n";
 
+  o << in.margins_html;
   o << reproduce_section(d);
   o << method_notes(d, in.table, in.min_runs);
   o << "<p class=\"note\">Generated " << esc(in.generated_at) << " by " << esc(in.generator) << ".</p>\n";
@@ -1269,6 +1273,7 @@ fs::path write_report(const ReportOptions& opt) {
   in.data = load_sweep_data(db, sweep);
   const auto [x, y] = axes_for(in.data, opt.x_key, opt.y_key);
   if (!x.empty()) in.table = table_for(db, in.data, x, y);
+  in.margins_html = margins_section(db, in.data, x, y);
   snapshot.reset();
   in.min_runs = opt.min_runs;
   in.generated_at = runner::utc_now();

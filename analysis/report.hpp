@@ -80,6 +80,7 @@ struct ReportInput {
   int min_runs = kDefaultMinRuns;
   std::string generated_at;                ///< UTC time stamp printed on the page
   std::string generator;                   ///< "hexclimb VERSION (COMMIT)"
+  std::string margins_html;                ///< the margins section (analysis/margin_report.hpp), "" = none
 };
 
 /// The whole page.  Pure: the same input gives the same bytes.

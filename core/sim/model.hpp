@@ -94,6 +94,8 @@ struct PerturbParams {
   double init_yaw_sigma_rad = 0;     ///< Gaussian σ of the initial body yaw offset [rad]
   std::int64_t drive_joint = -1;     ///< derated drive: joint index 0..17, −1 none
   double drive_factor = 1.0;         ///< its U_max multiplier (0 = failed drive)
+  double drive_all_factor = 1.0;     ///< U_max multiplier of every drive (derating; `hexclimb margin --kind umax`)
+  Vec3Value drive_class_factor{1, 1, 1};  ///< U_max multiplier per joint class (α, β, γ)
 
   template <class V>
   void fields(V& v) {
@@ -112,8 +114,22 @@ struct PerturbParams {
     v("perturb.init.yaw_sigma_rad", init_yaw_sigma_rad, "rad", 0, 1, "initial body yaw offset (Gaussian sigma)");
     v("perturb.drive.joint", drive_joint, "-", -1, 17, "derated drive: joint index 3(leg-1)+k, -1 none");
     v("perturb.drive.factor", drive_factor, "-", 0, 1, "U_max multiplier of the derated drive (0 = failed)");
+    v("perturb.drive.all_factor", drive_all_factor, "-", 0, 1, "U_max multiplier of every drive (derating)");
+    v("perturb.drive.class_factor", drive_class_factor, "-", 0, 1,
+      "U_max multiplier of the alpha, beta and gamma drives [alpha, beta, gamma] (derating of one class)");
   }
 };
+
+/// U_max of joint `j` (index 3·(leg−1) + k) with the perturbations: the derated drive
+/// (perturb.drive.joint, .factor), then every drive (.all_factor), then its class
+/// (.class_factor[k]).  Factors of 1 leave U_max bit for bit unchanged [N·m].
+inline double perturbed_u_max(double u_max, const PerturbParams& p, int j) {
+  double u = u_max;
+  if (j == p.drive_joint) u *= p.drive_factor;
+  u *= p.drive_all_factor;
+  u *= p.drive_class_factor[std::size_t(j % 3)];
+  return u;
+}
 
 struct DriveSet {
   std::array<DriveParams, 3> cls;  ///< α, β, γ

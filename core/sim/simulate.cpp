@@ -216,7 +216,7 @@ void drives(const Model& m, RunState& s) {
   const PerturbParams& pp = m.perturb;
   for (int j = 0; j < kJoints; ++j) {
     const DriveParams& dp = m.drives.cls[j % 3];
-    const double umax = j == pp.drive_joint ? dp.u_max * pp.drive_factor : dp.u_max;
+    const double umax = perturbed_u_max(dp.u_max, pp, j);
     // The law sees the encoders; the back-EMF is the motor's physics (true rate).
     const DriveOutput d = drive_law(dp, umax, s.qd[j], s.phi0[j], s.phi0_dot[j], s.sensed.phi[j], s.sensed.phi_dot[j]);
     s.torque[j] = d.m;

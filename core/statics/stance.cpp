@@ -29,10 +29,7 @@ LegAxes leg_axes(const LegGeometry& g, const Eigen::Vector3d& q, const Eigen::Ve
 
 std::array<double, kJoints> drive_limits(const DriveSet& drives, const PerturbParams& perturb) {
   std::array<double, kJoints> u;
-  for (int j = 0; j < kJoints; ++j) {
-    u[j] = drives.cls[j % 3].u_max;
-    if (j == perturb.drive_joint) u[j] *= perturb.drive_factor;
-  }
+  for (int j = 0; j < kJoints; ++j) u[j] = perturbed_u_max(drives.cls[j % 3].u_max, perturb, j);
   return u;
 }
 

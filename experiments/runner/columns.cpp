@@ -16,6 +16,7 @@ const std::vector<RunColumn>& fixed_columns() {
       {"manoeuvre", "TEXT", "", ""},
       {"seed", "INTEGER", "NOT NULL", ""},
       {"overrides", "TEXT", "NOT NULL", ""},
+      {"parent", "TEXT", "", ""},
       {"status", "TEXT", "NOT NULL CHECK (status IN ('done', 'error', 'aborted'))", ""},
       {"success", "INTEGER", "", ""},
       {"failure_mode", "TEXT", "", ""},

@@ -29,6 +29,7 @@ struct PlannedRun {
   std::vector<std::pair<std::string, ParamValue>> varied;  ///< varied key → value, spec.varied_keys() order
   std::vector<std::string> overrides;                      ///< fixed overrides, then varied, as "key=value"
   std::string key;              ///< run key (empty until computed)
+  std::string parent;           ///< key of the run this one perturbs (`hexclimb margin`); empty for a sweep's own runs
 };
 
 /// The scenario path of a sweep: relative paths are taken from the sweep file's directory.

@@ -216,7 +216,8 @@ std::vector<Column> common_columns(const PlannedRun& run, const std::string& sce
           {"scenario", scenario},
           {"manoeuvre", std::monostate{}},
           {"seed", std::int64_t(run.seed)},
-          {"overrides", ov.dump()}};
+          {"overrides", ov.dump()},
+          {"parent", run.parent.empty() ? SqlValue{} : SqlValue{run.parent}}};
 }
 
 void set_column(std::vector<Column>& cols, const std::string& name, SqlValue v) {

@@ -77,6 +77,7 @@ CREATE TABLE executions (
 CREATE INDEX runs_by_sweep ON runs(sweep, run_index);
 CREATE INDEX runs_by_status ON runs(status);
 CREATE INDEX runs_by_failure_mode ON runs(failure_mode);
+CREATE INDEX runs_by_parent ON runs(parent);
 CREATE TABLE sweep_runs (
   sweep     INTEGER NOT NULL REFERENCES sweeps(id),
   run_index INTEGER NOT NULL,
@@ -119,6 +120,32 @@ CREATE TABLE stage_statics (
   time_s       REAL,
   binding      TEXT,
   PRIMARY KEY (key, stage_index)
+) WITHOUT ROWID;
+CREATE TABLE margin_sweeps (
+  sweep        INTEGER PRIMARY KEY REFERENCES sweeps(id),
+  kind         TEXT NOT NULL CHECK (kind IN ('friction', 'push', 'umax', 'noise')),
+  parent_sweep INTEGER REFERENCES sweeps(id),
+  options      TEXT NOT NULL
+);
+CREATE TABLE margins (
+  margin_sweep INTEGER NOT NULL REFERENCES sweeps(id),
+  key          TEXT NOT NULL REFERENCES runs(key),
+  kind         TEXT NOT NULL,
+  stage        TEXT NOT NULL,
+  status       TEXT NOT NULL CHECK (status IN ('margin', 'non_monotone', 'no_failure', 'budget')),
+  value        REAL,
+  tolerance    REAL,
+  unit         TEXT NOT NULL,
+  ok_value     REAL,
+  fail_value   REAL,
+  ok_key       TEXT,
+  fail_key     TEXT,
+  failure_mode TEXT,
+  failure_stage TEXT,
+  direction_deg REAL,
+  evaluations  INTEGER NOT NULL,
+  sizes        TEXT NOT NULL,
+  PRIMARY KEY (margin_sweep, key, stage)
 ) WITHOUT ROWID;
 )SQL");
 }

@@ -17,7 +17,7 @@ namespace hexclimb::runner {
 /// PRAGMA user_version of the databases this build writes.  Bump it with every change
 /// of the schema (a table, a column of columns.hpp) and say in analysis/SCHEMA.md
 /// "Versions" what the change is and what an older database does.
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 inline constexpr int kOldestReadableSchema = 1;  ///< older versions this build still reads (it writes only kSchemaVersion)
 
 /// Opens a result database for writing, creating it (atomically: written under a

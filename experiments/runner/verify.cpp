@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "experiments/runner/hash.hpp"
+#include "experiments/runner/perturbed_run.hpp"
 
 namespace hexclimb::runner {
 
@@ -28,6 +29,24 @@ Reconstructed reconstruct(Db& db, const std::string& key, const std::string& bas
   auto sw = sweep_by_id(db, sweep);
   if (!sw) throw InputError(db.path() + ": run " + key + " refers to sweep " + std::to_string(sweep) + ", which is not stored");
   r.sweep = *sw;
+  // A margin evaluation (`hexclimb margin`): its parent re-planned from the parent's sweep,
+  // with the evaluation's perturbation appended (its overrides = the parent's, then its own).
+  if (auto p = r.stored.columns.find("parent");
+      p != r.stored.columns.end() && std::holds_alternative<std::string>(p->second)) {
+    const Reconstructed parent = reconstruct(db, std::get<std::string>(p->second), base_dir_override);
+    const auto stored_ov = nlohmann::json::parse(sql_text(r.stored.columns.at("overrides"))).get<std::vector<std::string>>();
+    const auto& base = parent.run.overrides;
+    if (stored_ov.size() < base.size() || !std::equal(base.begin(), base.end(), stored_ov.begin()))
+      throw InputError(db.path() + ": run " + key + ": its overrides do not begin with those of its parent " +
+                       parent.run.key);
+    r.run = with_extra_overrides(parent.run, {stored_ov.begin() + std::ptrdiff_t(base.size()), stored_ov.end()});
+    r.run.run_index = std::uint64_t(int_col(r.stored, "run_index"));
+    r.run.seed = std::uint64_t(int_col(r.stored, "seed"));
+    r.run.key = key;
+    r.run.parent = parent.run.key;
+    r.scenario_path = parent.scenario_path;
+    return r;
+  }
   const SweepSpec spec = parse_sweep_text(r.sweep.sweep_text, r.sweep.sweep_path + " (stored in " + db.path() + ")");
   r.run = plan_run(spec, unit_samples_of(spec), std::uint64_t(int_col(r.stored, "run_index")));
   r.run.key = key;
@@ -111,7 +130,7 @@ std::vector<Mismatch> compare(const StoredRun& stored, const RunRecord& rec) {
         if (!same_value(*v.first, *v.second))
           out.push_back({stored.key, "events[" + std::to_string(i) + "]." + name, sql_text(*v.first), sql_text(*v.second)});
     }
-  if (same_layout) {
+  if (stored.schema >= 3) {  // the per-stage tables exist since version 3
     if (stored.stage_metrics.size() != rec.stage_metrics.size())
       out.push_back({stored.key, "stage_metrics rows", std::to_string(stored.stage_metrics.size()),
                      std::to_string(rec.stage_metrics.size())});
