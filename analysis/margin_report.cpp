@@ -79,7 +79,7 @@ std::string margins_section(runner::Db& db, const SweepData& d, const std::strin
     std::vector<std::string> order;
     std::string unit;
     for (const auto& r : db.rows("SELECT key, stage, status, value, tolerance, coalesce(failure_mode, ''), "
-                                 "coalesce(failure_stage, ''), unit FROM margins WHERE margin_sweep = ?1 ORDER BY rowid",
+                                 "coalesce(failure_stage, ''), unit FROM margins WHERE margin_sweep = ?1 ORDER BY position",
                                  {ms})) {
       const std::string key = std::get<std::string>(r[0]);
       if (!by_run.count(key)) order.push_back(key);

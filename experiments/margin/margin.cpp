@@ -253,17 +253,17 @@ MarginRow row_of(const std::string& kind, const Task& t, const SearchResult& r, 
   return m;
 }
 
-void insert_margin(Db& db, std::int64_t margin_sweep, const MarginRow& m) {
+void insert_margin(Db& db, std::int64_t margin_sweep, std::int64_t position, const MarginRow& m) {
   Db::Tx tx(db);
   Stmt s = db.prepare(
-      "INSERT OR REPLACE INTO margins (margin_sweep, key, kind, stage, status, value, tolerance, unit, ok_value, "
+      "INSERT OR REPLACE INTO margins (margin_sweep, key, position, kind, stage, status, value, tolerance, unit, ok_value, "
       "fail_value, ok_key, fail_key, failure_mode, failure_stage, direction_deg, evaluations, sizes) VALUES "
-      "(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17)");
+      "(?1, ?2, ?18, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17)");
   s.bind(1, margin_sweep).bind(2, m.key).bind(3, m.kind).bind(4, m.stage).bind(5, m.status).bind(6, opt(m.value));
   s.bind(7, opt(m.tolerance)).bind(8, m.unit).bind(9, opt(m.ok_value)).bind(10, opt(m.fail_value));
   s.bind(11, text_or_null(m.ok_key)).bind(12, text_or_null(m.fail_key)).bind(13, text_or_null(m.failure_mode));
   s.bind(14, text_or_null(m.failure_stage)).bind(15, opt(m.direction_deg)).bind(16, std::int64_t(m.evaluations));
-  s.bind(17, m.sizes).run();
+  s.bind(17, m.sizes).bind(18, position).run();
   tx.commit();
 }
 
@@ -465,7 +465,7 @@ MarginOutcome run_margins(const MarginOptions& o, const runner::Engine& engine, 
       const MarginRow row = row_of(o.kind, t, r, spec.directions);
       std::lock_guard lk(mu);
       lock.check();
-      insert_margin(db, out.margin_sweep, row);
+      insert_margin(db, out.margin_sweep, t.index, row);
       progress << "margin: run " << t.parent.key.substr(0, 12) << (t.stage.empty() ? "" : " stage " + t.stage) << ": "
                << row.status;
       if (row.value) progress << " " << format_double(*row.value) << " ± " << format_double(*row.tolerance) << " " << row.unit;
@@ -476,7 +476,7 @@ MarginOutcome run_margins(const MarginOptions& o, const runner::Engine& engine, 
     }
   }
   if (error) std::rethrow_exception(error);
-  out.rows = read_margins(db, "WHERE margin_sweep = ?1 ORDER BY key, stage", {out.margin_sweep});
+  out.rows = read_margins(db, "WHERE margin_sweep = ?1 ORDER BY position", {out.margin_sweep});
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return out;
 }
@@ -485,9 +485,9 @@ std::vector<MarginRow> load_margins(const std::string& db_path, std::optional<st
   Db db = runner::open_store_read_only(db_path);
   if (!has_margin_tables(db)) return {};
   if (parent_sweep)
-    return read_margins(db, "WHERE margin_sweep IN (SELECT sweep FROM margin_sweeps WHERE parent_sweep = ?1) ORDER BY key, stage",
+    return read_margins(db, "WHERE margin_sweep IN (SELECT sweep FROM margin_sweeps WHERE parent_sweep = ?1) ORDER BY margin_sweep, position",
                         {*parent_sweep});
-  return read_margins(db, "ORDER BY margin_sweep, key, stage", {});
+  return read_margins(db, "ORDER BY margin_sweep, position", {});
 }
 
 }  // namespace hexclimb::margin

@@ -130,6 +130,7 @@ CREATE TABLE margin_sweeps (
 CREATE TABLE margins (
   margin_sweep INTEGER NOT NULL REFERENCES sweeps(id),
   key          TEXT NOT NULL REFERENCES runs(key),
+  position     INTEGER NOT NULL,
   kind         TEXT NOT NULL,
   stage        TEXT NOT NULL,
   status       TEXT NOT NULL CHECK (status IN ('margin', 'non_monotone', 'no_failure', 'budget')),

@@ -129,7 +129,7 @@ TEST(Margin, RefusesAFailedRunAndAnotherCodeVersion) {
   o.db_path = db;
   o.kind = "friction";
   runner::CodeVersion other = test::test_code();
-  other.git_commit = "fedcba9876543210";
+  other.source_sha256 = "0000beef00000000";
   std::ostringstream progress;
   try {
     run_margins(o, runner::real_engine(), other, progress);
