@@ -203,13 +203,7 @@ std::int64_t find_or_create_margin_sweep(Db& db, const runner::SweepRow& parent,
   row.name = parent.name + ".margin." + kind;
   row.sweep_text = options;
   row.sweep_hash = runner::sha1_hex(options);
-  row.code_version = code.id();
-  row.git_commit = code.git_commit;
-  row.git_dirty = code.git_dirty;
-  row.source_hash = code.source_sha256;
-  row.hexclimb_version = code.hexclimb_version;
-  row.compiler = code.compiler;
-  row.flags = code.flags;
+  runner::stamp_code_version(row, code);
   row.host = runner::host_name();
   row.threads = threads;
   row.total_runs = 0;

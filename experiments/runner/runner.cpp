@@ -142,13 +142,7 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
     row.sweep_hash = sha1_hex(spec.text);
     row.scenario = spec.scenario;
     row.scenario_hash = plan.scenario_sha1;
-    row.code_version = code.id();
-    row.git_commit = code.git_commit;
-    row.git_dirty = code.git_dirty;
-    row.source_hash = code.source_sha256;
-    row.hexclimb_version = code.hexclimb_version;
-    row.compiler = code.compiler;
-    row.flags = code.flags;
+    stamp_code_version(row, code);
     row.host = host_name();
     row.threads = opts.threads;
     row.total_runs = std::int64_t(spec.run_count());

@@ -371,6 +371,16 @@ std::optional<SweepRow> sweep_by_id(Db& db, std::int64_t id) {
   return std::nullopt;
 }
 
+void stamp_code_version(SweepRow& row, const CodeVersion& code) {
+  row.code_version = code.id();
+  row.git_commit = code.git_commit;
+  row.git_dirty = code.git_dirty;
+  row.source_hash = code.source_sha256;
+  row.hexclimb_version = code.hexclimb_version;
+  row.compiler = code.compiler;
+  row.flags = code.flags;
+}
+
 std::int64_t insert_sweep(Db& db, const SweepRow& r) {
   Stmt s = db.prepare(
       "INSERT INTO sweeps (name, sweep_path, base_dir, sweep_text, sweep_hash, scenario, scenario_hash, code_version, "

@@ -67,6 +67,10 @@ void insert_sweep_params(Db& db, std::int64_t sweep, const std::vector<SweepPara
 /// table (schema version 1), empty if the sweep has no rows.
 std::optional<std::vector<SweepParamRow>> load_sweep_params(Db& db, std::int64_t sweep);
 
+/// Sets the row's build facts (code_version, git_commit, git_dirty, source_hash,
+/// hexclimb_version, compiler, flags) from `code`.
+void stamp_code_version(SweepRow& row, const CodeVersion& code);
+
 std::vector<SweepRow> load_sweeps(Db& db);
 std::optional<SweepRow> latest_sweep_named(Db& db, const std::string& name);
 std::optional<SweepRow> sweep_by_id(Db& db, std::int64_t id);

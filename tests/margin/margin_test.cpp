@@ -29,16 +29,7 @@ std::string walk_sweep(const fs::path& dir, const std::string& name, const std::
   return p;
 }
 
-void run_sweep(const std::string& file, const std::string& db, const runner::CodeVersion& code = test::test_code()) {
-  runner::SweepOptions o;
-  o.sweep_path = file;
-  o.db_path = db;
-  o.threads = 2;
-  o.wall_limit_s = 0;
-  std::atomic<int> stop{0};
-  std::ostringstream progress;
-  runner::run_sweep(o, runner::real_engine(), code, stop, progress);
-}
+void run_sweep(const std::string& file, const std::string& db) { test::sweep(file, db, 2, runner::real_engine()); }
 
 MarginOutcome margins(const std::string& db, const std::string& kind, int threads = 2,
                       std::function<void(MarginOptions&)> more = {}) {

@@ -224,7 +224,7 @@ TEST(SweepParams, UnitsRangesAndScalesAreStoredWithTheSweepAndMerged) {
   {
     Db r = open_store_read_only(db);
     EXPECT_EQ(schema_version(r), kSchemaVersion);
-    EXPECT_EQ(kSchemaVersion, 3);
+    EXPECT_EQ(kSchemaVersion, 4);
     auto rows = load_sweep_params(r, out.sweep_id);
     ASSERT_TRUE(rows);
     ASSERT_EQ(rows->size(), 3u);
@@ -302,7 +302,8 @@ TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
     }
     // ... but not written: resuming the sweep, merging into it or from it is refused, saying why.
     const std::string want = "result database of schema version " + std::to_string(old) +
-                             ", written by an older hexclimb; this one reads it but writes only version 3";
+                             ", written by an older hexclimb; this one reads it but writes only version " +
+                             std::to_string(kSchemaVersion);
     auto refused = [&](const std::function<void()>& f, const std::string& what) {
       try {
         f();
@@ -324,7 +325,7 @@ TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
   sweep(f, db, 1, test::fake_engine(), 1);
   {
     Db w(db, Db::Mode::ReadWrite);
-    w.exec("PRAGMA user_version = 4");
+    w.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion + 1));
   }
   for (int mode = 0; mode < 2; ++mode) {
     try {
@@ -332,7 +333,8 @@ TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
       else open_store_for_writing(db);
       FAIL() << "a database of a newer schema version was accepted";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("schema version 4, newer than this hexclimb reads (1 to 3)"),
+      EXPECT_NE(std::string(e.what()).find("schema version " + std::to_string(kSchemaVersion + 1) +
+                                             ", newer than this hexclimb reads (1 to " + std::to_string(kSchemaVersion) + ")"),
                 std::string::npos)
           << e.what();
     }
