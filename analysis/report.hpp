@@ -152,6 +152,7 @@ struct ReportInput {
   std::map<std::string, RenderedView> views;  ///< run key → its pre-rendered view
   std::string stage_statics_key;           ///< run of the per-stage chart ("" none)
   std::vector<StageStaticsRow> stage_statics;  ///< its rows
+  std::string margins_html;                ///< the margins section (analysis/margin_report.hpp), "" = none
 };
 
 /// The whole page.  Pure: the same input gives the same bytes.

@@ -30,6 +30,7 @@ struct PlannedRun {
   std::vector<std::string> overrides;                      ///< fixed overrides, then varied, as "key=value"
   std::string key;              ///< run key (empty until computed)
   std::optional<std::int64_t> adaptive_round;  ///< adaptive sweeps: the round that placed the run (0 = initial design)
+  std::string parent;           ///< key of the run this one perturbs (`hexclimb margin`); empty for a sweep's own runs
 };
 
 struct DesignRun;
