@@ -129,6 +129,7 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
                   {"detail", e.detail}});
   j["events"] = ev;
   j["statics"] = statics_json(statics);
+  if (sc.model.ledge) j["ledge"] = {{"delta_a", sc.model.ledge->delta_a}, {"variant", sc.model.ledge->variant}};
   return j;
 }
 

@@ -2,6 +2,8 @@
 
 #include "core/kinematics/leg.hpp"
 
+#include <algorithm>
+
 namespace hexclimb {
 
 std::optional<SensedFoot> sensed_foot(const RobotModel& robot, const std::vector<Obstacle>& obstacles,
@@ -37,7 +39,8 @@ Eigen::Vector3d estimate_body_position(const RobotModel& robot, const Programme&
   for (int leg = 0; leg < kLegs && stage > 0; ++leg) {
     const LegPlan& before = prog.stages[stage - 1].legs[leg];
     if (before.mode != LegMode::Stance) continue;  // on its support at the boundary
-    const Eigen::Vector3d stand = previous.stand[leg] ? *previous.stand[leg] : Eigen::Vector3d(before.foothold - before.press);
+    const Eigen::Vector3d stand =
+        previous.stand[leg] ? Eigen::Vector3d(*previous.stand[leg] + previous.shift) : Eigen::Vector3d(before.foothold - before.press);
     const Eigen::Vector3d phi(sensed.phi[3 * leg], sensed.phi[3 * leg + 1], sensed.phi[3 * leg + 2]);
     const LegKinematics k = leg_kinematics({robot.p.l1, robot.p.l2, robot.side[leg]}, phi);
     sum += stand - sensed.world_q_body * (robot.body_p_attach[leg] + k.foot);
@@ -54,22 +57,34 @@ FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& 
   out.shear_share = options.shear_share;
   const double max_gap_m = options.max_gap_m;
   const Eigen::Vector3d body_p = estimate_body_position(robot, prog, stage, programmed_body, sensed, previous);
+  Eigen::Vector3d correction = Eigen::Vector3d::Zero();
+  int searched = 0;
   for (int leg = 0; leg < kLegs; ++leg) {
     const bool stood_through = stage > 0 && prog.stages[stage - 1].legs[leg].mode == LegMode::Stance;
     const bool swings = prog.stages[stage].legs[leg].mode == LegMode::Swing;
+    // A landing that searched for its support (StepCycle::search_m) finds it up to its depth away.
+    const LegPlan* before = stage > 0 ? &prog.stages[stage - 1].legs[leg] : nullptr;
+    const double search = before && before->mode == LegMode::Swing ? before->swing.search_m : 0.0;
     out.stand[leg] = previous.stand[leg];
+    if (out.stand[leg]) *out.stand[leg] += previous.shift;
     if (!starts_on_support(prog, stage, leg) || (stood_through && !swings)) continue;
     const Eigen::Vector3d phi(sensed.phi[3 * leg], sensed.phi[3 * leg + 1], sensed.phi[3 * leg + 2]);
-    const auto at = sensed_foot(robot, obstacles, body_p, sensed.world_q_body, phi, leg, max_gap_m);
+    const auto at = sensed_foot(robot, obstacles, body_p, sensed.world_q_body, phi, leg, std::max(max_gap_m, search));
     if (!at) continue;
     if (swings && stage > 0) {
       out.stand[leg] = unloaded_foot(robot, programmed_body, phi, leg);
       out.release_from[leg] = last_target[leg];
       out.release_normal[leg] = at->normal;
+    } else if (search > 0) {
+      // The foot stands where it is sensed; the gap to the map's support is odometry's error.
+      out.stand[leg] = at->foot;
+      correction += at->foothold - at->foot;
+      ++searched;
     } else {
       out.stand[leg] = at->foothold;
     }
   }
+  if (searched > 0) out.shift = correction / searched;
   return out;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "core/motion/blend.hpp"
@@ -68,15 +69,26 @@ ProgrammedState Programme::eval(double t, const FootLatch* latch) const {
     if (lp.mode == LegMode::Stance) {
       pl.world_p = (sensed && sensed->has_value()) ? Eigen::Vector3d(**sensed + lp.press) : lp.foothold;
       pl.world_v.setZero();
+      if (latch && latch->shift.squaredNorm() > 0) {
+        const Blend r = blend(tc, s.t0, s.t1 - s.t0);
+        pl.world_p += latch->shift * r.lambda;
+        if (t <= s.t1) pl.world_v = latch->shift * r.lambda_dot;
+      }
     } else {
       StepCycle cycle = lp.swing;
       if (sensed && sensed->has_value()) {
         cycle.A = **sensed;
         if (latch->release_from[leg] && cycle.press_fraction > 0) {
+          if (cycle.release_lift_m > 0) cycle.A += cycle.release_lift_m * latch->release_normal[leg];
           cycle.press_A = *latch->release_from[leg] - cycle.A;
           cycle.normal_A = latch->release_normal[leg];
           cycle.shear_share = latch->shear_share;
         }
+      }
+      if (latch && latch->touched[leg]) {  // a search met the support: stay there
+        pl.world_p = *latch->touched[leg];
+        pl.world_v.setZero();
+        continue;
       }
       const PointMotion m = step_cycle(cycle, tc, s.t0, s.t1 - s.t0);
       pl.world_p = m.p;
@@ -147,6 +159,14 @@ void ProgrammeBuilder::stage_path(const std::string& name, double duration, Body
   body_ = body_end;
 }
 
+namespace {
+std::string point_text(const Eigen::Vector3d& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.6f, %.6f, %.6f)", p.x(), p.y(), p.z());
+  return buf;
+}
+}  // namespace
+
 void ProgrammeBuilder::append(std::vector<Stage> stages) {
   for (Stage& s : stages) {
     if (std::fabs(s.t0 - t_) > 1e-9 || !(s.t1 > s.t0)) throw std::logic_error("stage " + s.name + ": not contiguous with the programme");
@@ -154,7 +174,8 @@ void ProgrammeBuilder::append(std::vector<Stage> stages) {
       const LegPlan& lp = s.legs[leg];
       const Eigen::Vector3d from = lp.mode == LegMode::Swing ? Eigen::Vector3d(lp.swing.A + lp.swing.press_A) : lp.foothold;
       if ((from - foot(leg)).norm() > 1e-9)
-        throw std::logic_error("stage " + s.name + ": leg " + std::to_string(leg + 1) + " does not start at its foothold");
+        throw std::logic_error("stage " + s.name + ": leg " + std::to_string(leg + 1) + " does not start at its foothold (" +
+                               point_text(from) + " m, the foothold is " + point_text(foot(leg)) + " m)");
       if (lp.mode == LegMode::Swing) {
         chord_[leg] = lp.swing.B;
         press_[leg] = lp.swing.press_B;
@@ -166,6 +187,37 @@ void ProgrammeBuilder::append(std::vector<Stage> stages) {
     body_.w.setZero();
     prog_.stages.push_back(std::move(s));
   }
+}
+
+BodyPath staged_law(std::function<BodyPose(double s)> law, double s0, double s1, double t0, double T) {
+  auto pose = [=](double t) { return law(s0 + (s1 - s0) * blend(t, t0, T).lambda); };
+  const BodyPath moving = differentiated_path(pose);
+  return [moving, pose, t0, T](double t) {
+    if (t <= t0 || t >= t0 + T) return pose(t);  // at rest outside the stage
+    return moving(t);
+  };
+}
+
+void ProgrammeBuilder::append_from_here(std::vector<Stage> stages, double max_gap_m) {
+  std::array<bool, kLegs> moved{};
+  for (Stage& s : stages)
+    for (int leg = 0; leg < kLegs; ++leg) {
+      if (moved[leg]) continue;
+      LegPlan& lp = s.legs[leg];
+      const Eigen::Vector3d from = lp.mode == LegMode::Swing ? Eigen::Vector3d(lp.swing.A + lp.swing.press_A) : lp.foothold;
+      if ((from - foot(leg)).norm() > max_gap_m)
+        throw std::logic_error("stage " + s.name + ": leg " + std::to_string(leg + 1) + " starts " + point_text(from) +
+                               " m, more than " + std::to_string(max_gap_m) + " m from its foothold " + point_text(foot(leg)) + " m");
+      if (lp.mode == LegMode::Swing) {
+        lp.swing.A = chord_[leg];
+        lp.swing.press_A = press_[leg];
+        moved[leg] = true;
+      } else {
+        lp.foothold = foot(leg);
+        lp.press = press_[leg];
+      }
+    }
+  append(std::move(stages));
 }
 
 std::vector<Stage> time_reversed(const std::vector<Stage>& stages, double t0) {
@@ -188,11 +240,43 @@ std::vector<Stage> time_reversed(const std::vector<Stage>& stages, double t0) {
       std::swap(c.A, c.B);
       std::swap(c.press_A, c.press_B);
       c.normal_A.setZero();  // set from the sensed support at run time
+      c.search_m = 0;        // a search belongs to a landing, not to a lift-off
+      c.search_dir.setZero();
       lp.foothold = c.A + c.press_A;
       lp.press = c.press_A;
     }
     out.push_back(std::move(s));
     t = out.back().t1;
+  }
+  return out;
+}
+
+std::vector<Stage> transformed(const std::vector<Stage>& stages, const Eigen::Isometry3d& T) {
+  const Eigen::Matrix3d R = T.linear();
+  const Eigen::Quaterniond qR(R);
+  std::vector<Stage> out = stages;
+  for (Stage& s : out) {
+    s.body = [path = s.body, T, R, qR](double t) {
+      BodyPose p = path(t);
+      p.p = T * p.p;
+      p.q = (qR * p.q).normalized();
+      p.v = R * p.v;
+      p.w = R * p.w;
+      return p;
+    };
+    for (LegPlan& lp : s.legs) {
+      lp.foothold = T * lp.foothold;
+      lp.press = R * lp.press;
+      if (lp.mode != LegMode::Swing) continue;
+      StepCycle& c = lp.swing;
+      c.A = T * c.A;
+      c.B = T * c.B;
+      c.e_n = R * c.e_n;
+      c.press_A = R * c.press_A;
+      c.press_B = R * c.press_B;
+      c.normal_A = R * c.normal_A;
+      c.search_dir = R * c.search_dir;
+    }
   }
   return out;
 }

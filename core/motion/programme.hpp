@@ -38,6 +38,10 @@ BodyPath hold_pose(const BodyPose& at);
 /// A body path from a pose law (position and orientation only): velocities by
 /// central differences (h = 1 µs), for laws whose derivative is tedious to write.
 BodyPath differentiated_path(std::function<BodyPose(double)> pose);
+/// A one-parameter pose law run over a stage: over [t0, t0 + T) its parameter goes from s0
+/// to s1, λ-blended (SPEC §4), so the body is at rest at both ends; outside the stage the
+/// pose at the nearer end, at rest.
+BodyPath staged_law(std::function<BodyPose(double s)> law, double s0, double s1, double t0, double T);
 
 enum class LegMode { Stance, Swing };
 
@@ -86,6 +90,14 @@ struct FootLatch {
     return z;
   }();
   double shear_share = 1.0;  ///< see StepCycle::shear_share
+  /// Set by the controller during the stage: where a searching swing (StepCycle::search_m)
+  /// met its support; its target stays there for the rest of the stage [m].
+  std::array<std::optional<Eigen::Vector3d>, kLegs> touched{};
+  /// The odometry's correction found at this stage's start (a searching swing met a support
+  /// of the map away from where odometry put it): ramped in with λ over the stage, every
+  /// stance foot stands at stand + press + shift·λ(t); the next latch carries it into its
+  /// stands [m].
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
 };
 
 struct Programme {
@@ -138,6 +150,11 @@ class ProgrammeBuilder {
   /// and from the builder's current footholds (a broken contract is a std::logic_error);
   /// the body then stands where the last one ends, each leg where its last swing lands.
   void append(std::vector<Stage> stages);
+  /// append(), for stages built from footholds up to `max_gap_m` away from the builder's (an
+  /// element built elsewhere, e.g. with presses shaped for another body pose): each leg keeps
+  /// standing at its current foothold until its first swing, which lifts off from there.
+  /// A larger gap is a std::logic_error.
+  void append_from_here(std::vector<Stage> stages, double max_gap_m);
 
   double now() const { return t_; }
   const BodyPose& body() const { return body_; }
@@ -161,6 +178,12 @@ class ProgrammeBuilder {
 /// lift-off point (its presses and release/press shares swapped with them), each stance
 /// where it was.  A reversed element ends in the stance it started from.
 std::vector<Stage> time_reversed(const std::vector<Stage>& stages, double t0);
+
+/// The stages moved rigidly by `T` (world → world): body poses, footholds, swing chords
+/// and presses, step-plane orientations.  Used to place an element built in its own frame
+/// (e.g. a descent built in front of the pole on the ground) somewhere else (beyond the
+/// pole, onto a ledge top).
+std::vector<Stage> transformed(const std::vector<Stage>& stages, const Eigen::Isometry3d& T);
 
 /// Gait schedules as data (SPEC §5): which legs (0-based) swing together, in order.
 struct GaitSchedule {

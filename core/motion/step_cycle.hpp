@@ -37,6 +37,17 @@ struct StepCycle {
   /// squeeze while its shear goes (shear_share 1: both together).
   Eigen::Vector3d normal_A = Eigen::Vector3d::Zero();
   double shear_share = 1.0;
+  /// Touch-down search (the paper's adaptive step cycles): over the press sub-phase the
+  /// target goes on past B + press_B by up to search_m along search_dir (into the support),
+  /// and the controller stops it where the leg meets the support (core/sim, the swing's
+  /// servo lag along search_dir): a foot lands on a support whose height the robot knows
+  /// only from its map, with its own position in the world known only from odometry.
+  double search_m = 0;
+  Eigen::Vector3d search_dir = Eigen::Vector3d::Zero();
+  /// With a sensed lift-off (the controller's latch), the release ends this far off A's
+  /// support along its normal, so that a foot whose chord leaves the surface at an angle is
+  /// unloaded before the ellipse drags it along the surface [m].
+  double release_lift_m = 0;
 };
 
 struct PointMotion {
@@ -62,10 +73,11 @@ inline PointMotion step_cycle(const StepCycle& c, double t, double t0, double du
     m.v = -c.press_A * r.lambda_dot;
     return m;
   }
-  if (wp > 0 && t >= te0 + te) {  // press after touch-down
+  if (wp > 0 && t >= te0 + te) {  // press after touch-down (and the search past it)
     const Blend r = blend(t, te0 + te, wp * duration);
-    m.p = c.B + c.press_B * r.lambda;
-    m.v = c.press_B * r.lambda_dot;
+    const Eigen::Vector3d press = c.search_m > 0 ? Eigen::Vector3d(c.press_B + c.search_m * c.search_dir) : c.press_B;
+    m.p = c.B + press * r.lambda;
+    m.v = press * r.lambda_dot;
     return m;
   }
   const Blend b = blend(t, te0, te);

@@ -148,6 +148,13 @@ struct GoalView {
   const std::vector<Obstacle>* obstacles;
 };
 
+/// What a ledge manoeuvre stores of its geometry and choice (sim --json "ledge", the runs
+/// columns ledge_delta_a and ledge_variant).
+struct LedgeFacts {
+  double delta_a = 0;   ///< (h_pole − h_ledge) / a [-]
+  std::string variant;  ///< the variant that ran: "side", "tilt" or "level"
+};
+
 struct Model {
   std::string manoeuvre;
   RobotModel robot;
@@ -160,6 +167,7 @@ struct Model {
   Programme programme;
   /// Empty string: goal reached (success); otherwise why not (→ timeout).
   std::function<std::string(const GoalView&)> goal;
+  std::optional<LedgeFacts> ledge;  ///< set by ledge manoeuvres
 };
 
 }  // namespace hexclimb

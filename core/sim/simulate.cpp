@@ -179,6 +179,30 @@ bool sense(const Model& m, RunState& s) {
 }
 
 // ---------------------------------------------------------------- programme
+/// Touch-down searches (StepCycle::search_m): in a searching swing's press sub-phase, the
+/// leg meets its support when the sensed foot lags behind the target along the search
+/// direction by more than kSearchContactM (the servo error of a blocked leg;
+/// encoders only: the sensed foot is the programmed body pose ∘ FK(sensed φ)); the target
+/// then stays where it was for the rest of the stage.
+constexpr double kSearchContactM = 0.004;  ///< [m]: a free swing lags ~1 mm, a blocked one grows by ~1 mm per 0.6 ms of search
+
+void stop_searches(const Model& m, RunState& s) {
+  const Stage& st = m.programme.stages[s.ps.stage];
+  const double T = st.t1 - st.t0;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const LegPlan& lp = st.legs[leg];
+    if (lp.mode != LegMode::Swing || !(lp.swing.search_m > 0) || s.latch.touched[leg]) continue;
+    if (s.t < st.t0 + (1 - lp.swing.press_fraction) * T) continue;  // not yet in the press sub-phase
+    const Eigen::Vector3d phi(s.sensed.phi[3 * leg], s.sensed.phi[3 * leg + 1], s.sensed.phi[3 * leg + 2]);
+    const Eigen::Vector3d sensed = unloaded_foot(m.robot, s.ps.body, phi, leg);
+    ProgrammedLeg& pl = s.ps.legs[leg];
+    if ((pl.world_p - sensed).dot(lp.swing.search_dir) > kSearchContactM) {
+      s.latch.touched[leg] = pl.world_p;
+      pl.world_v.setZero();
+    }
+  }
+}
+
 void programme(const Model& m, RunState& s) {
   const Programme& prog = m.programme;
   const int stage_now = prog.stage_at(s.t);
@@ -192,6 +216,7 @@ void programme(const Model& m, RunState& s) {
   }
   s.stage = stage_now;
   s.ps = prog.eval(s.t, m.sim.relatch_footholds ? &s.latch : nullptr);
+  if (m.sim.relatch_footholds) stop_searches(m, s);
   const Eigen::Matrix3d Rp = s.ps.body.q.toRotationMatrix();
   for (int leg = 0; leg < kLegs; ++leg) {
     const ProgrammedLeg& pl = s.ps.legs[leg];

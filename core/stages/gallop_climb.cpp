@@ -30,23 +30,35 @@ std::int64_t rim_cycles(const GallopClimbParams& g, double zc0, double zc_max) {
   return std::int64_t(std::floor((zc_max - zc0) / (2 * g.x_star) + 1e-9));
 }
 
-double append_gallop_climb(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
-                           double zc, std::int64_t cycles) {
-  const double xs = g.x_star;
+double append_gallop_cycle(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+                           double zc, double advance) {
   // Middle pair to `gap` below the front feet (or above the rear feet): it takes over the
   // role of the pair that moves next, so the lever between upper and lower supports stays long.
   auto middle_to = [&](double z) { step_pair(b, f, sw, g, "climb", {2, 3}, z - b.chord_end(2).z()); };
-  for (int k = 1; k <= cycles; ++k) {
-    // middle_gap = 0: the middle pair steps x* twice, without seeking the next pair.
-    if (g.middle_gap > 0) middle_to(b.chord_end(4).z() - g.middle_gap);
-    else step_pair(b, f, sw, g, "climb", {2, 3}, xs);
-    step_pair(b, f, sw, g, "climb", {4, 5}, 2 * xs);
-    if (g.middle_gap > 0) middle_to(b.chord_end(0).z() + g.middle_gap);
-    else step_pair(b, f, sw, g, "climb", {2, 3}, xs);
-    step_pair(b, f, sw, g, "climb", {0, 1}, 2 * xs);
-    zc += 2 * xs;
-    b.stage("climb", g.stage_time, f.on_pole(zc), {});
-  }
+  // middle_gap = 0: the middle pair steps half the advance twice, without seeking the next pair.
+  if (g.middle_gap > 0) middle_to(b.chord_end(4).z() - g.middle_gap);
+  else step_pair(b, f, sw, g, "climb", {2, 3}, advance / 2);
+  step_pair(b, f, sw, g, "climb", {4, 5}, advance);
+  if (g.middle_gap > 0) middle_to(b.chord_end(0).z() + g.middle_gap);
+  else step_pair(b, f, sw, g, "climb", {2, 3}, advance / 2);
+  step_pair(b, f, sw, g, "climb", {0, 1}, advance);
+  zc += advance;
+  b.stage("climb", g.stage_time, f.on_pole(zc), {});
+  return zc;
+}
+
+double append_gallop_climb(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+                           double zc, std::int64_t cycles) {
+  for (int k = 1; k <= cycles; ++k) zc = append_gallop_cycle(b, f, sw, g, zc, 2 * g.x_star);
+  return zc;
+}
+
+double append_gallop_climb_by(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw,
+                              const GallopClimbParams& g, double zc, double rise) {
+  const double goal = zc + rise;
+  const std::int64_t full = rim_cycles(g, zc, goal);
+  zc = append_gallop_climb(b, f, sw, g, zc, full);
+  if (goal - zc > 1e-6) zc = append_gallop_cycle(b, f, sw, g, zc, goal - zc);
   return zc;
 }
 

@@ -38,9 +38,20 @@ void append_gallop_stance(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwi
 /// zc_max (the front edge then ends within 2x* of zc_max + a/2).
 std::int64_t rim_cycles(const GallopClimbParams& g, double zc0, double zc_max);
 
+/// One climbing cycle that raises the body by `advance` (≤ 2x*): the pairs step by `advance`
+/// (the middle pair twice by half of it, or seeking the next pair with middle_gap), then the
+/// body rises; returns the body centre height at the end.
+double append_gallop_cycle(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+                           double zc, double advance);
+
 /// `cycles` climbing cycles from the climbing stance with the body at zc; returns the body
 /// centre height at the end.
 double append_gallop_climb(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                            double zc, std::int64_t cycles);
+
+/// Climbs the body by exactly `rise`: full cycles of 2x*, then one shorter cycle for the rest
+/// (none if under 1 µm); returns the body centre height at the end.
+double append_gallop_climb_by(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw,
+                              const GallopClimbParams& g, double zc, double rise);
 
 }  // namespace hexclimb

@@ -12,12 +12,7 @@ namespace {
 /// Staged body law: over [t0, t0 + T) the share goes from share0 to share1, λ-blended
 /// (SPEC §4), so the body is at rest at every stage boundary.
 BodyPath ground_to_pole_path(const PoleFrame& f, double share0, double share1, double t0, double T) {
-  auto pose = [=](double t) { return ground_to_pole_pose(f, share0 + (share1 - share0) * blend(t, t0, T).lambda); };
-  const BodyPath moving = differentiated_path(pose);
-  return [moving, pose, t0, T](double t) {
-    if (t <= t0 || t >= t0 + T) return pose(t);  // at rest outside the stage
-    return moving(t);
-  };
+  return staged_law([f](double share) { return ground_to_pole_pose(f, share); }, share0, share1, t0, T);
 }
 }  // namespace
 
@@ -124,6 +119,20 @@ void append_ground_to_pole(ProgrammeBuilder& b, const PoleFrame& f, const PoleSw
     }
     b.stage_path("ground_to_pole.4", dur, path, vertical, rear);
   }
+}
+
+std::vector<Stage> ground_to_pole_stages(const PoleFrame& f, const PoleSwingParams& sw, const GroundToPoleParams& p,
+                                         const GallopClimbParams& g) {
+  const GroundStance gs = ground_stance(f, p);
+  ProgrammeBuilder b(gs.body, gs.feet);
+  append_ground_to_climbing_stance(b, f, sw, p, g);
+  return b.stages();
+}
+
+void append_ground_to_climbing_stance(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw,
+                                      const GroundToPoleParams& p, const GallopClimbParams& g) {
+  append_ground_to_pole(b, f, sw, p, g);
+  append_gallop_stance(b, f, sw, g, f.p.h0 + f.robot.p.a / 2);
 }
 
 std::vector<Stage> descent_of(const std::vector<Stage>& transition, double t0) {

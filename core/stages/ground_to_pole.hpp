@@ -70,6 +70,17 @@ BodyPose ground_to_pole_pose(const PoleFrame& f, double share);
 void append_ground_to_pole(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GroundToPoleParams& p,
                            const GallopClimbParams& g);
 
+/// append_ground_to_pole, then the transfers (`climb`) into the climbing stance of the body
+/// vertical on the pole at zc = h0 + a/2 (append_gallop_stance).
+void append_ground_to_climbing_stance(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw,
+                                      const GroundToPoleParams& p, const GallopClimbParams& g);
+
+/// The transition as stages of its own: from the ground stance at t = 0, ground_to_pole.1 …
+/// .4 and the transfers (`climb`) into the climbing stance of the body vertical on the pole at
+/// zc = h0 + a/2 — what a pole manoeuvre starting on the ground appends after its settle.
+std::vector<Stage> ground_to_pole_stages(const PoleFrame& f, const PoleSwingParams& sw, const GroundToPoleParams& p,
+                                         const GallopClimbParams& g);
+
 /// The descent: the stages of a ground → pole transition (recorded from `transition`, the
 /// stages append_ground_to_pole appended) in reverse time from t0, named descent.1 … —
 /// from the body vertical on the pole, rear first, down to the ground stance.

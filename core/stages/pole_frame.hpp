@@ -70,6 +70,28 @@ struct PoleFrame {
   /// the squeeze does not spend the friction budget on parasitic tangential force.
   Eigen::Vector3d side_press(int leg, double z, double polar_rad, const BodyPose& body) const;
   Eigen::Vector3d side_press(int leg, double z, const BodyPose& body) const { return side_press(leg, z, polar(leg), body); }
+  /// The rigid motion turning the world by `tau` about the pole axis (anticlockwise seen from
+  /// above), then raising it by dz.
+  Eigen::Isometry3d about_axis(double tau, double dz = 0) const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translate(Eigen::Vector3d(D, 0, dz));
+    T.rotate(Eigen::AngleAxisd(tau, Eigen::Vector3d::UnitZ()));
+    T.translate(Eigen::Vector3d(-D, 0, 0));
+    return T;
+  }
+  /// on_pole(zc) carried round the axis by tau (the body centre at polar angle tau from the
+  /// near side, its belly still towards the axis).
+  BodyPose on_pole_at(double zc, double tau) const {
+    const Eigen::Isometry3d T = about_axis(tau);
+    BodyPose b = on_pole(zc);
+    b.p = T * b.p;
+    b.q = (Eigen::Quaterniond(T.linear()) * b.q).normalized();
+    return b;
+  }
+  /// The polar position, in `polar`'s convention for `leg`, of a point beside the axis.
+  double polar_of(int leg, const Eigen::Vector3d& p) const {
+    return std::atan2(-(p.x() - D), robot.side[leg] * p.y());
+  }
   /// Height of a leg's attachment when the body (vertical) is at zc.
   double attach_z(int leg, double zc) const { return zc + robot.body_p_attach[leg].x(); }
 };

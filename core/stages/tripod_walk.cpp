@@ -68,7 +68,8 @@ void append_tripod_progress(ProgrammeBuilder& b, const TripodSwingParams& sw, co
 BodyPose append_tripod_walk(ProgrammeBuilder& b, const TripodStance& stance, const TripodWalkParams& p) {
   const BodyPose start = b.body();
   const Eigen::Matrix3d R = yaw_of(start);
-  const Eigen::Vector3d heading = R.col(0);
+  // A negative distance walks backwards (the body keeps its yaw).
+  const Eigen::Vector3d heading = p.distance < 0 ? Eigen::Vector3d(-R.col(0)) : Eigen::Vector3d(R.col(0));
   auto pose = [&](double s) {
     BodyPose to = start;
     to.p = start.p + s * heading;
@@ -79,8 +80,8 @@ BodyPose append_tripod_walk(ProgrammeBuilder& b, const TripodStance& stance, con
     f.z() = stance.world_z_foot;
     return f;
   };
-  const std::vector<double> X = tripod_schedule(p.distance, p.step_length);
-  append_tripod_progress(b, p.swing, X, pose, foot, "step.", "close");
+  const std::vector<double> X = tripod_schedule(std::fabs(p.distance), p.step_length);
+  append_tripod_progress(b, p.swing, X, pose, foot, p.prefix, p.close_name);
   return pose(X.back());
 }
 

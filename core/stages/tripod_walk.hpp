@@ -47,9 +47,11 @@ void append_tripod_progress(ProgrammeBuilder& b, const TripodSwingParams& sw, co
                             const std::string& close_name);
 
 struct TripodWalkParams {
-  double distance = 3.2;      ///< along the body's heading [m]
+  double distance = 3.2;      ///< along the body's heading; negative: backwards [m]
   double step_length = 0.25;  ///< foot displacement per swing [m]
   TripodSwingParams swing;
+  std::string prefix = "step.";      ///< stage names: prefix1 … prefixK
+  std::string close_name = "close";  ///< the closing stage's name
 };
 
 /// Walks from the builder's body pose `p.distance` along its heading (body x, horizontal);

@@ -7,9 +7,8 @@
 
 #include "core/sim/model.hpp"
 #include "core/sim/params.hpp"
-#include "core/stages/gallop_climb.hpp"
-#include "core/stages/ground_to_pole.hpp"
 #include "core/stages/onto_top.hpp"
+#include "experiments/manoeuvres/pole_keys.hpp"
 
 namespace hexclimb {
 
@@ -17,13 +16,7 @@ namespace {
 // The keys of the manoeuvre, in the order its results list them (part of every stored
 // result: keep it).  Each element's parameters are its own struct; the ground → pole and
 // onto-top keys are declared by the elements (GroundToPoleParams, OntoTopParams).
-struct PoleClimbParams {
-  PoleGeometry pole;
-  double height_ratio = 0;  ///< h / a; > 0 sets h = height_ratio · robot.a (the paper's axis) [-]
-  double belly_clearance = 0;  ///< > 0 sets d = r + c/2 + belly_clearance, so that d follows the radius [m]
-  GallopClimbParams gallop;
-  PoleSwingParams swing;
-  GroundToPoleParams transition;  ///< its stage_time: 0 = the gallop's
+struct PoleClimbParams : PoleBaseParams {
   std::string until = "cycles"; ///< "cycles": pole.cycles; "rim": climb until the front edge nears the rim; "top": then onto the top
   OntoTopParams top;
   std::string start = "pole"; ///< "pole": start in the gallop stance on the pole
@@ -35,25 +28,7 @@ struct PoleClimbParams {
 
   template <class V>
   void fields(V& v) {
-    v("pole.radius", pole.radius, "m", 0.05, 2.0, "r, pole radius");
-    v("pole.height", pole.height, "m", 0.2, 20, "h, pole height");
-    v("pole.height_ratio", height_ratio, "-", 0, 40, "h / a: > 0 sets the pole height to height_ratio * robot.a (overrides pole.height)");
-    v("pole.inset_m", pole.inset_m, "m", 0.0, 0.2, "footholds lie this far inside the pole surface (squeeze)");
-    v("pole.rim_margin_m", pole.rim_margin_m, "m", 0.0, 0.5, "front feet stop this far below the top rim");
-    v("pole.d", pole.d, "m", 0.05, 2.0, "distance of the body centre from the pole axis on the pole");
-    v("pole.belly_clearance", belly_clearance, "m", 0, 1.0,
-      "> 0: the belly's distance from the pole surface, setting pole.d = pole.radius + robot.c/2 + this (d follows the radius in a sweep)");
-    v("pole.h0", pole.h0, "m", 0.05, 1.0, "height of the body's edges before the transition");
-    v("pole.x_star", gallop.x_star, "m", 0.005, 0.5, "x*, half the nominal step");
-    v("pole.stage_time", gallop.stage_time, "s", 0.05, 100, "t*, duration of a stage");
-    v("pole.transition_stage_time", transition.stage_time, "s", 0, 100, "t* of the ground-to-pole stages (0: pole.stage_time)");
-    v("pole.step_height", swing.step_height, "m", 0.0, 0.5, "apex of the step cycle away from the surface");
-    v("pole.wrap_front_deg", pole.wrap_front_deg, "deg", -45, 45, "front footholds wrap this far round to the pole's far side");
-    v("pole.wrap_rear_deg", pole.wrap_rear_deg, "deg", -45, 45, "rear footholds wrap this far round to the pole's near side");
-    v("pole.chord_window", swing.chord_window, "-", 0.0, 0.45, "fraction of a swing at each end that only lifts off / sets down");
-    v("pole.press_fraction", swing.press_fraction, "-", 0.0, 0.3, "fraction of a swing spent releasing, and applying, the press");
-    v("pole.middle_gap", gallop.middle_gap, "m", 0.0, 1.0, "middle feet land this far from the feet of the pair that moves next");
-    transition.fields(v);
+    PoleBaseParams::fields(v);
     v("pole.until", until,
       "how far to climb: 'cycles' (pole.cycles cycles), 'rim' (as many cycles as pole.height allows: the front edge "
       "ends within 2 x* + x*_top of the rim), 'top' (then the seven stages onto the top disc)",
@@ -76,19 +51,10 @@ void declare_pole_climb(ParamSet& p) { declare_fields(p, PoleClimbParams{}); }
 void build_pole_climb(const ParamSet& ps, Model* m) {
   PoleClimbParams pp = read_fields<PoleClimbParams>(ps);
   const RobotModel& r = m->robot;
-  if (pp.height_ratio > 0) pp.pole.height = pp.height_ratio * r.p.a;
-  if (pp.belly_clearance > 0) pp.pole.d = pp.pole.radius + r.p.c / 2 + pp.belly_clearance;
-  if (!(pp.transition.stage_time > 0)) pp.transition.stage_time = pp.gallop.stage_time;
+  pp.resolve(r);
   const PoleGeometry& pole = pp.pole;
-  const PoleFrame f{r, pole, pole.d + r.p.a / 2};
-  if (pole.inset_m >= pole.radius) throw InputError("pole.inset_m must be smaller than pole.radius");
-  if (pole.d - r.p.c / 2 <= pole.radius)
-    throw InputError("pole.d = " + format_double(pole.d) + " m puts the body inside the pole (needs > pole.radius + robot.c/2 = " +
-                     format_double(pole.radius + r.p.c / 2) + " m)");
-  m->obstacles.push_back({"ground", ShapeKind::Ground, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0,
-                          pp.friction_ground, pp.friction_ground});
-  m->obstacles.push_back({"pole", ShapeKind::Cylinder, Eigen::Vector3d(f.D, 0, 0), Eigen::Vector3d(pole.radius, 0, pole.height),
-                          0, pp.friction_pole_top, pp.friction_pole_side});
+  const PoleFrame f = pp.frame(r);
+  add_ground_and_pole(m, f, pp.friction_ground, pp.friction_pole_top, pp.friction_pole_side);
   const double xs = pp.gallop.x_star;
   const double a = r.p.a;
   const bool from_ground = pp.start == "ground";
@@ -96,10 +62,10 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   std::array<Eigen::Vector3d, kLegs> press, start;
   BodyPose body;
   if (from_ground) {
-    const GroundStance g = ground_stance(f, pp.transition);
+    const PoleStart g = ground_start(f, pp.transition);
     body = g.body;
     start = g.feet;
-    for (auto& p : press) p.setZero();
+    press = g.press;
   } else {
     body = f.on_pole(zc0);
     for (int leg = 0; leg < kLegs; ++leg) {
@@ -121,10 +87,7 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
 
   ProgrammeBuilder b(body, start, press);
   if (pp.settle_time > 0) b.stage_path("settle", pp.settle_time, hold_pose(body), body, {});
-  if (from_ground) {
-    append_ground_to_pole(b, f, pp.swing, pp.transition, pp.gallop);
-    append_gallop_stance(b, f, pp.swing, pp.gallop, zc0);
-  }
+  if (from_ground) append_ground_to_climbing_stance(b, f, pp.swing, pp.transition, pp.gallop);
   // With the rim rule the climb ends where the front edge reaches h − x*_top (onto the top starts there).
   const std::int64_t cycles = to_rim ? rim_cycles(pp.gallop, zc0, onto_top_start_z(f, pp.top)) : pp.cycles;
   double zc = append_gallop_climb(b, f, pp.swing, pp.gallop, zc0, cycles);

@@ -1,0 +1,260 @@
+// pole_ledge — from the ground onto a high ledge with the help of a pole standing against
+// it (SPEC §6.3).  The ledge is a box beyond the pole: its near wall is the plane tangent to
+// the pole's far side, it is centred on the pole in y, and too high to climb from the ground.
+// The way depends on Δ = h_pole − h_ledge (ledge.variant, `auto` by the paper's geometric
+// rule, below); this part builds the side variant, for a pole much higher than the ledge:
+//
+//   settle; ground → pole and into the climbing stance (core/stages/ground_to_pole.hpp);
+//   the gallop climb by exactly h_ledge (core/stages/gallop_climb.hpp), so that the body's
+//   lower edge stands pole.h0 above the ledge top — where a ground → pole transition on the
+//   ledge would have put it; the side traverse half round the pole, till the body hangs over
+//   the ledge (core/stages/side_traverse.hpp); the descent: the ground → pole transition
+//   run in reverse time, carried round the pole and up onto the ledge top (rear first, it
+//   ends facing the pole); a tripod walk backwards to the middle of the ledge's depth (the
+//   turn's foot circle then clears the pole and both edges); a 180° turn in place
+//   (core/stages/turn_in_place.hpp), heading away from the pole; a hold.
+//
+// The variant rule (auto): side when the climb that brings the body's lower edge pole.h0
+// above the ledge top keeps the front feet pole.rim_margin_m below the rim, i.e.
+//   Δ ≥ Δ_side = h0 + a/2 + p_x5 − x* + rim_margin
+// (p_x5 = a/2: the front attachments' offset along the body; 0.833 m = 1.388a with the
+// defaults); below that, tilt where the pole is higher (Δ > 0), level where the ledge is
+// higher or equal.  Tilt and level start from the pole's top (pole → ledge, part 2) and are
+// not available yet: choosing one is an input error saying so.
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "core/sim/model.hpp"
+#include "core/sim/params.hpp"
+#include "core/stages/side_traverse.hpp"
+#include "core/stages/turn_in_place.hpp"
+#include "experiments/manoeuvres/pole_keys.hpp"
+
+namespace hexclimb {
+
+namespace {
+// The keys, in the order its results list them (part of every stored result: keep it).
+struct PoleLedgeParams : PoleBaseParams {
+  std::optional<double> ledge_height;   ///< h_ledge [m] (or ledge_delta_a; not both)
+  std::optional<double> ledge_delta_a;  ///< Δ/a: h_ledge = h_pole − Δ/a · a [-]
+  double ledge_width = 1.2;  ///< along y [m]
+  double ledge_depth = 1.2;  ///< along x, away from the pole [m]
+  std::string variant = "auto";
+  SideTraverseParams traverse;
+  TripodWalkParams walk;       ///< the walk back on the ledge (its distance: derived)
+  TurnInPlaceParams turn;
+  double foot_span = 0.24;     ///< the tripod stance on the ledge [m]
+  double search_m = 0.06;      ///< touch-down search depth of the first landings on the ledge [m]
+  double release_lift_m = 0.02;  ///< the descent's releases end this far off the pole [m]
+  double touchdown_hold_s = 1.0;  ///< six-foot hold after the first landings on the ledge [s]
+  double descent_stage_time = 0;  ///< t* of the descent's stages (0: pole.transition_stage_time) [s]
+  double turn_x = 0;           ///< the turn's centre from the ledge's near wall (0: as far from the pole as the turn allows) [m]
+  double settle_time = 0.5;    ///< [s]
+  double hold_time = 1.0;      ///< [s]
+  double friction_ground = 1.0, friction_pole_side = 1.0, friction_pole_top = 1.0;
+  double friction_ledge_top = 1.0, friction_ledge_side = 1.0;
+
+  template <class V>
+  void fields(V& v) {
+    PoleBaseParams::fields(v);
+    v("ledge.height", ledge_height, "m", 0.0, 20,
+      "h_ledge, height of the ledge top (give this or ledge.delta_a; neither: delta_a = 1.5)");
+    v("ledge.delta_a", ledge_delta_a, "-", -5, 20,
+      "(pole.height - ledge.height) / robot.a with the pole height held: the feasibility map's axis (default 1.5)");
+    v("ledge.width", ledge_width, "m", 0.1, 20, "ledge size along y (across the approach), centred on the pole");
+    v("ledge.depth", ledge_depth, "m", 0.1, 20, "ledge size along x, from its near wall (tangent to the pole's far side)");
+    v("ledge.variant", variant,
+      "how the robot moves onto the ledge: auto (the geometric rule), side (traverse round the pole, then down), tilt or "
+      "level (from the pole's top: not available yet)",
+      {"auto", "tilt", "level", "side"});
+    v("ledge.traverse_sigma_deg", traverse.sigma_deg, "deg", 1, 90,
+      "side traverse: polar angle the body centre advances round the pole per two stages (the paper's pi/6 = 30)");
+    v("ledge.traverse_stage_time", traverse.stage_time, "s", 0, 100, "side traverse: t* of its stages (0: pole.stage_time)");
+    v("ledge.walk_step_length", walk.step_length, "m", 0.01, 1.0, "on the ledge: foot displacement per swing of the walk back");
+    v("ledge.stage_time", walk.swing.stage_time, "s", 0.05, 100, "on the ledge: t* of the walk back and the turn");
+    v("ledge.step_height", walk.swing.step_height, "m", 0.0, 0.5, "on the ledge: apex of the step cycle");
+    v("ledge.turn_step_deg", turn.max_step_deg, "deg", 1, 90, "on the ledge: largest turn of a foot about the body's axis per swing");
+    v("ledge.turn_x", turn_x, "m", 0, 20,
+      "on the ledge: where the robot walks back to and turns, from the ledge's near wall (0: as far from the pole as the "
+      "turn's foot circle allows, its feet 2 cm inside the far edge)");
+    v("ledge.foot_span", foot_span, "m", 0.02, 1.0, "on the ledge: the tripod stance's lateral foot distance from its attachment");
+    v("ledge.descent_stage_time", descent_stage_time, "s", 0, 100,
+      "t* of the descent onto the ledge (the reversed transition; 0: pole.transition_stage_time)");
+    v("ledge.release_lift_m", release_lift_m, "m", 0, 0.05,
+      "descent: each release from the pole ends this far off its surface (the chords leave the pole at an angle)");
+    v("ledge.touchdown_hold_s", touchdown_hold_s, "s", 0, 100,
+      "descent: six-foot hold after the rear pair's landing on the ledge, in which the odometry's correction comes in");
+    v("ledge.search_m", search_m, "m", 0, 0.3,
+      "descent: each foot's first landing on the ledge top searches for it up to this far below (odometry drifts on the pole)");
+    v("pole.settle_time", settle_time, "s", 0.0, 100, "standing still before the first stage");
+    v("pole.hold_time", hold_time, "s", 0.0, 100, "standing still at the end (hold)");
+    v("contact.friction_ground", friction_ground, "-", 0.0, 10, "Coulomb friction of the ground");
+    v("contact.friction_pole_side", friction_pole_side, "-", 0.0, 10, "Coulomb friction of the pole's side");
+    v("contact.friction_pole_top", friction_pole_top, "-", 0.0, 10, "Coulomb friction of the pole's top disc");
+    v("contact.friction_ledge_top", friction_ledge_top, "-", 0.0, 10, "Coulomb friction of the ledge's top");
+    v("contact.friction_ledge_side", friction_ledge_side, "-", 0.0, 10, "Coulomb friction of the ledge's walls");
+  }
+};
+
+constexpr double kDefaultDeltaA = 1.5;
+
+/// Lengths in messages, to the millimetre (ratios to 1e-3).
+std::string fmt(double x) { return format_double(std::round(x * 1000) / 1000); }
+
+/// Yaw of the body's long axis [rad].
+double yaw_of(const Eigen::Quaterniond& q) {
+  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+}  // namespace
+
+void declare_pole_ledge(ParamSet& p) { declare_fields(p, PoleLedgeParams{}); }
+
+void build_pole_ledge(const ParamSet& ps, Model* m) {
+  PoleLedgeParams pp = read_fields<PoleLedgeParams>(ps);
+  const RobotModel& r = m->robot;
+  pp.resolve(r);
+  const double a = r.p.a, h_pole = pp.pole.height, xs = pp.gallop.x_star;
+
+  // The ledge's height: one of ledge.height, ledge.delta_a.
+  if (pp.ledge_height && pp.ledge_delta_a)
+    throw InputError("ledge.height and ledge.delta_a are both given: give one (ledge.delta_a = (pole.height - ledge.height) / robot.a)");
+  const std::string height_key = pp.ledge_height ? "ledge.height" : "ledge.delta_a";
+  const double h_ledge = pp.ledge_height ? *pp.ledge_height : h_pole - pp.ledge_delta_a.value_or(kDefaultDeltaA) * a;
+  const double lowest = a - 0.001;
+  if (h_ledge < lowest) {
+    const std::string given = pp.ledge_height ? fmt(*pp.ledge_height) : fmt(pp.ledge_delta_a.value_or(kDefaultDeltaA));
+    throw InputError(height_key + " = " + given + " puts the ledge top at " + fmt(h_ledge) +
+                     " m, lower than robot.a - 1 mm = " + fmt(lowest) + " m (a ledge the robot could nearly step onto from the ground; " +
+                     "with pole.height = " + fmt(h_pole) + " m, ledge.delta_a must be at most " + fmt((h_pole - lowest) / a) + ")");
+  }
+  const double delta = h_pole - h_ledge;
+
+  // The variant rule.
+  const PoleFrame f = pp.frame(r);
+  const double zc0 = pp.pole.h0 + a / 2;  // the body centre once on the pole
+  const double delta_side = zc0 + r.body_p_attach[4].x() - xs + pp.pole.rim_margin_m;
+  const std::string rule = "side needs delta >= " + fmt(delta_side) + " m (delta/a >= " + fmt(delta_side / a) +
+                           "): the climb that puts the body's lower edge pole.h0 = " + fmt(pp.pole.h0) +
+                           " m above the ledge top must keep the front feet pole.rim_margin_m below the rim; else tilt (pole higher) "
+                           "or level (ledge higher or equal)";
+  const std::string variant = pp.variant != "auto" ? pp.variant : delta >= delta_side ? "side" : delta > 0 ? "tilt" : "level";
+  if (variant != "side")
+    throw InputError("ledge.variant: " + std::string(pp.variant == "auto" ? "auto chooses '" : "'") + variant +
+                     "' for delta/a = " + fmt(delta / a) + ", which is not available yet (it starts from the pole's top: "
+                     "pole -> ledge, part 2); only 'side' is (" + rule + ")");
+  if (delta < delta_side)
+    throw InputError("ledge.variant = side: delta/a = " + fmt(delta / a) + " is too small (" + rule + ")");
+
+  // The ledge box, and room on it for the descent's end and the turn.
+  const double near_x = f.D + pp.pole.radius;
+  add_ground_and_pole(m, f, pp.friction_ground, pp.friction_pole_top, pp.friction_pole_side);
+  m->obstacles.push_back({"ledge", ShapeKind::Box, Eigen::Vector3d(near_x + pp.ledge_depth / 2, 0, h_ledge / 2),
+                          Eigen::Vector3d(pp.ledge_depth, pp.ledge_width, h_ledge), 0, pp.friction_ledge_top,
+                          pp.friction_ledge_side});
+  const TripodStance stance = tripod_stance(r, pp.foot_span, h_ledge);
+  double foot_circle = 0;  // the feet's largest distance from the body centre in the stance
+  for (const auto& p : stance.body_p_foot) foot_circle = std::max(foot_circle, std::hypot(p.x(), p.y()));
+  const double room = foot_circle + r.p.foot_radius + 0.02;
+  // The descent ends with the body centre d + a/2 beyond the axis (the ground stance); the
+  // walk back brings it to where it turns (ledge.turn_x from the near wall).
+  const double end_x = f.D + pp.pole.d + a / 2;
+  const double turn_from_wall = pp.turn_x > 0 ? pp.turn_x : pp.ledge_depth - room, mid_x = near_x + turn_from_wall;
+  if (turn_from_wall < room || pp.ledge_depth - turn_from_wall < room)
+    throw InputError("ledge.depth = " + fmt(pp.ledge_depth) + " m, ledge.turn_x = " + fmt(pp.turn_x) +
+                     " m: no room for the 180 deg turn: the feet circle " + fmt(foot_circle) + " m round the body centre, so its centre needs " +
+                     fmt(room) + " m to both the near wall and the far edge");
+  if (pp.ledge_width / 2 < room)
+    throw InputError("ledge.width = " + fmt(pp.ledge_width) + " m leaves no room for the 180 deg turn: it needs at least " +
+                     fmt(2 * room) + " m");
+  if (mid_x < end_x)
+    throw InputError("ledge.turn_x = " + fmt(turn_from_wall) + " m lies nearer the pole than where the descent ends (" +
+                     fmt(end_x - near_x) + " m from the near wall)");
+
+  // The programme.
+  const PoleStart g0 = ground_start(f, pp.transition);
+  ProgrammeBuilder b(g0.body, g0.feet, g0.press);
+  if (pp.settle_time > 0) b.stage_path("settle", pp.settle_time, hold_pose(g0.body), g0.body, {});
+  append_ground_to_climbing_stance(b, f, pp.swing, pp.transition, pp.gallop);
+  const double zc = append_gallop_climb_by(b, f, pp.swing, pp.gallop, zc0, h_ledge);
+  pp.traverse.angle_deg = 180;
+  const double tau = append_side_traverse(b, f, pp.swing, pp.traverse, pp.gallop.stage_time, zc, 0);
+  // Its presses were shaped for the body's pose at each landing, the traverse's for another:
+  // the feet stand as the traverse left them until they first move (millimetres).
+  // The descent: the transition in reverse time, carried half round the pole and up onto
+  // the ledge.  The robot knows the ledge from its map but its own height only from leg
+  // odometry, which drifts on the pole (measured: the body 3-5 cm above its programme after
+  // a 0.9 m climb): each foot's first landing on the ledge top searches for it, up to
+  // ledge.search_m below, and the gap it finds corrects the odometry (core/control/
+  // foothold_latch.hpp).  The first landings (the rear pair's) are followed by a six-foot
+  // hold (descent.hold, ledge.touchdown_hold_s) in which that correction comes in, before
+  // any other pair leaves the pole.  Each release from the pole ends ledge.release_lift_m
+  // off it: the chords leave the pole at an angle.
+  GroundToPoleParams down = pp.transition;
+  if (pp.descent_stage_time > 0) down.stage_time = pp.descent_stage_time;
+  const std::vector<Stage> forward = ground_to_pole_stages(f, pp.swing, down, pp.gallop);
+  std::size_t first_landing = 0;  // the last forward stage leaving the ground: the first to land on the ledge
+  for (std::size_t k = 0; k < forward.size(); ++k)
+    for (const LegPlan& lp : forward[k].legs)
+      if (lp.mode == LegMode::Swing && std::fabs(lp.swing.A.z() - r.p.foot_radius) < 1e-9) first_landing = k;
+  const Eigen::Isometry3d onto_ledge = f.about_axis(tau, h_ledge);
+  int number = 0;
+  auto descend = [&](std::vector<Stage> part) {
+    part = transformed(time_reversed(part, b.now()), onto_ledge);
+    for (Stage& st : part) {
+      st.name = "descent." + std::to_string(++number);
+      for (LegPlan& lp : st.legs) {
+        if (lp.mode != LegMode::Swing) continue;
+        lp.swing.release_lift_m = pp.release_lift_m;
+        if (std::fabs(lp.swing.B.z() - (h_ledge + r.p.foot_radius)) < 1e-6) {
+          lp.swing.search_m = pp.search_m;
+          lp.swing.search_dir = -Eigen::Vector3d::UnitZ();
+        }
+      }
+    }
+    b.append_from_here(std::move(part), 0.01);
+  };
+  descend(std::vector<Stage>(forward.begin() + std::ptrdiff_t(first_landing), forward.end()));
+  if (pp.touchdown_hold_s > 0) b.stage_path("descent.hold", pp.touchdown_hold_s, hold_pose(b.body()), b.body(), {});
+  descend(std::vector<Stage>(forward.begin(), forward.begin() + std::ptrdiff_t(first_landing)));
+  pp.walk.distance = -(mid_x - end_x);
+  pp.walk.prefix = "back.";
+  pp.walk.close_name = "back.close";
+  append_tripod_walk(b, stance, pp.walk);
+  pp.turn.angle_deg = 180;
+  pp.turn.swing = pp.walk.swing;
+  const BodyPose end = append_turn_in_place(b, stance, pp.turn);
+  if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(end), end, {});
+  m->programme = std::move(b).build();
+  m->ledge = LedgeFacts{delta / a, variant};
+
+  // Success: on the ledge top, level, heading away from the pole, in the tripod stance.
+  const double stand_n = m->outcome.stand_force_n;
+  const Eigen::Vector3d box_c(near_x + pp.ledge_depth / 2, 0, h_ledge);
+  const double half_x = pp.ledge_depth / 2, half_y = pp.ledge_width / 2;
+  m->goal = [stand_n, box_c, half_x, half_y, a, stance](const GoalView& g) -> std::string {
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const FootContact& c = g.feet[leg];
+      if (!c.active || c.normal_n <= stand_n) return "foot " + std::to_string(leg + 1) + " is not standing at the end";
+      if ((*g.obstacles)[c.obstacle].name != "ledge" || c.surface != SurfaceKind::Top)
+        return "foot " + std::to_string(leg + 1) + " is not on the ledge top";
+    }
+    const Eigen::Vector3d p = g.body.world_p;
+    const double edge = std::min(half_x - std::fabs(p.x() - box_c.x()), half_y - std::fabs(p.y() - box_c.y()));
+    if (edge < a / 2) return "body centre " + fmt(edge) + " m from the ledge edge (needs a/2)";
+    const Eigen::Vector3d body_z = g.body.world_q * Eigen::Vector3d::UnitZ();
+    if (std::acos(std::clamp(body_z.z(), -1.0, 1.0)) > 10 * M_PI / 180) return "body not horizontal within 10 deg";
+    const double yaw = yaw_of(g.body.world_q);
+    if (std::fabs(yaw) > 10 * M_PI / 180) return "heading " + fmt(yaw * 180 / M_PI) + " deg, not away from the pole within 10 deg";
+    const Eigen::Matrix2d Rt = Eigen::Rotation2Dd(-yaw).toRotationMatrix();
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const Eigen::Vector2d rel = Rt * (g.feet[leg].world_p_contact - p).head<2>();
+      const double off = (rel - stance.body_p_foot[leg].head<2>()).norm();
+      if (off > 0.03) return "foot " + std::to_string(leg + 1) + " is " + fmt(off) + " m from its tripod-stance place";
+    }
+    return "";
+  };
+}
+
+}  // namespace hexclimb
