@@ -76,6 +76,7 @@ ProgrammedState Programme::eval(double t, const FootLatch* latch) const {
       }
     } else {
       StepCycle cycle = lp.swing;
+      if (!latch) cycle.search_m = 0;  // a search is the controller's: the nominal programme lands at B
       if (sensed && sensed->has_value()) {
         cycle.A = **sensed;
         if (latch->release_from[leg] && cycle.press_fraction > 0) {

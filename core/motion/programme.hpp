@@ -112,7 +112,8 @@ struct Programme {
   double end_time() const { return stages.empty() ? 0 : stages.back().t1; }
   /// Stage index at t (the last stage for t past the end).
   int stage_at(double t) const;
-  /// The programme at t.  `latch` (optional): what the controller latched at the
+  /// The programme at t.  Without `latch` (the nominal programme, as `check` and the statics
+  /// read it) a touch-down search ends at its chord end B.  `latch` (optional): what the controller latched at the
   /// stage start; a leg with a `stand` value stands there (plus its press) instead
   /// of at its programmed point, and a swing lifts off from there, its release
   /// starting at `release_from` when given.

@@ -88,6 +88,7 @@ ProgrammeStances programme_stances(const Model& m, double sample_s) {
         StepCycle c = lp.swing;
         c.press_A.setZero();
         c.press_B.setZero();
+        c.search_m = 0;  // a search past B, like a press, is stopped by the support
         foot = step_cycle(c, std::min(t, st.t1), st.t0, st.t1 - st.t0).p;
         on_support = (foot - c.A).norm() <= kChordEndM || (foot - c.B).norm() <= kChordEndM;
       }

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/stages/ground_to_pole.hpp"
+#include "core/stages/side_traverse.hpp"
 #include "core/stages/turn_in_place.hpp"
 
 using namespace hexclimb;
@@ -198,3 +199,99 @@ TEST(Stages, RollingTurnKeepsTheBellyAtItsGapAboveTheRim) {
   EXPECT_GT(last_tau, 1.55);  // the turn reaches the horizontal (the last samples lie on the lift)
 }
 }  // namespace
+
+TEST(Stages, TransformedStagesMoveTheBodyAndTheFeetRigidly) {
+  // The ledge descent is a ground → pole transition built in front of the pole and carried half
+  // round it and up: every pose and foothold moves by the same rigid motion.
+  const RobotModel r;
+  const PoleGeometry geo;
+  const PoleFrame f{r, geo, geo.d + r.p.a / 2};
+  const std::vector<Stage> up = ground_to_pole_stages(f, PoleSwingParams{}, GroundToPoleParams{}, GallopClimbParams{});
+  const Eigen::Isometry3d T = f.about_axis(M_PI, 0.9);
+  const std::vector<Stage> moved = transformed(up, T);
+  ASSERT_EQ(moved.size(), up.size());
+  for (std::size_t k = 0; k < up.size(); ++k) {
+    const double t = (up[k].t0 + up[k].t1) / 2;
+    const BodyPose a = up[k].body(t), b = moved[k].body(t);
+    EXPECT_LT((b.p - T * a.p).norm(), 1e-12);
+    EXPECT_LT((b.v - T.linear() * a.v).norm(), 1e-12);
+    EXPECT_LT(b.q.angularDistance(Eigen::Quaterniond(T.linear()) * a.q), 1e-12);
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const LegPlan &p = up[k].legs[leg], &q = moved[k].legs[leg];
+      ASSERT_EQ(p.mode, q.mode);
+      EXPECT_LT((q.foothold - T * p.foothold).norm(), 1e-12);
+      if (p.mode == LegMode::Swing) {
+        EXPECT_LT((q.swing.B - T * p.swing.B).norm(), 1e-12);
+        EXPECT_LT((q.swing.press_B - T.linear() * p.swing.press_B).norm(), 1e-12);
+      }
+    }
+  }
+  // Half round the axis at D: a point 0.3 m in front of the pole ends 0.3 m beyond it, 0.9 m up.
+  EXPECT_LT((T * Eigen::Vector3d(f.D - 0.3, 0.1, 0) - Eigen::Vector3d(f.D + 0.3, -0.1, 0.9)).norm(), 1e-12);
+}
+
+TEST(Stages, SideTraverseCarriesTheBodyHalfRoundThePoleInTripods) {
+  const RobotModel r;
+  const PoleGeometry geo;
+  const PoleFrame f{r, geo, geo.d + r.p.a / 2};
+  const GallopClimbParams g;
+  const double zc = 1.2;
+  const BodyPose body = f.on_pole(zc);
+  std::array<Eigen::Vector3d, kLegs> feet, press;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    feet[leg] = f.side_point(leg, gallop_foot_z(f, g, leg, zc));
+    press[leg] = f.side_press(leg, feet[leg].z(), body);
+  }
+  ProgrammeBuilder b(body, feet, press);
+  SideTraverseParams p;  // 180 deg, sigma = 30 deg per two stages
+  const double tau = append_side_traverse(b, f, PoleSwingParams{}, p, 0.8, zc, 0);
+  EXPECT_NEAR(tau, M_PI, 1e-12);
+  ASSERT_EQ(b.stages().size(), 12u);
+  const std::set<int> A{0, 3, 4}, B{1, 2, 5};
+  for (std::size_t k = 0; k < b.stages().size(); ++k) {
+    const Stage& s = b.stages()[k];
+    EXPECT_EQ(s.name, "traverse." + std::to_string(k + 1));
+    std::set<int> swinging;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      if (s.legs[leg].mode != LegMode::Swing) continue;
+      swinging.insert(leg);
+      const StepCycle& c = s.legs[leg].swing;
+      // Each swing turns the foot by sigma about the axis at its own height, on the pole surface.
+      EXPECT_NEAR(c.B.z(), c.A.z(), 1e-12);
+      EXPECT_NEAR(std::hypot(c.B.x() - f.D, c.B.y()), geo.radius + r.p.foot_radius, 1e-12);
+      const double turn = std::atan2(c.B.y(), c.B.x() - f.D) - std::atan2(c.A.y(), c.A.x() - f.D);
+      EXPECT_NEAR(std::remainder(turn, 2 * M_PI), M_PI / 6, 1e-9) << s.name << " leg " << leg + 1;
+    }
+    EXPECT_EQ(swinging, k % 2 == 0 ? A : B) << s.name;
+    // The body's centre advances by sigma/2 per stage round the axis, at distance d.
+    const BodyPose end = s.body(s.t1);
+    EXPECT_NEAR(std::hypot(end.p.x() - f.D, end.p.y()), geo.d, 1e-12);
+    EXPECT_NEAR(std::remainder(std::atan2(end.p.y(), end.p.x() - f.D) - M_PI - (k + 1) * M_PI / 12, 2 * M_PI), 0, 1e-9);
+  }
+  // The robot ends in the climbing stance it started in, turned half round the pole.
+  const Eigen::Isometry3d T = f.about_axis(M_PI);
+  for (int leg = 0; leg < kLegs; ++leg) EXPECT_LT((b.chord_end(leg) - T * feet[leg]).norm(), 1e-9) << "leg " << leg + 1;
+  EXPECT_LT((b.body().p - T * body.p).norm(), 1e-12);
+}
+
+TEST(Stages, GallopClimbByRisesExactlyWithAShorterLastCycle) {
+  const RobotModel r;
+  const PoleGeometry geo;
+  const PoleFrame f{r, geo, geo.d + r.p.a / 2};
+  GallopClimbParams g;
+  g.x_star = 0.028;
+  const double zc = 0.52;
+  const BodyPose body = f.on_pole(zc);
+  std::array<Eigen::Vector3d, kLegs> feet, press;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    feet[leg] = f.side_point(leg, gallop_foot_z(f, g, leg, zc));
+    press[leg] = f.side_press(leg, feet[leg].z(), body);
+  }
+  ProgrammeBuilder b(body, feet, press);
+  const double end = append_gallop_climb_by(b, f, PoleSwingParams{}, g, zc, 0.3);  // 5 cycles of 0.056 and one of 0.02
+  EXPECT_NEAR(end, zc + 0.3, 1e-12);
+  EXPECT_EQ(b.stages().size(), 6u * 5u);
+  EXPECT_NEAR(b.body().p.z(), zc + 0.3, 1e-12);
+  for (int leg = 0; leg < kLegs; ++leg)
+    EXPECT_NEAR(b.chord_end(leg).z(), gallop_foot_z(f, g, leg, zc + 0.3), 1e-12) << "leg " << leg + 1;
+}
