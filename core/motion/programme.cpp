@@ -147,6 +147,7 @@ void ProgrammeBuilder::stage_path(const std::string& name, double duration, Body
     lp.mode = LegMode::Swing;
     lp.swing = StepCycle{chord_[sw.leg], sw.target, sw.e_n.normalized(), sw.height_m, press_[sw.leg], sw.press,
                          sw.press_fraction, sw.chord_window};
+    lp.swing.release_lift_m = sw.release_lift_m;
     lp.straighten = sw.straighten;
     --stance;
   }

@@ -139,6 +139,7 @@ class ProgrammeBuilder {
     Eigen::Vector3d press = Eigen::Vector3d::Zero();  ///< the foot then stands at B + press [m]
     double chord_window = 0;    ///< see StepCycle::chord_window
     double press_fraction = 0;  ///< see StepCycle::press_fraction
+    double release_lift_m = 0;  ///< see StepCycle::release_lift_m
   };
 
   /// A stage in which the body moves to `body_to` (λ-blended) while `swings` legs step.

@@ -28,6 +28,7 @@ double append_side_traverse(ProgrammeBuilder& b, const PoleFrame& f, const PoleS
       const double polar1 = polar0 + f.robot.side[leg] * sigma;  // turned by σ about the axis
       ProgrammeBuilder::Swing s = onto_pole_at(f, sw, leg, z, polar1, end);
       s.e_n = f.normal_at(leg, (polar0 + polar1) / 2);
+      s.release_lift_m = p.release_lift_m;
       swings.push_back(s);
     }
     b.stage_path("traverse." + std::to_string(k), T, staged_law(law, tau, tau1, b.now(), T), end, swings);

@@ -26,6 +26,7 @@ struct SideTraverseParams {
   double angle_deg = 180;  ///< polar angle the body centre travels round the pole, positive anticlockwise seen from above [deg]
   double sigma_deg = 30;   ///< σ: the body's polar advance per 2t* (the paper's π/6); the last cycles share the angle evenly [deg]
   double stage_time = 0;   ///< t* of a traverse stage (0: the climb's) [s]
+  double release_lift_m = 0;  ///< each release ends this far off the pole (StepCycle::release_lift_m) [m]
 };
 
 /// Number of double stages (cycles) a traverse of p.angle_deg takes with steps of at most σ.

@@ -42,6 +42,9 @@ struct PoleLedgeParams : PoleBaseParams {
   double ledge_depth = 1.2;  ///< along x, away from the pole [m]
   std::string variant = "auto";
   SideTraverseParams traverse;
+  bool replace_front = true;     ///< re-place the front pair before the traverse
+  double traverse_release_lift_m = 0;  ///< the traverse's releases end this far off the pole [m]
+  double traverse_inset_m = 0;  ///< the traverse's footholds this far inside the pole (0: pole.inset_m) [m]
   TripodWalkParams walk;       ///< the walk back on the ledge (its distance: derived)
   TurnInPlaceParams turn;
   double foot_span = 0.24;     ///< the tripod stance on the ledge [m]
@@ -70,6 +73,12 @@ struct PoleLedgeParams : PoleBaseParams {
       {"auto", "tilt", "level", "side"});
     v("ledge.traverse_sigma_deg", traverse.sigma_deg, "deg", 1, 90,
       "side traverse: polar angle the body centre advances round the pole per two stages (the paper's pi/6 = 30)");
+    v("ledge.traverse_inset_m", traverse_inset_m, "m", 0, 0.2,
+      "side traverse: its footholds lie this far inside the pole (three feet squeeze it: 0 = pole.inset_m)");
+    v("ledge.traverse_replace_front", replace_front,
+      "side traverse: first re-place the front pair where it stands (it has stood longest, since the last cycle's front step)");
+    v("ledge.traverse_release_lift_m", traverse_release_lift_m, "m", 0, 0.05,
+      "side traverse: each release ends this far off the pole's surface");
     v("ledge.traverse_stage_time", traverse.stage_time, "s", 0, 100, "side traverse: t* of its stages (0: pole.stage_time)");
     v("ledge.walk_step_length", walk.step_length, "m", 0.01, 1.0, "on the ledge: foot displacement per swing of the walk back");
     v("ledge.stage_time", walk.swing.stage_time, "s", 0.05, 100, "on the ledge: t* of the walk back and the turn");
@@ -179,7 +188,14 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   append_ground_to_climbing_stance(b, f, pp.swing, pp.transition, pp.gallop);
   const double zc = append_gallop_climb_by(b, f, pp.swing, pp.gallop, zc0, h_ledge);
   pp.traverse.angle_deg = 180;
-  const double tau = append_side_traverse(b, f, pp.swing, pp.traverse, pp.gallop.stage_time, zc, 0);
+  // The front pair has stood since the last cycle's front step, three stages back, and its
+  // legs have wound up the stance creep since: it is re-placed where it stands first, so that
+  // no foot enters the traverse's three-foot stances with more than two stages of standing.
+  if (pp.replace_front) step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {4, 5}, 0.0);
+  pp.traverse.release_lift_m = pp.traverse_release_lift_m;
+  PoleGeometry squeeze = pp.pole;
+  if (pp.traverse_inset_m > 0) squeeze.inset_m = pp.traverse_inset_m;
+  const double tau = append_side_traverse(b, PoleFrame{r, squeeze, f.D}, pp.swing, pp.traverse, pp.gallop.stage_time, zc, 0);
   // Its presses were shaped for the body's pose at each landing, the traverse's for another:
   // the feet stand as the traverse left them until they first move (millimetres).
   // The descent: the transition in reverse time, carried half round the pole and up onto
@@ -213,7 +229,7 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
         }
       }
     }
-    b.append_from_here(std::move(part), 0.01);
+    b.append_from_here(std::move(part), 0.03);
   };
   descend(std::vector<Stage>(forward.begin() + std::ptrdiff_t(first_landing), forward.end()));
   if (pp.touchdown_hold_s > 0) b.stage_path("descent.hold", pp.touchdown_hold_s, hold_pose(b.body()), b.body(), {});

@@ -38,10 +38,9 @@ const std::vector<RunColumn>& fixed_columns() {
 //
 // Adding a metric: append it here (a column name not starting with p_, documented in
 // analysis/SCHEMA.md, whose test checks the two agree) and bump kSchemaVersion
-// (store.hpp) — a database of the previous version lacks the column. Columns for
-// results that later work produces are listed already and are NULL until a result
-// has them: static_min_friction (statics.min_friction), ledge_delta_a and
-// ledge_variant (ledge.delta_a, ledge.variant).
+// (store.hpp) — a database of the previous version lacks the column. A run whose
+// result lacks one stores NULL: ledge_delta_a and ledge_variant (ledge.delta_a,
+// ledge.variant) are set by pole_ledge runs only.
 const std::vector<RunColumn>& metric_columns() {
   static const std::vector<RunColumn> cols = [] {
     std::vector<RunColumn> c;

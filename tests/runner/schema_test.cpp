@@ -314,7 +314,8 @@ TEST(Schema, TheRealResultsFitTheList) {
   const Engine engine = real_engine();
   const std::vector<std::pair<const char*, std::vector<std::string>>> cases = {
       {"configs/scenarios/walk.toml", {}},
-      {"configs/scenarios/pole_climb.toml", {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=1"}}};
+      {"configs/scenarios/pole_climb.toml", {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=1"}},
+      {"configs/scenarios/pole_ledge.toml", {}}};
   for (const auto& [scenario, overrides] : cases) {
     SCOPED_TRACE(scenario);
     PlannedRun run;
@@ -323,8 +324,9 @@ TEST(Schema, TheRealResultsFitTheList) {
     const RunRecord rec = execute_run(engine, scenario, scenario, run, 0);
     ASSERT_EQ(rec.status, RunStatus::Done);
     EXPECT_TRUE(rec.schema_violations.empty()) << rec.schema_violations[0];
-    // Every metric column is filled but those of results not produced yet.
-    const std::set<std::string> later{"ledge_delta_a", "ledge_variant"};
+    // Every metric column is filled; the ledge facts only by a ledge manoeuvre.
+    const bool ledge = std::string(scenario).find("ledge") != std::string::npos;
+    const std::set<std::string> later = ledge ? std::set<std::string>{} : std::set<std::string>{"ledge_delta_a", "ledge_variant"};
     std::set<std::string> filled;
     for (const auto& c : rec.columns)
       if (c.value.index() != 0) filled.insert(c.name);
