@@ -14,11 +14,14 @@ void declare_walk(ParamSet&);
 void build_walk(const ParamSet&, Model*);
 void declare_pole_climb(ParamSet&);
 void build_pole_climb(const ParamSet&, Model*);
+void declare_corner(ParamSet&);
+void build_corner(const ParamSet&, Model*);
 
 const std::vector<ManoeuvreDef>& manoeuvres() {
   static const std::vector<ManoeuvreDef> all = {
       {"walk", &declare_walk, &build_walk},
       {"pole_climb", &declare_pole_climb, &build_pole_climb},
+      {"corner", &declare_corner, &build_corner},
   };
   return all;
 }

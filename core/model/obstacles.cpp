@@ -62,25 +62,59 @@ SurfaceQuery query_box(const Obstacle& o, const Eigen::Vector3d& p) {
 }
 
 SurfaceQuery query_corner(const Obstacle& o, const Eigen::Vector3d& p) {
-  // Convex right-angle dihedral (house corner): solid = {n1·(p−e) ≤ 0, n2·(p−e) ≤ 0, z ≤ H}
-  // with face normals at ±45° from the heading (the edge points along the heading).
+  // Convex dihedral (house corner): solid = {n1·(p−e) ≤ 0, n2·(p−e) ≤ 0, z ≤ H} with face
+  // normals at ±(π/2 − θ/2) from the heading (the edge points along the heading).  θ = π/2
+  // keeps its own exact arithmetic (normals at ±45°).
   const double c = std::cos(o.heading_rad), s = std::sin(o.heading_rad);
-  const double r = std::sqrt(0.5);
-  const Eigen::Vector3d n1(r * (c - s), r * (s + c), 0);  // heading rotated +45°
-  const Eigen::Vector3d n2(r * (c + s), r * (s - c), 0);  // heading rotated −45°
+  const bool right = o.dihedral_rad == M_PI / 2;
+  const double phi = M_PI / 2 - o.dihedral_rad / 2;  // normal to heading
+  const double cp = right ? std::sqrt(0.5) : std::cos(phi), sp = right ? std::sqrt(0.5) : std::sin(phi);
+  const Eigen::Vector3d n1(cp * c - sp * s, cp * s + sp * c, 0);  // heading rotated +φ
+  const Eigen::Vector3d n2(cp * c + sp * s, cp * s - sp * c, 0);  // heading rotated −φ
   const Eigen::Vector3d n3(0, 0, 1);
   const Eigen::Vector3d d = p - o.centre;
   const double d1 = n1.dot(d), d2 = n2.dot(d), d3 = d.z() - o.size.z();
-  // The three planes are mutually perpendicular: exact distance outside.
-  const double e1 = std::max(d1, 0.0), e2 = std::max(d2, 0.0), e3 = std::max(d3, 0.0);
   SurfaceQuery out;
-  const double outside = std::sqrt(e1 * e1 + e2 * e2 + e3 * e3);
-  if (outside > 0) {
-    out.distance = outside;
-    out.normal = (e1 * n1 + e2 * n2 + e3 * n3) / outside;
+  if (right) {
+    // The three planes are mutually perpendicular: exact distance outside.
+    const double e1 = std::max(d1, 0.0), e2 = std::max(d2, 0.0), e3 = std::max(d3, 0.0);
+    const double outside = std::sqrt(e1 * e1 + e2 * e2 + e3 * e3);
+    if (outside > 0) {
+      out.distance = outside;
+      out.normal = (e1 * n1 + e2 * n2 + e3 * n3) / outside;
+    } else {
+      out.distance = std::max({d1, d2, d3});
+      out.normal = (out.distance == d3) ? n3 : (out.distance == d1 ? n1 : n2);
+    }
   } else {
-    out.distance = std::max({d1, d2, d3});
-    out.normal = (out.distance == d3) ? n3 : (out.distance == d1 ? n1 : n2);
+    // The solid is a wedge (2-D, horizontal) times {z ≤ H}: outside, the distance is
+    // the hypotenuse of the wedge's and the top's (the top is perpendicular to both faces).
+    // The 2-D wedge: the apex is nearest where the point lies in its polar cone (on the
+    // outer side of both faces' perpendiculars through the edge), else the face with the
+    // larger plane distance (its foot point then lies on that face).
+    const Eigen::Vector3d h(c, s, 0);                               // heading, outward
+    const Eigen::Vector3d f1 = (cp * n1 - h) / sp, f2 = (cp * n2 - h) / sp;  // along each face, into the solid
+    const Eigen::Vector3d dh(d.x(), d.y(), 0);
+    double e2d = 0;
+    Eigen::Vector3d n2d = n1;
+    if (d1 > 0 || d2 > 0) {
+      if (f1.dot(dh) <= 0 && f2.dot(dh) <= 0) {
+        e2d = dh.norm();
+        n2d = dh / e2d;
+      } else {
+        e2d = std::max(d1, d2);
+        n2d = d1 >= d2 ? n1 : n2;
+      }
+    }
+    const double e3 = std::max(d3, 0.0);
+    const double outside = std::sqrt(e2d * e2d + e3 * e3);
+    if (outside > 0) {
+      out.distance = outside;
+      out.normal = (e2d * n2d + e3 * n3) / outside;
+    } else {
+      out.distance = std::max({d1, d2, d3});
+      out.normal = (out.distance == d3) ? n3 : (out.distance == d1 ? n1 : n2);
+    }
   }
   out.surface = out.normal.z() > 0.7071 ? SurfaceKind::Top : SurfaceKind::Side;
   return out;

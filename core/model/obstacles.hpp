@@ -25,6 +25,10 @@ struct Obstacle {
   double heading_rad = 0; ///< Corner: direction the edge points to (bisector, outward), world yaw
   double friction_top;    ///< Coulomb k_f on the top face (ground: the plane) [-]
   double friction_side;   ///< k_f on the side faces [-]
+  /// Corner: interior (dihedral) angle θ of the solid between its two faces, in (0, π);
+  /// the faces stand at ±θ/2 to the bisector, their outward normals at ±(π/2 − θ/2) to the
+  /// heading.  π/2: a house corner [rad]
+  double dihedral_rad = M_PI / 2;
 };
 
 struct SurfaceQuery {

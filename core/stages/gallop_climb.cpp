@@ -4,20 +4,23 @@
 
 namespace hexclimb {
 
-double gallop_offset(const GallopClimbParams& g, int leg) { return leg >= 4 || leg <= 1 ? -g.x_star : 0.0; }
+double gallop_offset(const GallopClimbParams& g, int leg) {
+  if (g.spread == 0) return leg >= 4 || leg <= 1 ? -g.x_star : 0.0;
+  return leg >= 4 ? -g.x_star + g.spread : leg <= 1 ? -g.x_star - g.spread : 0.0;
+}
 
-double gallop_foot_z(const PoleFrame& f, const GallopClimbParams& g, int leg, double zc) {
+double gallop_foot_z(const ClimbSurface& f, const GallopClimbParams& g, int leg, double zc) {
   return f.attach_z(leg, zc) + gallop_offset(g, leg);
 }
 
-void step_pair(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+void step_pair(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                const std::string& name, const std::vector<int>& legs, double dz) {
   std::vector<ProgrammeBuilder::Swing> swings;
-  for (int leg : legs) swings.push_back(onto_pole(f, sw, leg, b.chord_end(leg).z() + dz, b.body()));
+  for (int leg : legs) swings.push_back(f.onto(sw, leg, b.chord_end(leg).z() + dz, b.body()));
   b.stage(name, g.stage_time, b.body(), swings);
 }
 
-void append_gallop_stance(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+void append_gallop_stance(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                           double zc) {
   for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}}) {
     const Eigen::Vector3d goal = f.side_point(pair[0], gallop_foot_z(f, g, pair[0], zc));
@@ -30,7 +33,7 @@ std::int64_t rim_cycles(const GallopClimbParams& g, double zc0, double zc_max) {
   return std::int64_t(std::floor((zc_max - zc0) / (2 * g.x_star) + 1e-9));
 }
 
-double append_gallop_climb(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+double append_gallop_climb(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                            double zc, std::int64_t cycles) {
   const double xs = g.x_star;
   // Middle pair to `gap` below the front feet (or above the rear feet): it takes over the
@@ -45,7 +48,7 @@ double append_gallop_climb(ProgrammeBuilder& b, const PoleFrame& f, const PoleSw
     else step_pair(b, f, sw, g, "climb", {2, 3}, xs);
     step_pair(b, f, sw, g, "climb", {0, 1}, 2 * xs);
     zc += 2 * xs;
-    b.stage("climb", g.stage_time, f.on_pole(zc), {});
+    b.stage("climb", g.stage_time, f.on_surface(zc), {});
   }
   return zc;
 }

@@ -1,5 +1,6 @@
 #pragma once
-// The gallop climb (SPEC §6.2 "Up the pole"): climbing cycles up a vertical pole.
+// The gallop climb (SPEC §6.2 "Up the pole", §6.5): climbing cycles up a vertical support
+// (a ClimbSurface: the pole's side, the two faces of a corner).
 //
 // Climbing cycle (the paper leaves it open; hexclimb's design, in the
 // modified-gallop spirit): the body stands still while pairs step — front
@@ -9,6 +10,7 @@
 // Four feet always stand while a pair swings.  Every stage is named `climb`.
 #include <cstdint>
 
+#include "core/stages/climb_surface.hpp"
 #include "core/stages/pole_frame.hpp"
 
 namespace hexclimb {
@@ -17,21 +19,23 @@ struct GallopClimbParams {
   double x_star = 0.03;      ///< x*: half the nominal step [m]
   double stage_time = 0.8;   ///< t* [s]
   double middle_gap = 0.0;   ///< middle feet land this far from the feet of the pair moving next (0: x* twice) [m]
+  double spread = 0.0;       ///< climbing stance: front feet this much higher, rear feet this much lower (a longer lever) [m]
 };
 
 /// Climbing stance: front and rear feet x* below their attachments, so that each end pair
-/// ranges over [−x*, +x*] about its attachment during a cycle; middle level.
+/// ranges over [−x*, +x*] about its attachment during a cycle; middle level.  With a spread
+/// s > 0 the front feet stand s higher and the rear feet s lower (−x* ± s).
 double gallop_offset(const GallopClimbParams& g, int leg);
 /// Height of a leg's foothold in the climbing stance with the (vertical) body at zc.
-double gallop_foot_z(const PoleFrame& f, const GallopClimbParams& g, int leg, double zc);
+double gallop_foot_z(const ClimbSurface& f, const GallopClimbParams& g, int leg, double zc);
 
 /// A stage named `name` in which the pair `legs` steps up the side by dz, the body still.
-void step_pair(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+void step_pair(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                const std::string& name, const std::vector<int>& legs, double dz);
 
 /// Pair transfers (up or round) that bring the feet not yet there into the climbing stance
 /// of the body at zc.
-void append_gallop_stance(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+void append_gallop_stance(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                           double zc);
 
 /// The rim rule: how many cycles, from the body at zc0, keep the body centre at or below
@@ -40,7 +44,7 @@ std::int64_t rim_cycles(const GallopClimbParams& g, double zc0, double zc_max);
 
 /// `cycles` climbing cycles from the climbing stance with the body at zc; returns the body
 /// centre height at the end.
-double append_gallop_climb(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+double append_gallop_climb(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                            double zc, std::int64_t cycles);
 
 }  // namespace hexclimb

@@ -10,6 +10,7 @@
 // the servo error of each leg squeezes the pole (SPEC §6.2 "Why it holds").
 #include "core/model/robot.hpp"
 #include "core/motion/programme.hpp"
+#include "core/stages/climb_surface.hpp"
 
 namespace hexclimb {
 
@@ -25,18 +26,19 @@ struct PoleGeometry {
   double wrap_rear_deg = 7;    ///< rear feet this far round to its near side [deg]
 };
 
-/// How a foot steps on the pole side.
-struct PoleSwingParams {
-  double step_height = 0.05;    ///< apex of the step cycle, away from the surface [m]
-  double chord_window = 0.2;    ///< part of a swing at each end spent lifting off / setting down only [-]
-  double press_fraction = 0.2;  ///< part of a swing for releasing and for applying the press, each [-]
-};
-
-/// Geometry of the pole manoeuvres in world coordinates.
-struct PoleFrame {
+/// Geometry of the pole manoeuvres in world coordinates.  How the foot steps on the pole
+/// side: PoleSwingParams (core/stages/climb_surface.hpp).
+struct PoleFrame : ClimbSurface {
+  PoleFrame(const RobotModel& robot_, const PoleGeometry& p_, double D_) : robot(robot_), p(p_), D(D_) {}
   const RobotModel& robot;
   PoleGeometry p;
   double D;  ///< pole axis at world x = D [m]
+
+  // ClimbSurface: the body on the pole, the feet on their generatrices (polar).
+  BodyPose on_surface(double zc) const override { return on_pole(zc); }
+  double attach_z(int leg, double zc) const override { return zc + robot.body_p_attach[leg].x(); }
+  Eigen::Vector3d side_point(int leg, double z) const override { return side_point(leg, z, polar(leg)); }
+  ProgrammeBuilder::Swing onto(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const override;
 
   Eigen::Quaterniond vertical() const { return Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY())); }
   BodyPose on_pole(double zc) const {
@@ -62,7 +64,6 @@ struct PoleFrame {
   Eigen::Vector3d side_point(int leg, double z, double polar_rad) const {
     return Eigen::Vector3d(D, 0, z) + (p.radius + robot.p.foot_radius) * normal_at(leg, polar_rad);
   }
-  Eigen::Vector3d side_point(int leg, double z) const { return side_point(leg, z, polar(leg)); }
   /// Press for a leg standing on the pole side at (z, polar) while the body is at `body`:
   /// the surface point moved inside the pole so that its normal depth is the inset.
   /// The direction is shaped by the leg's compliance (Δ ∝ J Jᵀ n for equal joint
@@ -70,8 +71,6 @@ struct PoleFrame {
   /// the squeeze does not spend the friction budget on parasitic tangential force.
   Eigen::Vector3d side_press(int leg, double z, double polar_rad, const BodyPose& body) const;
   Eigen::Vector3d side_press(int leg, double z, const BodyPose& body) const { return side_press(leg, z, polar(leg), body); }
-  /// Height of a leg's attachment when the body (vertical) is at zc.
-  double attach_z(int leg, double zc) const { return zc + robot.body_p_attach[leg].x(); }
 };
 
 /// A swing onto the pole side at height z and polar position `polar_rad`, pressed for the

@@ -1,0 +1,45 @@
+#include "core/stages/corner_frame.hpp"
+
+#include <cmath>
+
+namespace hexclimb {
+
+CornerFrame::CornerFrame(const RobotModel& robot_, const CornerGeometry& p_)
+    : robot(robot_), p(p_), theta(p_.angle_deg * M_PI / 180) {
+  eta_e = p.foot_span / std::tan(theta / 2);
+  d = eta_e + robot.p.c / 2 + p.belly_clearance;
+  D = d + robot.p.a / 2;
+}
+
+Eigen::Vector3d CornerFrame::normal(int leg) const {
+  return Eigen::Vector3d(-std::sin(theta / 2), robot.side[leg] * std::cos(theta / 2), 0);
+}
+
+Obstacle CornerFrame::obstacle(double friction_side, double friction_top) const {
+  Obstacle o{"corner", ShapeKind::Corner, Eigen::Vector3d(D - eta_e, 0, 0), Eigen::Vector3d(0, 0, p.height), M_PI,
+             friction_top, friction_side};
+  o.dihedral_rad = theta;
+  return o;
+}
+
+BodyPose CornerFrame::on_surface(double zc) const {
+  BodyPose b;
+  b.p = Eigen::Vector3d(D - d, 0, zc);
+  b.q = vertical();
+  return b;
+}
+
+Eigen::Vector3d CornerFrame::side_point(int leg, double z) const {
+  return Eigen::Vector3d(D, robot.side[leg] * p.foot_span, z) + robot.p.foot_radius * normal(leg);
+}
+
+Eigen::Vector3d CornerFrame::press(int leg, double z, const BodyPose& body) const {
+  return compliance_press(robot, leg, side_point(leg, z), -normal(leg), -lateral(leg), p.inset_m, body);
+}
+
+ProgrammeBuilder::Swing CornerFrame::onto(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const {
+  return ProgrammeBuilder::Swing{leg, side_point(leg, z), lateral(leg), sw.step_height, false, press(leg, z, at),
+                                 sw.chord_window, sw.press_fraction};
+}
+
+}  // namespace hexclimb

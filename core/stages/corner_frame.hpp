@@ -1,0 +1,59 @@
+#pragma once
+// The vertical convex corner (a house corner, SPEC §6.5) and its frame, shared by the corner
+// stage elements (ground_to_corner, and gallop_climb through ClimbSurface).
+//
+// Frames: as the pole's (SPEC §2), the paper's frame has its origin at world (D, 0), ξ = y,
+// η = D − x, ζ = z.  The corner's vertical edge lies on the bisector plane ξ = 0 pointing
+// towards the approaching robot (heading −x); its two faces stand at ±θ/2 to the approach,
+// so that their outward normals are (−sin(θ/2), ±cos(θ/2), 0).  The edge stands at
+// η_e = x_f / tan(θ/2) (θ = 90°: η_e = x_f), so that the paper's footholds
+// ((−1)^i x_f, 0, ζ) lie on the faces.  On the corner the body is vertical, its long axis
+// up, its belly towards the edge, its centre at η = d = η_e + c/2 + belly clearance.
+#include "core/model/obstacles.hpp"
+#include "core/model/robot.hpp"
+#include "core/motion/programme.hpp"
+#include "core/stages/climb_surface.hpp"
+
+namespace hexclimb {
+
+struct CornerGeometry {
+  double angle_deg = 90;          ///< θ, interior angle of the dihedral [deg]
+  double height = 2.0;            ///< H, height of the corner [m]
+  double foot_span = 0.17;        ///< x_f, the footholds' half-span across the bisector [m]
+  double inset_m = 0.012;         ///< depth of each foothold inside its face, along the face normal [m]
+  double belly_clearance = 0.05;  ///< the belly's distance from the edge while on the corner [m]
+  double h0 = 0.22;               ///< height of the body's edges on the ground [m]
+};
+
+struct CornerFrame : ClimbSurface {
+  CornerFrame(const RobotModel& robot_, const CornerGeometry& p_);
+  const RobotModel& robot;
+  CornerGeometry p;
+  double theta;   ///< θ [rad]
+  double eta_e;   ///< the edge's η, x_f / tan(θ/2) [m]
+  double d;       ///< the body centre's η on the corner [m]
+  double D;       ///< the paper's origin at world x = D = d + a/2 (the body starts centred over the world origin) [m]
+
+  Eigen::Quaterniond vertical() const { return Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY())); }
+  /// Outward normal of the face a leg stands on (left legs: the +y face).
+  Eigen::Vector3d normal(int leg) const;
+  /// The corner as an obstacle, with the friction of its faces and top.
+  Obstacle obstacle(double friction_side, double friction_top) const;
+  /// Press of a foot standing on its face at height z while the body is at `body`: depth
+  /// inset along the normal, shaped (compliance_press) so that the servo error pushes
+  /// the foot across the bisector (lateral, ∓y): the two faces' reactions then add up to a
+  /// lateral squeeze, with the tangential share tan(θ/2) that the balance along the
+  /// approach needs (SPEC §9), and no push along the approach.
+  Eigen::Vector3d press(int leg, double z, const BodyPose& body) const;
+  /// The step plane of a swing on the faces: lateral, away from the bisector (the paper's
+  /// "ordinates parallel to Oξ").
+  Eigen::Vector3d lateral(int leg) const { return Eigen::Vector3d(0, robot.side[leg], 0); }
+
+  // ClimbSurface
+  BodyPose on_surface(double zc) const override;
+  double attach_z(int leg, double zc) const override { return zc + robot.body_p_attach[leg].x(); }
+  Eigen::Vector3d side_point(int leg, double z) const override;
+  ProgrammeBuilder::Swing onto(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const override;
+};
+
+}  // namespace hexclimb
