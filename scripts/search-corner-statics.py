@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""search-corner-statics.py [ITERS] [SEED] [extra --set k=v ...]: (1+1) local search of the corner's
+programme keys against the dry run alone (`hexclimb check`: reach, joint stops, IK jumps,
+clearance, and the statics' mu* per stage) -- no dynamics.  Score (minimised): the largest mu*
+over the stages, plus penalties for unreachable samples, joint stops, jumps > 30 deg and
+clearance under 10 mm.  Prints the best keys as --set arguments."""
+import os, random, re, subprocess, sys
+HEX = os.environ.get('HEXCLIMB', os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'build', 'hexclimb'))
+SC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'configs', 'scenarios', 'corner.toml')
+KEYS = {  # key: (lo, hi, step)
+    'corner.foot_span': (0.18, 0.32, 0.01), 'corner.belly_clearance': (0.02, 0.12, 0.01), 'corner.h0': (0.15, 0.35, 0.01),
+    'corner.k_front1': (0, 8, 0.5), 'corner.k_rear2': (2, 7, 0.25), 'corner.k_middle3_a': (0.2, 0.8, 0.03),
+    'corner.k_front4': (3, 11, 0.5), 'corner.k_rear5': (-2, 4, 0.5), 'corner.k_middle6': (1, 8, 0.5),
+    'corner.climb_x_star': (0.015, 0.05, 0.003), 'corner.climb_spread': (-0.05, 0.12, 0.01), 'corner.middle_gap': (0, 0.2, 0.02),
+    'corner.ground_x_star': (0.0, 0.15, 0.01), 'corner.ground_foot_span': (0.15, 0.3, 0.01),
+    'corner.ground_middle_ahead': (-0.05, 0.15, 0.01),
+}
+def run(x, extra):
+    cmd = ['nice', HEX, 'check', SC] + sum((['--set', a] for a in extra), [])
+    for k, v in x.items(): cmd += ['--set', f'{k}={v:.5f}']
+    o = subprocess.run(cmd, capture_output=True, text=True)
+    if o.returncode != 0: return 1e9, o.stderr.strip()[:120]
+    worst, pen, info = 0.0, 0.0, ''
+    for line in o.stdout.splitlines():
+        p = line.split()
+        if len(p) < 12 or not re.match(r'^\d+$', p[1]): continue
+        unr, stop = int(p[2]), int(p[3])
+        jump = float(p[8]); mu = p[10]; clr = float(p[11])
+        mu = 50.0 if mu == 'inf' else float(mu)
+        worst = max(worst, mu)
+        pen += 10 * unr + 5 * stop + (20 if jump > 30 else 0) + (max(0.0, 0.01 - clr) * 2000)
+    return worst + pen, f'mu*max {worst:.4f} pen {pen:.2f}'
+def main():
+    iters = int(sys.argv[1]) if len(sys.argv) > 1 else 200
+    rng = random.Random(int(sys.argv[2]) if len(sys.argv) > 2 else 1)
+    extra = sys.argv[3:]
+    x = {}
+    best, info = run(x, extra)
+    print('start', best, info, flush=True)
+    for it in range(iters):
+        y = dict(x)
+        for k in rng.sample(list(KEYS), rng.choice([1, 1, 2, 3])):
+            lo, hi, st = KEYS[k]
+            cur = y.get(k, None)
+            if cur is None: cur = (lo + hi) / 2 if rng.random() < 0.3 else None
+            if cur is None:
+                # read the default from params
+                out = subprocess.run([HEX, 'params', SC], capture_output=True, text=True).stdout
+                for line in out.splitlines():
+                    q = line.split()
+                    if q and q[0] == k: cur = float(q[1])
+            y[k] = min(hi, max(lo, round((cur + rng.choice([-1, 1]) * st * rng.choice([1, 1, 2, 4])) / st) * st))
+        s, inf = run(y, extra)
+        if s <= best:
+            best, x, info = s, y, inf
+            print(it, f'{best:.4f}', info, ' '.join(f'--set {k}={v:g}' for k, v in sorted(x.items())), flush=True)
+    print('BEST', best, info)
+    print(' '.join(f'--set {k}={v:g}' for k, v in sorted(x.items())))
+main()
