@@ -172,12 +172,14 @@ std::string render_view_html(const ViewInput& in) {
   d["robot"] = robot;
   d["weight_n"] = m.robot.total_mass * kGravity;
   d["obstacles"] = nlohmann::json::array();
-  for (const Obstacle& o : m.obstacles)
+  for (const Obstacle& o : m.obstacles) {
     d["obstacles"].push_back({{"name", o.name},
                               {"kind", kind_name(o.kind)},
                               {"centre", json_vec(o.centre)},
                               {"size", json_vec(o.size)},
                               {"heading", o.heading_rad}});
+    if (o.kind == ShapeKind::Corner) d["obstacles"].back()["dihedral"] = o.dihedral_rad;
+  }
   d["stages"] = r.stage_names;
   d["events"] = nlohmann::json::array();
   for (std::size_t k = 0; k < r.events.size(); ++k) {

@@ -3,7 +3,7 @@
 programme keys against the dry run alone (`hexclimb check`: reach, joint stops, IK jumps,
 clearance, and the statics' mu* per stage) -- no dynamics.  Score (minimised): the largest mu*
 over the stages, plus penalties for unreachable samples, joint stops, jumps > 30 deg and
-clearance under 10 mm.  Prints the best keys as --set arguments."""
+clearance under $CLEARANCE (10 mm) and |alpha| over $ALPHA_MAX deg.  Prints the best keys as --set arguments."""
 import os, random, re, subprocess, sys
 HEX = os.environ.get('HEXCLIMB', os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'build', 'hexclimb'))
 SC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'configs', 'scenarios', 'corner.toml')
@@ -15,6 +15,8 @@ KEYS = {  # key: (lo, hi, step)
     'corner.ground_x_star': (0.0, 0.15, 0.01), 'corner.ground_foot_span': (0.15, 0.3, 0.01),
     'corner.ground_middle_ahead': (-0.05, 0.15, 0.01),
 }
+CLR = float(os.environ.get('CLEARANCE', '0.01'))   # m, least clearance wanted in the dry run
+AMAX = float(os.environ.get('ALPHA_MAX', '90'))    # deg, largest |alpha| wanted (the stops are at 80 deg)
 def run(x, extra):
     cmd = ['nice', HEX, 'check', SC] + sum((['--set', a] for a in extra), [])
     for k, v in x.items(): cmd += ['--set', f'{k}={v:.5f}']
@@ -25,10 +27,10 @@ def run(x, extra):
         p = line.split()
         if len(p) < 12 or not re.match(r'^\d+$', p[1]): continue
         unr, stop = int(p[2]), int(p[3])
-        jump = float(p[8]); mu = p[10]; clr = float(p[11])
+        alpha = float(p[6]); jump = float(p[8]); mu = p[10]; clr = float(p[11])
         mu = 50.0 if mu == 'inf' else float(mu)
         worst = max(worst, mu)
-        pen += 10 * unr + 5 * stop + (20 if jump > 30 else 0) + (max(0.0, 0.01 - clr) * 2000)
+        pen += 10 * unr + 5 * stop + (20 if jump > 30 else 0) + (max(0.0, CLR - clr) * 2000) + max(0.0, alpha - AMAX) * 0.5
     return worst + pen, f'mu*max {worst:.4f} pen {pen:.2f}'
 def main():
     iters = int(sys.argv[1]) if len(sys.argv) > 1 else 200

@@ -121,14 +121,16 @@
     } else if (o.kind === 'box') {
       mesh = new THREE.Mesh(new THREE.BoxGeometry(o.size[0], o.size[1], o.size[2]), mat);
       mesh.position.copy(c);
-    } else if (o.kind === 'corner') {  // solid behind two faces at ±45° of the heading (core/model/obstacles.cpp)
-      var L = 3, h = o.heading, r = Math.SQRT1_2;
-      var n1 = new V3(r * (Math.cos(h) - Math.sin(h)), r * (Math.sin(h) + Math.cos(h)), 0);
-      var n2 = new V3(r * (Math.cos(h) + Math.sin(h)), r * (Math.sin(h) - Math.cos(h)), 0);
-      mesh = new THREE.Mesh(new THREE.BoxGeometry(L, L, o.size[2]), mat);
-      mesh.position.copy(c).addScaledVector(n1, -L / 2).addScaledVector(n2, -L / 2);
-      mesh.position.z += o.size[2] / 2;
-      mesh.rotation.z = Math.atan2(n1.y, n1.x);
+    } else if (o.kind === 'corner') {  // solid behind two faces at ±θ/2 of the bisector (core/model/obstacles.cpp)
+      var L = 3, h = o.heading, th = (o.dihedral === undefined) ? Math.PI / 2 : o.dihedral;
+      var shape = new THREE.Shape();  // in the plane, the edge at the origin, the solid towards −heading
+      var a1 = h + Math.PI - th / 2, a2 = h + Math.PI + th / 2;
+      shape.moveTo(0, 0);
+      shape.lineTo(L * Math.cos(a1), L * Math.sin(a1));
+      shape.lineTo(L * Math.cos(a2), L * Math.sin(a2));
+      shape.lineTo(0, 0);
+      mesh = new THREE.Mesh(new THREE.ExtrudeGeometry(shape, { depth: o.size[2], bevelEnabled: false }), mat);
+      mesh.position.copy(c);
     }
     if (mesh) {
       mesh.name = 'obstacle:' + o.name;

@@ -253,6 +253,7 @@ std::string statics_key(const Model& m, const ProgrammeStaticsOptions& opts) {
     d.vec(o.centre);
     d.vec(o.size);
     d.num(o.heading_rad);
+    if (o.kind == ShapeKind::Corner) d.num(o.dihedral_rad);
   }
   const Programme& prog = m.programme;
   d.word(prog.stages.size());

@@ -1,9 +1,12 @@
 // The foot contact model against physics facts: a block on a slope sticks
 // below tan θ = k_f and slides above it; a resting block's normal force is its weight.
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/model/obstacles.hpp"
 #include "core/physics/contact.hpp"
 
 using namespace hexclimb;
@@ -91,4 +94,47 @@ TEST(Obstacles, SignedDistancesAndNormals) {
   q = query(corner, Eigen::Vector3d(2.5, 0.5 + 0.1 * std::sqrt(2.0), 1));  // in front of the +y face
   EXPECT_NEAR(q.distance, 0.1, 1e-12);
   EXPECT_LT(query(corner, Eigen::Vector3d(2.5, 0, 1)).distance, 0);
+}
+
+TEST(Obstacles, CornerOfAnyAngleHasExactSignedDistance) {
+  // A corner of interior angle θ (its edge towards −x): compare with the distance to a dense
+  // sampling of its boundary (two faces and the top), outside and inside, and check the
+  // normal against finite differences of the distance.
+  for (double deg : {50.0, 60.0, 90.0 + 1e-9, 120.0, 145.0}) {
+    const double th = deg * M_PI / 180;
+    Obstacle c{"corner", ShapeKind::Corner, Eigen::Vector3d(2, 0, 0), Eigen::Vector3d(0, 0, 1.5), M_PI, 1, 1};
+    c.dihedral_rad = th;
+    const Eigen::Vector3d f1(std::cos(th / 2), std::sin(th / 2), 0), f2(std::cos(th / 2), -std::sin(th / 2), 0);  // along the faces
+    auto boundary_distance = [&](const Eigen::Vector3d& p) {
+      double best = 1e9;
+      for (int i = 0; i <= 600; ++i)
+        for (int k = 0; k <= 60; ++k) {
+          const double s = 3.0 * i / 600, z = 1.5 * k / 60;
+          for (const Eigen::Vector3d& f : {f1, f2}) best = std::min(best, (p - (c.centre + s * f + Eigen::Vector3d(0, 0, z))).norm());
+        }
+      for (int i = 0; i <= 200; ++i)  // the top, a fan of segments from the edge
+        for (int j = 0; j <= 40; ++j) {
+          const double s = 3.0 * i / 200, u = double(j) / 40;
+          const Eigen::Vector3d q = c.centre + s * ((1 - u) * f1 + u * f2) + Eigen::Vector3d(0, 0, 1.5);
+          best = std::min(best, (p - q).norm());
+        }
+      return best;
+    };
+    const std::vector<Eigen::Vector3d> pts = {{1.7, 0.0, 0.7}, {1.8, 0.4, 0.5}, {2.3, 0.9, 1.0}, {1.9, -0.5, 1.7},
+                                              {2.4, 0.05, 0.9}, {2.2, -0.02, 1.4}, {1.95, 0.3, 1.8}};
+    for (const Eigen::Vector3d& p : pts) {
+      const SurfaceQuery q = query(c, p);
+      EXPECT_NEAR(std::fabs(q.distance), boundary_distance(p), 6e-3) << deg << " deg at " << p.transpose();
+      const double h = 1e-6;
+      for (int k = 0; k < 3; ++k) {
+        Eigen::Vector3d e = Eigen::Vector3d::Zero();
+        e[k] = h;
+        EXPECT_NEAR((query(c, p + e).distance - query(c, p - e).distance) / (2 * h), q.normal[k], 1e-5)
+            << deg << " deg at " << p.transpose() << " component " << k;
+      }
+    }
+    // The paper's foothold line: a point x_f off the bisector at η_e = x_f / tan(θ/2) behind the edge is on a face.
+    const double xf = 0.24;
+    EXPECT_NEAR(query(c, c.centre + Eigen::Vector3d(xf / std::tan(th / 2), xf, 0.5)).distance, 0, 1e-12) << deg;
+  }
 }
