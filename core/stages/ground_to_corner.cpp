@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/motion/blend.hpp"
 #include "core/sim/params.hpp"
 
 namespace hexclimb {
@@ -19,10 +20,28 @@ CornerGroundStance corner_ground_stance(const CornerFrame& f, const GroundToCorn
   return s;
 }
 
-double corner_rise(const CornerFrame& f, const GroundToCornerParams& p, double tau) {
+double corner_rise_paper(const CornerFrame& f, const GroundToCornerParams& p, double tau) {
   const double T = p.stage_time;
   const double u = tau <= 0 ? 0.0 : tau <= 1.5 * T ? tau : tau < 2 * T ? 1.5 * T : tau - 0.5 * T;
   return std::min(p.v_s * p.x_star / T * u, f.robot.p.a);
+}
+
+double corner_rise(const CornerFrame& f, const GroundToCornerParams& p, double tau) {
+  // (1.1)'s breakpoints: rising to ζ'(1.5t*) = 1.5 v_s x* by τ = 1.5t*, still until 2t*, then
+  // rising to a at τ_a = 0.5t* + a t* / (v_s x*).  Between them the body's pitch ψ
+  // (ζ_s = a sin ψ) is λ-blended (SPEC §4), so that the body is at rest at each breakpoint and
+  // the rear edge's speed, a ψ̇ sin ψ, stays bounded (with ζ_s linear in time it grows without
+  // bound as the body turns vertical).
+  const double T = p.stage_time, a = f.robot.p.a;
+  const double z1 = std::min(1.5 * p.v_s * p.x_star, a), ta = 0.5 * T + a * T / (p.v_s * p.x_star);
+  const double psi1 = std::asin(z1 / a), psi2 = M_PI / 2;
+  double psi;
+  if (tau <= 0) psi = 0;
+  else if (tau < 1.5 * T) psi = psi1 * blend(tau, 0, 1.5 * T).lambda;
+  else if (tau <= 2 * T || z1 >= a) psi = psi1;
+  else if (tau < ta) psi = psi1 + (psi2 - psi1) * blend(tau, 2 * T, ta - 2 * T).lambda;
+  else psi = psi2;
+  return tau >= ta || psi >= psi2 ? a : a * std::sin(psi);
 }
 
 BodyPose corner_rise_pose(const CornerFrame& f, double s) {
@@ -45,7 +64,7 @@ double append_ground_to_corner(ProgrammeBuilder& b, const CornerFrame& f, const 
   const double t_end = t0 + 3 * T;
   auto at_end_of = [&](int k) { return law(t0 + k * T); };
   // The body must stand vertical by the end of stage 3 (the paper's "by the start of stage 4").
-  if (corner_rise(f, p, 3 * T) < a - 1e-9)
+  if (corner_rise_paper(f, p, 3 * T) < a - 1e-9)
     throw InputError("corner.v_s * corner.x_star = " + format_double(p.v_s * p.x_star) +
                      " m: the body law (1.1) does not bring the body vertical within stages 1-3 (needs v_s x* >= a / 2.5 = " +
                      format_double(a / 2.5) + " m)");

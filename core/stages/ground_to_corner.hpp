@@ -3,7 +3,8 @@
 // vertical convex corner to the climbing stance on its two faces, the paper's eight
 // preparatory stages ground_to_corner.1 … .8 (the gallop climb follows, gallop_climb.hpp).
 //
-// Body law (1.1) in stages 1–3: the body's front point rises vertically at η = d,
+// Body law (1.1) in stages 1–3 (its speed changes λ-blended, see corner_rise): the body's
+// front point rises vertically at η = d,
 // ζ_f = h0 + ζ_s, the rear point slides on the ground (η = d + η_s, η_s = sqrt(a² − ζ_s²)),
 // with ζ_s = min(ζ'_s, a) and ζ'_s = v_s x*/t* · {τ (τ ≤ 1.5t*), 1.5t* (1.5t* < τ < 2t*),
 // τ − 0.5t* (τ ≥ 2t*)}, τ = t − t0: the body stops in the second half of stage 2.  Stages 4
@@ -67,7 +68,12 @@ struct CornerGroundStance {
 };
 CornerGroundStance corner_ground_stance(const CornerFrame& f, const GroundToCornerParams& p);
 
-/// ζ_s of the body law (1.1) at τ = t − t0 [m].
+/// ζ_s of the body law (1.1) as printed, at τ = t − t0 [m].
+double corner_rise_paper(const CornerFrame& f, const GroundToCornerParams& p, double tau);
+/// ζ_s of the body law (1.1) as run: (1.1)'s breakpoints (the front edge at 1.5 v_s x* from
+/// τ = 1.5t* to 2t*, vertical from τ = 0.5t* + a t*/(v_s x*)), between them the body's pitch
+/// λ-blended (SPEC §4: every change of regime blended), so that the body starts and stops at
+/// rest and the rear edge's speed stays bounded [m].
 double corner_rise(const CornerFrame& f, const GroundToCornerParams& p, double tau);
 /// The body with its front point risen by s (0 ≤ s ≤ a), its rear point on the ground line.
 BodyPose corner_rise_pose(const CornerFrame& f, double s);
