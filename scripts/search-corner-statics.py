@@ -11,7 +11,7 @@ KEYS = {  # key: (lo, hi, step)
     'corner.foot_span': (0.18, 0.32, 0.01), 'corner.belly_clearance': (0.02, 0.12, 0.01), 'corner.h0': (0.15, 0.35, 0.01),
     'corner.k_front1': (0, 8, 0.5), 'corner.k_rear2': (2, 7, 0.25), 'corner.k_middle3_a': (0.2, 0.8, 0.03),
     'corner.k_front4': (3, 11, 0.5), 'corner.k_rear5': (-2, 4, 0.5), 'corner.k_middle6': (1, 8, 0.5),
-    'corner.climb_x_star': (0.015, 0.05, 0.003), 'corner.climb_spread': (-0.05, 0.12, 0.01), 'corner.middle_gap': (0, 0.2, 0.02),
+    'corner.climb_x_star': (0.015, 0.05, 0.003), 'corner.middle_gap': (0, 0.2, 0.02),
     'corner.ground_x_star': (0.0, 0.15, 0.01), 'corner.ground_foot_span': (0.15, 0.3, 0.01),
     'corner.ground_middle_ahead': (-0.05, 0.15, 0.01),
 }

@@ -4,10 +4,7 @@
 
 namespace hexclimb {
 
-double gallop_offset(const GallopClimbParams& g, int leg) {
-  if (g.spread == 0) return leg >= 4 || leg <= 1 ? -g.x_star : 0.0;
-  return leg >= 4 ? -g.x_star + g.spread : leg <= 1 ? -g.x_star - g.spread : 0.0;
-}
+double gallop_offset(const GallopClimbParams& g, int leg) { return leg >= 4 || leg <= 1 ? -g.x_star : 0.0; }
 
 double gallop_foot_z(const ClimbSurface& f, const GallopClimbParams& g, int leg, double zc) {
   return f.attach_z(leg, zc) + gallop_offset(g, leg);

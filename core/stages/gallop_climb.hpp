@@ -19,12 +19,10 @@ struct GallopClimbParams {
   double x_star = 0.03;      ///< x*: half the nominal step [m]
   double stage_time = 0.8;   ///< t* [s]
   double middle_gap = 0.0;   ///< middle feet land this far from the feet of the pair moving next (0: x* twice) [m]
-  double spread = 0.0;       ///< climbing stance: front feet this much higher, rear feet this much lower (a longer lever) [m]
 };
 
 /// Climbing stance: front and rear feet x* below their attachments, so that each end pair
-/// ranges over [−x*, +x*] about its attachment during a cycle; middle level.  With a spread
-/// s > 0 the front feet stand s higher and the rear feet s lower (−x* ± s).
+/// ranges over [−x*, +x*] about its attachment during a cycle; middle level. 
 double gallop_offset(const GallopClimbParams& g, int leg);
 /// Height of a leg's foothold in the climbing stance with the (vertical) body at zc.
 double gallop_foot_z(const ClimbSurface& f, const GallopClimbParams& g, int leg, double zc);

@@ -42,8 +42,6 @@ struct CornerParams {
     transition.fields(v);
     v("corner.climb_x_star", gallop.x_star, "m", 0.005, 0.5, "x* of the gallop climb: end pairs step 2x*, the body rises 2x* per cycle");
     v("corner.climb_stage_time", gallop.stage_time, "s", 0.05, 100, "t* of the gallop climb's stages");
-    v("corner.climb_spread", gallop.spread, "m", -0.5, 0.5,
-      "climbing stance: front feet this much higher, rear feet this much lower than the pole's (-x* from the attachments)");
     v("corner.middle_gap", gallop.middle_gap, "m", 0.0, 1.0, "middle feet land this far from the feet of the pair that moves next (0: x* twice)");
     v("corner.step_height", swing.step_height, "m", 0.0, 0.5, "apex of the step cycle away from the surface");
     v("corner.chord_window", swing.chord_window, "-", 0.0, 0.45, "fraction of a swing at each end that only lifts off / sets down");
@@ -81,7 +79,9 @@ void build_corner(const ParamSet& ps, Model* m) {
                      ": the preparatory stages already bring the front edge to " + format_double(front8) +
                      " m; the goal height needs corner.climb_ratio >= " + format_double(std::ceil(front8 / a * 1000) / 1000));
   const std::int64_t cycles = std::int64_t(std::ceil((goal_front - front8) / (2 * cp.gallop.x_star) - 1e-9));
-  append_gallop_stance(b, f, cp.swing, cp.gallop, zc);
+  // The paper: "after the eighth stage the motion goes on upwards by the modified gallop" from
+  // the stance the preparatory stages leave (front feet high, middle and rear low: a long
+  // lever for the couple of the weight), so no re-arrangement into the pole's climbing stance.
   zc = append_gallop_climb(b, f, cp.swing, cp.gallop, zc, cycles);
   if (cp.hold_time > 0) b.stage_path("hold", cp.hold_time, hold_pose(b.body()), b.body(), {});
   m->programme = std::move(b).build();
