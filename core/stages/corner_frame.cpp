@@ -37,6 +37,16 @@ Eigen::Vector3d CornerFrame::press(int leg, double z, const BodyPose& body) cons
   return compliance_press(robot, leg, side_point(leg, z), -normal(leg), -lateral(leg), p.inset_m, body);
 }
 
+Eigen::Vector3d CornerFrame::normal_press(int leg, double z, const BodyPose& body) const {
+  return compliance_press(robot, leg, side_point(leg, z), -normal(leg), -normal(leg), p.inset_m, body);
+}
+
+ProgrammeBuilder::Swing CornerFrame::onto_normal(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const {
+  ProgrammeBuilder::Swing s = onto(sw, leg, z, at);
+  s.press = normal_press(leg, z, at);
+  return s;
+}
+
 ProgrammeBuilder::Swing CornerFrame::onto(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const {
   return ProgrammeBuilder::Swing{leg, side_point(leg, z), lateral(leg), sw.step_height, false, press(leg, z, at),
                                  sw.chord_window, sw.press_fraction};

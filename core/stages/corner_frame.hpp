@@ -45,6 +45,11 @@ struct CornerFrame : ClimbSurface {
   /// lateral squeeze, with the tangential share tan(θ/2) that the balance along the
   /// approach needs (SPEC §9), and no push along the approach.
   Eigen::Vector3d press(int leg, double z, const BodyPose& body) const;
+  /// The press along the face normal only (the pole's): the foot's own reaction then needs no
+  /// friction; the push along the approach is carried elsewhere (by feet on the ground).
+  Eigen::Vector3d normal_press(int leg, double z, const BodyPose& body) const;
+  /// onto() with the normal press (for footholds taken while feet still stand on the ground).
+  ProgrammeBuilder::Swing onto_normal(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const;
   /// The step plane of a swing on the faces: lateral, away from the bisector (the paper's
   /// "ordinates parallel to Oξ").
   Eigen::Vector3d lateral(int leg) const { return Eigen::Vector3d(0, robot.side[leg], 0); }

@@ -58,6 +58,9 @@ double append_ground_to_corner(ProgrammeBuilder& b, const CornerFrame& f, const 
   const RobotModel& r = f.robot;
   const double a = r.p.a, xs = p.x_star, T = p.stage_time, h0 = f.p.h0;
   const double t0 = b.now();
+  auto onto_g = [&](int leg, double z, const BodyPose& at) {
+    return p.ground_press == "normal" ? f.onto_normal(sw, leg, z, at) : f.onto(sw, leg, z, at);
+  };
   // Stages 1–3: the body law (1.1), one function of time over the three stages.
   auto law = [f, p, t0](double t) { return corner_rise_pose(f, corner_rise(f, p, t - t0)); };
   const BodyPath rising = differentiated_path(law);
@@ -75,7 +78,7 @@ double append_ground_to_corner(ProgrammeBuilder& b, const CornerFrame& f, const 
   const double z2 = h0 + a - p.k_front1 * xs;
   {
     const BodyPose end = at_end_of(1);
-    b.stage_path("ground_to_corner.1", T, path13, end, {f.onto(sw, 4, z2, end), f.onto(sw, 5, z2, end)});
+    b.stage_path("ground_to_corner.1", T, path13, end, {onto_g(4, z2, end), onto_g(5, z2, end)});
   }
   {
     const BodyPose end = at_end_of(2);
@@ -87,10 +90,10 @@ double append_ground_to_corner(ProgrammeBuilder& b, const CornerFrame& f, const 
   }
   const double z1 = z2 - p.k_middle3_a * a + xs;
   const BodyPose vertical = f.on_surface(h0 + a / 2);
-  b.stage_path("ground_to_corner.3", T, path13, vertical, {f.onto(sw, 2, z1, vertical), f.onto(sw, 3, z1, vertical)});
+  b.stage_path("ground_to_corner.3", T, path13, vertical, {onto_g(2, z1, vertical), onto_g(3, z1, vertical)});
   {
     const double z = b.chord_end(4).z() + p.k_front4 * xs;
-    b.stage("ground_to_corner.4", T, vertical, {f.onto(sw, 4, z, vertical), f.onto(sw, 5, z, vertical)});
+    b.stage("ground_to_corner.4", T, vertical, {onto_g(4, z, vertical), onto_g(5, z, vertical)});
   }
   {
     const double z0 = h0 - p.k_rear5 * xs;

@@ -1,0 +1,62 @@
+// Corner: climbing a vertical convex 90° corner (issue 16) in the full dynamics.  The default
+// succeeds at the scenario's own friction; at k_f 1.0 and 0.9 it fails, and by friction: a slip
+// or a fall once no standing foot is left on the ground (SPEC §9: a 90° corner needs μ > 1 as
+// soon as it carries the weight), not by reach or collision.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/sim/params.hpp"
+#include "experiments/run.hpp"
+#include "experiments/scenario.hpp"
+
+using namespace hexclimb;
+
+namespace {
+const char* kCorner = "configs/scenarios/corner.toml";
+
+/// Normal force of the feet standing on the ground at the end of a run [N].
+double ground_normal_n(const RunJson& r) {
+  double n = 0;
+  for (const auto& c : r["final_contacts"]) {
+    if (c["surface"].is_null() || c["surface"].get<std::string>() != "ground.top") continue;
+    n += std::hypot(c["normal_n"][0].get<double>(), c["normal_n"][1].get<double>(), c["normal_n"][2].get<double>());
+  }
+  return n;
+}
+}  // namespace
+
+TEST(Corner, TheDefaultClimbsAtItsOwnFriction) {
+  const LoadedScenario sc = load_scenario(kCorner, {});
+  const double kf = sc.params.real("contact.friction");
+  RunJson r = run_scenario({kCorner, {}, 0, "", 0});
+  ASSERT_TRUE(r["success"].get<bool>()) << "k_f " << kf << ": " << r["failure_mode"] << " in " << r["failure_stage"] << " at "
+                                        << r["failure_time_s"];
+  // All six feet on the faces, none on the ground: the squeeze carries the weight.
+  EXPECT_LE(ground_normal_n(r), 5.0);
+  int on_faces = 0;
+  double n_left = 0, n_right = 0;
+  for (const auto& c : r["final_contacts"]) {
+    if (c["surface"].is_null() || c["surface"].get<std::string>() != "corner.side") continue;
+    ++on_faces;
+    const double n = std::hypot(c["normal_n"][0].get<double>(), c["normal_n"][1].get<double>());
+    (c["normal_n"][1].get<double>() > 0 ? n_left : n_right) += n;
+  }
+  EXPECT_EQ(on_faces, 6);
+  // The force balance of SPEC §9 holds for what the drives make: k_f ≥ sqrt(1 + (m g / 2N)²)
+  // with N the rms of the faces' normal forces (tests/statics/corner_statics_test.cpp).
+  const double weight = 21.0 * 9.81, n_rms = std::sqrt((n_left * n_left + n_right * n_right) / 2);
+  EXPECT_GE(kf, std::sqrt(1 + std::pow(weight / (2 * n_rms), 2)) * (1 - 0.01)) << "N " << n_left << " / " << n_right;
+}
+
+TEST(Corner, AtFrictionOneOrLessItFailsByFriction) {
+  for (const char* kf : {"1.0", "0.9"}) {
+    RunJson r = run_scenario({kCorner, {std::string("contact.friction=") + kf}, 0, "", 0});
+    ASSERT_FALSE(r["success"].get<bool>()) << "k_f " << kf;
+    const std::string mode = r["failure_mode"].get<std::string>();
+    EXPECT_TRUE(mode == "slip" || mode == "fall") << "k_f " << kf << ": " << mode << " in " << r["failure_stage"];
+    // ... once the ground carries nothing: the corner's faces alone could not hold it.
+    EXPECT_LE(ground_normal_n(r), 5.0) << "k_f " << kf << ": failed in " << r["failure_stage"] << " while standing on the ground";
+  }
+}
