@@ -37,18 +37,24 @@ Eigen::Vector3d CornerFrame::press(int leg, double z, const BodyPose& body) cons
   return compliance_press(robot, leg, side_point(leg, z), -normal(leg), -lateral(leg), p.inset_m, body);
 }
 
-Eigen::Vector3d CornerFrame::normal_press(int leg, double z, const BodyPose& body) const {
-  return compliance_press(robot, leg, side_point(leg, z), -normal(leg), -normal(leg), p.inset_m, body);
+Eigen::Vector3d CornerFrame::towards_edge(int leg) const {
+  return Eigen::Vector3d(-std::cos(theta / 2), -robot.side[leg] * std::sin(theta / 2), 0);
 }
 
-ProgrammeBuilder::Swing CornerFrame::onto_normal(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const {
+Eigen::Vector3d CornerFrame::press_at_ratio(int leg, double z, const BodyPose& body, double ratio) const {
+  const Eigen::Vector3d n_in = -normal(leg);
+  return compliance_press(robot, leg, side_point(leg, z), n_in, n_in + ratio * towards_edge(leg), p.inset_m, body);
+}
+
+ProgrammeBuilder::Swing CornerFrame::onto_at_ratio(const PoleSwingParams& sw, int leg, double z, const BodyPose& at,
+                                                   double ratio) const {
   ProgrammeBuilder::Swing s = onto(sw, leg, z, at);
-  s.press = normal_press(leg, z, at);
+  s.press = press_at_ratio(leg, z, at, ratio);
   return s;
 }
 
 ProgrammeBuilder::Swing CornerFrame::onto(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const {
-  return ProgrammeBuilder::Swing{leg, side_point(leg, z), lateral(leg), sw.step_height, false, press(leg, z, at),
+  return ProgrammeBuilder::Swing{leg, side_point(leg, z), step_plane(leg), sw.step_height, false, press(leg, z, at),
                                  sw.chord_window, sw.press_fraction};
 }
 

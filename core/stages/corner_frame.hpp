@@ -9,6 +9,8 @@
 // η_e = x_f / tan(θ/2) (θ = 90°: η_e = x_f), so that the paper's footholds
 // ((−1)^i x_f, 0, ζ) lie on the faces.  On the corner the body is vertical, its long axis
 // up, its belly towards the edge, its centre at η = d = η_e + c/2 + belly clearance.
+#include <string>
+
 #include "core/model/obstacles.hpp"
 #include "core/model/robot.hpp"
 #include "core/motion/programme.hpp"
@@ -23,6 +25,7 @@ struct CornerGeometry {
   double inset_m = 0.012;         ///< depth of each foothold inside its face, along the face normal [m]
   double belly_clearance = 0.05;  ///< the belly's distance from the edge while on the corner [m]
   double h0 = 0.22;               ///< height of the body's edges on the ground [m]
+  std::string step_plane = "lateral";  ///< swings on the faces: e_n "lateral" (the paper's Oξ) or the face "normal"
 };
 
 struct CornerFrame : ClimbSurface {
@@ -45,14 +48,21 @@ struct CornerFrame : ClimbSurface {
   /// lateral squeeze, with the tangential share tan(θ/2) that the balance along the
   /// approach needs (SPEC §9), and no push along the approach.
   Eigen::Vector3d press(int leg, double z, const BodyPose& body) const;
-  /// The press along the face normal only (the pole's): the foot's own reaction then needs no
-  /// friction; the push along the approach is carried elsewhere (by feet on the ground).
-  Eigen::Vector3d normal_press(int leg, double z, const BodyPose& body) const;
-  /// onto() with the normal press (for footholds taken while feet still stand on the ground).
-  ProgrammeBuilder::Swing onto_normal(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const;
-  /// The step plane of a swing on the faces: lateral, away from the bisector (the paper's
-  /// "ordinates parallel to Oξ").
+  /// A press whose reaction on a blocked foot has the tangential share `ratio` (F_t / F_n):
+  /// along n_in + ratio · t_in (t_in: in the face, horizontal, towards the edge).  0: along the
+  /// normal (the pole's press: the foot itself needs no friction, its push along the approach
+  /// must be carried elsewhere, by feet on the ground); tan(θ/2): across the bisector (press()).
+  Eigen::Vector3d press_at_ratio(int leg, double z, const BodyPose& body, double ratio) const;
+  /// In-face horizontal unit vector of a leg's face, pointing towards the edge.
+  Eigen::Vector3d towards_edge(int leg) const;
+  /// onto() with press_at_ratio (for footholds taken while feet still stand on the ground).
+  ProgrammeBuilder::Swing onto_at_ratio(const PoleSwingParams& sw, int leg, double z, const BodyPose& at, double ratio) const;
+  /// Lateral, away from the bisector.
   Eigen::Vector3d lateral(int leg) const { return Eigen::Vector3d(0, robot.side[leg], 0); }
+  /// The step plane e_n of a swing on the faces: lateral (the paper's "ordinates parallel to
+  /// Oξ"), or the face normal (step_plane = "normal": the foot leaves and lands square to the
+  /// face, without dragging along it).
+  Eigen::Vector3d step_plane(int leg) const { return p.step_plane == "normal" ? normal(leg) : lateral(leg); }
 
   // ClimbSurface
   BodyPose on_surface(double zc) const override;

@@ -59,7 +59,7 @@ double append_ground_to_corner(ProgrammeBuilder& b, const CornerFrame& f, const 
   const double a = r.p.a, xs = p.x_star, T = p.stage_time, h0 = f.p.h0;
   const double t0 = b.now();
   auto onto_g = [&](int leg, double z, const BodyPose& at) {
-    return p.ground_press == "normal" ? f.onto_normal(sw, leg, z, at) : f.onto(sw, leg, z, at);
+    return f.onto_at_ratio(sw, leg, z, at, p.ground_press_ratio);
   };
   // Stages 1–3: the body law (1.1), one function of time over the three stages.
   auto law = [f, p, t0](double t) { return corner_rise_pose(f, corner_rise(f, p, t - t0)); };

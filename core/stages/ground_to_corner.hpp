@@ -23,11 +23,11 @@
 //  7. front pair up by 2x*;   8. rear pair up by 2x*.
 // Every other swing's step plane is lateral (the paper's "ordinates parallel to Oξ").
 // Presses: footholds taken from stage 5 on are pressed across the bisector (CornerFrame::press);
-// those of stages 1–4, while feet still stand on the ground, along the face normal
-// (corner.ground_press = "normal"): a foot squeezing a 90° face across the bisector needs
-// μ ≥ 1 by itself, and while the ground carries there is no need for that.
+// those of stages 1–4, while feet still stand on the ground, with a smaller tangential share
+// (corner.ground_press_ratio): a foot squeezing a 90° face across the bisector needs μ ≥ 1 by
+// itself, and while the ground carries there is no need for that; the rest of the push along
+// the approach goes to the ground feet's friction.
 #include <array>
-#include <string>
 
 #include "core/stages/corner_frame.hpp"
 
@@ -42,7 +42,7 @@ struct GroundToCornerParams {
   double ground_middle_ahead = 0.08;  ///< ground stance: middle feet this far ahead of their attachments [m]
   double k_front1 = 5, k_rear2 = 4.75, k_middle3_a = 0.7, k_front4 = 9, k_rear5 = 3, k_middle6 = 5;
   double rear5_lift = 0.9;         ///< stage-5 step plane: e_n = (±1, 0, rear5_lift) normalised (paper 0.9) [-]
-  std::string ground_press = "normal";  ///< press of the footholds taken in stages 1–4, while feet stand on the ground
+  double ground_press_ratio = 0.6;  ///< tangential share of the press of the footholds taken in stages 1–4 [-]
 
   template <class V>
   void fields(V& v) {
@@ -60,10 +60,9 @@ struct GroundToCornerParams {
     v("corner.k_rear5", k_rear5, "-", -20, 20, "stage 5: rear footholds at h0 - k x* (paper 3)");
     v("corner.k_middle6", k_middle6, "-", -20, 20, "stage 6: middle footholds a/2 + k x* below the front ones (paper 5)");
     v("corner.rear5_lift", rear5_lift, "-", 0, 10, "stage 5: step plane e_n = (+-1, 0, this) normalised (paper 0.9)");
-    v("corner.ground_press", ground_press,
-      "press of the face footholds taken in stages 1-4 (the ground still carries): 'normal' (along the face normal: no friction "
-      "needed for the squeeze itself, the ground takes the push) or 'across' (across the bisector, as from stage 5 on)",
-      {"normal", "across"});
+    v("corner.ground_press_ratio", ground_press_ratio, "-", 0, 10,
+      "press of the face footholds taken in stages 1-4, while the ground still carries: the tangential share F_t/F_n of "
+      "a blocked foot's reaction (0: along the face normal; tan(theta/2): across the bisector, as from stage 5 on)");
   }
 };
 

@@ -37,6 +37,9 @@ struct CornerParams {
     v("corner.foot_span", corner.foot_span, "m", 0.02, 1.0,
       "x_f, half-span of the footholds across the bisector; the edge stands at eta = x_f / tan(theta/2)");
     v("corner.belly_clearance", corner.belly_clearance, "m", 0.0, 1.0, "the belly's distance from the edge while on the corner");
+    v("corner.step_plane", corner.step_plane,
+      "step plane e_n of the swings on the faces: 'lateral' (the paper's, along xi) or 'normal' (square to the face)",
+      {"lateral", "normal"});
     v("corner.h0", corner.h0, "m", 0.05, 1.0, "height of the body's edges on the ground");
     v("corner.rim_margin_m", rim_margin_m, "m", 0.0, 1.0, "footholds stay this far below the corner's top");
     transition.fields(v);
