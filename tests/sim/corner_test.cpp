@@ -1,11 +1,13 @@
 // Corner: climbing a vertical convex 90° corner (issue 16) in the full dynamics.  The default
-// succeeds at the scenario's own friction; at k_f 1.0 and 0.9 it fails, and by friction: a slip
-// or a fall once no standing foot is left on the ground (SPEC §9: a 90° corner needs μ > 1 as
-// soon as it carries the weight), not by reach or collision.
+// succeeds at the scenario's own friction (its measured threshold + 0.05, configs/scenarios/
+// corner.toml); at k_f 1.0 and 0.9 it fails, and by friction: a slip or a fall of the robot on
+// the corner once the ground lets go (SPEC §9: a 90° corner needs μ > 1 as soon as it carries
+// the weight), not by reach or collision.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "core/sim/params.hpp"
 #include "experiments/run.hpp"
@@ -51,12 +53,25 @@ TEST(Corner, TheDefaultClimbsAtItsOwnFriction) {
 }
 
 TEST(Corner, AtFrictionOneOrLessItFailsByFriction) {
+  // The stage in which the last feet leave the ground: from there on the faces must carry the
+  // weight, which on a 90° corner needs μ > 1 (SPEC §9).
+  const LoadedScenario sc = load_scenario(kCorner, {});
+  const std::vector<Stage>& stages = sc.model.programme.stages;
+  std::size_t leave = 0;
+  while (leave < stages.size() && stages[leave].name != "ground_to_corner.5") ++leave;
+  ASSERT_LT(leave, stages.size());
   for (const char* kf : {"1.0", "0.9"}) {
     RunJson r = run_scenario({kCorner, {std::string("contact.friction=") + kf}, 0, "", 0});
     ASSERT_FALSE(r["success"].get<bool>()) << "k_f " << kf;
     const std::string mode = r["failure_mode"].get<std::string>();
     EXPECT_TRUE(mode == "slip" || mode == "fall") << "k_f " << kf << ": " << mode << " in " << r["failure_stage"];
-    // ... once the ground carries nothing: the corner's faces alone could not hold it.
-    EXPECT_LE(ground_normal_n(r), 5.0) << "k_f " << kf << ": failed in " << r["failure_stage"] << " while standing on the ground";
+    // Not before the ground lets go: the failure comes when (or after) the last feet on the
+    // ground release, and a slip is that of a foot on the corner.
+    const double t = r["failure_time_s"].get<double>();
+    EXPECT_GE(t, stages[leave].t0) << "k_f " << kf << ": failed in " << r["failure_stage"] << " before the rear pair left the ground";
+    if (mode == "slip") {
+      const auto& e = r["events"].back();
+      EXPECT_NE(e["detail"].get<std::string>().find("on corner"), std::string::npos) << e.dump();
+    }
   }
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -102,9 +103,14 @@ TEST(CornerStatics, EveryStanceOnTheFacesNeedsMoreThanOneAndTheSqueezeBound) {
 }
 
 TEST(CornerStatics, TheLargestBoundRisesWithTheAngleAndStaysAboveTanHalfTheta) {
+  // The edge stands at η = x_f / tan(θ/2): at 60° the default half-span (0.277 m) puts it so far
+  // out that the feet cannot reach the faces; with x_f = 0.2 m every angle's programme reaches
+  // them (some joint angles then pass their stops, which the statics do not judge).
   double last = 0;
   for (double deg : {60.0, 90.0, 120.0}) {
-    const CornerStatics c = corner_statics({"corner.angle_deg=" + std::to_string(deg)});
+    const CornerStatics c = corner_statics({"corner.angle_deg=" + std::to_string(deg), "corner.foot_span=0.2"});
+    std::printf("corner %.0f deg: %zu stances on the faces, largest mu* %.4f, tan(theta/2) %.4f\n", deg, c.stances.size(), c.largest,
+                std::tan(c.theta / 2));
     ASSERT_GT(c.stances.size(), 50u) << deg << " deg: few stances on the faces";
     const double t = std::tan(c.theta / 2);
     // Along the approach each face's normal force must be cancelled by in-face friction:
