@@ -21,10 +21,10 @@ namespace hexclimb {
 struct CornerGeometry {
   double angle_deg = 90;          ///< θ, interior angle of the dihedral [deg]
   double height = 2.0;            ///< H, height of the corner [m]
-  double foot_span = 0.17;        ///< x_f, the footholds' half-span across the bisector [m]
-  double inset_m = 0.012;         ///< depth of each foothold inside its face, along the face normal [m]
-  double belly_clearance = 0.05;  ///< the belly's distance from the edge while on the corner [m]
-  double h0 = 0.22;               ///< height of the body's edges on the ground [m]
+  double foot_span = 0.28;        ///< x_f, the footholds' half-span across the bisector [m]
+  double inset_m = 0.018;         ///< depth of each foothold inside its face, along the face normal [m]
+  double belly_clearance = 0.02;  ///< the belly's distance from the edge while on the corner [m]
+  double h0 = 0.2;                ///< height of the body's edges on the ground [m]
   std::string step_plane = "lateral";  ///< swings on the faces: e_n "lateral" (the paper's Oξ) or the face "normal"
 };
 

@@ -34,13 +34,13 @@
 namespace hexclimb {
 
 struct GroundToCornerParams {
-  double stage_time = 1.2;         ///< t* of the preparatory stages [s]
+  double stage_time = 1.8;         ///< t* of the preparatory stages [s]
   double x_star = 0.0546;          ///< x* of the preparatory stages [m]
   double v_s = 4.4;                ///< body speed in (1.1), in x*/t* [-]
   double ground_x_star = 0.1;      ///< ground stance: front feet this far behind, rear this far ahead of their attachments [m]
   double ground_foot_span = 0.21;  ///< ground stance: lateral distance foot–attachment [m]
   double ground_middle_ahead = 0.08;  ///< ground stance: middle feet this far ahead of their attachments [m]
-  double k_front1 = 5, k_rear2 = 4.75, k_middle3_a = 0.7, k_front4 = 9, k_rear5 = 3, k_middle6 = 5;
+  double k_front1 = 5, k_rear2 = 4.75, k_middle3_a = 0.7, k_front4 = 9, k_rear5 = 3, k_middle6 = 5;  ///< the paper's [-]
   double rear5_lift = 0.9;         ///< stage-5 step plane: e_n = (±1, 0, rear5_lift) normalised (paper 0.9) [-]
   double ground_press_ratio = 0.6;  ///< tangential share of the press of the footholds taken in stages 1–4 [-]
 
