@@ -16,12 +16,15 @@ void declare_pole_climb(ParamSet&);
 void build_pole_climb(const ParamSet&, Model*);
 void declare_pole_ledge(ParamSet&);
 void build_pole_ledge(const ParamSet&, Model*);
+void declare_corner(ParamSet&);
+void build_corner(const ParamSet&, Model*);
 
 const std::vector<ManoeuvreDef>& manoeuvres() {
   static const std::vector<ManoeuvreDef> all = {
       {"walk", &declare_walk, &build_walk},
       {"pole_climb", &declare_pole_climb, &build_pole_climb},
       {"pole_ledge", &declare_pole_ledge, &build_pole_ledge},
+      {"corner", &declare_corner, &build_corner},
   };
   return all;
 }

@@ -6,18 +6,18 @@ namespace hexclimb {
 
 double gallop_offset(const GallopClimbParams& g, int leg) { return leg >= 4 || leg <= 1 ? -g.x_star : 0.0; }
 
-double gallop_foot_z(const PoleFrame& f, const GallopClimbParams& g, int leg, double zc) {
+double gallop_foot_z(const ClimbSurface& f, const GallopClimbParams& g, int leg, double zc) {
   return f.attach_z(leg, zc) + gallop_offset(g, leg);
 }
 
-void step_pair(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+void step_pair(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                const std::string& name, const std::vector<int>& legs, double dz) {
   std::vector<ProgrammeBuilder::Swing> swings;
-  for (int leg : legs) swings.push_back(onto_pole(f, sw, leg, b.chord_end(leg).z() + dz, b.body()));
+  for (int leg : legs) swings.push_back(f.onto(sw, leg, b.chord_end(leg).z() + dz, b.body()));
   b.stage(name, g.stage_time, b.body(), swings);
 }
 
-void append_gallop_stance(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+void append_gallop_stance(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                           double zc) {
   for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}}) {
     const Eigen::Vector3d goal = f.side_point(pair[0], gallop_foot_z(f, g, pair[0], zc));
@@ -30,7 +30,7 @@ std::int64_t rim_cycles(const GallopClimbParams& g, double zc0, double zc_max) {
   return std::int64_t(std::floor((zc_max - zc0) / (2 * g.x_star) + 1e-9));
 }
 
-double append_gallop_cycle(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+double append_gallop_cycle(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                            double zc, double advance) {
   // Middle pair to `gap` below the front feet (or above the rear feet): it takes over the
   // role of the pair that moves next, so the lever between upper and lower supports stays long.
@@ -43,17 +43,17 @@ double append_gallop_cycle(ProgrammeBuilder& b, const PoleFrame& f, const PoleSw
   else step_pair(b, f, sw, g, "climb", {2, 3}, advance / 2);
   step_pair(b, f, sw, g, "climb", {0, 1}, advance);
   zc += advance;
-  b.stage("climb", g.stage_time, f.on_pole(zc), {});
+  b.stage("climb", g.stage_time, f.on_surface(zc), {});
   return zc;
 }
 
-double append_gallop_climb(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const GallopClimbParams& g,
+double append_gallop_climb(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                            double zc, std::int64_t cycles) {
   for (int k = 1; k <= cycles; ++k) zc = append_gallop_cycle(b, f, sw, g, zc, 2 * g.x_star);
   return zc;
 }
 
-double append_gallop_climb_by(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw,
+double append_gallop_climb_by(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw,
                               const GallopClimbParams& g, double zc, double rise) {
   const double goal = zc + rise;
   const std::int64_t full = rim_cycles(g, zc, goal);
