@@ -10,6 +10,17 @@ double gallop_foot_z(const ClimbSurface& f, const GallopClimbParams& g, int leg,
   return f.attach_z(leg, zc) + gallop_offset(g, leg);
 }
 
+PoleClimbingStance pole_climbing_stance(const PoleFrame& f, const GallopClimbParams& g, double zc) {
+  PoleClimbingStance s;
+  s.body = f.on_pole(zc);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const double z = gallop_foot_z(f, g, leg, zc);
+    s.press[leg] = f.side_press(leg, z, s.body);
+    s.feet[leg] = f.side_point(leg, z);
+  }
+  return s;
+}
+
 void step_pair(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,
                const std::string& name, const std::vector<int>& legs, double dz) {
   std::vector<ProgrammeBuilder::Swing> swings;

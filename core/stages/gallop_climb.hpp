@@ -8,6 +8,7 @@
 // x* (the middle legs step twice as often, each time landing nearer the pair
 // that moves next) — then the body rises by 2x* with all six feet standing.
 // Four feet always stand while a pair swings.  Every stage is named `climb`.
+#include <array>
 #include <cstdint>
 
 #include "core/stages/climb_surface.hpp"
@@ -26,6 +27,14 @@ struct GallopClimbParams {
 double gallop_offset(const GallopClimbParams& g, int leg);
 /// Height of a leg's foothold in the climbing stance with the (vertical) body at zc.
 double gallop_foot_z(const ClimbSurface& f, const GallopClimbParams& g, int leg, double zc);
+
+/// The climbing stance on the pole with the body at zc: the body, each foot on the pole's side
+/// and its press (PoleFrame::side_press).
+struct PoleClimbingStance {
+  BodyPose body;
+  std::array<Eigen::Vector3d, kLegs> feet, press;
+};
+PoleClimbingStance pole_climbing_stance(const PoleFrame& f, const GallopClimbParams& g, double zc);
 
 /// A stage named `name` in which the pair `legs` steps up the side by dz, the body still.
 void step_pair(ProgrammeBuilder& b, const ClimbSurface& f, const PoleSwingParams& sw, const GallopClimbParams& g,

@@ -67,12 +67,10 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
     start = g.feet;
     press = g.press;
   } else {
-    body = f.on_pole(zc0);
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const double z = gallop_foot_z(f, pp.gallop, leg, zc0);
-      press[leg] = f.side_press(leg, z, body);
-      start[leg] = f.side_point(leg, z);
-    }
+    const PoleClimbingStance c = pole_climbing_stance(f, pp.gallop, zc0);
+    body = c.body;
+    start = c.feet;
+    press = c.press;
     const double lowest = gallop_foot_z(f, pp.gallop, 0, zc0);
     if (lowest < 0.05) throw InputError("pole.start_height: the rear feet would stand below the ground");
   }

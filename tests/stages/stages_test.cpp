@@ -236,13 +236,10 @@ TEST(Stages, SideTraverseCarriesTheBodyHalfRoundThePoleInTripods) {
   const PoleFrame f{r, geo, geo.d + r.p.a / 2};
   const GallopClimbParams g;
   const double zc = 1.2;
-  const BodyPose body = f.on_pole(zc);
-  std::array<Eigen::Vector3d, kLegs> feet, press;
-  for (int leg = 0; leg < kLegs; ++leg) {
-    feet[leg] = f.side_point(leg, gallop_foot_z(f, g, leg, zc));
-    press[leg] = f.side_press(leg, feet[leg].z(), body);
-  }
-  ProgrammeBuilder b(body, feet, press);
+  const PoleClimbingStance start = pole_climbing_stance(f, g, zc);
+  const BodyPose& body = start.body;
+  const auto& feet = start.feet;
+  ProgrammeBuilder b(body, feet, start.press);
   SideTraverseParams p;  // 180 deg, sigma = 30 deg per two stages
   const double tau = append_side_traverse(b, f, PoleSwingParams{}, p, 0.8, zc, 0);
   EXPECT_NEAR(tau, M_PI, 1e-12);
@@ -281,13 +278,10 @@ TEST(Stages, GallopClimbByRisesExactlyWithAShorterLastCycle) {
   GallopClimbParams g;
   g.x_star = 0.028;
   const double zc = 0.52;
-  const BodyPose body = f.on_pole(zc);
-  std::array<Eigen::Vector3d, kLegs> feet, press;
-  for (int leg = 0; leg < kLegs; ++leg) {
-    feet[leg] = f.side_point(leg, gallop_foot_z(f, g, leg, zc));
-    press[leg] = f.side_press(leg, feet[leg].z(), body);
-  }
-  ProgrammeBuilder b(body, feet, press);
+  const PoleClimbingStance start = pole_climbing_stance(f, g, zc);
+  const BodyPose& body = start.body;
+  const auto& feet = start.feet;
+  ProgrammeBuilder b(body, feet, start.press);
   const double end = append_gallop_climb_by(b, f, PoleSwingParams{}, g, zc, 0.3);  // 5 cycles of 0.056 and one of 0.02
   EXPECT_NEAR(end, zc + 0.3, 1e-12);
   EXPECT_EQ(b.stages().size(), 6u * 5u);
