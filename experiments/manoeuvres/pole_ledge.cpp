@@ -44,6 +44,7 @@ struct PoleLedgeParams : PoleBaseParams {
   SideTraverseParams traverse;
   bool replace_front = true;     ///< re-place the front pair before the traverse
   double traverse_release_lift_m = 0;  ///< the traverse's releases end this far off the pole [m]
+  double traverse_d = 0;        ///< body centre to pole axis in the traverse (0: pole.d) [m]
   double traverse_inset_m = 0;  ///< the traverse's footholds this far inside the pole (0: pole.inset_m) [m]
   TripodWalkParams walk;       ///< the walk back on the ledge (its distance: derived)
   TurnInPlaceParams turn;
@@ -73,6 +74,8 @@ struct PoleLedgeParams : PoleBaseParams {
       {"auto", "tilt", "level", "side"});
     v("ledge.traverse_sigma_deg", traverse.sigma_deg, "deg", 1, 90,
       "side traverse: polar angle the body centre advances round the pole per two stages (the paper's pi/6 = 30)");
+    v("ledge.traverse_d", traverse_d, "m", 0, 2.0,
+      "side traverse: the body centre's distance from the pole axis while it traverses (0: pole.d; six-foot moves in and out)");
     v("ledge.traverse_inset_m", traverse_inset_m, "m", 0, 0.2,
       "side traverse: its footholds lie this far inside the pole (three feet squeeze it: 0 = pole.inset_m)");
     v("ledge.traverse_replace_front", replace_front,
@@ -195,7 +198,13 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   pp.traverse.release_lift_m = pp.traverse_release_lift_m;
   PoleGeometry squeeze = pp.pole;
   if (pp.traverse_inset_m > 0) squeeze.inset_m = pp.traverse_inset_m;
-  const double tau = append_side_traverse(b, PoleFrame{r, squeeze, f.D}, pp.swing, pp.traverse, pp.gallop.stage_time, zc, 0);
+  // The body may traverse nearer the axis (ledge.traverse_d): the hanging couple m g d is what
+  // the lone foot of each three-foot stance must resist.  Six-foot moves in and out.
+  if (pp.traverse_d > 0) squeeze.d = pp.traverse_d;
+  const PoleFrame across{r, squeeze, f.D};
+  if (pp.traverse_d > 0) b.stage("traverse.in", 2 * pp.gallop.stage_time, across.on_pole(zc), {});
+  const double tau = append_side_traverse(b, across, pp.swing, pp.traverse, pp.gallop.stage_time, zc, 0);
+  if (pp.traverse_d > 0) b.stage("traverse.out", 2 * pp.gallop.stage_time, f.on_pole_at(zc, tau), {});
   // Its presses were shaped for the body's pose at each landing, the traverse's for another:
   // the feet stand as the traverse left them until they first move (millimetres).
   // The descent: the transition in reverse time, carried half round the pole and up onto
