@@ -78,6 +78,10 @@ struct PoleLedgeParams : PoleBaseParams {
       "side traverse: the body centre's distance from the pole axis while it traverses (0: pole.d; six-foot moves in and out)");
     v("ledge.traverse_inset_m", traverse_inset_m, "m", 0, 0.2,
       "side traverse: its footholds lie this far inside the pole (three feet squeeze it: 0 = pole.inset_m)");
+    v("ledge.traverse_gait", traverse.gait,
+      "side traverse: 'tripod' (the paper's: three feet squeeze the pole while three swing) or 'pairs' (four feet stand while a pair "
+      "turns by sigma, then the body turns with six)",
+      {"tripod", "pairs"});
     v("ledge.traverse_replace_front", replace_front,
       "side traverse: first re-place the front pair where it stands (it has stood longest, since the last cycle's front step)");
     v("ledge.traverse_release_lift_m", traverse_release_lift_m, "m", 0, 0.05,

@@ -289,3 +289,26 @@ TEST(Stages, GallopClimbByRisesExactlyWithAShorterLastCycle) {
   for (int leg = 0; leg < kLegs; ++leg)
     EXPECT_NEAR(b.chord_end(leg).z(), gallop_foot_z(f, g, leg, zc + 0.3), 1e-12) << "leg " << leg + 1;
 }
+
+TEST(Stages, SideTraverseInPairsTurnsOnePairAtATimeAndTheBodyWithSixFeet) {
+  const RobotModel r;
+  const PoleGeometry geo;
+  const PoleFrame f{r, geo, geo.d + r.p.a / 2};
+  const GallopClimbParams g;
+  const double zc = 1.2;
+  const PoleClimbingStance start = pole_climbing_stance(f, g, zc);
+  ProgrammeBuilder b(start.body, start.feet, start.press);
+  SideTraverseParams p;
+  p.gait = "pairs";
+  const double tau = append_side_traverse(b, f, PoleSwingParams{}, p, 0.8, zc, 0);
+  EXPECT_NEAR(tau, M_PI, 1e-12);
+  ASSERT_EQ(b.stages().size(), 1u + 6u * 4u);  // the body's lead, then per sigma three pairs and a body turn
+  for (const Stage& s : b.stages()) {
+    int swinging = 0;
+    for (const LegPlan& lp : s.legs) swinging += lp.mode == LegMode::Swing;
+    const bool body_moves = (s.body(s.t1).p - s.body(s.t0).p).norm() > 1e-9;
+    EXPECT_TRUE(swinging == 2 ? !body_moves : swinging == 0 && body_moves) << s.name;  // a pair, the body still; or six feet
+  }
+  const Eigen::Isometry3d T = f.about_axis(M_PI);
+  for (int leg = 0; leg < kLegs; ++leg) EXPECT_LT((b.chord_end(leg) - T * start.feet[leg]).norm(), 1e-9) << "leg " << leg + 1;
+}
