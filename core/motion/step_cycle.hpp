@@ -37,7 +37,7 @@ struct StepCycle {
   /// squeeze while its shear goes (shear_share 1: both together).
   Eigen::Vector3d normal_A = Eigen::Vector3d::Zero();
   double shear_share = 1.0;
-  /// Touch-down search (the paper's adaptive step cycles): over the press sub-phase the
+  /// Touch-down search (the paper's adaptive step cycles; needs press_fraction > 0): over the press sub-phase the
   /// target goes on past B + press_B by up to search_m along search_dir (into the support),
   /// and the controller stops it where the leg meets the support (core/sim, the swing's
   /// servo lag along search_dir): a foot lands on a support whose height the robot knows

@@ -27,6 +27,7 @@ struct SideTraverseParams {
   double sigma_deg = 30;   ///< σ: the body's polar advance per 2t* (the paper's π/6); the last cycles share the angle evenly [deg]
   double stage_time = 0;   ///< t* of a traverse stage (0: the climb's) [s]
   double release_lift_m = 0;  ///< each release ends this far off the pole (StepCycle::release_lift_m) [m]
+  double extra_wrap_deg = 0;  ///< front and rear feet wrap this much further round the pole while traversing [deg]
   /// "tripod": the paper's (above); "pairs": per σ the front, middle and rear pairs each turn by
   /// σ while four feet stand, and the body turns by σ with all six standing (the gallop climb's
   /// cycle, round the pole instead of up it; the body leads by σ/2): 4 stages per σ instead of 2.

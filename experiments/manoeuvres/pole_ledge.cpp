@@ -82,6 +82,9 @@ struct PoleLedgeParams : PoleBaseParams {
       "side traverse: 'tripod' (the paper's: three feet squeeze the pole while three swing) or 'pairs' (four feet stand while a pair "
       "turns by sigma, then the body turns with six)",
       {"tripod", "pairs"});
+    v("ledge.traverse_wrap_deg", traverse.extra_wrap_deg, "deg", -30, 30,
+      "side traverse: the front and rear feet wrap this much further round the pole while traversing (front to the far side, "
+      "rear to the near side: more of the hanging couple from normal forces); their first swing adds it, their last takes it back");
     v("ledge.traverse_replace_front", replace_front,
       "side traverse: first re-place the front pair where it stands (it has stood longest, since the last cycle's front step)");
     v("ledge.traverse_release_lift_m", traverse_release_lift_m, "m", 0, 0.05,
