@@ -162,6 +162,11 @@ void ProgrammeBuilder::stage_path(const std::string& name, double duration, Body
 }
 
 namespace {
+/// Where a stage's leg plan starts: a swing's lift-off point plus its press, or the stance foothold.
+Eigen::Vector3d plan_start(const LegPlan& lp) {
+  return lp.mode == LegMode::Swing ? Eigen::Vector3d(lp.swing.A + lp.swing.press_A) : lp.foothold;
+}
+
 std::string point_text(const Eigen::Vector3d& p) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "(%.6f, %.6f, %.6f)", p.x(), p.y(), p.z());
@@ -174,7 +179,7 @@ void ProgrammeBuilder::append(std::vector<Stage> stages) {
     if (std::fabs(s.t0 - t_) > 1e-9 || !(s.t1 > s.t0)) throw std::logic_error("stage " + s.name + ": not contiguous with the programme");
     for (int leg = 0; leg < kLegs; ++leg) {
       const LegPlan& lp = s.legs[leg];
-      const Eigen::Vector3d from = lp.mode == LegMode::Swing ? Eigen::Vector3d(lp.swing.A + lp.swing.press_A) : lp.foothold;
+      const Eigen::Vector3d from = plan_start(lp);
       if ((from - foot(leg)).norm() > 1e-9)
         throw std::logic_error("stage " + s.name + ": leg " + std::to_string(leg + 1) + " does not start at its foothold (" +
                                point_text(from) + " m, the foothold is " + point_text(foot(leg)) + " m)");
@@ -189,6 +194,11 @@ void ProgrammeBuilder::append(std::vector<Stage> stages) {
     body_.w.setZero();
     prog_.stages.push_back(std::move(s));
   }
+}
+
+double heading_yaw(const Eigen::Quaterniond& q) {
+  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
 }
 
 BodyPath staged_law(std::function<BodyPose(double s)> law, double s0, double s1, double t0, double T) {
@@ -206,7 +216,7 @@ void ProgrammeBuilder::append_from_here(std::vector<Stage> stages, double max_ga
     for (int leg = 0; leg < kLegs; ++leg) {
       if (moved[leg]) continue;
       LegPlan& lp = s.legs[leg];
-      const Eigen::Vector3d from = lp.mode == LegMode::Swing ? Eigen::Vector3d(lp.swing.A + lp.swing.press_A) : lp.foothold;
+      const Eigen::Vector3d from = plan_start(lp);
       if ((from - foot(leg)).norm() > max_gap_m)
         throw std::logic_error("stage " + s.name + ": leg " + std::to_string(leg + 1) + " starts " + point_text(from) +
                                " m, more than " + std::to_string(max_gap_m) + " m from its foothold " + point_text(foot(leg)) + " m");

@@ -33,6 +33,8 @@ using BodyPath = std::function<BodyPose(double t)>;
 /// λ-blended move from one pose to another over [t0, t0 + duration):
 /// position linear in λ, orientation slerp in λ (SPEC §4 blending).
 BodyPath blended_move(const BodyPose& from, const BodyPose& to, double t0, double duration);
+/// Yaw of a pose's long axis (body x projected on the horizontal plane) [rad].
+double heading_yaw(const Eigen::Quaterniond& q);
 /// Body at rest.
 BodyPath hold_pose(const BodyPose& at);
 /// A body path from a pose law (position and orientation only): velocities by

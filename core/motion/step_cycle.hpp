@@ -50,6 +50,15 @@ struct StepCycle {
   double release_lift_m = 0;
 };
 
+/// The cycle as the support lets the foot move: presses and a search past B are servo error
+/// the surface stops, so the dry run and the statics place the foot on A and B themselves.
+inline StepCycle stopped_by_support(StepCycle c) {
+  c.press_A.setZero();
+  c.press_B.setZero();
+  c.search_m = 0;
+  return c;
+}
+
 struct PointMotion {
   Eigen::Vector3d p;  ///< [m]
   Eigen::Vector3d v;  ///< [m/s]

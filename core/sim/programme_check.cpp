@@ -48,10 +48,7 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
       if (lp.mode == LegMode::Stance) {
         world_foot = lp.foothold - lp.press;
       } else {
-        StepCycle c = lp.swing;
-        c.press_A.setZero();
-        c.press_B.setZero();
-        c.search_m = 0;  // a search past B, like a press, is stopped by the support
+        const StepCycle c = stopped_by_support(lp.swing);
         world_foot = step_cycle(c, std::min(t, st.t1), st.t0, st.t1 - st.t0).p;
       }
       const Eigen::Vector3d target = R.transpose() * (world_foot - ps.body.p) - m.robot.body_p_attach[leg];

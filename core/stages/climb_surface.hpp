@@ -4,6 +4,8 @@
 // (core/stages/corner_frame.hpp).  The climb needs only this much of it: where the vertical
 // body stands at a height, where each leg's foothold is at a height, and the swing onto it
 // (with the press that makes the squeeze).
+#include <array>
+
 #include <Eigen/Core>
 
 #include "core/model/robot.hpp"
@@ -29,6 +31,16 @@ struct ClimbSurface {
   /// A swing of `leg` onto its foothold line at height z, pressed for the body pose `at`.
   virtual ProgrammeBuilder::Swing onto(const PoleSwingParams& sw, int leg, double z, const BodyPose& at) const = 0;
 };
+
+/// The gallop start stance on the ground in front of a vertical support, shared by the ground →
+/// pole and ground → corner transitions: body horizontal at height h0 over the world origin,
+/// front feet x* behind, rear x* ahead of their attachments, middle feet `middle_ahead` ahead,
+/// each `foot_span` out from its attachment, the foot centres one foot radius above the ground.
+struct GroundStance {
+  BodyPose body;
+  std::array<Eigen::Vector3d, kLegs> feet;  ///< world [m]
+};
+GroundStance gallop_ground_stance(const RobotModel& r, double h0, double x_star, double foot_span, double middle_ahead);
 
 /// The press of a foot standing at the surface point `surf` (normal inward `n_in`): the target
 /// moved so that its depth along n_in is `inset`, along J Jᵀ·dir (J the leg's Jacobian at that

@@ -8,16 +8,8 @@
 
 namespace hexclimb {
 
-CornerGroundStance corner_ground_stance(const CornerFrame& f, const GroundToCornerParams& p) {
-  const RobotModel& r = f.robot;
-  CornerGroundStance s;
-  s.body.p = Eigen::Vector3d(0, 0, f.p.h0);
-  for (int leg = 0; leg < kLegs; ++leg) {
-    const double off = leg >= 4 ? -p.ground_x_star : leg <= 1 ? p.ground_x_star : p.ground_middle_ahead;
-    s.feet[leg] = Eigen::Vector3d(r.body_p_attach[leg].x() + off, r.body_p_attach[leg].y() + r.side[leg] * p.ground_foot_span,
-                                  r.p.foot_radius);
-  }
-  return s;
+GroundStance corner_ground_stance(const CornerFrame& f, const GroundToCornerParams& p) {
+  return gallop_ground_stance(f.robot, f.p.h0, p.ground_x_star, p.ground_foot_span, p.ground_middle_ahead);
 }
 
 double corner_rise_paper(const CornerFrame& f, const GroundToCornerParams& p, double tau) {

@@ -71,11 +71,7 @@ struct GroundToCornerParams {
 /// then stands at η = d), front feet ground_x_star behind, rear ground_x_star ahead,
 /// middle ground_middle_ahead ahead of their attachments, ground_foot_span outboard, the
 /// foot centres one foot radius above the ground.
-struct CornerGroundStance {
-  BodyPose body;
-  std::array<Eigen::Vector3d, kLegs> feet;  ///< world [m]
-};
-CornerGroundStance corner_ground_stance(const CornerFrame& f, const GroundToCornerParams& p);
+GroundStance corner_ground_stance(const CornerFrame& f, const GroundToCornerParams& p);
 
 /// ζ_s of the body law (1.1) as printed, at τ = t − t0 [m].
 double corner_rise_paper(const CornerFrame& f, const GroundToCornerParams& p, double tau);

@@ -17,14 +17,7 @@ BodyPath ground_to_pole_path(const PoleFrame& f, double share0, double share1, d
 }  // namespace
 
 GroundStance ground_stance(const PoleFrame& f, const GroundToPoleParams& p) {
-  const RobotModel& r = f.robot;
-  GroundStance s;
-  s.body.p = Eigen::Vector3d(0, 0, f.p.h0);
-  for (int leg = 0; leg < kLegs; ++leg) {
-    const double off = leg >= 4 ? -p.x_star_transition : leg <= 1 ? p.x_star_transition : p.ground_middle_ahead;
-    s.feet[leg] = Eigen::Vector3d(r.body_p_attach[leg].x() + off, r.body_p_attach[leg].y() + r.side[leg] * p.foot_span, r.p.foot_radius);
-  }
-  return s;
+  return gallop_ground_stance(f.robot, f.p.h0, p.x_star_transition, p.foot_span, p.ground_middle_ahead);
 }
 
 /// The front edge rises vertically at η = d, ζ_f = h0 + s, while the rear edge slides along

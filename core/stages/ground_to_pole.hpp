@@ -55,10 +55,6 @@ struct GroundToPoleParams {
 /// The gallop start stance on the ground: body horizontal at height h0 over the world
 /// origin (its front edge then stands d from the pole axis), front feet x* behind, rear x*
 /// ahead of their attachments, the foot centres one foot radius above the ground.
-struct GroundStance {
-  BodyPose body;
-  std::array<Eigen::Vector3d, kLegs> feet;  ///< world [m]
-};
 GroundStance ground_stance(const PoleFrame& f, const GroundToPoleParams& p);
 
 /// Ground → pole body law (SPEC §6.2) at a share of the front edge's rise a.

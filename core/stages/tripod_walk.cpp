@@ -8,8 +8,7 @@ namespace hexclimb {
 namespace {
 /// Yaw of a body pose: its x axis projected on the horizontal plane.
 Eigen::Matrix3d yaw_of(const BodyPose& body) {
-  const Eigen::Vector3d x = body.q * Eigen::Vector3d::UnitX();
-  return Eigen::AngleAxisd(std::atan2(x.y(), x.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return Eigen::AngleAxisd(heading_yaw(body.q), Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 }  // namespace
 

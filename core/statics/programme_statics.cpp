@@ -85,10 +85,7 @@ ProgrammeStances programme_stances(const Model& m, double sample_s) {
         foot = lp.foothold - lp.press;  // the press is servo error the surface stops
         on_support = true;
       } else {
-        StepCycle c = lp.swing;
-        c.press_A.setZero();
-        c.press_B.setZero();
-        c.search_m = 0;  // a search past B, like a press, is stopped by the support
+        const StepCycle c = stopped_by_support(lp.swing);
         foot = step_cycle(c, std::min(t, st.t1), st.t0, st.t1 - st.t0).p;
         on_support = (foot - c.A).norm() <= kChordEndM || (foot - c.B).norm() <= kChordEndM;
       }

@@ -68,7 +68,7 @@ void build_corner(const ParamSet& ps, Model* m) {
                           cp.friction_ground});
   m->obstacles.push_back(f.obstacle(cp.friction_corner, cp.friction_corner));
 
-  const CornerGroundStance g = corner_ground_stance(f, cp.transition);
+  const GroundStance g = corner_ground_stance(f, cp.transition);
   std::array<Eigen::Vector3d, kLegs> press;
   for (auto& p : press) p.setZero();
   ProgrammeBuilder b(g.body, g.feet, press);

@@ -120,12 +120,6 @@ constexpr double kDefaultDeltaA = 1.5;
 
 /// Lengths in messages, to the millimetre (ratios to 1e-3).
 std::string fmt(double x) { return format_double(std::round(x * 1000) / 1000); }
-
-/// Yaw of the body's long axis [rad].
-double yaw_of(const Eigen::Quaterniond& q) {
-  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
-  return std::atan2(x.y(), x.x());
-}
 }  // namespace
 
 void declare_pole_ledge(ParamSet& p) { declare_fields(p, PoleLedgeParams{}); }
@@ -277,7 +271,7 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
     if (edge < a / 2) return "body centre " + fmt(edge) + " m from the ledge edge (needs a/2)";
     const Eigen::Vector3d body_z = g.body.world_q * Eigen::Vector3d::UnitZ();
     if (std::acos(std::clamp(body_z.z(), -1.0, 1.0)) > 10 * M_PI / 180) return "body not horizontal within 10 deg";
-    const double yaw = yaw_of(g.body.world_q);
+    const double yaw = heading_yaw(g.body.world_q);
     if (std::fabs(yaw) > 10 * M_PI / 180) return "heading " + fmt(yaw * 180 / M_PI) + " deg, not away from the pole within 10 deg";
     const Eigen::Matrix2d Rt = Eigen::Rotation2Dd(-yaw).toRotationMatrix();
     for (int leg = 0; leg < kLegs; ++leg) {

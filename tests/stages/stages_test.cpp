@@ -25,10 +25,15 @@ std::array<std::vector<Eigen::Vector3d>, kLegs> foothold_sequence(const std::vec
   return out;
 }
 
-double yaw(const Eigen::Quaterniond& q) {
-  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
-  return std::atan2(x.y(), x.x());
-}
+/// The default robot on the default pole, in the frame the pole manoeuvres use (axis at d + a/2).
+struct DefaultPole {
+  RobotModel robot;
+  PoleGeometry geo;
+  PoleFrame f{robot, geo, geo.d + robot.p.a / 2};
+  DefaultPole() = default;
+  DefaultPole(const DefaultPole&) = delete;  // f refers to robot
+};
+
 
 }  // namespace
 
@@ -143,7 +148,7 @@ TEST_P(TurnInPlace, FeetStayOnTheGroundOneTripodSwingsAndTheYawEndsAtTheGoal) {
     EXPECT_NEAR((mid.q * Eigen::Vector3d::UnitZ()).z(), 1.0, 1e-12) << s.name;
   }
   const BodyPose last = p.stages.back().body(p.stages.back().t1);
-  const double turned = std::remainder(yaw(last.q) - 0.7 - angle_deg * M_PI / 180, 2 * M_PI);
+  const double turned = std::remainder(heading_yaw(last.q) - 0.7 - angle_deg * M_PI / 180, 2 * M_PI);
   EXPECT_NEAR(turned, 0.0, 1e-9);
   EXPECT_LT(last.q.angularDistance(end.q), 1e-12);
   // All six feet end at their tripod stance for the final yaw.
@@ -203,9 +208,8 @@ TEST(Stages, RollingTurnKeepsTheBellyAtItsGapAboveTheRim) {
 TEST(Stages, TransformedStagesMoveTheBodyAndTheFeetRigidly) {
   // The ledge descent is a ground → pole transition built in front of the pole and carried half
   // round it and up: every pose and foothold moves by the same rigid motion.
-  const RobotModel r;
-  const PoleGeometry geo;
-  const PoleFrame f{r, geo, geo.d + r.p.a / 2};
+  const DefaultPole pole;
+  const PoleFrame& f = pole.f;
   const std::vector<Stage> up = ground_to_pole_stages(f, PoleSwingParams{}, GroundToPoleParams{}, GallopClimbParams{});
   const Eigen::Isometry3d T = f.about_axis(M_PI, 0.9);
   const std::vector<Stage> moved = transformed(up, T);
@@ -231,9 +235,8 @@ TEST(Stages, TransformedStagesMoveTheBodyAndTheFeetRigidly) {
 }
 
 TEST(Stages, SideTraverseCarriesTheBodyHalfRoundThePoleInTripods) {
-  const RobotModel r;
-  const PoleGeometry geo;
-  const PoleFrame f{r, geo, geo.d + r.p.a / 2};
+  const DefaultPole pole;
+  const PoleFrame& f = pole.f;
   const GallopClimbParams g;
   const double zc = 1.2;
   const PoleClimbingStance start = pole_climbing_stance(f, g, zc);
@@ -255,14 +258,14 @@ TEST(Stages, SideTraverseCarriesTheBodyHalfRoundThePoleInTripods) {
       const StepCycle& c = s.legs[leg].swing;
       // Each swing turns the foot by sigma about the axis at its own height, on the pole surface.
       EXPECT_NEAR(c.B.z(), c.A.z(), 1e-12);
-      EXPECT_NEAR(std::hypot(c.B.x() - f.D, c.B.y()), geo.radius + r.p.foot_radius, 1e-12);
+      EXPECT_NEAR(std::hypot(c.B.x() - f.D, c.B.y()), pole.geo.radius + pole.robot.p.foot_radius, 1e-12);
       const double turn = std::atan2(c.B.y(), c.B.x() - f.D) - std::atan2(c.A.y(), c.A.x() - f.D);
       EXPECT_NEAR(std::remainder(turn, 2 * M_PI), M_PI / 6, 1e-9) << s.name << " leg " << leg + 1;
     }
     EXPECT_EQ(swinging, k % 2 == 0 ? A : B) << s.name;
     // The body's centre advances by sigma/2 per stage round the axis, at distance d.
     const BodyPose end = s.body(s.t1);
-    EXPECT_NEAR(std::hypot(end.p.x() - f.D, end.p.y()), geo.d, 1e-12);
+    EXPECT_NEAR(std::hypot(end.p.x() - f.D, end.p.y()), pole.geo.d, 1e-12);
     EXPECT_NEAR(std::remainder(std::atan2(end.p.y(), end.p.x() - f.D) - M_PI - (k + 1) * M_PI / 12, 2 * M_PI), 0, 1e-9);
   }
   // The robot ends in the climbing stance it started in, turned half round the pole.
@@ -272,9 +275,8 @@ TEST(Stages, SideTraverseCarriesTheBodyHalfRoundThePoleInTripods) {
 }
 
 TEST(Stages, GallopClimbByRisesExactlyWithAShorterLastCycle) {
-  const RobotModel r;
-  const PoleGeometry geo;
-  const PoleFrame f{r, geo, geo.d + r.p.a / 2};
+  const DefaultPole pole;
+  const PoleFrame& f = pole.f;
   GallopClimbParams g;
   g.x_star = 0.028;
   const double zc = 0.52;
@@ -291,9 +293,8 @@ TEST(Stages, GallopClimbByRisesExactlyWithAShorterLastCycle) {
 }
 
 TEST(Stages, SideTraverseInPairsTurnsOnePairAtATimeAndTheBodyWithSixFeet) {
-  const RobotModel r;
-  const PoleGeometry geo;
-  const PoleFrame f{r, geo, geo.d + r.p.a / 2};
+  const DefaultPole pole;
+  const PoleFrame& f = pole.f;
   const GallopClimbParams g;
   const double zc = 1.2;
   const PoleClimbingStance start = pole_climbing_stance(f, g, zc);
