@@ -130,6 +130,14 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
   j["events"] = ev;
   j["statics"] = statics_json(statics);
   if (sc.model.ledge) j["ledge"] = {{"delta_a", sc.model.ledge->delta_a}, {"variant", sc.model.ledge->variant}};
+  bool balance_stages = false;
+  for (const Stage& st : sc.model.programme.stages) balance_stages |= st.balance != BalanceMode::Off;
+  if (balance_stages)
+    j["balance"] = {{"enabled", sc.model.balance.enabled},
+                    {"law_s", r.balance_law_s},
+                    {"torque_peak_nm", r.balance_torque_peak_nm},
+                    {"xi_peak_m", r.balance_xi_peak_m},
+                    {"beta_peak_rad", r.balance_beta_peak_rad}};
   return j;
 }
 

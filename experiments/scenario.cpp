@@ -18,6 +18,8 @@ void declare_pole_ledge(ParamSet&);
 void build_pole_ledge(const ParamSet&, Model*);
 void declare_corner(ParamSet&);
 void build_corner(const ParamSet&, Model*);
+void declare_beam(ParamSet&);
+void build_beam(const ParamSet&, Model*);
 
 const std::vector<ManoeuvreDef>& manoeuvres() {
   static const std::vector<ManoeuvreDef> all = {
@@ -25,6 +27,7 @@ const std::vector<ManoeuvreDef>& manoeuvres() {
       {"pole_climb", &declare_pole_climb, &build_pole_climb},
       {"pole_ledge", &declare_pole_ledge, &build_pole_ledge},
       {"corner", &declare_corner, &build_corner},
+      {"beam", &declare_beam, &build_beam},
   };
   return all;
 }
@@ -136,6 +139,17 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
   m.outcome = read_fields<OutcomeParams>(p);
   m.perturb = read_fields<PerturbParams>(p);
   def->build(p, &m);
+  if (!m.perturb.push_stage.empty()) {
+    bool found = false;
+    std::string names;
+    for (const Stage& st : m.programme.stages) {
+      found |= st.name == m.perturb.push_stage;
+      if (names.size() < 400) names += (names.empty() ? "" : ", ") + st.name;
+    }
+    if (!found)
+      throw InputError("perturb.push.stage = \"" + m.perturb.push_stage + "\": the programme has no stage of that name (its stages: " +
+                       names + ")");
+  }
   add_declared_obstacles(p, &m.obstacles);
   check_step_size(m);
   return out;

@@ -40,4 +40,11 @@ inline DriveOutput drive_law(const DriveParams& p, double u_max, double phi_dot,
   return {u, u - p.c_e * phi_dot, u0 > u_max || u0 < -u_max};
 }
 
+/// The drive with its voltage set by another law (the balance pole, core/control/balance.hpp):
+/// U = clamp(U0, −U_max, U_max), M = U − c_e φ̇ as in drive_law.
+inline DriveOutput drive_voltage(const DriveParams& p, double u_max, double u0, double phi_dot) {
+  const double u = std::clamp(u0, -u_max, u_max);
+  return {u, u - p.c_e * phi_dot, u0 > u_max || u0 < -u_max};
+}
+
 }  // namespace hexclimb

@@ -43,6 +43,11 @@ BodyPath differentiated_path(std::function<BodyPose(double)> pose) {
   };
 }
 
+PointMotion carried_point(const BodyPose& body, const Eigen::Vector3d& body_target) {
+  const Eigen::Vector3d rel = body.q * body_target;
+  return {body.p + rel, body.v + body.w.cross(rel)};
+}
+
 int Programme::stage_at(double t) const {
   // Stages are contiguous and sorted: binary search on t1.
   auto it = std::upper_bound(stages.begin(), stages.end(), t, [](double x, const Stage& s) { return x < s.t1; });
@@ -85,6 +90,12 @@ ProgrammedState Programme::eval(double t, const FootLatch* latch) const {
           cycle.normal_A = latch->release_normal[leg];
           cycle.shear_share = latch->shear_share;
         }
+      }
+      if (lp.carried) {  // held with the body (a straightened leg): no step cycle, no latch
+        const PointMotion m = carried_point(out.body, lp.body_target);
+        pl.world_p = m.p;
+        pl.world_v = m.v;
+        continue;
       }
       if (latch && latch->touched[leg]) {  // a search met the support: stay there
         pl.world_p = *latch->touched[leg];
@@ -149,16 +160,26 @@ void ProgrammeBuilder::stage_path(const std::string& name, double duration, Body
                          sw.press_fraction, sw.chord_window};
     lp.swing.release_lift_m = sw.release_lift_m;
     lp.straighten = sw.straighten;
+    if (sw.carried) {
+      lp.carried = true;
+      lp.body_target = sw.target;
+      lp.swing.B = body_end.p + body_end.q * sw.target;
+    }
     --stance;
   }
   s.expect_stance = stance > 0;
   for (const Swing& sw : swings) {
-    chord_[sw.leg] = sw.target;
+    chord_[sw.leg] = s.legs[sw.leg].swing.B;
     press_[sw.leg] = sw.press;
   }
   prog_.stages.push_back(std::move(s));
   t_ += duration;
   body_ = body_end;
+}
+
+Stage& ProgrammeBuilder::last_stage() {
+  if (prog_.stages.empty()) throw std::logic_error("last_stage: no stage yet");
+  return prog_.stages.back();
 }
 
 namespace {

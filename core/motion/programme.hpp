@@ -47,13 +47,30 @@ BodyPath staged_law(std::function<BodyPose(double s)> law, double s0, double s1,
 
 enum class LegMode { Stance, Swing };
 
+/// The controller mode of the straightened middle legs (legs 3, 4) in a stage
+/// (core/control/balance.hpp, the beam's balance pole; SPEC §6.4):
+/// Off — their β drives track the programme as every other joint;
+/// TwoFeet — β3 is driven by the stabilising law (PD on the centre of mass's deviation from
+///   the support line, minus the straight leg's gravity moment), β4 follows as one rigid pole;
+/// Return — on four feet: β3 is pulled back towards the straight pose, β4 follows.
+enum class BalanceMode { Off, TwoFeet, Return };
+
 struct LegPlan {
   LegMode mode = LegMode::Stance;
   Eigen::Vector3d foothold = Eigen::Vector3d::Zero();  ///< stance: fixed world point (support point + press) [m]
   Eigen::Vector3d press = Eigen::Vector3d::Zero();     ///< stance: its press into the support [m]
   StepCycle swing{};                                   ///< swing: A → B
   bool straighten = false;  ///< swing target may be out of reach on purpose (SPEC §4)
+  /// Swing only: the target is carried with the programmed body, at `body_target` in the body
+  /// frame (relative to the body centre) for the whole stage, instead of the step cycle A → B
+  /// (a straightened leg held sideways while the body moves; A and B are where that point is
+  /// at the stage's ends).
+  bool carried = false;
+  Eigen::Vector3d body_target = Eigen::Vector3d::Zero();  ///< carried: body frame [m]
 };
+
+/// Where a carried target is, and how fast it moves, for the body at `body`.
+PointMotion carried_point(const BodyPose& body, const Eigen::Vector3d& body_target);
 
 struct Stage {
   std::string name;   ///< used in failure_stage and events
@@ -61,6 +78,10 @@ struct Stage {
   BodyPath body;
   std::array<LegPlan, kLegs> legs;
   bool expect_stance = true;  ///< at least one leg is meant to carry the robot
+  /// Legs that must not touch any support in this stage (a straightened middle leg on the
+  /// beam): a contact of such a foot is a `collision`.
+  std::array<bool, kLegs> non_supporting{};
+  BalanceMode balance = BalanceMode::Off;  ///< the middle legs' controller mode
 };
 
 struct ProgrammedLeg {
@@ -142,6 +163,9 @@ class ProgrammeBuilder {
     double chord_window = 0;    ///< see StepCycle::chord_window
     double press_fraction = 0;  ///< see StepCycle::press_fraction
     double release_lift_m = 0;  ///< see StepCycle::release_lift_m
+    /// `target` is in the body frame, relative to the body centre, and carried with the
+    /// body through the stage (LegPlan::carried); `straighten` should be set with it.
+    bool carried = false;
   };
 
   /// A stage in which the body moves to `body_to` (λ-blended) while `swings` legs step.
@@ -164,6 +188,9 @@ class ProgrammeBuilder {
   const BodyPose& body() const { return body_; }
   /// The stages so far (a stage element's stages are the ones it appended).
   const std::vector<Stage>& stages() const { return prog_.stages; }
+  /// The last stage appended, for a stage element to set its controller marks
+  /// (Stage::non_supporting, Stage::balance).  @pre at least one stage.
+  Stage& last_stage();
   /// Current stance foothold (chord end + press) and chord end of a leg.
   Eigen::Vector3d foot(int leg) const { return chord_[leg] + press_[leg]; }
   const Eigen::Vector3d& chord_end(int leg) const { return chord_[leg]; }

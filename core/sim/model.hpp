@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/control/balance.hpp"
 #include "core/control/drive.hpp"
 #include "core/model/obstacles.hpp"
 #include "core/model/robot.hpp"
@@ -86,12 +87,14 @@ struct PerturbParams {
   double push_start_s = 1.0;         ///< [s]
   double push_start_jitter_s = 0;    ///< uniform random delay added to the start [s]
   double push_duration_s = 0;        ///< [s]
+  std::string push_stage;            ///< non-empty: the push starts at the middle of the first stage of this name (not at push_start_s)
   double noise_angle_rad = 0;        ///< Gaussian σ on measured φ [rad]
   double noise_rate_rads = 0;        ///< Gaussian σ on measured φ̇ [rad/s]
   double noise_attitude_rad = 0;     ///< Gaussian σ per component of the attitude reading's error rotation [rad]
   double noise_attitude_rate_rads = 0;  ///< Gaussian σ per component of the angular-rate reading [rad/s]
   double init_pos_sigma_m = 0;       ///< Gaussian σ of the initial body position offset (x, y) [m]
   double init_yaw_sigma_rad = 0;     ///< Gaussian σ of the initial body yaw offset [rad]
+  double init_offset_y_m = 0;        ///< deterministic offset of the initial body position along its lateral axis (body y) [m]
   std::int64_t drive_joint = -1;     ///< derated drive: joint index 0..17, −1 none
   double drive_factor = 1.0;         ///< its U_max multiplier (0 = failed drive)
   double drive_all_factor = 1.0;     ///< U_max multiplier of every drive (derating; `hexclimb margin --kind umax`)
@@ -104,6 +107,9 @@ struct PerturbParams {
     v("perturb.push.start_s", push_start_s, "s", 0, 1e5, "push start");
     v("perturb.push.start_jitter_s", push_start_jitter_s, "s", 0, 1e5, "random delay added to the push start");
     v("perturb.push.duration_s", push_duration_s, "s", 0, 1e5, "push duration");
+    v("perturb.push.stage", push_stage,
+      "start the push at the middle of the first programme stage of this name instead of at perturb.push.start_s "
+      "(its impulse is force_n x duration_s); empty: at start_s");
     v("perturb.noise.angle_rad", noise_angle_rad, "rad", 0, 1, "sensor noise on joint angles (Gaussian sigma)");
     v("perturb.noise.rate_rads", noise_rate_rads, "rad/s", 0, 100, "sensor noise on joint rates (Gaussian sigma)");
     v("perturb.noise.attitude_rad", noise_attitude_rad, "rad", 0, 1,
@@ -112,6 +118,8 @@ struct PerturbParams {
       "attitude sensor noise on the body's angular rate (Gaussian sigma per component)");
     v("perturb.init.pos_sigma_m", init_pos_sigma_m, "m", 0, 1, "initial body position offset (Gaussian sigma, x and y)");
     v("perturb.init.yaw_sigma_rad", init_yaw_sigma_rad, "rad", 0, 1, "initial body yaw offset (Gaussian sigma)");
+    v("perturb.init.offset_y_m", init_offset_y_m, "m", -1, 1,
+      "deterministic offset of the initial body position along its lateral axis (body y, left positive)");
     v("perturb.drive.joint", drive_joint, "-", -1, 17, "derated drive: joint index 3(leg-1)+k, -1 none");
     v("perturb.drive.factor", drive_factor, "-", 0, 1, "U_max multiplier of the derated drive (0 = failed)");
     v("perturb.drive.all_factor", drive_all_factor, "-", 0, 1, "U_max multiplier of every drive (derating)");
@@ -168,6 +176,7 @@ struct Model {
   /// Empty string: goal reached (success); otherwise why not (→ timeout).
   std::function<std::string(const GoalView&)> goal;
   std::optional<LedgeFacts> ledge;  ///< set by ledge manoeuvres
+  BalanceParams balance;            ///< the middle legs' balance law (stages with Stage::balance; the beam)
 };
 
 }  // namespace hexclimb

@@ -47,6 +47,8 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
       const LegPlan& lp = st.legs[leg];
       if (lp.mode == LegMode::Stance) {
         world_foot = lp.foothold - lp.press;
+      } else if (lp.carried) {
+        world_foot = carried_point(ps.body, lp.body_target).p;
       } else {
         const StepCycle c = stopped_by_support(lp.swing);
         world_foot = step_cycle(c, std::min(t, st.t1), st.t0, st.t1 - st.t0).p;

@@ -125,6 +125,7 @@ bool initialise(const Model& m, const SimOptions& opts, RunState& s) {
   }
   if (pp.init_yaw_sigma_rad > 0)
     base.world_q = Eigen::AngleAxisd(pp.init_yaw_sigma_rad * s.rng.normal(), Eigen::Vector3d::UnitZ()) * base.world_q;
+  if (pp.init_offset_y_m != 0) base.world_p += base.world_q * Eigen::Vector3d(0, pp.init_offset_y_m, 0);
   std::array<double, kJoints> q0{}, qd0{};
   for (int leg = 0; leg < kLegs; ++leg) {
     const Eigen::Vector3d body_r =
@@ -143,7 +144,14 @@ bool initialise(const Model& m, const SimOptions& opts, RunState& s) {
   }
   s.mb.set_state(base, q0, qd0);
   s.r.body_initial = base.world_p;
-  s.push_start_s = pp.push_start_s + pp.push_start_jitter_s * s.rng.uniform();
+  double push_start = pp.push_start_s;
+  if (!pp.push_stage.empty())
+    for (const Stage& st : prog.stages)
+      if (st.name == pp.push_stage) {
+        push_start = (st.t0 + st.t1) / 2;
+        break;
+      }
+  s.push_start_s = push_start + pp.push_start_jitter_s * s.rng.uniform();
   Eigen::Vector3d d(pp.push_dir[0], pp.push_dir[1], pp.push_dir[2]);
   if (d.norm() < 1e-12) {
     const double a = 2 * M_PI * s.rng.uniform();
@@ -237,13 +245,36 @@ void programme(const Model& m, RunState& s) {
 }
 
 // ---------------------------------------------------------------- drives
+/// The balance pole's law for β3 and β4 in a stage that asks for it (Stage::balance), from
+/// what the controller knows: the sensed state and the programme's standing feet.
+std::optional<BalanceCommand> balance_command(const Model& m, const RunState& s) {
+  const Stage& st = m.programme.stages[s.ps.stage];
+  if (st.balance == BalanceMode::Off || !m.balance.enabled) return std::nullopt;
+  std::array<Eigen::Vector3d, kLegs> feet;
+  std::array<bool, kLegs> standing{};
+  for (int leg = 0; leg < kLegs; ++leg) {
+    feet[leg] = s.ps.legs[leg].world_p - st.legs[leg].press;
+    standing[leg] = st.legs[leg].mode == LegMode::Stance && !st.non_supporting[leg];
+  }
+  return balance_law(m.robot, m.balance, m.drives.cls[1], st.balance, s.sensed, feet, standing);
+}
+
 void drives(const Model& m, RunState& s) {
   const PerturbParams& pp = m.perturb;
+  const std::optional<BalanceCommand> bal = balance_command(m, s);
+  if (bal) {
+    s.r.balance_law_s += m.sim.dt_s;
+    if (m.programme.stages[s.ps.stage].balance == BalanceMode::TwoFeet)
+      s.r.balance_xi_peak_m = std::max(s.r.balance_xi_peak_m, std::fabs(bal->est.xi_c_m));
+  }
   for (int j = 0; j < kJoints; ++j) {
     const DriveParams& dp = m.drives.cls[j % 3];
     const double umax = perturbed_u_max(dp.u_max, pp, j);
     // The law sees the encoders; the back-EMF is the motor's physics (true rate).
-    const DriveOutput d = drive_law(dp, umax, s.qd[j], s.phi0[j], s.phi0_dot[j], s.sensed.phi[j], s.sensed.phi_dot[j]);
+    const bool by_law = bal && (j == kBalanceJoint3 || j == kBalanceJoint4);
+    const DriveOutput d = by_law ? drive_voltage(dp, umax, j == kBalanceJoint3 ? bal->u3 : bal->u4, s.qd[j])
+                                 : drive_law(dp, umax, s.qd[j], s.phi0[j], s.phi0_dot[j], s.sensed.phi[j], s.sensed.phi_dot[j]);
+    if (by_law && j == kBalanceJoint3) s.r.balance_torque_peak_nm = std::max(s.r.balance_torque_peak_nm, std::fabs(d.m));
     s.torque[j] = d.m;
     s.u[j] = d.u;
     s.saturated[j] = d.saturated;
@@ -288,6 +319,12 @@ void judge_numerical(const Model& m, RunState& s) {
 }
 
 void judge_collision(const Model& m, RunState& s) {
+  // A foot the stage holds off every support (a straightened middle leg) must not touch one.
+  const Stage& st = m.programme.stages[s.ps.stage];
+  for (int leg = 0; leg < kLegs; ++leg)
+    if (st.non_supporting[leg] && s.feet[leg].active)
+      s.fail(1, "collision", s.event(m, "collision", leg + 1, "foot",
+                                     "foot of a non-supporting leg touches " + m.obstacles[s.feet[leg].obstacle].name));
   if (!s.watch.due(s.watch.speed_bound(s.body, s.qd), m.sim.dt_s)) return;
   s.watch.count_check();
   const auto hit = closest_approach(m.robot, s.body, s.legs, m.obstacles, kCollisionLookaheadM);
@@ -361,6 +398,8 @@ void record(const Model& m, const SimOptions& opts, RunState& s) {
     if (c.normal_n > m.outcome.stand_force_n && c.friction > 0)
       r.peak_utilization = std::max(r.peak_utilization, c.tangential_n / (c.friction * c.normal_n));
   }
+  if (m.programme.stages[s.ps.stage].balance != BalanceMode::Off)
+    for (int j : {kBalanceJoint3, kBalanceJoint4}) r.balance_beta_peak_rad = std::max(r.balance_beta_peak_rad, std::fabs(s.q[j]));
   const double pos_err = (s.body.world_p - s.ps.body.p).norm();
   s.track_sq_sum += pos_err * pos_err;
   r.track_pos_max_m = std::max(r.track_pos_max_m, pos_err);

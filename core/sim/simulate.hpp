@@ -59,7 +59,12 @@ struct SimResult {
     Eigen::Vector3d friction_n = Eigen::Vector3d::Zero();    ///< F_τ, world [N]
   };
   std::array<FinalContact, kLegs> final_contacts{};  ///< per foot at the end
-  std::vector<std::array<double, kLegs>> stage_stance_slip_m;  ///< per stage: slide of each standing foot (within its contact interval) [m]
+  std::vector<std::array<double, kLegs>> stage_stance_slip_m;
+  // The balance pole (stages with Stage::balance; core/control/balance.hpp).
+  double balance_law_s = 0;            ///< time the law drove β3, β4 [s]
+  double balance_torque_peak_nm = 0;   ///< max |M| of β3 while the law drove it [N·m]
+  double balance_xi_peak_m = 0;        ///< max |ξ_c| (the controller's estimate) while two feet stood [m]
+  double balance_beta_peak_rad = 0;    ///< max |β3|, |β4| in the balance stages [rad]  ///< per stage: slide of each standing foot (within its contact interval) [m]
 };
 
 /// One sampled instant of a run, for viewers (SimOptions::frames).

@@ -84,6 +84,9 @@ ProgrammeStances programme_stances(const Model& m, double sample_s) {
       if (lp.mode == LegMode::Stance) {
         foot = lp.foothold - lp.press;  // the press is servo error the surface stops
         on_support = true;
+      } else if (lp.carried) {  // held with the body, off any support
+        foot = carried_point(ps.body, lp.body_target).p;
+        on_support = false;
       } else {
         const StepCycle c = stopped_by_support(lp.swing);
         foot = step_cycle(c, std::min(t, st.t1), st.t0, st.t1 - st.t0).p;
@@ -267,6 +270,7 @@ std::string statics_key(const Model& m, const ProgrammeStaticsOptions& opts) {
       const StepCycle& c = lp.swing;
       d.vec(c.A), d.vec(c.B), d.vec(c.e_n), d.num(c.height_m), d.vec(c.press_A), d.vec(c.press_B);
       d.num(c.press_fraction), d.num(c.chord_window), d.vec(c.normal_A), d.num(c.shear_share);
+      if (lp.carried) d.str("carried"), d.vec(lp.body_target);  // (absent before carried legs: keys unchanged)
     }
   }
   // The body path is a function: its poses where the statics sample it.
