@@ -12,7 +12,7 @@
 // 2τ3 about its long axis.  So, with ξ_c the centre of mass's deviation from the support
 // line towards the body's left (the world ξ = y on the beam):
 //
-//   two feet (BalanceMode::TwoFeet):  U3 = (c3 ξ_c + c4 ξ̇_c)/2 + G3
+//   two feet (BalanceMode::TwoFeet):  U3 = (c3 ξ_c + c4 ξ̇_c)/2 − c2 β̇3 + G3
 //   four feet (BalanceMode::Return):  U3 = −c5 (χ1 β3 + χ2 β̇3) − c2 β̇3 + G3
 //   both:                             U4 = −c1 (χ1 (β4 + β3) + χ2 β̇4) − c2 β̇4 + G4
 //
@@ -50,7 +50,7 @@ namespace hexclimb {
 struct BalanceParams {
   bool enabled = true;  ///< false: the middle legs hold their straight pose with the ordinary drive law
   double c1 = 1.0;      ///< β4's tracking of −β3, in units of the β drive's χ1, χ2 [-]
-  double c2 = 0.0;      ///< extra damping of the pole's legs [N·m·s/rad]
+  double c2 = 3.0;      ///< extra damping of the pole's legs [N·m·s/rad]
   double c3 = 600.0;    ///< gain on ξ_c [N]
   double c4 = 120.0;    ///< gain on ξ̇_c [N·s]
   double c5 = 0.05;     ///< return towards straight on four feet, in units of χ1, χ2 [-]

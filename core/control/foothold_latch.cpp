@@ -67,7 +67,11 @@ FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& 
     const double search = before && before->mode == LegMode::Swing ? before->swing.search_m : 0.0;
     out.stand[leg] = previous.stand[leg];
     if (out.stand[leg]) *out.stand[leg] += previous.shift;
-    if (!starts_on_support(prog, stage, leg) || (stood_through && !swings)) continue;
+    if (!starts_on_support(prog, stage, leg)) {  // lifted off every support (a straightened leg): nothing to latch,
+      out.stand[leg].reset();                    // and an old stand must not become its next lift-off point
+      continue;
+    }
+    if (stood_through && !swings) continue;
     const Eigen::Vector3d phi(sensed.phi[3 * leg], sensed.phi[3 * leg + 1], sensed.phi[3 * leg + 2]);
     const auto at = sensed_foot(robot, obstacles, body_p, sensed.world_q_body, phi, leg, std::max(max_gap_m, search));
     if (!at) continue;

@@ -22,8 +22,8 @@ namespace hexclimb {
 
 struct BeamCrossingParams {
   double step = 0.025;         ///< d_x: each pair steps 4 d_x, the body advances 4 d_x per cycle [m]
-  double stage_time = 0.6;     ///< t* of a pair's step [s]
-  double body_time = 0.6;      ///< duration of each four-foot body move [s]
+  double stage_time = 0.4;     ///< t* of a pair's step [s]
+  double body_time = 1.0;      ///< duration of each four-foot body move [s]
   double end_time = 0.6;       ///< the four-foot rest after the last step [s]
   double rest_time = 0.6;      ///< cross.0: a four-foot rest before the first step (0: none) [s]
   double step_height = 0.04;   ///< apex of the step cycle [m]
