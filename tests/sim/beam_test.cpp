@@ -1,0 +1,152 @@
+// beam (SPEC §6.4): the scenario's placement and input errors, the balance pole in the
+// dynamics (the default, the law off, an initial offset, a lateral push), the middle legs'
+// stops, and the statics of its two- and four-foot stances.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/sim/params.hpp"
+#include "core/statics/least_friction.hpp"
+#include "core/statics/programme_statics.hpp"
+#include "experiments/run.hpp"
+#include "experiments/scenario.hpp"
+
+using namespace hexclimb;
+
+namespace {
+const char* kBeam = "configs/scenarios/beam.toml";
+
+std::string input_error(const std::vector<std::string>& overrides) {
+  try {
+    load_scenario(kBeam, overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+std::string outcome(const RunJson& r) {
+  return r["failure_mode"].dump() + " " + r["failure_stage"].dump() + " " + r["failure_time_s"].dump();
+}
+bool in_crossing(const RunJson& r) { return r["failure_stage"].is_string() && r["failure_stage"].get<std::string>().rfind("cross.", 0) == 0; }
+}  // namespace
+
+TEST(Beam, PlacementFollowsTheSpecAndInputErrorsNameTheKeyAndLimit) {
+  const LoadedScenario sc = load_scenario(kBeam, {});
+  const Obstacle *l1 = nullptr, *beam = nullptr, *l2 = nullptr;
+  for (const Obstacle& o : sc.model.obstacles) {
+    if (o.name == "ledge1") l1 = &o;
+    if (o.name == "beam") beam = &o;
+    if (o.name == "ledge2") l2 = &o;
+  }
+  ASSERT_TRUE(l1 && beam && l2);
+  // Beam top at the ledges' height; it joins the first ledge's edge to the second's near wall.
+  EXPECT_NEAR(beam->centre.z() + beam->size.z() / 2, l1->size.z(), 1e-12);
+  EXPECT_NEAR(beam->centre.x() - beam->size.x() / 2, l1->centre.x() + l1->size.x() / 2, 1e-12);
+  EXPECT_NEAR(l2->centre.x() - l2->size.x() / 2, beam->centre.x() + beam->size.x() / 2, 1e-12);
+  EXPECT_DOUBLE_EQ(beam->centre.y(), 0);
+  // Too narrow a beam for the feet: x_b a_b/2 + foot radius + margin > a_b/2.
+  std::string e = input_error({"beam.width=0.1"});
+  EXPECT_TRUE(contains(e, "beam.width") && contains(e, "too narrow") && contains(e, "0.125")) << e;
+  EXPECT_EQ(input_error({"beam.width=0.125"}), "");
+  e = input_error({"ledge.width=0.8"});
+  EXPECT_TRUE(contains(e, "ledge.width") && contains(e, "0.93")) << e;
+  e = input_error({"ledge.depth=1.0"});
+  EXPECT_TRUE(contains(e, "ledge.depth")) << e;
+  e = input_error({"perturb.push.stage=\"nowhere\""});
+  EXPECT_TRUE(contains(e, "perturb.push.stage") && contains(e, "cross.1.a")) << e;
+}
+
+TEST(Beam, TheDefaultCrossesAtFrictionOneWithTheMiddleLegsInsideTheirStops) {
+  RunJson r = run_scenario({kBeam, {"contact.friction=1.0"}, 0, "", 0});
+  ASSERT_TRUE(r["success"].get<bool>()) << outcome(r);
+  // The law drove the middle legs for the two- and four-foot phases, within U_max and the stops.
+  EXPECT_GT(r["balance"]["law_s"].get<double>(), 10.0);
+  EXPECT_GT(r["balance"]["torque_peak_nm"].get<double>(), 1.0);
+  EXPECT_LT(r["balance"]["beta_peak_rad"].get<double>(), 1.8);
+  for (const auto& ev : r["events"])
+    if (ev["kind"] == "joint_limit") EXPECT_TRUE(ev["leg"] != 3 && ev["leg"] != 4) << ev.dump();
+}
+
+TEST(Beam, WithoutTheLawAnOffsetStartFallsOnTheBeamAndWithItCrosses) {
+  // perturb.init.offset_y_m = 3 mm.  (The offset is carried by the odometry into every foothold:
+  // without the law the crossing fails from no offset too, in the same stage.)
+  RunJson off = run_scenario({kBeam, {"balance.enabled=false", "perturb.init.offset_y_m=0.003"}, 0, "", 0});
+  EXPECT_FALSE(off["success"].get<bool>());
+  EXPECT_TRUE(in_crossing(off)) << outcome(off);
+  EXPECT_TRUE(off["failure_mode"] == "collision" || off["failure_mode"] == "fall") << outcome(off);
+  RunJson on = run_scenario({kBeam, {"perturb.init.offset_y_m=0.003"}, 0, "", 0});
+  EXPECT_TRUE(on["success"].get<bool>()) << outcome(on);
+  EXPECT_NEAR(on["body_initial"]["y"].get<double>(), 0.003, 1e-12);
+}
+
+TEST(Beam, ALateralPushOfTwoNewtonSecondsOnTwoFeetIsSurvivedWithTheLawOnly) {
+  // 20 N for 0.1 s = 2 N·s along the world y, from the middle of cross.2.a (two feet stand).
+  const std::vector<std::string> push = {"perturb.push.stage=\"cross.2.a\"", "perturb.push.force_n=20",
+                                         "perturb.push.duration_s=0.1", "perturb.push.dir=[0,1,0]"};
+  RunJson on = run_scenario({kBeam, push, 0, "", 0});
+  EXPECT_TRUE(on["success"].get<bool>()) << outcome(on);
+  bool pushed = false;
+  for (const auto& ev : on["events"]) pushed |= ev["kind"] == "push" && ev["stage"] == "cross.2.a";
+  EXPECT_TRUE(pushed);
+  std::vector<std::string> no_law = push;
+  no_law.push_back("balance.enabled=false");
+  RunJson off = run_scenario({kBeam, no_law, 0, "", 0});
+  EXPECT_FALSE(off["success"].get<bool>());
+  EXPECT_TRUE(in_crossing(off)) << outcome(off);
+}
+
+namespace {
+/// A stance of the beam's programme in the middle of stage `name`.
+Stance stance_of(const Model& m, const std::string& name) {
+  const ProgrammeStances ps = programme_stances(m, 0.01);
+  double mid = -1;
+  for (const Stage& st : m.programme.stages)
+    if (st.name == name) mid = (st.t0 + st.t1) / 2;
+  const StaticsSample* best = nullptr;
+  for (const StaticsSample& s : ps.samples)
+    if (!best || std::fabs(s.t_s - mid) < std::fabs(best->t_s - mid)) best = &s;
+  return best->stance;
+}
+/// The stance with every standing contact moved by `shift` (world): the centre of mass moves by −shift relative to them.
+Stance shifted(Stance s, const Eigen::Vector3d& shift) {
+  for (int leg = 0; leg < kLegs; ++leg)
+    if (s.standing[leg]) s.world_p_contact[leg] += shift;
+  return s;
+}
+double mu_star(const Model& m, const Stance& s) {
+  StaticsSolver solver;
+  std::array<double, kJoints> u;
+  for (int j = 0; j < kJoints; ++j) u[j] = m.drives.cls[j % 3].u_max;
+  return solver.least_friction(stance_problem(m.robot, u, s)).mu;
+}
+}  // namespace
+
+TEST(Beam, StaticsTwoFeetNeedTheCentreOfMassExactlyOverTheSupportLineFourFeetDoNot) {
+  const LoadedScenario sc = load_scenario(kBeam, {});
+  const Model& m = sc.model;
+  // Two feet: (2,5) stand while (1,6) swing.
+  Stance two = stance_of(m, "cross.2.a");
+  ASSERT_TRUE(two.standing[1] && two.standing[4]);
+  int n = 0;
+  for (bool b : two.standing) n += b;
+  ASSERT_EQ(n, 2);
+  const Eigen::Vector3d com = robot_com(m.robot, two.world_p_body, two.world_q_body, two.q);
+  Eigen::Vector3d u = two.world_p_contact[4] - two.world_p_contact[1];
+  u.z() = 0;
+  u.normalize();
+  const Eigen::Vector3d across(-u.y(), u.x(), 0);
+  const double off = across.dot(com - two.world_p_contact[1]);  // the programme's own deviation
+  const Stance on_line = shifted(two, off * across);            // the centre of mass exactly over the line
+  EXPECT_TRUE(std::isfinite(mu_star(m, on_line)));
+  EXPECT_FALSE(std::isfinite(mu_star(m, shifted(on_line, 0.001 * across))));   // 1 mm off: none
+  EXPECT_FALSE(std::isfinite(mu_star(m, shifted(on_line, -0.001 * across))));
+  // Four feet on the narrow track (a body move): feasible up to 2 cm either side at friction 1.
+  const Stance four = stance_of(m, "cross.2.body");
+  n = 0;
+  for (bool b : four.standing) n += b;
+  ASSERT_EQ(n, 4);
+  for (double d : {-0.02, 0.0, 0.02}) EXPECT_LE(mu_star(m, shifted(four, Eigen::Vector3d(0, d, 0))), 1.0) << d;
+  EXPECT_FALSE(std::isfinite(mu_star(m, shifted(four, Eigen::Vector3d(0, 0.09, 0)))));  // beyond the track: none
+}
