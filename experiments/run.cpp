@@ -103,6 +103,22 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
   }
   j["stage_torque_peak_norm"] = stages;
   j["stage_stance_slip_max_m"] = stage_slip;
+  {  // The balance pole, per stage in which its law ran (the beam; absent elsewhere).
+    nlohmann::ordered_json bal = nlohmann::ordered_json::object();
+    for (std::size_t k = 0; k < r.stage_names.size() && k < r.stage_balance.size(); ++k) {
+      const SimResult::StageBalance& b = r.stage_balance[k];
+      if (!(b.law_s > 0)) continue;
+      const std::string& name = r.stage_names[k];
+      const bool first = !bal.contains(name);
+      nlohmann::ordered_json& e = bal[name];
+      auto put = [&](const char* key, double v) { e[key] = first ? v : std::max(e[key].get<double>(), v); };
+      put("law_s", b.law_s);
+      put("torque_peak_nm", b.torque_peak_nm);
+      put("xi_peak_m", b.xi_peak_m);
+      put("beta_peak_rad", b.beta_peak_rad);
+    }
+    if (!bal.empty()) j["stage_balance"] = bal;
+  }
   {
     double fz = 0;
     for (const auto& f : r.final_force_n) fz += f.z();
@@ -130,14 +146,6 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
   j["events"] = ev;
   j["statics"] = statics_json(statics);
   if (sc.model.ledge) j["ledge"] = {{"delta_a", sc.model.ledge->delta_a}, {"variant", sc.model.ledge->variant}};
-  bool balance_stages = false;
-  for (const Stage& st : sc.model.programme.stages) balance_stages |= st.balance != BalanceMode::Off;
-  if (balance_stages)
-    j["balance"] = {{"enabled", sc.model.balance.enabled},
-                    {"law_s", r.balance_law_s},
-                    {"torque_peak_nm", r.balance_torque_peak_nm},
-                    {"xi_peak_m", r.balance_xi_peak_m},
-                    {"beta_peak_rad", r.balance_beta_peak_rad}};
   return j;
 }
 

@@ -262,10 +262,12 @@ std::optional<BalanceCommand> balance_command(const Model& m, const RunState& s)
 void drives(const Model& m, RunState& s) {
   const PerturbParams& pp = m.perturb;
   const std::optional<BalanceCommand> bal = balance_command(m, s);
-  if (bal) {
-    s.r.balance_law_s += m.sim.dt_s;
+  SimResult::StageBalance* sb = bal ? &s.r.stage_balance[std::size_t(s.ps.stage)] : nullptr;
+  if (sb) {
+    sb->law_s += m.sim.dt_s;
     if (m.programme.stages[s.ps.stage].balance == BalanceMode::TwoFeet)
-      s.r.balance_xi_peak_m = std::max(s.r.balance_xi_peak_m, std::fabs(bal->est.xi_c_m));
+      sb->xi_peak_m = std::max(sb->xi_peak_m, std::fabs(bal->est.xi_c_m));
+    for (int j : {kBalanceJoint3, kBalanceJoint4}) sb->beta_peak_rad = std::max(sb->beta_peak_rad, std::fabs(s.q[j]));
   }
   for (int j = 0; j < kJoints; ++j) {
     const DriveParams& dp = m.drives.cls[j % 3];
@@ -274,7 +276,7 @@ void drives(const Model& m, RunState& s) {
     const bool by_law = bal && (j == kBalanceJoint3 || j == kBalanceJoint4);
     const DriveOutput d = by_law ? drive_voltage(dp, umax, j == kBalanceJoint3 ? bal->u3 : bal->u4, s.qd[j])
                                  : drive_law(dp, umax, s.qd[j], s.phi0[j], s.phi0_dot[j], s.sensed.phi[j], s.sensed.phi_dot[j]);
-    if (by_law && j == kBalanceJoint3) s.r.balance_torque_peak_nm = std::max(s.r.balance_torque_peak_nm, std::fabs(d.m));
+    if (by_law && j == kBalanceJoint3) sb->torque_peak_nm = std::max(sb->torque_peak_nm, std::fabs(d.m));
     s.torque[j] = d.m;
     s.u[j] = d.u;
     s.saturated[j] = d.saturated;
@@ -398,8 +400,6 @@ void record(const Model& m, const SimOptions& opts, RunState& s) {
     if (c.normal_n > m.outcome.stand_force_n && c.friction > 0)
       r.peak_utilization = std::max(r.peak_utilization, c.tangential_n / (c.friction * c.normal_n));
   }
-  if (m.programme.stages[s.ps.stage].balance != BalanceMode::Off)
-    for (int j : {kBalanceJoint3, kBalanceJoint4}) r.balance_beta_peak_rad = std::max(r.balance_beta_peak_rad, std::fabs(s.q[j]));
   const double pos_err = (s.body.world_p - s.ps.body.p).norm();
   s.track_sq_sum += pos_err * pos_err;
   r.track_pos_max_m = std::max(r.track_pos_max_m, pos_err);
@@ -507,6 +507,7 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
   for (const Stage& st : m.programme.stages) r.stage_names.push_back(st.name);
   r.stage_torque_peak_nm.assign(m.programme.stages.size(), {0, 0, 0});
   r.stage_stance_slip_m.assign(m.programme.stages.size(), {});
+  r.stage_balance.assign(m.programme.stages.size(), {});
 
   if (initialise(m, opts, s)) {
     while (true) {

@@ -60,11 +60,14 @@ struct SimResult {
   };
   std::array<FinalContact, kLegs> final_contacts{};  ///< per foot at the end
   std::vector<std::array<double, kLegs>> stage_stance_slip_m;
-  // The balance pole (stages with Stage::balance; core/control/balance.hpp).
-  double balance_law_s = 0;            ///< time the law drove β3, β4 [s]
-  double balance_torque_peak_nm = 0;   ///< max |M| of β3 while the law drove it [N·m]
-  double balance_xi_peak_m = 0;        ///< max |ξ_c| (the controller's estimate) while two feet stood [m]
-  double balance_beta_peak_rad = 0;    ///< max |β3|, |β4| in the balance stages [rad]  ///< per stage: slide of each standing foot (within its contact interval) [m]
+  /// The balance pole, per stage (zero where the law did not run; core/control/balance.hpp).
+  struct StageBalance {
+    double law_s = 0;           ///< time the law drove β3, β4 [s]
+    double torque_peak_nm = 0;  ///< max |M| of β3 while the law drove it [N·m]
+    double xi_peak_m = 0;       ///< max |ξ_c| (the controller's estimate) while two feet stood [m]
+    double beta_peak_rad = 0;   ///< max |β3|, |β4| [rad]
+  };
+  std::vector<StageBalance> stage_balance;  ///< per stage: slide of each standing foot (within its contact interval) [m]
 };
 
 /// One sampled instant of a run, for viewers (SimOptions::frames).

@@ -3,6 +3,7 @@
 // stops, and the statics of its two- and four-foot stances.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -28,6 +29,19 @@ std::string input_error(const std::vector<std::string>& overrides) {
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 std::string outcome(const RunJson& r) {
   return r["failure_mode"].dump() + " " + r["failure_stage"].dump() + " " + r["failure_time_s"].dump();
+}
+/// The largest value of a balance metric over the stages where the law ran.
+double balance_peak(const RunJson& r, const std::string& key) {
+  double v = 0;
+  if (r.contains("stage_balance"))
+    for (const auto& [stage, e] : r["stage_balance"].items()) v = std::max(v, e[key].get<double>());
+  return v;
+}
+double balance_total(const RunJson& r, const std::string& key) {
+  double v = 0;
+  if (r.contains("stage_balance"))
+    for (const auto& [stage, e] : r["stage_balance"].items()) v += e[key].get<double>();
+  return v;
 }
 bool in_crossing(const RunJson& r) { return r["failure_stage"].is_string() && r["failure_stage"].get<std::string>().rfind("cross.", 0) == 0; }
 }  // namespace
@@ -62,9 +76,10 @@ TEST(Beam, TheDefaultCrossesAtFrictionOneWithTheMiddleLegsInsideTheirStops) {
   RunJson r = run_scenario({kBeam, {"contact.friction=1.0"}, 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << outcome(r);
   // The law drove the middle legs for the two- and four-foot phases, within U_max and the stops.
-  EXPECT_GT(r["balance"]["law_s"].get<double>(), 10.0);
-  EXPECT_GT(r["balance"]["torque_peak_nm"].get<double>(), 1.0);
-  EXPECT_LT(r["balance"]["beta_peak_rad"].get<double>(), 1.8);
+  EXPECT_GT(balance_total(r, "law_s"), 10.0);
+  EXPECT_GT(balance_peak(r, "torque_peak_nm"), 1.0);
+  EXPECT_LT(balance_peak(r, "torque_peak_nm"), 80.0);  // the beta drive's U_max
+  EXPECT_LT(balance_peak(r, "beta_peak_rad"), 1.8);
   for (const auto& ev : r["events"])
     if (ev["kind"] == "joint_limit") EXPECT_TRUE(ev["leg"] != 3 && ev["leg"] != 4) << ev.dump();
 }
