@@ -50,10 +50,10 @@ namespace hexclimb {
 struct BalanceParams {
   bool enabled = true;  ///< false: the middle legs hold their straight pose with the ordinary drive law
   double c1 = 1.0;      ///< β4's tracking of −β3, in units of the β drive's χ1, χ2 [-]
-  double c2 = 3.0;      ///< extra damping of the pole's legs [N·m·s/rad]
+  double c2 = 6.0;      ///< extra damping of the pole's legs [N·m·s/rad]
   double c3 = 600.0;    ///< gain on ξ_c [N]
   double c4 = 120.0;    ///< gain on ξ̇_c [N·s]
-  double c5 = 0.05;     ///< return towards straight on four feet, in units of χ1, χ2 [-]
+  double c5 = 0.03;     ///< return towards straight on four feet, in units of χ1, χ2 [-]
 
   template <class V>
   void fields(V& v) {

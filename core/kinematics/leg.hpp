@@ -16,8 +16,8 @@
 //
 // This convention is mirror-symmetric (the paper's turns α, β in the same sense
 // on both sides).  Consequence for the beam law: two straightened middle legs
-// tilting together like one rigid pole about the body's long axis have
-// β4 − β_straight = −(β3 − β_straight)·… see the beam manoeuvre for the mapping.
+// (β_straight = 0, the paper's π/2) tilting together like one rigid pole about
+// the body's long axis have β4 = −β3 (core/control/balance.hpp).
 #include <Eigen/Core>
 
 namespace hexclimb {
