@@ -98,6 +98,8 @@ TEST(Beam, WithoutTheLawAnOffsetStartFallsOnTheBeamAndWithItCrosses) {
 
 TEST(Beam, ALateralPushOfTwoNewtonSecondsOnTwoFeetIsSurvivedWithTheLawOnly) {
   // 20 N for 0.1 s = 2 N·s along the world y, from the middle of cross.2.a (two feet stand).
+  // (Without the law the crossing tips over unpushed too, in cross.3.a; pushed, in cross.4.a.
+  // Noise-free, 3 and 4 N·s are not survived with the law either: README "Across a narrow beam".)
   const std::vector<std::string> push = {"perturb.push.stage=\"cross.2.a\"", "perturb.push.force_n=20",
                                          "perturb.push.duration_s=0.1", "perturb.push.dir=[0,1,0]"};
   RunJson on = run_scenario({kBeam, push, 0, "", 0});
