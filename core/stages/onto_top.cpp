@@ -2,12 +2,149 @@
 
 #include <array>
 #include <cmath>
+#include <sstream>
 
 #include "core/motion/blend.hpp"
+#include "core/sim/params.hpp"
 
 namespace hexclimb {
 
+namespace {
+// The body over the top: centre X ahead of the pole axis at height z, turned by τ from
+// vertical (long axis up, belly towards the axis) towards horizontal (τ = π/2).
+// With `yaw` ψ the body is first turned by ψ about its own normal (ψ = −90°: the long axis
+// along the rim, the left legs up), so that τ rolls it about its long axis.
+BodyPose turned_over(double D, double X, double z, double tau, double yaw = 0) {
+  BodyPose e;
+  e.p = Eigen::Vector3d(D + X, 0, z);
+  e.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - tau), Eigen::Vector3d::UnitY()) *
+                           Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  return e;
+}
+}  // namespace
+
 double onto_top_start_z(const PoleFrame& f, const OntoTopParams& p) { return f.p.height - p.x_star_top - f.robot.p.a / 2; }
+
+static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const OntoTopParams& p,
+                            double stage_time) {
+  const double h = f.p.height;
+  // Where the body stands now, in the plan's coordinates (it starts vertical on the side).
+  const Eigen::Vector3d c0 = b.body().p;
+  double X = c0.x() - f.D, Z = c0.z() - h, tau_deg = 0, yaw_deg = 0;
+  std::stringstream all(p.top_plan);
+  std::string item;
+  int n = 0;
+  while (std::getline(all, item, ';')) {
+    std::stringstream in(item);
+    std::string word;
+    if (!(in >> word)) continue;  // empty item (a trailing ';')
+    ++n;
+    const std::string where = "pole.top_plan: stage " + std::to_string(n) + " ('" + item + "'): ";
+    auto number = [&](const char* what) {
+      double x;
+      if (!(in >> x)) throw InputError(where + "expected a number for " + what + " after '" + word + "'");
+      return x;
+    };
+    double duration = stage_time, lift = p.top_step_height, X1 = X, Z1 = Z, deg1 = tau_deg, yaw1 = yaw_deg;
+    bool rolled = false;
+    double s1 = 0, g1 = 0;
+    struct Step { int leg; bool top; double u, v; };
+    std::vector<Step> steps;
+    do {
+      if (word == "body") {
+        X1 = number("X");
+        Z1 = number("Z");
+        deg1 = number("the turn in deg");
+        if (deg1 < 0 || deg1 > 90) throw InputError(where + "the turn must lie in 0..90 deg");
+      } else if (word == "roll") {
+        s1 = number("s");
+        g1 = number("the gap");
+        deg1 = number("the turn in deg");
+        if (deg1 < 0 || deg1 > 90) throw InputError(where + "the turn must lie in 0..90 deg");
+        if (g1 <= 0) throw InputError(where + "the gap under the belly must be > 0 m");
+        rolled = true;
+      } else if (word == "yaw") {
+        yaw1 = number("the yaw in deg");
+        if (std::fabs(yaw1) > 90) throw InputError(where + "the yaw must lie in -90..90 deg");
+      } else if (word == "time") {
+        duration = number("the duration");
+        if (duration <= 0) throw InputError(where + "the duration must be > 0 s");
+      } else if (word == "lift") {
+        lift = number("the step height");
+      } else if (word == "top" || word == "side") {
+        std::string legs;
+        if (!(in >> legs) || legs.empty() || legs.size() > 2)
+          throw InputError(where + "expected one leg or a pair (e.g. 5 or 56) after '" + word + "'");
+        const double u = number(word == "top" ? "x" : "z"), v = number(word == "top" ? "y" : "the polar angle");
+        for (char c : legs) {
+          if (c < '1' || c > '6') throw InputError(where + "legs are numbered 1..6, got '" + legs + "'");
+          steps.push_back({c - '1', word == "top", u, v});
+        }
+      } else {
+        throw InputError(where + "unknown word '" + word + "' (expected body, roll, yaw, top, side, time or lift)");
+      }
+    } while (in >> word);
+    if (steps.size() > 2 || (steps.size() == 2 && steps[0].leg / 2 != steps[1].leg / 2))
+      throw InputError(where + "at most one pair (1 2, 3 4 or 5 6) swings in a stage");
+    // roll s g DEG: the rim point R (nearest the robot) at body x = s, the gap g under the belly.
+    // With e_x = (sin τ, cos τ) and the back e_z = (−cos τ, sin τ) in (X, z):
+    // C = R − s e_x + (c/2 + g) e_z, (s, g, τ) moving linearly in λ from where the body is,
+    // so no point of the belly comes nearer the rim than the smaller gap.
+    const double r = f.p.radius, half_c = f.robot.p.c / 2;
+    auto roll_centre = [=](double s, double g, double tau) {
+      return Eigen::Vector2d(-r - s * std::sin(tau) - (half_c + g) * std::cos(tau), -s * std::cos(tau) + (half_c + g) * std::sin(tau));
+    };
+    if (rolled) {
+      const Eigen::Vector2d c = roll_centre(s1, g1, deg1 * M_PI / 180);
+      X1 = c.x();
+      Z1 = c.y();
+    }
+    const BodyPose to = turned_over(f.D, X1, h + Z1, deg1 * M_PI / 180, yaw1 * M_PI / 180);
+    std::vector<ProgrammeBuilder::Swing> swings;
+    for (const Step& st : steps) {
+      ProgrammeBuilder::Swing s;
+      if (st.top) {
+        const Eigen::Vector3d from = b.chord_end(st.leg);
+        Eigen::Vector3d radial(from.x() - f.D, from.y(), 0);
+        const bool on_side = from.z() < h - 1e-6 && radial.norm() > 1e-9;
+        const Eigen::Vector3d up(0, 0, 1);
+        // From the side a step leaves along the outward normal and up (so it clears the rim).
+        const Eigen::Vector3d e_n = on_side ? Eigen::Vector3d(up + radial.normalized()).normalized() : up;
+        s = ProgrammeBuilder::Swing{st.leg, Eigen::Vector3d(f.D + st.u, f.robot.side[st.leg] * st.v, h + f.robot.p.foot_radius),
+                                    e_n, lift, false, Eigen::Vector3d::Zero(), sw.chord_window, sw.press_fraction};
+      } else {
+        s = onto_pole_at(f, sw, st.leg, h + st.u, st.v * M_PI / 180, to);
+        s.height_m = lift;
+      }
+      swings.push_back(s);
+    }
+    const std::string name = "onto_top." + std::to_string(n);
+    if (rolled) {
+      // Where the body stands now, in the roll's coordinates.
+      const double tau0 = tau_deg * M_PI / 180;
+      const Eigen::Vector2d rc(-r - X, -Z);  // R − C
+      const double s0 = rc.x() * std::sin(tau0) + rc.y() * std::cos(tau0);
+      const double g0 = -(-rc.x() * std::cos(tau0) + rc.y() * std::sin(tau0)) - half_c;
+      if (yaw1 != yaw_deg) throw InputError(where + "a roll keeps the yaw (turn it in a body stage)");
+      const double ts = b.now(), tau1 = deg1 * M_PI / 180, D = f.D, hh = h, psi = yaw1 * M_PI / 180;
+      BodyPath path = differentiated_path([=](double t) {
+        const double l = blend(t, ts, duration).lambda, tau = tau0 + (tau1 - tau0) * l;
+        const Eigen::Vector2d c = roll_centre(s0 + (s1 - s0) * l, g0 + (g1 - g0) * l, tau);
+        return turned_over(D, c.x(), hh + c.y(), tau, psi);
+      });
+      b.stage_path(name, duration, path, to, swings);
+    } else if (X1 != X || Z1 != Z || deg1 != tau_deg || yaw1 != yaw_deg)
+      b.stage_path(name, duration, blended_move(b.body(), to, b.now(), duration), to, swings);
+    else
+      b.stage(name, duration, b.body(), swings);
+    X = X1;
+    Z = Z1;
+    tau_deg = deg1;
+    yaw_deg = yaw1;
+  }
+  if (n == 0) throw InputError("pole.top_plan: no stages");
+  return b.body().p.z();
+}
 
 double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingParams& sw, const OntoTopParams& p,
                        double stage_time, double zc) {
@@ -24,6 +161,7 @@ double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingP
   for (std::vector<int> pair : {std::vector<int>{4, 5}, std::vector<int>{2, 3}, std::vector<int>{0, 1}})
     if (p.top_rearrange && std::fabs(b.chord_end(pair[0]).z() - z0[pair[0]]) > 1e-3)
       b.stage("climb", dur, b.body(), {onto_pole(f, sw, pair[0], z0[pair[0]], b.body()), onto_pole(f, sw, pair[1], z0[pair[1]], b.body())});
+  if (!p.top_plan.empty()) return append_onto_top_plan(b, f, sw, p, p.top_stage_time > 0 ? p.top_stage_time : dur);
   // Stages 1–3 (SPEC §6.2; footholds: configs/scenarios/pole_climb.toml): the feet are
   // re-placed up the side while the body centre rises to h + pole.top_rise.
   const double tt = p.top_stage_time > 0 ? p.top_stage_time : dur;
@@ -58,12 +196,7 @@ double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingP
   const double d = f.p.d, z3 = h + p.top_rise, X4 = p.top_turn_x, Z4 = h + p.top_turn_z;
   // The body over the top: centre X ahead of the axis at height z, turned by τ from
   // vertical (long axis up) towards horizontal (τ = π/2).
-  auto turned = [D = f.D](double X, double z, double tau) {  // by value: body paths outlive this function
-    BodyPose e;
-    e.p = Eigen::Vector3d(D + X, 0, z);
-    e.q = Eigen::Quaterniond(Eigen::AngleAxisd(-(M_PI / 2 - tau), Eigen::Vector3d::UnitY()));
-    return e;
-  };
+  auto turned = [D = f.D](double X, double z, double tau) { return turned_over(D, X, z, tau); };
   // pole.top_turn_law = roll: the belly rolls over the rim at a gap.  With the body's long
   // axis e_x = (sin τ, cos τ) and its back e_z = (−cos τ, sin τ) in (X, z), the rim point
   // R = (−r, h) lies at body x = s below the belly at the gap g:

@@ -38,6 +38,7 @@ struct OntoTopParams {
   std::string top_turn_law = "ellipse";  ///< body law of the turn: "ellipse" (the paper's) or "roll" (over the rim at a gap)
   double top_roll_gap = 0.045;       ///< roll: gap between the belly and the rim once horizontal [m]
   double top_roll_x = 0.0;           ///< roll: body centre X once horizontal [m]
+  std::string top_plan;              ///< non-empty: the stages onto the top as data (replaces onto_top.1–7; see fields)
 
   template <class V>
   void fields(V& v) {
@@ -89,6 +90,12 @@ struct OntoTopParams {
       {"ellipse", "roll"});
     v("pole.top_roll_gap", top_roll_gap, "m", 0.0, 0.5,
       "onto top, roll: gap between the belly and the rim when horizontal (from pole.d - r - c/2 when vertical, linear in tau)");
+    v("pole.top_plan", top_plan,
+      "onto top as data (empty: the seven stages above): stages onto_top.1..N separated by ';', each of words "
+      "'body X Z DEG' (the body moves, six feet or the others standing, lambda-blended to centre X ahead of the axis, "
+      "height Z above the top, turned DEG from vertical: 0 on the side, 90 horizontal), 'top LEGS x y' (one leg or a "
+      "pair, e.g. 56, steps onto the top at x ahead of the axis, lateral y), 'side LEGS z polar' (onto the side at "
+      "height z relative to the top, polar deg towards the robot), 'time T' [s], 'lift H' (step apex) [m]");
     v("pole.top_roll_x", top_roll_x, "m", -1, 1, "onto top, roll: body centre ahead of the axis when horizontal");
   }
 };

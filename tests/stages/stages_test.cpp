@@ -313,3 +313,82 @@ TEST(Stages, SideTraverseInPairsTurnsOnePairAtATimeAndTheBodyWithSixFeet) {
   const Eigen::Isometry3d T = f.about_axis(M_PI);
   for (int leg = 0; leg < kLegs; ++leg) EXPECT_LT((b.chord_end(leg) - T * start.feet[leg]).norm(), 1e-9) << "leg " << leg + 1;
 }
+
+namespace {
+const std::vector<std::string> kPlanBase = {"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
+                                            "pole.top_rearrange=false"};
+Model plan_model(const std::string& plan) {
+  std::vector<std::string> sets = kPlanBase;
+  sets.push_back("pole.top_plan=\"" + plan + "\"");
+  return hexclimb::load_scenario("configs/scenarios/pole_climb.toml", sets).model;
+}
+std::string plan_error(const std::string& plan) {
+  try {
+    plan_model(plan);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Stages, OntoTopPlanRejectsABadStageNamingItAndTheWord) {
+  EXPECT_NE(plan_error("side 56 -0.04 0; jump 56").find("pole.top_plan: stage 2 (' jump 56'): unknown word 'jump'"),
+            std::string::npos)
+      << plan_error("side 56 -0.04 0; jump 56");
+  EXPECT_NE(plan_error("top 7 0 0.1").find("legs are numbered 1..6"), std::string::npos);
+  EXPECT_NE(plan_error("top 35 0 0.1").find("at most one pair"), std::string::npos);
+  EXPECT_NE(plan_error("top 5 0 0.1; side 2 -0.1").find("stage 2"), std::string::npos);
+  EXPECT_NE(plan_error("body -0.3 0 120").find("0..90 deg"), std::string::npos);
+  EXPECT_NE(plan_error("roll 0.1 0 20").find("gap under the belly must be > 0"), std::string::npos);
+  EXPECT_NE(plan_error("yaw -90; roll 0.1 0.05 20 yaw 0").find("a roll keeps the yaw"), std::string::npos);
+  EXPECT_NE(plan_error(" ; ").find("no stages"), std::string::npos);
+  EXPECT_EQ(plan_error("side 56 -0.04 0; top 5 0.05 0.12;"), "");
+}
+
+TEST(Stages, OntoTopPlanPlacesFeetWhereItSaysAndItsRollKeepsTheBellyAboveTheRim) {
+  // Yawed by −90° (long axis along the rim), then rolled 35° about the long axis from a gap of
+  // 45 mm to 70 mm: at every sample the rim point sits below the belly at a gap between the two,
+  // and the gap and the turn move one way.
+  const Model m = plan_model("body -0.315 -0.2 0 yaw -90; top 2 -0.05 0.19; side 5 -0.53 45; roll 0.14 0.07 35");
+  const Obstacle* pole = nullptr;
+  for (const Obstacle& o : m.obstacles)
+    if (o.name == "pole") pole = &o;
+  ASSERT_NE(pole, nullptr);
+  const double r = pole->size.x(), h = pole->size.z(), half_c = m.robot.p.c / 2, rho = m.robot.p.foot_radius;
+  const Eigen::Vector3d axis(pole->centre.x(), 0, h);
+  std::vector<const Stage*> plan;
+  for (const Stage& s : m.programme.stages)
+    if (s.name.rfind("onto_top.", 0) == 0) plan.push_back(&s);
+  ASSERT_EQ(plan.size(), 4u);
+  EXPECT_EQ(plan[3]->name, "onto_top.4");
+  // top 2 -0.05 0.19: leg 2 (left, +y) lands on the disc at x = −0.05 ahead of the axis, y = +0.19.
+  const LegPlan& l2 = plan[1]->legs[1];
+  ASSERT_EQ(l2.mode, LegMode::Swing);
+  EXPECT_NEAR((l2.swing.B - axis - Eigen::Vector3d(-0.05, 0.19, rho)).norm(), 0, 1e-12);
+  // side 5 -0.53 45: leg 5 (right) on the side 0.53 m below the top, 45° round towards the robot.
+  const LegPlan& l5 = plan[2]->legs[4];
+  ASSERT_EQ(l5.mode, LegMode::Swing);
+  const Eigen::Vector3d n(-std::sin(M_PI / 4), -std::cos(M_PI / 4), 0);
+  EXPECT_NEAR((l5.swing.B - (axis + Eigen::Vector3d(0, 0, -0.53) + (r + rho) * n)).norm(), 0, 1e-12);
+  // The roll.
+  const Eigen::Vector3d rim(pole->centre.x() - r, 0, h);
+  double last_gap = 0, last_tau = -1;
+  for (int k = 0; k <= 40; ++k) {
+    const BodyPose b = plan[3]->body(plan[3]->t0 + (plan[3]->t1 - plan[3]->t0) * k / 40.0);
+    const Eigen::Vector3d rel = b.q.conjugate() * (rim - b.p);
+    const double gap = -rel.z() - half_c;
+    const Eigen::Vector3d long_axis = b.q * Eigen::Vector3d::UnitX();
+    EXPECT_NEAR(std::fabs(long_axis.y()), 1, 1e-9) << "the long axis stays along the rim";
+    const Eigen::Vector3d up = b.q * Eigen::Vector3d::UnitY();  // the left side, up before the roll
+    const double tau = std::atan2(up.x(), up.z());
+    EXPECT_GE(gap, 0.045 - 1e-9);
+    EXPECT_LE(gap, 0.07 + 1e-9);
+    EXPECT_GE(gap, last_gap - 1e-9);
+    EXPECT_GE(tau, last_tau - 1e-9);
+    last_gap = gap;
+    last_tau = tau;
+  }
+  EXPECT_NEAR(last_tau, 35 * M_PI / 180, 1e-9);
+  EXPECT_NEAR(last_gap, 0.07, 1e-9);
+}

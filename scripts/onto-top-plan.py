@@ -1,0 +1,52 @@
+#!/usr/bin/env python3
+"""Evaluate an onto-top plan (pole.top_plan) stage by stage: the dry run (`hexclimb check`:
+reach, joint stops, IK jumps, link clearance) and the statics (`hexclimb statics`: the least
+friction each stance needs), for the stages onto_top.1..N and the final hold.
+
+Usage: scripts/onto-top-plan.py PLANFILE [--hexclimb build/hexclimb] [--set key=value ...]
+PLANFILE holds the plan's stages, one or more per line, ';'-separated; '#' starts a comment line.
+The climb before the plan is the scenario's own (configs/scenarios/pole_climb.toml, pole.until = top,
+pole.top_rearrange = false: the plan starts from the climbing stance).
+"""
+import argparse, re, subprocess, sys
+
+def evaluate(hexclimb, scenario, plan, sets, sample):
+    args = ['--set', 'pole.until=top', '--set', 'pole.top_rearrange=false', '--set', 'pole.top_plan=' + plan]
+    for s in sets:
+        args += ['--set', s]
+    rows = {}
+    chk = subprocess.run([hexclimb, 'check', scenario, '--sample', sample] + args, capture_output=True, text=True)
+    if chk.returncode not in (0, 1) and not chk.stdout:
+        sys.exit(chk.stderr.strip())
+    pat = re.compile(r'(\S+)\s+(\d+)\s+(\d+)\s+(\d+)\s+(-?[\d.]+) m\s+([\d.]+) deg\s+([\d.]+) deg\s+(\S+)\s+(-?[\d.]+) m\s+(.*)')
+    for line in chk.stdout.splitlines():
+        m = pat.match(line)
+        if m and (m.group(1).startswith('onto_top') or m.group(1) == 'hold'):
+            rows[m.group(1)] = dict(unreachable=int(m.group(3)), past_stop=int(m.group(4)), jump=float(m.group(7)),
+                                    clearance=float(m.group(9)), closest=m.group(10))
+    st = subprocess.run([hexclimb, 'statics', scenario, '--sample-s', sample] + args, capture_output=True, text=True)
+    for line in st.stdout.splitlines():
+        p = line.split()
+        if len(p) > 5 and p[1] in rows:
+            rows[p[1]]['mu'] = float(p[5])
+            rows[p[1]]['binding'] = ' '.join(p[7:])
+    if not rows:
+        sys.exit((chk.stderr or st.stderr).strip() or 'no onto_top stages in the programme')
+    return rows
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('plan')
+    ap.add_argument('--hexclimb', default='build/hexclimb')
+    ap.add_argument('--scenario', default='configs/scenarios/pole_climb.toml')
+    ap.add_argument('--sample', default='0.01', help='sampling period of the dry run and the statics [s]')
+    ap.add_argument('--set', action='append', default=[])
+    a = ap.parse_args()
+    text = sys.stdin.read() if a.plan == '-' else open(a.plan).read()
+    plan = ' '.join(l for l in text.splitlines() if not l.strip().startswith('#'))
+    for name, r in evaluate(a.hexclimb, a.scenario, plan, a.set, a.sample).items():
+        print(f"{name:12s} unreachable {r['unreachable']:3d} past_stop {r['past_stop']:3d} jump {r['jump']:6.1f} deg "
+              f"clearance {r['clearance'] * 1000:6.1f} mm  mu* {r.get('mu', float('nan')):.3f}  {r['closest'][:70]}")
+
+if __name__ == '__main__':
+    main()
