@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "core/motion/blend.hpp"
@@ -31,6 +32,8 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
   // Where the body stands now, in the plan's coordinates (it starts vertical on the side).
   const Eigen::Vector3d c0 = b.body().p;
   double X = c0.x() - f.D, Z = c0.z() - h, tau_deg = 0, yaw_deg = 0;
+  // Legs held off the support (tuck): their target in the body frame, carried with the body.
+  std::array<std::optional<Eigen::Vector3d>, kLegs> tucked;
   std::stringstream all(p.top_plan);
   std::string item;
   int n = 0;
@@ -48,7 +51,8 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
     double duration = stage_time, lift = p.top_step_height, X1 = X, Z1 = Z, deg1 = tau_deg, yaw1 = yaw_deg;
     bool rolled = false;
     double s1 = 0, g1 = 0;
-    struct Step { int leg; bool top; double u, v; };
+    enum class To { Top, Side, Tuck };
+    struct Step { int leg; To to; double u, v, w; };
     std::vector<Step> steps;
     do {
       if (word == "body") {
@@ -78,10 +82,19 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
         const double u = number(word == "top" ? "x" : "z"), v = number(word == "top" ? "y" : "the polar angle");
         for (char c : legs) {
           if (c < '1' || c > '6') throw InputError(where + "legs are numbered 1..6, got '" + legs + "'");
-          steps.push_back({c - '1', word == "top", u, v});
+          steps.push_back({c - '1', word == "top" ? To::Top : To::Side, u, v, 0});
+        }
+      } else if (word == "tuck") {
+        std::string legs;
+        if (!(in >> legs) || legs.empty() || legs.size() > 2)
+          throw InputError(where + "expected one leg or a pair (e.g. 5 or 56) after 'tuck'");
+        const double bx = number("x"), by = number("y"), bz = number("z");
+        for (char c : legs) {
+          if (c < '1' || c > '6') throw InputError(where + "legs are numbered 1..6, got '" + legs + "'");
+          steps.push_back({c - '1', To::Tuck, bx, by, bz});
         }
       } else {
-        throw InputError(where + "unknown word '" + word + "' (expected body, roll, yaw, top, side, time or lift)");
+        throw InputError(where + "unknown word '" + word + "' (expected body, roll, yaw, top, side, tuck, time or lift)");
       }
     } while (in >> word);
     if (steps.size() > 2 || (steps.size() == 2 && steps[0].leg / 2 != steps[1].leg / 2))
@@ -101,9 +114,22 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
     }
     const BodyPose to = turned_over(f.D, X1, h + Z1, deg1 * M_PI / 180, yaw1 * M_PI / 180);
     std::vector<ProgrammeBuilder::Swing> swings;
+    std::array<bool, kLegs> stepping{};
     for (const Step& st : steps) {
+      stepping[st.leg] = true;
       ProgrammeBuilder::Swing s;
-      if (st.top) {
+      if (st.to == To::Tuck) {
+        // Off the support, to a point of the body frame (offset from its hip, y outward): it
+        // leaves along the support's normal and is then held there, carried with the body.
+        const Eigen::Vector3d body_t = f.robot.body_p_attach[st.leg] + Eigen::Vector3d(st.u, f.robot.side[st.leg] * st.v, st.w);
+        const Eigen::Vector3d from = b.chord_end(st.leg);
+        Eigen::Vector3d radial(from.x() - f.D, from.y(), 0);
+        const bool on_side = from.z() < h - 1e-6 && radial.norm() > 1e-9;
+        const Eigen::Vector3d e_n = on_side ? Eigen::Vector3d(radial.normalized()) : Eigen::Vector3d(0, 0, 1);
+        s = ProgrammeBuilder::Swing{st.leg, to.p + to.q * body_t, e_n, lift, false, Eigen::Vector3d::Zero(), sw.chord_window,
+                                    sw.press_fraction};
+        tucked[st.leg] = body_t;
+      } else if (st.to == To::Top) {
         const Eigen::Vector3d from = b.chord_end(st.leg);
         Eigen::Vector3d radial(from.x() - f.D, from.y(), 0);
         const bool on_side = from.z() < h - 1e-6 && radial.norm() > 1e-9;
@@ -117,6 +143,21 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
         s.height_m = lift;
       }
       swings.push_back(s);
+    }
+    // Tucked legs that do not step now stay held in the body frame, off the support.
+    std::array<bool, kLegs> held{};
+    for (int leg = 0; leg < kLegs; ++leg) {
+      if (!tucked[leg]) continue;
+      if (stepping[leg]) {
+        bool tucks_again = false;
+        for (const Step& st : steps) tucks_again |= st.leg == leg && st.to == To::Tuck;
+        if (!tucks_again) tucked[leg].reset();
+        continue;
+      }
+      ProgrammeBuilder::Swing s{leg, *tucked[leg], Eigen::Vector3d::UnitZ(), 0, false};
+      s.carried = true;
+      swings.push_back(s);
+      held[leg] = true;
     }
     const std::string name = "onto_top." + std::to_string(n);
     if (rolled) {
@@ -137,6 +178,8 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
       b.stage_path(name, duration, blended_move(b.body(), to, b.now(), duration), to, swings);
     else
       b.stage(name, duration, b.body(), swings);
+    for (int leg = 0; leg < kLegs; ++leg)
+      if (held[leg]) b.last_stage().non_supporting[leg] = true;
     X = X1;
     Z = Z1;
     tau_deg = deg1;

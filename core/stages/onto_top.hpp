@@ -95,7 +95,9 @@ struct OntoTopParams {
       "'body X Z DEG' (the body moves, six feet or the others standing, lambda-blended to centre X ahead of the axis, "
       "height Z above the top, turned DEG from vertical: 0 on the side, 90 horizontal), 'top LEGS x y' (one leg or a "
       "pair, e.g. 56, steps onto the top at x ahead of the axis, lateral y), 'side LEGS z polar' (onto the side at "
-      "height z relative to the top, polar deg towards the robot), 'time T' [s], 'lift H' (step apex) [m]");
+      "height z relative to the top, polar deg towards the robot), 'tuck LEGS x y z' (off the support to x, y (outward), z "
+      "from the hip in the body frame, then held there, carried with the body and not supporting, until it steps again), "
+      "'time T' [s], 'lift H' (step apex) [m]");
     v("pole.top_roll_x", top_roll_x, "m", -1, 1, "onto top, roll: body centre ahead of the axis when horizontal");
   }
 };

@@ -392,3 +392,34 @@ TEST(Stages, OntoTopPlanPlacesFeetWhereItSaysAndItsRollKeepsTheBellyAboveTheRim)
   EXPECT_NEAR(last_tau, 35 * M_PI / 180, 1e-9);
   EXPECT_NEAR(last_gap, 0.07, 1e-9);
 }
+
+TEST(Stages, OntoTopPlanTuckHoldsALegOffTheSupportCarriedWithTheBodyUntilItStepsAgain) {
+  // tuck 1: leg 1 leaves the side for a point 5 cm ahead of, 10 cm outboard of and 5 cm above
+  // its hip; it is then held there (carried, not supporting: a contact would be a collision)
+  // through the roll, until `top 1` steps it onto the disc from there.
+  const Model m = plan_model("tuck 1 0.05 0.1 0.05; roll 0.3 0.05 10; top 1 -0.1 -0.1");
+  std::vector<const Stage*> plan;
+  for (const Stage& s : m.programme.stages)
+    if (s.name.rfind("onto_top.", 0) == 0) plan.push_back(&s);
+  ASSERT_EQ(plan.size(), 3u);
+  const Eigen::Vector3d body_t = m.robot.body_p_attach[0] + Eigen::Vector3d(0.05, -0.1, 0.05);  // leg 1 is on the right
+  const LegPlan& tuck = plan[0]->legs[0];
+  ASSERT_EQ(tuck.mode, LegMode::Swing);
+  EXPECT_FALSE(tuck.carried);
+  EXPECT_FALSE(plan[0]->non_supporting[0]) << "it lifts off the support in its own stage";
+  const BodyPose end0 = plan[0]->body(plan[0]->t1);
+  EXPECT_NEAR((tuck.swing.B - (end0.p + end0.q * body_t)).norm(), 0, 1e-12);
+  const LegPlan& held = plan[1]->legs[0];
+  ASSERT_EQ(held.mode, LegMode::Swing);
+  EXPECT_TRUE(held.carried);
+  EXPECT_TRUE(plan[1]->non_supporting[0]);
+  EXPECT_NEAR((held.body_target - body_t).norm(), 0, 1e-12);
+  for (int leg = 1; leg < kLegs; ++leg) EXPECT_FALSE(plan[1]->non_supporting[leg]) << leg;
+  const LegPlan& step = plan[2]->legs[0];
+  ASSERT_EQ(step.mode, LegMode::Swing);
+  EXPECT_FALSE(step.carried);
+  EXPECT_FALSE(plan[2]->non_supporting[0]);
+  const BodyPose end1 = plan[1]->body(plan[1]->t1);
+  EXPECT_NEAR((step.swing.A - (end1.p + end1.q * body_t)).norm(), 0, 1e-9) << "it steps from where it was held";
+  EXPECT_NE(plan_error("tuck 1 0.05 0.1").find("expected a number for z"), std::string::npos);
+}
