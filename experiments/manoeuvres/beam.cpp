@@ -20,6 +20,7 @@
 #include "core/stages/beam_crossing.hpp"
 #include "core/stages/track_change.hpp"
 #include "core/stages/tripod_walk.hpp"
+#include "experiments/manoeuvres/goal_rules.hpp"
 
 namespace hexclimb {
 
@@ -92,8 +93,6 @@ struct BeamParams {
   }
 };
 
-/// Lengths in messages, to the millimetre.
-std::string fmt(double x) { return format_double(std::round(x * 1000) / 1000); }
 }  // namespace
 
 void declare_beam(ParamSet& p) { declare_fields(p, BeamParams{}); }
@@ -112,10 +111,10 @@ void build_beam(const ParamSet& ps, Model* m) {
   // Input checks: the narrow track on the beam, the tripod stance on the ledges.
   const double need_half = bp.track.narrow_half_m + rf + bp.foot_margin;
   if (need_half > a_b / 2 + 1e-12)
-    throw InputError("beam.width = " + fmt(a_b) + " m is too narrow for the feet with beam.track_ratio = " +
-                     format_double(bp.track_ratio) + ": x_b a_b/2 + foot radius + beam.foot_margin = " + fmt(need_half) +
-                     " m must be <= a_b/2 = " + fmt(a_b / 2) + " m (needs beam.width >= " +
-                     fmt(2 * (rf + bp.foot_margin) / (1 - bp.track_ratio)) + " m at this ratio)");
+    throw InputError("beam.width = " + fmt_mm(a_b) + " m is too narrow for the feet with beam.track_ratio = " +
+                     format_double(bp.track_ratio) + ": x_b a_b/2 + foot radius + beam.foot_margin = " + fmt_mm(need_half) +
+                     " m must be <= a_b/2 = " + fmt_mm(a_b / 2) + " m (needs beam.width >= " +
+                     fmt_mm(2 * (rf + bp.foot_margin) / (1 - bp.track_ratio)) + " m at this ratio)");
   const TripodStance stance = tripod_stance(r, bp.foot_span, c_h);
   double half_span = 0, half_length = 0;  // the tripod stance's feet round the body centre
   for (const auto& f : stance.body_p_foot) {
@@ -124,28 +123,28 @@ void build_beam(const ParamSet& ps, Model* m) {
   }
   const double foot_room = rf + bp.edge_margin;
   if (a_h / 2 < half_span + foot_room)
-    throw InputError("ledge.width = " + fmt(a_h) + " m is too small for the tripod stance: its feet stand " + fmt(half_span) +
+    throw InputError("ledge.width = " + fmt_mm(a_h) + " m is too small for the tripod stance: its feet stand " + fmt_mm(half_span) +
                      " m either side of the body, so with the foot radius and beam.edge_margin it needs ledge.width >= " +
-                     fmt(2 * (half_span + foot_room)) + " m");
+                     fmt_mm(2 * (half_span + foot_room)) + " m");
 
   // Along the way (world x): the first ledge's edge at E1, the second's near wall at E2.
   const double E1 = bp.start_distance, E2 = E1 + b_b;
   const double x0 = E1 - b_h / 2;  // the paper's η = 0 (first ledge centre)
   const double start_rear = half_length + foot_room;
   if (E1 + start_rear > b_h)
-    throw InputError("ledge.depth = " + fmt(b_h) + " m is too small for the tripod stance at beam.start_distance = " + fmt(E1) +
-                     " m from the edge: the rear feet need ledge.depth >= " + fmt(E1 + start_rear) + " m");
+    throw InputError("ledge.depth = " + fmt_mm(b_h) + " m is too small for the tripod stance at beam.start_distance = " + fmt_mm(E1) +
+                     " m from the edge: the rear feet need ledge.depth >= " + fmt_mm(E1 + start_rear) + " m");
   const double x_stop = E1 - half_length - foot_room;  // the front feet's edge margin at the track change
   if (x_stop < 0)
-    throw InputError("beam.start_distance = " + fmt(E1) + " m: the robot starts too near the edge; it needs at least " +
-                     fmt(half_length + foot_room) + " m for its front feet");
+    throw InputError("beam.start_distance = " + fmt_mm(E1) + " m: the robot starts too near the edge; it needs at least " +
+                     fmt_mm(half_length + foot_room) + " m for its front feet");
   const double x_goal = E2 + half_length + foot_room;  // the rear feet on the second ledge
   const int cycles = crossing_cycles(bp.cross, x_goal - x_stop);
   const double x_end = x_stop + cycles * 4 * bp.cross.step;
   if (x_end + half_length + foot_room > E2 + b_h)
-    throw InputError("ledge.depth = " + fmt(b_h) + " m is too small for the tripod stance on the second ledge: the crossing ends " +
-                     fmt(x_end - E2) + " m beyond its near wall, so it needs ledge.depth >= " +
-                     fmt(x_end - E2 + half_length + foot_room) + " m");
+    throw InputError("ledge.depth = " + fmt_mm(b_h) + " m is too small for the tripod stance on the second ledge: the crossing ends " +
+                     fmt_mm(x_end - E2) + " m beyond its near wall, so it needs ledge.depth >= " +
+                     fmt_mm(x_end - E2 + half_length + foot_room) + " m");
 
   m->obstacles.push_back({"ground", ShapeKind::Ground, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, bp.friction_ground,
                           bp.friction_ground});
@@ -179,22 +178,10 @@ void build_beam(const ParamSet& ps, Model* m) {
   // Success: the pole climb's rule with the second ledge as the goal.
   const double stand_n = m->outcome.stand_force_n;
   m->goal = [stand_n, stance](const GoalView& g) -> std::string {
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const FootContact& c = g.feet[leg];
-      if (!c.active || c.normal_n <= stand_n) return "foot " + std::to_string(leg + 1) + " is not standing at the end";
-      if ((*g.obstacles)[c.obstacle].name != "ledge2" || c.surface != SurfaceKind::Top)
-        return "foot " + std::to_string(leg + 1) + " is not on the second ledge's top";
-    }
-    const Eigen::Vector3d body_z = g.body.world_q * Eigen::Vector3d::UnitZ();
-    if (std::acos(std::clamp(body_z.z(), -1.0, 1.0)) > 10 * M_PI / 180) return "body not horizontal within 10 deg";
-    const double yaw = heading_yaw(g.body.world_q);
-    const Eigen::Matrix2d Rt = Eigen::Rotation2Dd(-yaw).toRotationMatrix();
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const Eigen::Vector2d rel = Rt * (g.feet[leg].world_p_contact - g.body.world_p).head<2>();
-      const double off = (rel - stance.body_p_foot[leg].head<2>()).norm();
-      if (off > 0.03) return "foot " + std::to_string(leg + 1) + " is " + fmt(off) + " m from its tripod-stance place";
-    }
-    return "";
+    std::string why = six_feet_standing(g, stand_n, "ledge2", "the second ledge's top");
+    if (why.empty()) why = body_horizontal(g);
+    if (why.empty()) why = in_tripod_stance(g, stance);
+    return why;
   };
 }
 

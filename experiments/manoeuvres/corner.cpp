@@ -11,6 +11,7 @@
 #include "core/stages/corner_frame.hpp"
 #include "core/stages/gallop_climb.hpp"
 #include "core/stages/ground_to_corner.hpp"
+#include "experiments/manoeuvres/goal_rules.hpp"
 
 namespace hexclimb {
 
@@ -104,13 +105,7 @@ void build_corner(const ParamSet& ps, Model* m) {
   m->goal = [stand_n, front_end, goal_front, a](const GoalView& gv) -> std::string {
     const double front = (gv.body.world_p + gv.body.world_q * Eigen::Vector3d(a / 2, 0, 0)).z();
     if (front < goal_front - 0.05 || std::fabs(front - front_end) > 0.05) return "front edge not at its goal height";
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const FootContact& c = gv.feet[leg];
-      if (!c.active || c.normal_n <= stand_n) return "foot " + std::to_string(leg + 1) + " is not standing at the end";
-      if ((*gv.obstacles)[c.obstacle].name != "corner" || c.surface != SurfaceKind::Side)
-        return "foot " + std::to_string(leg + 1) + " is not on a face of the corner";
-    }
-    return "";
+    return six_feet_standing(gv, stand_n, "corner", "a face of the corner", SurfaceKind::Side);
   };
 }
 

@@ -8,6 +8,7 @@
 #include "core/sim/model.hpp"
 #include "core/sim/params.hpp"
 #include "core/stages/onto_top.hpp"
+#include "experiments/manoeuvres/goal_rules.hpp"
 #include "experiments/manoeuvres/pole_keys.hpp"
 
 namespace hexclimb {
@@ -98,16 +99,10 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   const double top_z = pole.height;
   m->goal = [stand_n, goal_z, top = onto_top, top_z](const GoalView& g) -> std::string {
     if (std::fabs(g.body.world_p.z() - goal_z) > 0.05) return "body not at its final height";
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const FootContact& c = g.feet[leg];
-      if (!c.active || c.normal_n <= stand_n) return "foot " + std::to_string(leg + 1) + " is not standing at the end";
-      if (top && ((*g.obstacles)[c.obstacle].name != "pole" || c.surface != SurfaceKind::Top))
-        return "foot " + std::to_string(leg + 1) + " is not on the top of the pole";
-    }
+    if (std::string why = six_feet_standing(g, stand_n, top ? "pole" : "", "the top of the pole"); !why.empty()) return why;
     if (top) {
       if (g.body.world_p.z() <= top_z) return "body not above the top";
-      const Eigen::Vector3d body_z = g.body.world_q * Eigen::Vector3d::UnitZ();
-      if (std::acos(std::clamp(body_z.z(), -1.0, 1.0)) > 10 * M_PI / 180) return "body not horizontal within 10 deg";
+      if (std::string why = body_horizontal(g); !why.empty()) return why;
     }
     return "";
   };

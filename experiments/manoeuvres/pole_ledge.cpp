@@ -29,6 +29,7 @@
 #include "core/sim/params.hpp"
 #include "core/stages/side_traverse.hpp"
 #include "core/stages/turn_in_place.hpp"
+#include "experiments/manoeuvres/goal_rules.hpp"
 #include "experiments/manoeuvres/pole_keys.hpp"
 
 namespace hexclimb {
@@ -118,8 +119,6 @@ struct PoleLedgeParams : PoleBaseParams {
 
 constexpr double kDefaultDeltaA = 1.5;
 
-/// Lengths in messages, to the millimetre (ratios to 1e-3).
-std::string fmt(double x) { return format_double(std::round(x * 1000) / 1000); }
 }  // namespace
 
 void declare_pole_ledge(ParamSet& p) { declare_fields(p, PoleLedgeParams{}); }
@@ -137,10 +136,10 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   const double h_ledge = pp.ledge_height ? *pp.ledge_height : h_pole - pp.ledge_delta_a.value_or(kDefaultDeltaA) * a;
   const double lowest = a - 0.001;
   if (h_ledge < lowest) {
-    const std::string given = pp.ledge_height ? fmt(*pp.ledge_height) : fmt(pp.ledge_delta_a.value_or(kDefaultDeltaA));
-    throw InputError(height_key + " = " + given + " puts the ledge top at " + fmt(h_ledge) +
-                     " m, lower than robot.a - 1 mm = " + fmt(lowest) + " m (a ledge the robot could nearly step onto from the ground; " +
-                     "with pole.height = " + fmt(h_pole) + " m, ledge.delta_a must be at most " + fmt((h_pole - lowest) / a) + ")");
+    const std::string given = pp.ledge_height ? fmt_mm(*pp.ledge_height) : fmt_mm(pp.ledge_delta_a.value_or(kDefaultDeltaA));
+    throw InputError(height_key + " = " + given + " puts the ledge top at " + fmt_mm(h_ledge) +
+                     " m, lower than robot.a - 1 mm = " + fmt_mm(lowest) + " m (a ledge the robot could nearly step onto from the ground; " +
+                     "with pole.height = " + fmt_mm(h_pole) + " m, ledge.delta_a must be at most " + fmt_mm((h_pole - lowest) / a) + ")");
   }
   const double delta = h_pole - h_ledge;
 
@@ -148,17 +147,17 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   const PoleFrame f = pp.frame(r);
   const double zc0 = pp.pole.h0 + a / 2;  // the body centre once on the pole
   const double delta_side = zc0 + r.body_p_attach[4].x() - xs + pp.pole.rim_margin_m;
-  const std::string rule = "side needs delta >= " + fmt(delta_side) + " m (delta/a >= " + fmt(delta_side / a) +
-                           "): the climb that puts the body's lower edge pole.h0 = " + fmt(pp.pole.h0) +
+  const std::string rule = "side needs delta >= " + fmt_mm(delta_side) + " m (delta/a >= " + fmt_mm(delta_side / a) +
+                           "): the climb that puts the body's lower edge pole.h0 = " + fmt_mm(pp.pole.h0) +
                            " m above the ledge top must keep the front feet pole.rim_margin_m below the rim; else tilt (pole higher) "
                            "or level (ledge higher or equal)";
   const std::string variant = pp.variant != "auto" ? pp.variant : delta >= delta_side ? "side" : delta > 0 ? "tilt" : "level";
   if (variant != "side")
     throw InputError("ledge.variant: " + std::string(pp.variant == "auto" ? "auto chooses '" : "'") + variant +
-                     "' for delta/a = " + fmt(delta / a) + ", which is not available yet (it starts from the pole's top: "
+                     "' for delta/a = " + fmt_mm(delta / a) + ", which is not available yet (it starts from the pole's top: "
                      "pole -> ledge, part 2); only 'side' is (" + rule + ")");
   if (delta < delta_side)
-    throw InputError("ledge.variant = side: delta/a = " + fmt(delta / a) + " is too small (" + rule + ")");
+    throw InputError("ledge.variant = side: delta/a = " + fmt_mm(delta / a) + " is too small (" + rule + ")");
 
   // The ledge box, and room on it for the descent's end and the turn.
   const double near_x = f.D + pp.pole.radius;
@@ -175,15 +174,15 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   const double end_x = f.D + pp.pole.d + a / 2;
   const double turn_from_wall = pp.turn_x > 0 ? pp.turn_x : pp.ledge_depth - room, mid_x = near_x + turn_from_wall;
   if (turn_from_wall < room || pp.ledge_depth - turn_from_wall < room)
-    throw InputError("ledge.depth = " + fmt(pp.ledge_depth) + " m, ledge.turn_x = " + fmt(pp.turn_x) +
-                     " m: no room for the 180 deg turn: the feet circle " + fmt(foot_circle) + " m round the body centre, so its centre needs " +
-                     fmt(room) + " m to both the near wall and the far edge");
+    throw InputError("ledge.depth = " + fmt_mm(pp.ledge_depth) + " m, ledge.turn_x = " + fmt_mm(pp.turn_x) +
+                     " m: no room for the 180 deg turn: the feet circle " + fmt_mm(foot_circle) + " m round the body centre, so its centre needs " +
+                     fmt_mm(room) + " m to both the near wall and the far edge");
   if (pp.ledge_width / 2 < room)
-    throw InputError("ledge.width = " + fmt(pp.ledge_width) + " m leaves no room for the 180 deg turn: it needs at least " +
-                     fmt(2 * room) + " m");
+    throw InputError("ledge.width = " + fmt_mm(pp.ledge_width) + " m leaves no room for the 180 deg turn: it needs at least " +
+                     fmt_mm(2 * room) + " m");
   if (mid_x < end_x)
-    throw InputError("ledge.turn_x = " + fmt(turn_from_wall) + " m lies nearer the pole than where the descent ends (" +
-                     fmt(end_x - near_x) + " m from the near wall)");
+    throw InputError("ledge.turn_x = " + fmt_mm(turn_from_wall) + " m lies nearer the pole than where the descent ends (" +
+                     fmt_mm(end_x - near_x) + " m from the near wall)");
 
   // The programme.
   const PoleStart g0 = ground_start(f, pp.transition);
@@ -260,26 +259,14 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   const Eigen::Vector3d box_c(near_x + pp.ledge_depth / 2, 0, h_ledge);
   const double half_x = pp.ledge_depth / 2, half_y = pp.ledge_width / 2;
   m->goal = [stand_n, box_c, half_x, half_y, a, stance](const GoalView& g) -> std::string {
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const FootContact& c = g.feet[leg];
-      if (!c.active || c.normal_n <= stand_n) return "foot " + std::to_string(leg + 1) + " is not standing at the end";
-      if ((*g.obstacles)[c.obstacle].name != "ledge" || c.surface != SurfaceKind::Top)
-        return "foot " + std::to_string(leg + 1) + " is not on the ledge top";
-    }
+    if (std::string why = six_feet_standing(g, stand_n, "ledge", "the ledge top"); !why.empty()) return why;
     const Eigen::Vector3d p = g.body.world_p;
     const double edge = std::min(half_x - std::fabs(p.x() - box_c.x()), half_y - std::fabs(p.y() - box_c.y()));
-    if (edge < a / 2) return "body centre " + fmt(edge) + " m from the ledge edge (needs a/2)";
-    const Eigen::Vector3d body_z = g.body.world_q * Eigen::Vector3d::UnitZ();
-    if (std::acos(std::clamp(body_z.z(), -1.0, 1.0)) > 10 * M_PI / 180) return "body not horizontal within 10 deg";
+    if (edge < a / 2) return "body centre " + fmt_mm(edge) + " m from the ledge edge (needs a/2)";
+    if (std::string why = body_horizontal(g); !why.empty()) return why;
     const double yaw = heading_yaw(g.body.world_q);
-    if (std::fabs(yaw) > 10 * M_PI / 180) return "heading " + fmt(yaw * 180 / M_PI) + " deg, not away from the pole within 10 deg";
-    const Eigen::Matrix2d Rt = Eigen::Rotation2Dd(-yaw).toRotationMatrix();
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const Eigen::Vector2d rel = Rt * (g.feet[leg].world_p_contact - p).head<2>();
-      const double off = (rel - stance.body_p_foot[leg].head<2>()).norm();
-      if (off > 0.03) return "foot " + std::to_string(leg + 1) + " is " + fmt(off) + " m from its tripod-stance place";
-    }
-    return "";
+    if (std::fabs(yaw) > 10 * M_PI / 180) return "heading " + fmt_mm(yaw * 180 / M_PI) + " deg, not away from the pole within 10 deg";
+    return in_tripod_stance(g, stance);
   };
 }
 

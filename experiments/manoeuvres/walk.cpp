@@ -7,6 +7,7 @@
 #include "core/sim/model.hpp"
 #include "core/sim/params.hpp"
 #include "core/stages/tripod_walk.hpp"
+#include "experiments/manoeuvres/goal_rules.hpp"
 
 namespace hexclimb {
 
@@ -57,10 +58,7 @@ void build_walk(const ParamSet& ps, Model* m) {
   m->goal = [goal_x, stand_n](const GoalView& g) -> std::string {
     if (g.body.world_p.x() < goal_x - 0.05)
       return "body at x = " + std::to_string(g.body.world_p.x()) + " m, short of walk.distance";
-    for (int leg = 0; leg < kLegs; ++leg)
-      if (!g.feet[leg].active || g.feet[leg].normal_n <= stand_n)
-        return "foot " + std::to_string(leg + 1) + " is not standing at the end";
-    return "";
+    return six_feet_standing(g, stand_n);
   };
 }
 
