@@ -22,6 +22,22 @@ BodyPose turned_over(double D, double X, double z, double tau, double yaw = 0) {
                            Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
   return e;
 }
+// The step plane of a swing leaving `from`: on the pole's side along the outward normal (with
+// `and_up`, and up, so that a step onto the top clears the rim), on the top straight up.
+Eigen::Vector3d leave_direction(const PoleFrame& f, const Eigen::Vector3d& from, bool and_up) {
+  const Eigen::Vector3d up(0, 0, 1);
+  Eigen::Vector3d radial(from.x() - f.D, from.y(), 0);
+  const bool on_side = from.z() < f.p.height - 1e-6 && radial.norm() > 1e-9;
+  if (!on_side) return up;
+  return and_up ? Eigen::Vector3d(up + radial.normalized()).normalized() : Eigen::Vector3d(radial.normalized());
+}
+// A step onto the top disc at (x ahead of the axis, lateral y, mirrored for the right legs).
+ProgrammeBuilder::Swing top_step(const PoleFrame& f, const PoleSwingParams& sw, int leg, const Eigen::Vector3d& from, double x,
+                                 double y, double height) {
+  return ProgrammeBuilder::Swing{leg, Eigen::Vector3d(f.D + x, f.robot.side[leg] * y, f.p.height + f.robot.p.foot_radius),
+                                 leave_direction(f, from, true), height, false, Eigen::Vector3d::Zero(), sw.chord_window,
+                                 sw.press_fraction};
+}
 }  // namespace
 
 double onto_top_start_z(const PoleFrame& f, const OntoTopParams& p) { return f.p.height - p.x_star_top - f.robot.p.a / 2; }
@@ -122,22 +138,12 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
         // Off the support, to a point of the body frame (offset from its hip, y outward): it
         // leaves along the support's normal and is then held there, carried with the body.
         const Eigen::Vector3d body_t = f.robot.body_p_attach[st.leg] + Eigen::Vector3d(st.u, f.robot.side[st.leg] * st.v, st.w);
-        const Eigen::Vector3d from = b.chord_end(st.leg);
-        Eigen::Vector3d radial(from.x() - f.D, from.y(), 0);
-        const bool on_side = from.z() < h - 1e-6 && radial.norm() > 1e-9;
-        const Eigen::Vector3d e_n = on_side ? Eigen::Vector3d(radial.normalized()) : Eigen::Vector3d(0, 0, 1);
+        const Eigen::Vector3d e_n = leave_direction(f, b.chord_end(st.leg), false);
         s = ProgrammeBuilder::Swing{st.leg, to.p + to.q * body_t, e_n, lift, false, Eigen::Vector3d::Zero(), sw.chord_window,
                                     sw.press_fraction};
         tucked[st.leg] = body_t;
       } else if (st.to == To::Top) {
-        const Eigen::Vector3d from = b.chord_end(st.leg);
-        Eigen::Vector3d radial(from.x() - f.D, from.y(), 0);
-        const bool on_side = from.z() < h - 1e-6 && radial.norm() > 1e-9;
-        const Eigen::Vector3d up(0, 0, 1);
-        // From the side a step leaves along the outward normal and up (so it clears the rim).
-        const Eigen::Vector3d e_n = on_side ? Eigen::Vector3d(up + radial.normalized()).normalized() : up;
-        s = ProgrammeBuilder::Swing{st.leg, Eigen::Vector3d(f.D + st.u, f.robot.side[st.leg] * st.v, h + f.robot.p.foot_radius),
-                                    e_n, lift, false, Eigen::Vector3d::Zero(), sw.chord_window, sw.press_fraction};
+        s = top_step(f, sw, st.leg, b.chord_end(st.leg), st.u, st.v, lift);
       } else {
         s = onto_pole_at(f, sw, st.leg, h + st.u, st.v * M_PI / 180, to);
         s.height_m = lift;
@@ -259,17 +265,7 @@ double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingP
     const double ts = b.now();
     return differentiated_path([=](double t) { return turn_at(tau0 + (tau1 - tau0) * blend(t, ts, tt).lambda); });
   };
-  const Eigen::Vector3d up(0, 0, 1);
-  // A step onto the top: from the side it leaves along the outward normal and up (so it
-  // clears the rim), on the top straight up.
-  auto on_top = [&](int leg, double x, double y) {
-    const Eigen::Vector3d from = b.chord_end(leg);
-    Eigen::Vector3d radial(from.x() - f.D, from.y(), 0);
-    const bool on_side = from.z() < h - 1e-6 && radial.norm() > 1e-9;
-    const Eigen::Vector3d e_n = on_side ? Eigen::Vector3d(up + radial.normalized()).normalized() : up;
-    return ProgrammeBuilder::Swing{leg, Eigen::Vector3d(f.D + x, f.robot.side[leg] * y, h + f.robot.p.foot_radius), e_n,
-                                   p.top_step_height, false, Eigen::Vector3d::Zero(), sw.chord_window, sw.press_fraction};
-  };
+  auto on_top = [&](int leg, double x, double y) { return top_step(f, sw, leg, b.chord_end(leg), x, y, p.top_step_height); };
   // pole.top_turn_deg < 90: stage 4 ends with the body still pitched (the turn is
   // finished in stages 5–6); pole.top_turn_split > 0: the body first turns that share
   // with all six feet standing (a second stage of the same name), then the front pair swings.
