@@ -55,6 +55,7 @@ FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& 
                           const std::array<Eigen::Vector3d, kLegs>& last_target) {
   FootLatch out;
   out.shear_share = options.shear_share;
+  out.ramp_s = options.ramp_s;
   const double max_gap_m = options.max_gap_m;
   const Eigen::Vector3d body_p = estimate_body_position(robot, prog, stage, programmed_body, sensed, previous);
   Eigen::Vector3d correction = Eigen::Vector3d::Zero();
@@ -87,6 +88,7 @@ FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& 
     } else {
       out.stand[leg] = at->foothold;
     }
+    if (stage > 0 && options.ramp_s > 0) out.landed_from[leg] = last_target[leg];
   }
   if (searched > 0) out.shift = correction / searched;
   return out;

@@ -88,6 +88,7 @@ Eigen::Vector3d estimate_body_position(const RobotModel& robot, const Programme&
 struct LatchOptions {
   double max_gap_m = 0.01;   ///< control.relatch_max_gap_m
   double shear_share = 1.0;  ///< control.release_shear_share (StepCycle::shear_share)
+  double ramp_s = 0.0;       ///< control.latch_ramp_s (FootLatch::landed_from)
 };
 
 /// The latch for the start of stage `stage`, by the rules above.  `previous`: the

@@ -74,10 +74,16 @@ ProgrammedState Programme::eval(double t, const FootLatch* latch) const {
     if (lp.mode == LegMode::Stance) {
       pl.world_p = (sensed && sensed->has_value()) ? Eigen::Vector3d(**sensed + lp.press) : lp.foothold;
       pl.world_v.setZero();
+      if (latch && latch->landed_from[leg] && sensed && sensed->has_value()) {
+        const Blend r = blend(tc, s.t0, std::min(latch->ramp_s, s.t1 - s.t0));
+        const Eigen::Vector3d gap = pl.world_p - *latch->landed_from[leg];
+        pl.world_p = *latch->landed_from[leg] + gap * r.lambda;
+        if (t <= s.t1) pl.world_v = gap * r.lambda_dot;
+      }
       if (latch && latch->shift.squaredNorm() > 0) {
         const Blend r = blend(tc, s.t0, s.t1 - s.t0);
         pl.world_p += latch->shift * r.lambda;
-        if (t <= s.t1) pl.world_v = latch->shift * r.lambda_dot;
+        if (t <= s.t1) pl.world_v += latch->shift * r.lambda_dot;
       }
     } else {
       StepCycle cycle = lp.swing;

@@ -113,6 +113,12 @@ struct FootLatch {
     return z;
   }();
   double shear_share = 1.0;  ///< see StepCycle::shear_share
+  /// A foot latched on landing: its programmed position at the end of its swing.  Its stance
+  /// target moves from there to stand + press, λ-blended over ramp_s from the stage start, so
+  /// that the load the latch gives it (the odometry's mean servo deflection) comes in without
+  /// a jump in the joint targets [m].
+  std::array<std::optional<Eigen::Vector3d>, kLegs> landed_from{};
+  double ramp_s = 0.0;  ///< [s]; 0: the target is the latched foothold from the stage start
   /// Set by the controller during the stage: where a searching swing (StepCycle::search_m)
   /// met its support; its target stays there for the rest of the stage [m].
   std::array<std::optional<Eigen::Vector3d>, kLegs> touched{};

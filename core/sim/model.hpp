@@ -28,6 +28,7 @@ struct SimParams {
   bool relatch_footholds = true;     ///< stance feet stand where they are sensed at each stage start
   double relatch_max_gap_m = 0.01;   ///< ... if a known surface lies this close to the sensed foot ball [m]
   double release_shear_share = 0.8;  ///< a release unloads the shear over this first share, the squeeze over the last [-]
+  double latch_ramp_s = 0.0;         ///< a just-landed foot's target moves to its latched foothold over this time [s]
 
   template <class V>
   void fields(V& v) {
@@ -44,6 +45,9 @@ struct SimParams {
       "a foot is re-latched only if a known surface lies within this gap of its sensed position");
     v("control.release_shear_share", release_shear_share, "-", 0.5, 1.0,
       "a swing's release unloads the foot's shear over this first share of it and its squeeze over the last (1: together)");
+    v("control.latch_ramp_s", latch_ramp_s, "s", 0, 10,
+      "a foot latched on landing moves its target from where its swing ended to the latched foothold (plus its press), "
+      "lambda-blended over this time from the stage start (0: at once; at most the stage)");
   }
 };
 

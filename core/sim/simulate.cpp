@@ -220,7 +220,7 @@ void programme(const Model& m, RunState& s) {
     std::array<Eigen::Vector3d, kLegs> last_target;
     for (int leg = 0; leg < kLegs; ++leg) last_target[leg] = s.ps.legs[leg].world_p;
     s.latch = latch_footholds(m.robot, m.obstacles, prog, stage_now, body_prog, s.sensed,
-                              {m.sim.relatch_max_gap_m, m.sim.release_shear_share}, s.latch, last_target);
+                              {m.sim.relatch_max_gap_m, m.sim.release_shear_share, m.sim.latch_ramp_s}, s.latch, last_target);
   }
   s.stage = stage_now;
   s.ps = prog.eval(s.t, m.sim.relatch_footholds ? &s.latch : nullptr);

@@ -43,7 +43,7 @@ struct PoleLedgeParams : PoleBaseParams {
   double ledge_depth = 1.2;  ///< along x, away from the pole [m]
   std::string variant = "auto";
   SideTraverseParams traverse;
-  bool replace_front = true;     ///< re-place the front pair before the traverse
+  std::string replace = "all";   ///< re-place pairs where they stand before the traverse: none | front | all
   double traverse_release_lift_m = 0;  ///< the traverse's releases end this far off the pole [m]
   double traverse_d = 0;        ///< body centre to pole axis in the traverse (0: pole.d) [m]
   double traverse_inset_m = 0;  ///< the traverse's footholds this far inside the pole (0: pole.inset_m) [m]
@@ -86,8 +86,10 @@ struct PoleLedgeParams : PoleBaseParams {
     v("ledge.traverse_wrap_deg", traverse.extra_wrap_deg, "deg", -30, 30,
       "side traverse: the front and rear feet wrap this much further round the pole while traversing (front to the far side, "
       "rear to the near side: more of the hanging couple from normal forces); their first swing adds it, their last takes it back");
-    v("ledge.traverse_replace_front", replace_front,
-      "side traverse: first re-place the front pair where it stands (it has stood longest, since the last cycle's front step)");
+    v("ledge.traverse_replace", replace,
+      "side traverse: before it, re-place pairs where they stand (traverse.0), so that their contacts start afresh: none, "
+      "front (the pair that has stood longest) or all (rear, middle, front)",
+      {"none", "front", "all"});
     v("ledge.traverse_release_lift_m", traverse_release_lift_m, "m", 0, 0.05,
       "side traverse: each release ends this far off the pole's surface");
     v("ledge.traverse_stage_time", traverse.stage_time, "s", 0, 100, "side traverse: t* of its stages (0: pole.stage_time)");
@@ -191,10 +193,17 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   append_ground_to_climbing_stance(b, f, pp.swing, pp.transition, pp.gallop);
   const double zc = append_gallop_climb_by(b, f, pp.swing, pp.gallop, zc0, h_ledge);
   pp.traverse.angle_deg = 180;
-  // The front pair has stood since the last cycle's front step, three stages back, and its
-  // legs have wound up the stance creep since: it is re-placed where it stands first, so that
-  // no foot enters the traverse's three-foot stances with more than two stages of standing.
-  if (pp.replace_front) step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {4, 5}, 0.0);
+  // Every pair has stood through part of the last cycle and its legs have wound up the stance
+  // creep since (the front pair longest, since that cycle's front step): each is re-placed
+  // where it stands (rear, middle, front), so that every foot enters the traverse's three-foot
+  // stances with a fresh contact, latched where it is sensed.  Measured on 18 noise-free runs
+  // (delta/a 1.45-1.95 x k_f 1.0, 1.2, control.latch_ramp_s 0.1): front only 14, all 15; on
+  // configs/sweeps/pole_ledge_side.toml (156 runs with noise) 42 -> 52 successes.
+  if (pp.replace == "all") {
+    step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {0, 1}, 0.0);
+    step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {2, 3}, 0.0);
+  }
+  if (pp.replace != "none") step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {4, 5}, 0.0);
   pp.traverse.release_lift_m = pp.traverse_release_lift_m;
   PoleGeometry squeeze = pp.pole;
   if (pp.traverse_inset_m > 0) squeeze.inset_m = pp.traverse_inset_m;

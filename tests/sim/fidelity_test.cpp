@@ -116,6 +116,54 @@ TEST(FootholdLatch, UsesOnlySensorsProgrammeAndMapNotTheTrueBody) {
   EXPECT_LT((*c.stand[0] - Eigen::Vector3d(foot0.x(), foot0.y(), m.robot.p.foot_radius)).norm(), 1e-12);
 }
 
+TEST(FootholdLatch, ALandedFootsTargetRampsFromItsSwingEndToTheLatchedFoothold) {
+  const LoadedScenario sc = load_scenario(kWalk, {});
+  const Model& m = sc.model;
+  const Programme& prog = m.programme;
+  // The first stage in which leg 1 stands after a swing: it landed at the boundary.
+  int stage = -1;
+  for (int k = 1; k < int(prog.stages.size()) && stage < 0; ++k)
+    if (prog.stages[k - 1].legs[0].mode == LegMode::Swing && prog.stages[k].legs[0].mode == LegMode::Stance) stage = k;
+  ASSERT_GT(stage, 0);
+  const Stage& st = prog.stages[stage];
+  const BodyPose bk = st.body(st.t0);
+  // Readings: the programmed stance's encoder angles, leg 1 sensed 8 mm off where its swing ended.
+  SensorReadings sensed;
+  sensed.world_q_body = bk.q;
+  std::array<Eigen::Vector3d, kLegs> last{};
+  const ProgrammedState before = prog.eval(st.t0 - 1e-9);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    last[leg] = before.legs[leg].world_p;
+    const Eigen::Vector3d off = leg == 0 ? Eigen::Vector3d(0.008, 0, 0) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d r = bk.q.conjugate() * (last[leg] + off - bk.p) - m.robot.body_p_attach[leg];
+    const IkResult ik = leg_ik(leg_geometry(m.robot, leg), r, 0.0);
+    for (int k = 0; k < 3; ++k) sensed.phi[3 * leg + k] = ik.q[k];
+  }
+  const double ramp = 0.1;
+  const FootLatch jump = latch_footholds(m.robot, m.obstacles, prog, stage, bk, sensed, {0.01, 1.0, 0.0}, {}, last);
+  const FootLatch ramped = latch_footholds(m.robot, m.obstacles, prog, stage, bk, sensed, {0.01, 1.0, ramp}, {}, last);
+  ASSERT_TRUE(jump.stand[0] && ramped.stand[0]);
+  EXPECT_FALSE(jump.landed_from[0]);
+  ASSERT_TRUE(ramped.landed_from[0]);
+  const Eigen::Vector3d latched = prog.eval(st.t0 + 0.5 * ramp, &jump).legs[0].world_p;
+  EXPECT_GT((latched - last[0]).norm(), 0.005);  // without the ramp the target jumps at the stage start
+  // With it: at the start the target is where the swing ended, at rest; after the ramp the latched one.
+  const ProgrammedLeg at0 = prog.eval(st.t0, &ramped).legs[0];
+  EXPECT_LT((at0.world_p - last[0]).norm(), 1e-12);
+  EXPECT_LT(at0.world_v.norm(), 1e-12);
+  const ProgrammedLeg mid = prog.eval(st.t0 + 0.5 * ramp, &ramped).legs[0];
+  EXPECT_GT((mid.world_p - last[0]).norm(), 1e-4);
+  EXPECT_GT((mid.world_p - latched).norm(), 1e-4);
+  EXPECT_GT(mid.world_v.norm(), 0.0);
+  const ProgrammedLeg after = prog.eval(st.t0 + ramp + 1e-3, &ramped).legs[0];
+  EXPECT_LT((after.world_p - latched).norm(), 1e-12);
+  EXPECT_LT(after.world_v.norm(), 1e-12);
+  // Never faster than the λ profile allows: peak λ̇ = 1/(0.98 T − T/4) (core/motion/blend.hpp).
+  double peak = 0;
+  for (int k = 0; k <= 200; ++k) peak = std::max(peak, prog.eval(st.t0 + k * ramp / 200, &ramped).legs[0].world_v.norm());
+  EXPECT_LT(peak, (latched - last[0]).norm() / (0.73 * ramp) * 1.0001);
+}
+
 TEST(ContactInterval, SlideDuringAPressPhaseCountsAndADipKeepsTheInterval) {
   // The interval knows nothing of the programme's phase: a foot on the surface sliding
   // 1 mm per step for 30 steps (as in a swing's press phase) has slid 3 cm > 2 cm.
