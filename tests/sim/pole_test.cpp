@@ -69,7 +69,10 @@ TEST(Pole, ClimbsTwoCyclesAtFrictionOne) {
 }
 
 TEST(Pole, LowFrictionFailsOnThePoleBySlipOrFall) {
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "contact.friction=0.4"}, 0, "", 0});
+  // Two cycles from the pole need k_f 0.7.  At 0.4-0.5 the robot slides down so that the body
+  // meets the pole within 3 ms of a foot's 2 cm slide (either event may come first: a
+  // collision then); at 0.3 the slide comes 2 s earlier, clearly first.
+  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "contact.friction=0.3"}, 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
