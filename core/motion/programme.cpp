@@ -74,6 +74,12 @@ ProgrammedState Programme::eval(double t, const FootLatch* latch) const {
     if (lp.mode == LegMode::Stance) {
       pl.world_p = (sensed && sensed->has_value()) ? Eigen::Vector3d(**sensed + lp.press) : lp.foothold;
       pl.world_v.setZero();
+      if (press_blend_s > 0 && out.stage > 0 && stages[std::size_t(out.stage - 1)].legs[leg].mode == LegMode::Stance) {
+        const Eigen::Vector3d change = lp.press - stages[std::size_t(out.stage - 1)].legs[leg].press;
+        const Blend r = blend(tc, s.t0, std::min(press_blend_s, s.t1 - s.t0));
+        pl.world_p -= change * (1 - r.lambda);
+        if (t <= s.t1) pl.world_v = change * r.lambda_dot;
+      }
       if (latch && latch->landed_from[leg] && sensed && sensed->has_value()) {
         const Blend r = blend(tc, s.t0, std::min(latch->ramp_s, s.t1 - s.t0));
         const Eigen::Vector3d gap = pl.world_p - *latch->landed_from[leg];

@@ -138,6 +138,11 @@ struct Programme {
   /// from the servo error (feet start on the surface, footholds are inside it).
   std::array<Eigen::Vector3d, kLegs> start_feet;
 
+  /// A foot standing through a stage boundary whose press changes there moves its target
+  /// from the old press to the new, λ-blended over this time from the stage start (0: at
+  /// once; core/statics/stance_press.hpp sets it) [s].
+  double press_blend_s = 0.0;
+
   double end_time() const { return stages.empty() ? 0 : stages.back().t1; }
   /// Stage index at t (the last stage for t past the end).
   int stage_at(double t) const;

@@ -29,6 +29,9 @@ struct SimParams {
   double relatch_max_gap_m = 0.01;   ///< ... if a known surface lies this close to the sensed foot ball [m]
   double release_shear_share = 0.8;  ///< a release unloads the shear over this first share, the squeeze over the last [-]
   double latch_ramp_s = 0.0;         ///< a just-landed foot's target moves to its latched foothold over this time [s]
+  std::string stance_press = "inset";  ///< "inset": the manoeuvre's presses; "statics": core/statics/stance_press.hpp
+  double stance_press_share = 0.7;   ///< ... the share of each U_max the designed presses may use [-]
+  double stance_press_blend_s = 0.3; ///< ... a designed press changes across a stage boundary over this time [s]
 
   template <class V>
   void fields(V& v) {
@@ -48,6 +51,14 @@ struct SimParams {
     v("control.latch_ramp_s", latch_ramp_s, "s", 0, 10,
       "a foot latched on landing moves its target from where its swing ended to the latched foothold (plus its press), "
       "lambda-blended over this time from the stage start (0: at once; at most the stage)");
+    v("control.stance_press", stance_press,
+      "stance presses: 'inset' (the manoeuvre's: a fixed inset into the surface) or 'statics' (per squeezing stage, the "
+      "press that makes the drives produce the statics' least-friction force distribution; core/statics/stance_press.hpp)",
+      {"inset", "statics"});
+    v("control.stance_press_share", stance_press_share, "-", 0.05, 1.0,
+      "stance_press = statics: the designed distribution keeps every drive torque within this share of its U_max");
+    v("control.stance_press_blend_s", stance_press_blend_s, "s", 0, 10,
+      "stance_press = statics: a foot standing through a stage boundary blends its press from the old to the new over this time");
   }
 };
 

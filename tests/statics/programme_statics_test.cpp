@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include "core/sim/programme_check.hpp"
+#include "core/kinematics/leg.hpp"
+#include "core/kinematics/robot_points.hpp"
 #include "core/statics/programme_statics.hpp"
+#include "core/statics/stance.hpp"
 #include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
 
@@ -108,8 +111,12 @@ TEST(ProgrammeStatics, PoleClimbHasAFiniteBoundBindingConesAndDrives) {
 }
 
 TEST(ProgrammeStatics, IsAPureFunctionOfItsDigestedInput) {
-  LoadedScenario a = load_scenario(kPole, kShortPole);
-  std::vector<std::string> other = kShortPole;
+  // With the manoeuvre's own presses: designed ones (control.stance_press = "statics") make the
+  // programme itself depend on the gains and the contact stiffness (checked at the end).
+  std::vector<std::string> insets = kShortPole;
+  insets.push_back("control.stance_press=\"inset\"");
+  LoadedScenario a = load_scenario(kPole, insets);
+  std::vector<std::string> other = insets;
   other.insert(other.end(), {"contact.friction=0.3", "contact.stiffness=1.2e5", "perturb.noise.angle_rad=0.001",
                              "drive.beta.kp=900", "perturb.init.pos_sigma_m=0.003"});
   LoadedScenario b = load_scenario(kPole, other);
@@ -120,7 +127,7 @@ TEST(ProgrammeStatics, IsAPureFunctionOfItsDigestedInput) {
   EXPECT_TRUE(same(programme_statics(ia), programme_statics(ib)));
   // What enters: the drive limits, a derated drive, the robot, the programme.
   for (const char* change : {"drive.beta.u_max=60", "perturb.drive.joint=7", "robot.shank_mass=0.7", "pole.x_star=0.032"}) {
-    std::vector<std::string> o = kShortPole;
+    std::vector<std::string> o = insets;
     o.push_back(change);
     if (std::string(change).rfind("perturb.drive.joint", 0) == 0) o.push_back("perturb.drive.factor=0.5");
     const LoadedScenario c = load_scenario(kPole, o);
@@ -128,12 +135,16 @@ TEST(ProgrammeStatics, IsAPureFunctionOfItsDigestedInput) {
     EXPECT_NE(statics_key(c.model), statics_key(a.model)) << change;
   }
   // The key also changes with the surfaces the feet stand on and with the sampling.
-  std::vector<std::string> wider = kShortPole;
+  std::vector<std::string> wider = insets;
   wider.push_back("pole.radius=0.11");
   EXPECT_NE(statics_key(load_scenario(kPole, wider).model), statics_key(a.model));
   ProgrammeStaticsOptions fine;
   fine.sample_s = 0.005;
   EXPECT_NE(statics_key(a.model, fine), statics_key(a.model));
+  std::vector<std::string> designed = kShortPole, designed_other = kShortPole;
+  designed.push_back("control.stance_press=\"statics\"");
+  designed_other.insert(designed_other.end(), {"control.stance_press=\"statics\"", "drive.beta.kp=900"});
+  EXPECT_NE(statics_key(load_scenario(kPole, designed).model), statics_key(load_scenario(kPole, designed_other).model));
 }
 
 TEST(ProgrammeStatics, AFailedDriveOfASwingingLegIsInfiniteAndNamed) {
@@ -223,4 +234,65 @@ TEST(RunStatics, ConcurrentCachedComputationsEqualSerialOnes) {
     threads.emplace_back([&, k] { par[k] = programme_statics_cached(load_scenario(kPole, variants[k]).model); });
   for (auto& t : threads) t.join();
   for (std::size_t k = 0; k < variants.size(); ++k) EXPECT_TRUE(same(*par[k], serial[k])) << k;
+}
+
+// control.stance_press = "statics" (core/statics/stance_press.hpp): at each designed stage's middle,
+// the drives' static torques at the programmed pose — χ1 (φ0 − φ), φ0 the IK of the target
+// (stand + press), φ that of the foot where the LP's force puts it (stand − f/c_n) — are the
+// LP's torques g − Jᵀ f, within the shared U_max.  The inset presses make other torques.
+TEST(StancePress, DesignedPressesMakeTheDrivesProduceTheStaticsForces) {
+  std::vector<std::string> insets = kShortPole;
+  insets.push_back("control.stance_press=\"inset\"");
+  const LoadedScenario inset = load_scenario(kPole, insets);
+  std::vector<std::string> sets = kShortPole;
+  sets.push_back("control.stance_press=\"statics\"");
+  const LoadedScenario designed = load_scenario(kPole, sets);
+  const Model& m = designed.model;
+  EXPECT_GT(m.programme.press_blend_s, 0.0);
+  const ProgrammeStances stances = programme_stances(m, 0.05);
+  std::array<double, kJoints> u_max = drive_limits(m.drives, m.perturb);
+  for (double& u : u_max) u *= m.sim.stance_press_share;
+  StaticsSolver solver;
+  int checked = 0, inset_off = 0;
+  std::vector<const StaticsSample*> middle(m.programme.stages.size(), nullptr);  // the sample nearest each stage's middle
+  for (const StaticsSample& smp : stances.samples) {
+    const Stage& st = m.programme.stages[std::size_t(smp.stage)];
+    const StaticsSample*& best = middle[std::size_t(smp.stage)];
+    if (smp.unreachable_leg < 0 && (!best || std::fabs(smp.t_s - (st.t0 + st.t1) / 2) < std::fabs(best->t_s - (st.t0 + st.t1) / 2)))
+      best = &smp;
+  }
+  for (const StaticsSample* at : middle) {
+    if (!at) continue;
+    const StaticsSample& smp = *at;
+    const Stage& st = m.programme.stages[std::size_t(smp.stage)];
+    const StaticsProblem p = stance_problem(m.robot, u_max, smp.stance);
+    const LeastFriction lf = solver.least_friction(p);
+    if (!std::isfinite(lf.mu)) continue;
+    const BodyPose body{smp.stance.world_p_body, smp.stance.world_q_body};
+    for (std::size_t c = 0; c < p.contacts.size(); ++c) {
+      const int leg = p.contacts[c].leg;
+      const LegPlan& lp = st.legs[std::size_t(leg)];
+      if (lp.mode != LegMode::Stance) continue;
+      const Eigen::Vector3d stand = lp.foothold - lp.press, f = lf.forces[c];
+      const LegGeometry g = leg_geometry(m.robot, leg);
+      auto ik = [&](const Eigen::Vector3d& w) {
+        return leg_ik(g, body.q.conjugate() * (w - body.p) - m.robot.body_p_attach[leg], 0.0).q;
+      };
+      const Eigen::Vector3d phi = ik(stand - f / m.contact.stiffness);
+      const Eigen::Vector3d inset_phi0 = ik(stand + inset.model.programme.stages[std::size_t(smp.stage)].legs[std::size_t(leg)].press);
+      const Eigen::Vector3d phi0 = ik(lp.foothold);
+      for (int k = 0; k < 3; ++k) {
+        const StaticsJoint& j = p.joints[std::size_t(3 * leg + k)];
+        const double want = j.g_nm - j.world_a.dot(f);
+        const double made = m.drives.cls[std::size_t(k)].kp * (phi0[k] - phi[k]);
+        EXPECT_NEAR(made, want, 1e-6 * u_max[std::size_t(3 * leg + k)]) << st.name << " leg " << leg + 1 << " joint " << k;
+        EXPECT_LE(std::fabs(want), u_max[std::size_t(3 * leg + k)] * (1 + 1e-9));
+        const double inset_made = m.drives.cls[std::size_t(k)].kp * (inset_phi0[k] - phi[k]);
+        inset_off += std::fabs(inset_made - want) > 0.03 * u_max[std::size_t(3 * leg + k)] + 0.5;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 30);
+  EXPECT_GT(inset_off, checked / 4);  // the inset presses make other torques: the design changed them
 }

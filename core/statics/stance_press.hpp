@@ -1,0 +1,36 @@
+#pragma once
+// Stance presses designed against the statics (control.stance_press = "statics").
+//
+// A stance foot's press (LegPlan::press: its target lies that far from where it
+// stands) is what makes its drives push: at rest U = χ1 (φ0 − φ).  The shipped
+// manoeuvres press each foot a fixed inset into its surface, and the force
+// distribution the servo then makes is whatever the insets, the sag and the leg
+// stiffnesses give — not the one the statics finds (measured on the pole: ledge
+// feet at |F_t|/|F_n| ≈ 0.93 where the LP needs 0.44, drives at U_max).
+//
+// Here, for every stage whose stance needs friction to squeeze (a standing foot on a
+// surface that is not level), the stance at the stage's middle is solved as the LP of
+// core/statics/least_friction.hpp with every U_max scaled by `torque_share` (the
+// rest is left to the dynamics), and each standing foot in stance gets the press
+// that makes its drives produce that LP's force f at the programmed pose:
+//
+//   τ = g_leg(φ) − Jᵀ f            the drive torques of the LP's distribution (J: the contact point's)
+//   press = J_c K⁻¹ τ − f / c_n      K = diag(χ1 of α, β, γ); c_n the contact stiffness
+//
+// (J_c: the foot centre's Jacobian; φ0 = φ + K⁻¹τ moves the foot target by J_c K⁻¹τ; the foot sits f/c_n inside
+// its anchor).  The press changes from stage to stage: Programme::press_blend_s
+// blends it across a boundary the foot stands through.  It uses the programme,
+// the mass model and the map only (SPEC §4: what the controller may know).
+#include "core/sim/model.hpp"
+
+namespace hexclimb {
+
+struct StancePressResult {
+  int stages = 0;      ///< stages whose stance presses were designed
+  int infeasible = 0;  ///< stages left with their presses: no distribution within the scaled drives
+};
+
+/// Replaces the stance presses of `m.programme` as above; sets its press_blend_s.
+StancePressResult design_stance_presses(Model& m, double torque_share, double blend_s);
+
+}  // namespace hexclimb
