@@ -31,6 +31,14 @@ Eigen::Vector3d leave_direction(const PoleFrame& f, const Eigen::Vector3d& from,
   if (!on_side) return up;
   return and_up ? Eigen::Vector3d(up + radial.normalized()).normalized() : Eigen::Vector3d(radial.normalized());
 }
+// The body centre (X ahead of the axis, height z) turned by τ with the pole's rim point
+// R = (−r, h) at body x = s below the belly (half thickness c/2) at the gap g.  With the long
+// axis e_x = (sin τ, cos τ) and the back e_z = (−cos τ, sin τ) in (X, z):
+// C = R − s e_x + (c/2 + g) e_z.
+Eigen::Vector2d roll_centre(double r, double h, double half_c, double s, double g, double tau) {
+  const double ex = std::sin(tau), ez = std::cos(tau);
+  return Eigen::Vector2d(-r - s * ex - (half_c + g) * ez, h - s * ez + (half_c + g) * ex);
+}
 // A step onto the top disc at (x ahead of the axis, lateral y, mirrored for the right legs).
 ProgrammeBuilder::Swing top_step(const PoleFrame& f, const PoleSwingParams& sw, int leg, const Eigen::Vector3d& from, double x,
                                  double y, double height) {
@@ -115,18 +123,14 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
     } while (in >> word);
     if (steps.size() > 2 || (steps.size() == 2 && steps[0].leg / 2 != steps[1].leg / 2))
       throw InputError(where + "at most one pair (1 2, 3 4 or 5 6) swings in a stage");
-    // roll s g DEG: the rim point R (nearest the robot) at body x = s, the gap g under the belly.
-    // With e_x = (sin τ, cos τ) and the back e_z = (−cos τ, sin τ) in (X, z):
-    // C = R − s e_x + (c/2 + g) e_z, (s, g, τ) moving linearly in λ from where the body is,
-    // so no point of the belly comes nearer the rim than the smaller gap.
+    // roll s g DEG: the rim point R (nearest the robot) at body x = s, the gap g under the belly
+    // (roll_centre), (s, g, τ) moving linearly in λ from where the body is, so no point of the
+    // belly comes nearer the rim than the smaller gap.
     const double r = f.p.radius, half_c = f.robot.p.c / 2;
-    auto roll_centre = [=](double s, double g, double tau) {
-      return Eigen::Vector2d(-r - s * std::sin(tau) - (half_c + g) * std::cos(tau), -s * std::cos(tau) + (half_c + g) * std::sin(tau));
-    };
     if (rolled) {
-      const Eigen::Vector2d c = roll_centre(s1, g1, deg1 * M_PI / 180);
+      const Eigen::Vector2d c = roll_centre(r, h, half_c, s1, g1, deg1 * M_PI / 180);
       X1 = c.x();
-      Z1 = c.y();
+      Z1 = c.y() - h;
     }
     const BodyPose to = turned_over(f.D, X1, h + Z1, deg1 * M_PI / 180, yaw1 * M_PI / 180);
     std::vector<ProgrammeBuilder::Swing> swings;
@@ -176,8 +180,8 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
       const double ts = b.now(), tau1 = deg1 * M_PI / 180, D = f.D, hh = h, psi = yaw1 * M_PI / 180;
       BodyPath path = differentiated_path([=](double t) {
         const double l = blend(t, ts, duration).lambda, tau = tau0 + (tau1 - tau0) * l;
-        const Eigen::Vector2d c = roll_centre(s0 + (s1 - s0) * l, g0 + (g1 - g0) * l, tau);
-        return turned_over(D, c.x(), hh + c.y(), tau, psi);
+        const Eigen::Vector2d c = roll_centre(r, hh, half_c, s0 + (s1 - s0) * l, g0 + (g1 - g0) * l, tau);
+        return turned_over(D, c.x(), c.y(), tau, psi);
       });
       b.stage_path(name, duration, path, to, swings);
     } else if (X1 != X || Z1 != Z || deg1 != tau_deg || yaw1 != yaw_deg)
@@ -246,10 +250,8 @@ double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingP
   // The body over the top: centre X ahead of the axis at height z, turned by τ from
   // vertical (long axis up) towards horizontal (τ = π/2).
   auto turned = [D = f.D](double X, double z, double tau) { return turned_over(D, X, z, tau); };
-  // pole.top_turn_law = roll: the belly rolls over the rim at a gap.  With the body's long
-  // axis e_x = (sin τ, cos τ) and its back e_z = (−cos τ, sin τ) in (X, z), the rim point
-  // R = (−r, h) lies at body x = s below the belly at the gap g:
-  // C = R − s e_x + (c/2 + g) e_z, with s and g linear in τ from the vertical pose at the end
+  // pole.top_turn_law = roll: the belly rolls over the rim at a gap (roll_centre), with s and
+  // g linear in τ from the vertical pose at the end
   // of stage 3 (s = −top_rise, g = d − r − c/2) to the horizontal one (C at X = top_roll_x,
   // g = top_roll_gap).  No point of the body then comes nearer the rim than the gap.
   const bool roll = p.top_turn_law == "roll";
@@ -258,8 +260,8 @@ double append_onto_top(ProgrammeBuilder& b, const PoleFrame& f, const PoleSwingP
   auto turn_at = [=](double tau) {
     if (!roll) return turned(-d * std::cos(tau) + X4 * std::sin(tau), z3 + (Z4 - z3) * std::sin(tau), tau);
     const double u = tau / (M_PI / 2), s = s0 + (s1 - s0) * u, g = g0 + (g1 - g0) * u;
-    const double ex = std::sin(tau), ez = std::cos(tau);  // e_x = (ex, ez), e_z = (−ez, ex)
-    return turned(-r - s * ex - (half_c + g) * ez, h - s * ez + (half_c + g) * ex, tau);
+    const Eigen::Vector2d c = roll_centre(r, h, half_c, s, g, tau);
+    return turned(c.x(), c.y(), tau);
   };
   auto turn_path = [&](double tau0, double tau1) {  // τ from tau0 to tau1 over the next stage, λ-blended
     const double ts = b.now();
