@@ -140,7 +140,7 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
   m.outcome = read_fields<OutcomeParams>(p);
   m.perturb = read_fields<PerturbParams>(p);
   def->build(p, &m);
-  if (m.sim.stance_press == "statics") design_stance_presses(m, m.sim.stance_press_share, m.sim.stance_press_blend_s);
+  if (m.sim.stance_press == "statics") design_stance_presses(m, m.sim.stance_press_share, m.sim.stance_press_blend_s, m.sim.stance_press_at == "ends");
   if (!m.perturb.push_stage.empty()) {
     bool found = false;
     std::string names;

@@ -75,10 +75,16 @@ ProgrammedState Programme::eval(double t, const FootLatch* latch) const {
       pl.world_p = (sensed && sensed->has_value()) ? Eigen::Vector3d(**sensed + lp.press) : lp.foothold;
       pl.world_v.setZero();
       if (press_blend_s > 0 && out.stage > 0 && stages[std::size_t(out.stage - 1)].legs[leg].mode == LegMode::Stance) {
-        const Eigen::Vector3d change = lp.press - stages[std::size_t(out.stage - 1)].legs[leg].press;
+        const Eigen::Vector3d change = lp.press - stages[std::size_t(out.stage - 1)].legs[leg].final_press();
         const Blend r = blend(tc, s.t0, std::min(press_blend_s, s.t1 - s.t0));
         pl.world_p -= change * (1 - r.lambda);
         if (t <= s.t1) pl.world_v = change * r.lambda_dot;
+      }
+      if (lp.press_end) {
+        const Eigen::Vector3d change = *lp.press_end - lp.press;
+        const Blend r = blend(tc, lp.press_t0, std::max(lp.press_t1 - lp.press_t0, 1e-9));
+        pl.world_p += change * r.lambda;
+        if (t <= s.t1) pl.world_v += change * r.lambda_dot;
       }
       if (latch && latch->landed_from[leg] && sensed && sensed->has_value()) {
         const Blend r = blend(tc, s.t0, std::min(latch->ramp_s, s.t1 - s.t0));
@@ -280,6 +286,14 @@ std::vector<Stage> time_reversed(const std::vector<Stage>& stages, double t0) {
       return p;
     };
     for (LegPlan& lp : s.legs) {
+      if (lp.mode == LegMode::Stance && lp.press_end) {  // the press runs backwards too
+        const Eigen::Vector3d stand = lp.foothold - lp.press;
+        std::swap(lp.press, *lp.press_end);
+        const double p0 = lp.press_t0;
+        lp.press_t0 = start + (b - lp.press_t1);
+        lp.press_t1 = start + (b - p0);
+        lp.foothold = stand + lp.press;
+      }
       if (lp.mode != LegMode::Swing) continue;
       StepCycle& c = lp.swing;
       std::swap(c.A, c.B);
@@ -312,6 +326,7 @@ std::vector<Stage> transformed(const std::vector<Stage>& stages, const Eigen::Is
     for (LegPlan& lp : s.legs) {
       lp.foothold = T * lp.foothold;
       lp.press = R * lp.press;
+      if (lp.press_end) lp.press_end = R * *lp.press_end;
       if (lp.mode != LegMode::Swing) continue;
       StepCycle& c = lp.swing;
       c.A = T * c.A;

@@ -59,6 +59,12 @@ struct LegPlan {
   LegMode mode = LegMode::Stance;
   Eigen::Vector3d foothold = Eigen::Vector3d::Zero();  ///< stance: fixed world point (support point + press) [m]
   Eigen::Vector3d press = Eigen::Vector3d::Zero();     ///< stance: its press into the support [m]
+  /// Stance: a press that changes within the stage — `press` up to press_t0, then λ-blended to
+  /// press_end by press_t1 (absolute times), press_end after (core/statics/stance_press.hpp).
+  std::optional<Eigen::Vector3d> press_end;
+  double press_t0 = 0, press_t1 = 0;  ///< [s]
+  /// The press the foot stands at when the stage ends.
+  const Eigen::Vector3d& final_press() const { return press_end ? *press_end : press; }
   StepCycle swing{};                                   ///< swing: A → B
   bool straighten = false;  ///< swing target may be out of reach on purpose (SPEC §4)
   /// Swing only: the target is carried with the programmed body, at `body_target` in the body

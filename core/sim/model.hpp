@@ -32,6 +32,7 @@ struct SimParams {
   std::string stance_press = "inset";  ///< "inset": the manoeuvre's presses; "statics": core/statics/stance_press.hpp
   double stance_press_share = 0.7;   ///< ... the share of each U_max the designed presses may use [-]
   double stance_press_blend_s = 0.3; ///< ... a designed press changes across a stage boundary over this time [s]
+  std::string stance_press_at = "ends";  ///< ... designed near each stage's ends and blended between, or at its middle
 
   template <class V>
   void fields(V& v) {
@@ -59,6 +60,10 @@ struct SimParams {
       "stance_press = statics: the designed distribution keeps every drive torque within this share of its U_max");
     v("control.stance_press_blend_s", stance_press_blend_s, "s", 0, 10,
       "stance_press = statics: a foot standing through a stage boundary blends its press from the old to the new over this time");
+    v("control.stance_press_at", stance_press_at,
+      "stance_press = statics: design each stage's presses at its middle stance ('middle'), or at the stances a quarter of the "
+      "stage in from either end, blended between them with the stage, and the landing feet's presses at its end ('ends')",
+      {"middle", "ends"});
   }
 };
 

@@ -331,7 +331,14 @@ void judge_collision(const Model& m, RunState& s) {
   s.watch.count_check();
   const auto hit = closest_approach(m.robot, s.body, s.legs, m.obstacles, kCollisionLookaheadM);
   s.watch.checked(hit ? hit->distance_m : kCollisionLookaheadM);
-  if (hit && hit->distance_m < 0) s.fail(1, "collision", s.event(m, "collision", hit->leg, hit->link, "touches " + hit->other));
+  if (!hit || hit->distance_m >= 0) return;
+  // Which standing feet slide at that moment (a body that meets its support while the feet slide
+  // at the friction cone fails for friction; the event says so).
+  std::string sliding;
+  for (int leg = 0; leg < kLegs; ++leg)
+    if (s.feet[leg].active && s.feet[leg].sliding) sliding += (sliding.empty() ? "" : ", ") + std::to_string(leg + 1);
+  s.fail(1, "collision", s.event(m, "collision", hit->leg, hit->link,
+                                 "touches " + hit->other + (sliding.empty() ? "" : " (feet " + sliding + " sliding)")));
 }
 
 void judge_fall(const Model& m, RunState& s) {

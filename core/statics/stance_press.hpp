@@ -31,6 +31,12 @@ struct StancePressResult {
 };
 
 /// Replaces the stance presses of `m.programme` as above; sets its press_blend_s.
-StancePressResult design_stance_presses(Model& m, double torque_share, double blend_s);
+/// `at_ends` (control.stance_press_at = "ends"): each stage is designed at two stances, a
+/// quarter of it in from either end (the first no earlier than the end of the press blend
+/// across its start), its stance presses λ-blended between them (LegPlan::press_end), and
+/// each foot that lands in it gets the press of the stage's last stance (StepCycle::press_B).
+/// The body moves within a stage (the pole's transition turns it by 30°, the traverse carries
+/// it 15° round the axis): one design at the middle is off at both ends.
+StancePressResult design_stance_presses(Model& m, double torque_share, double blend_s, bool at_ends = false);
 
 }  // namespace hexclimb

@@ -51,6 +51,8 @@ struct PoleLedgeParams : PoleBaseParams {
   TurnInPlaceParams turn;
   double foot_span = 0.24;     ///< the tripod stance on the ledge [m]
   double search_m = 0.06;      ///< touch-down search depth of the first landings on the ledge [m]
+  double landing_height_m = 0;  ///< apex of the swings that land on the ledge (0: pole.step_height) [m]
+  double landing_window = 0;    ///< their chord window (0: pole.chord_window) [-]
   double release_lift_m = 0.02;  ///< the descent's releases end this far off the pole [m]
   double touchdown_hold_s = 1.0;  ///< six-foot hold after the first landings on the ledge [s]
   double descent_stage_time = 0;  ///< t* of the descent's stages (0: pole.transition_stage_time) [s]
@@ -109,6 +111,11 @@ struct PoleLedgeParams : PoleBaseParams {
       "descent: six-foot hold after the rear pair's landing on the ledge, in which the odometry's correction comes in");
     v("ledge.search_m", search_m, "m", 0, 0.3,
       "descent: each foot's first landing on the ledge top searches for it up to this far below (odometry drifts on the pole)");
+    v("ledge.landing_height_m", landing_height_m, "m", 0, 0.3,
+      "descent: apex of each swing that lands on the ledge top (0: pole.step_height); with ledge.landing_window it sets how "
+      "far above its foothold the foot stops moving along the chord and comes straight down");
+    v("ledge.landing_window", landing_window, "-", 0, 0.45,
+      "descent: chord window of each swing that lands on the ledge top (0: pole.chord_window)");
     v("pole.settle_time", settle_time, "s", 0.0, 100, "standing still before the first stage");
     v("pole.hold_time", hold_time, "s", 0.0, 100, "standing still at the end (hold)");
     v("contact.friction_ground", friction_ground, "-", 0.0, 10, "Coulomb friction of the ground");
@@ -244,6 +251,9 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
         if (std::fabs(lp.swing.B.z() - (h_ledge + r.p.foot_radius)) < 1e-6) {
           lp.swing.search_m = pp.search_m;
           lp.swing.search_dir = -Eigen::Vector3d::UnitZ();
+          const bool from_pole = std::fabs(lp.swing.A.z() - (h_ledge + r.p.foot_radius)) > 1e-6;
+          if (from_pole && pp.landing_height_m > 0) lp.swing.height_m = pp.landing_height_m;
+          if (from_pole && pp.landing_window > 0) lp.swing.chord_window = pp.landing_window;
         }
       }
     }

@@ -9,6 +9,7 @@
 #include "core/sim/params.hpp"
 #include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
+#include "tests/sim/friction_failure.hpp"
 
 using namespace hexclimb;
 
@@ -103,10 +104,11 @@ TEST(PoleLedge, SideVariantAtItsStaticBoundLessFiveHundredthsFailsBySlipOrFall) 
   const double bound = first["statics"]["min_friction"].get<double>();
   EXPECT_LE(bound, 0.85);
   EXPECT_GT(bound, 0.3);
+  // Below the bound the feet slide together in the climb's first cycle, and the body meets the pole
+  // while they slide (tests/sim/friction_failure.hpp): a friction failure, recorded as the collision
+  // it ends in.
   RunJson r = run_scenario({kLedge, {"ledge.delta_a=1.5", "contact.friction=" + std::to_string(bound - 0.05)}, 0, "", 0});
-  EXPECT_FALSE(r["success"].get<bool>());
-  const std::string mode = r["failure_mode"].get<std::string>();
-  EXPECT_TRUE(mode == "slip" || mode == "fall") << mode << " in " << r["failure_stage"];
+  EXPECT_EQ(test::friction_failure_why_not(r), "");
 }
 
 TEST(PoleLedge, WithoutTheTouchDownSearchTheDescentMissesTheLedge) {

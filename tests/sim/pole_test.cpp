@@ -91,9 +91,11 @@ TEST(Pole, FromTheGroundOntoThePoleAndOneCycleUpAtFrictionOne) {
 }
 
 TEST(Pole, FromTheGroundAtLowFrictionFailsBySlipOrFallAfterTheFirstStage) {
-  // Measured: the transition holds from friction 0.75 (with one climbing cycle from 0.85); at 0.5 a
-  // middle foot slides on the ground in ground_to_pole.2 when the rear pair lifts off.
-  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.until=\"cycles\"", "pole.cycles=1", "contact.friction=0.5"}, 0, "", 0});
+  // Measured (stance presses designed at both ends of each stage): one climbing cycle from the ground
+  // holds from friction 0.75; at 0.5-0.7 the feet on the pole slide together in the first cycle and the
+  // body meets the pole (tests/sim/friction_failure.hpp); at 0.4 a rear foot slides on the ground
+  // as it leaves in ground_to_pole.4.
+  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.until=\"cycles\"", "pole.cycles=1", "contact.friction=0.4"}, 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;

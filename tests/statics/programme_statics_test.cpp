@@ -246,6 +246,7 @@ TEST(StancePress, DesignedPressesMakeTheDrivesProduceTheStaticsForces) {
   const LoadedScenario inset = load_scenario(kPole, insets);
   std::vector<std::string> sets = kShortPole;
   sets.push_back("control.stance_press=\"statics\"");
+  sets.push_back("control.stance_press_at=\"middle\"");
   const LoadedScenario designed = load_scenario(kPole, sets);
   const Model& m = designed.model;
   EXPECT_GT(m.programme.press_blend_s, 0.0);
@@ -295,4 +296,130 @@ TEST(StancePress, DesignedPressesMakeTheDrivesProduceTheStaticsForces) {
   }
   EXPECT_GT(checked, 30);
   EXPECT_GT(inset_off, checked / 4);  // the inset presses make other torques: the design changed them
+}
+
+// control.stance_press_at = "ends": each squeezing stage is designed at two stances, and its
+// stance targets blend between them.  At both design times the nominal programme's target
+// (Programme::eval) makes the drives produce that stance's LP torques exactly; a foot landing
+// in the stage is designed at its last stance (press_B).  From the ground, where the body turns
+// by 30 deg per transition stage.
+TEST(StancePress, DesignedAtBothEndsTheTargetsMakeEachEndsStaticsForces) {
+  const std::vector<std::string> sets = {"pole.until=\"cycles\"", "pole.cycles=1", "control.stance_press=\"statics\"",
+                                         "control.stance_press_at=\"ends\""};
+  const LoadedScenario designed = load_scenario(kPole, sets);
+  const Model& m = designed.model;
+  const ProgrammeStances stances = programme_stances(m, 0.05);
+  std::array<double, kJoints> u_max = drive_limits(m.drives, m.perturb);
+  for (double& u : u_max) u *= m.sim.stance_press_share;
+  int ends = 0, checked = 0, landings = 0, moved = 0;
+  // The drives' static torque at a stance for a foot standing at `stand` with target `target`, against the LP's.
+  auto expect_made = [&](const StaticsSample& smp, int leg, const Eigen::Vector3d& stand, const Eigen::Vector3d& target,
+                         const std::string& what) {
+    const StaticsProblem p = stance_problem(m.robot, u_max, smp.stance);
+    StaticsSolver solver;
+    const LeastFriction lf = solver.least_friction(p);
+    ASSERT_TRUE(std::isfinite(lf.mu)) << what;
+    for (std::size_t c = 0; c < p.contacts.size(); ++c) {
+      if (p.contacts[c].leg != leg) continue;
+      const Eigen::Vector3d f = lf.forces[c];
+      const LegGeometry g = leg_geometry(m.robot, leg);
+      auto ik = [&](const Eigen::Vector3d& w) {
+        return leg_ik(g, smp.stance.world_q_body.conjugate() * (w - smp.stance.world_p_body) - m.robot.body_p_attach[leg],
+                      smp.stance.q[std::size_t(leg)][0])
+            .q;
+      };
+      // The joint angles at which the drives make the LP's torques χ1 (φ0 − φ) = g − Jᵀ f exactly,
+      // and the foot there: the target must be that point.  (Compared as points: within 1 mm of
+      // its α axis, as a pole foot nearly is, the IK takes α from its hint.)
+      Eigen::Vector3d phi0 = ik(stand - f / m.contact.stiffness);
+      for (int k = 0; k < 3; ++k) {
+        const StaticsJoint& j = p.joints[std::size_t(3 * leg + k)];
+        const double want = j.g_nm - j.world_a.dot(f);
+        EXPECT_LE(std::fabs(want), u_max[std::size_t(3 * leg + k)] * (1 + 1e-9)) << what << " joint " << k;
+        phi0[k] += want / m.drives.cls[std::size_t(k)].kp;
+        ++checked;
+      }
+      const Eigen::Vector3d at = smp.stance.world_p_body +
+                                 smp.stance.world_q_body * (m.robot.body_p_attach[leg] + leg_fk(g, phi0));
+      // Within 0.1 mm: where the LP's optimum is not unique, a re-solve may pick a distribution a
+      // few tenths of a newton away (measured: 0.02 N, 15 µm of target); a target from the wrong
+      // design stance or press is millimetres off.
+      EXPECT_NEAR((target - at).norm(), 0, 1e-4) << what << " at " << smp.t_s << " s";
+      return;
+    }
+    ADD_FAILURE() << what << ": not standing in its design stance";
+  };
+  auto sample_at = [&](double t) -> const StaticsSample* {
+    for (const StaticsSample& smp : stances.samples)
+      if (std::fabs(smp.t_s - t) < 1e-9) return &smp;
+    return nullptr;
+  };
+  for (std::size_t k = 0; k < m.programme.stages.size(); ++k) {
+    const Stage& st = m.programme.stages[k];
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const LegPlan& lp = st.legs[std::size_t(leg)];
+      const std::string what = st.name + " (stage " + std::to_string(k) + ") leg " + std::to_string(leg + 1);
+      if (lp.mode == LegMode::Stance && lp.press_end) {
+        ++ends;
+        const Eigen::Vector3d stand = lp.foothold - lp.press;
+        moved += (*lp.press_end - lp.press).norm() > 1e-3;
+        EXPECT_GE(lp.press_t0, st.t0 + m.programme.press_blend_s - 1e-12) << what;
+        EXPECT_LT(lp.press_t0, lp.press_t1) << what;
+        EXPECT_LE(lp.press_t1, st.t1) << what;
+        const StaticsSample* b = sample_at(lp.press_t1);
+        ASSERT_NE(b, nullptr) << what;
+        EXPECT_NEAR((m.programme.eval(lp.press_t1).legs[std::size_t(leg)].world_p - (stand + *lp.press_end)).norm(), 0, 1e-12) << what;
+        expect_made(*b, leg, stand, m.programme.eval(lp.press_t1).legs[std::size_t(leg)].world_p, what + " end");
+        if (const StaticsSample* a = sample_at(lp.press_t0)) {
+          EXPECT_NEAR((m.programme.eval(lp.press_t0).legs[std::size_t(leg)].world_p - lp.foothold).norm(), 0, 1e-12) << what;
+          expect_made(*a, leg, stand, m.programme.eval(lp.press_t0).legs[std::size_t(leg)].world_p, what + " start");
+        }
+      }
+      if (lp.mode == LegMode::Swing && lp.swing.press_B.norm() > 0 && !lp.carried) {
+        const StaticsSample* last = nullptr;
+        for (const StaticsSample& smp : stances.samples)
+          if (smp.stage == int(k) && smp.unreachable_leg < 0 && (!last || smp.t_s > last->t_s)) last = &smp;
+        if (!last || !last->stance.standing[std::size_t(leg)]) continue;
+        bool squeezing = false;
+        for (int j = 0; j < kLegs; ++j) squeezing |= last->stance.standing[std::size_t(j)] && std::fabs(last->stance.world_n[std::size_t(j)].z()) < 0.9;
+        if (!squeezing) continue;
+        ++landings;
+        const Eigen::Vector3d stand = last->stance.world_p_contact[std::size_t(leg)] +
+                                      m.robot.p.foot_radius * last->stance.world_n[std::size_t(leg)];
+        EXPECT_LT((stand - lp.swing.B).norm(), 0.01) << what;  // the support stopped it (nearly) at B
+        expect_made(*last, leg, stand, lp.swing.B + lp.swing.press_B, what + " landing");
+      }
+    }
+  }
+  EXPECT_GT(ends, 20);
+  EXPECT_GT(moved, ends / 4);  // the body moves within these stages: the two designs differ by millimetres
+  EXPECT_GT(landings, 4);
+  EXPECT_GT(checked, 100);
+}
+
+// A stance press that changes within a stage runs backwards in the time-reversed stage.
+TEST(StancePress, AChangingPressRunsBackwardsInTheReversedStage) {
+  Stage s;
+  s.name = "x";
+  s.t0 = 1.0;
+  s.t1 = 3.0;
+  s.body = hold_pose(BodyPose{});
+  for (int leg = 0; leg < kLegs; ++leg) {
+    LegPlan& lp = s.legs[std::size_t(leg)];
+    lp.press = Eigen::Vector3d(0.001 * leg, 0, -0.002);
+    lp.foothold = Eigen::Vector3d(0.1 * leg, 0.2, 0) + lp.press;
+  }
+  s.legs[2].press_end = Eigen::Vector3d(0.004, -0.003, 0.001);
+  s.legs[2].press_t0 = 1.5;
+  s.legs[2].press_t1 = 2.2;
+  Programme fwd, back;
+  fwd.stages = {s};
+  back.stages = time_reversed(fwd.stages, 10.0);
+  // Exactly outside the press's change; inside it within the λ profile's asymmetry (λ = 1 at 0.98 of it).
+  const double change = (*s.legs[2].press_end - s.legs[2].press).norm();
+  for (double t : {1.0, 1.4, 1.5, 1.6, 1.9, 2.1, 2.2, 2.5, 3.0}) {
+    const Eigen::Vector3d a = fwd.eval(t).legs[2].world_p, b = back.eval(10.0 + (3.0 - t)).legs[2].world_p;
+    EXPECT_NEAR((a - b).norm(), 0, (t < 1.5 || t > 2.2) ? 1e-12 : 0.03 * change) << t;
+  }
+  EXPECT_GT((fwd.eval(1.0).legs[2].world_p - fwd.eval(3.0).legs[2].world_p).norm(), 0.004);
 }
