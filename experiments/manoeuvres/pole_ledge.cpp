@@ -90,7 +90,7 @@ struct PoleLedgeParams : PoleBaseParams {
       "rear to the near side: more of the hanging couple from normal forces); their first swing adds it, their last takes it back");
     v("ledge.traverse_replace", replace,
       "side traverse: before it, re-place pairs where they stand (traverse.0), so that their contacts start afresh: none, "
-      "front (the pair that has stood longest) or all (rear, middle, front)",
+      "front (the pair that has stood longest) or all (front, middle, rear)",
       {"none", "front", "all"});
     v("ledge.traverse_release_lift_m", traverse_release_lift_m, "m", 0, 0.05,
       "side traverse: each release ends this far off the pole's surface");
@@ -202,15 +202,17 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   pp.traverse.angle_deg = 180;
   // Every pair has stood through part of the last cycle and its legs have wound up the stance
   // creep since (the front pair longest, since that cycle's front step): each is re-placed
-  // where it stands (rear, middle, front), so that every foot enters the traverse's three-foot
-  // stances with a fresh contact, latched where it is sensed.  Measured on 18 noise-free runs
-  // (delta/a 1.45-1.95 x k_f 1.0, 1.2, control.latch_ramp_s 0.1): front only 14, all 15; on
-  // configs/sweeps/pole_ledge_side.toml (156 runs with noise) 42 -> 52 successes.
-  if (pp.replace == "all") {
-    step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {0, 1}, 0.0);
-    step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {2, 3}, 0.0);
-  }
+  // where it stands, front first (the pair that has stood longest), then middle, then rear, so
+  // that every foot enters the traverse's three-foot stances with a fresh contact, latched where
+  // it is sensed.  Measured on configs/sweeps/pole_ledge_side.toml (156 runs with noise): front
+  // only 42, all (rear first) 52 successes with the presses as insets; with the designed presses
+  // all rear first 98, front first 102 (traverse.0 failures at k_f >= 1.0: 5 -> 1: the front feet
+  // slid while the rear and middle pairs stepped).
   if (pp.replace != "none") step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {4, 5}, 0.0);
+  if (pp.replace == "all") {
+    step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {2, 3}, 0.0);
+    step_pair(b, f, pp.swing, pp.gallop, "traverse.0", {0, 1}, 0.0);
+  }
   pp.traverse.release_lift_m = pp.traverse_release_lift_m;
   PoleGeometry squeeze = pp.pole;
   if (pp.traverse_inset_m > 0) squeeze.inset_m = pp.traverse_inset_m;
