@@ -15,9 +15,8 @@ namespace {
 constexpr double kSampleS = 0.05;   ///< stance sampling for the choice of each stage's design stances [s]
 constexpr double kLevelNz = 0.9;    ///< a surface with |n_z| above this is level: no squeeze needed
 
-/// Per leg: the target at which its drives produce the LP's force at the sample's pose, for
-/// each standing foot whose stand point (the foot centre on its support) is given.
-using Targets = std::array<std::optional<Eigen::Vector3d>, kLegs>;
+/// A point per leg, or none.
+using PerLeg = std::array<std::optional<Eigen::Vector3d>, kLegs>;
 
 bool squeezes(const Stance& s) {
   for (int leg = 0; leg < kLegs; ++leg)
@@ -25,8 +24,10 @@ bool squeezes(const Stance& s) {
   return false;
 }
 
-/// The designed presses at one sampled stance; nullopt if its LP has no distribution within `u_max`.
-std::optional<Targets> designed_targets(const Model& m, const std::array<double, kJoints>& u_max, const StaticsSample& smp, const std::array<std::optional<Eigen::Vector3d>, kLegs>& stand) {
+/// Per standing foot whose stand point (its centre on the support) is given: the target at which its
+/// drives produce the LP's force at the sample's pose.  nullopt if the LP has no distribution within `u_max`.
+std::optional<PerLeg> designed_targets(const Model& m, const std::array<double, kJoints>& u_max, const StaticsSample& smp,
+                                       const PerLeg& stand) {
   const Stance& s = smp.stance;
   const StaticsProblem p = stance_problem(m.robot, u_max, s);
   // A fresh solver: the LP's optimum may be degenerate, and a kept basis would make the
@@ -34,7 +35,7 @@ std::optional<Targets> designed_targets(const Model& m, const std::array<double,
   StaticsSolver solver;
   const LeastFriction lf = solver.least_friction(p);
   if (!std::isfinite(lf.mu) || lf.forces.size() != p.contacts.size()) return std::nullopt;
-  Targets out;
+  PerLeg out;
   for (std::size_t c = 0; c < p.contacts.size(); ++c) {
     const int leg = p.contacts[c].leg;
     if (!stand[std::size_t(leg)]) continue;
@@ -62,8 +63,8 @@ std::optional<Targets> designed_targets(const Model& m, const std::array<double,
 }
 
 /// Where each stance leg of `st` stands (its foothold less its press).
-std::array<std::optional<Eigen::Vector3d>, kLegs> stance_stands(const Stage& st) {
-  std::array<std::optional<Eigen::Vector3d>, kLegs> out;
+PerLeg stance_stands(const Stage& st) {
+  PerLeg out;
   for (int leg = 0; leg < kLegs; ++leg)
     if (st.legs[std::size_t(leg)].mode == LegMode::Stance) out[std::size_t(leg)] = st.legs[std::size_t(leg)].foothold - st.legs[std::size_t(leg)].press;
   return out;
@@ -110,19 +111,11 @@ StancePressResult design_stance_presses(Model& m, double torque_share, double bl
     if (!squeeze) continue;
     Stage& st = stages[k];
     const auto stands = stance_stands(st);
-    if (!at_ends) {
-      const auto pm = designed_targets(m, u_max, *pk.mid, stands);
-      if (!pm) {
-        ++out.infeasible;
-        continue;
-      }
-      for (int leg = 0; leg < kLegs; ++leg)
-        if ((*pm)[std::size_t(leg)]) set_press(st.legs[std::size_t(leg)], *(*pm)[std::size_t(leg)] - *stands[std::size_t(leg)]);
-      ++out.stages;
-      continue;
-    }
-    const auto pa = designed_targets(m, u_max, *pk.a, stands);
-    const auto pb = designed_targets(m, u_max, *pk.b, stands);
+    // Designed at one stance (the middle) or at two, blended between (at_ends).
+    const StaticsSample* sa = at_ends ? pk.a : pk.mid;
+    const StaticsSample* sb = at_ends ? pk.b : pk.mid;
+    const auto pa = designed_targets(m, u_max, *sa, stands);
+    const auto pb = sb == sa ? pa : designed_targets(m, u_max, *sb, stands);
     if (!pa && !pb) {
       ++out.infeasible;
       continue;
@@ -135,16 +128,16 @@ StancePressResult design_stance_presses(Model& m, double torque_share, double bl
       if (b) *b -= *stands[std::size_t(leg)];
       if (!a && !b) continue;
       set_press(lp, a ? *a : *b);
-      if (a && b && pk.b->t_s > pk.a->t_s) {
+      if (a && b && sb->t_s > sa->t_s) {
         lp.press_end = *b;
-        lp.press_t0 = std::max(pk.a->t_s, st.t0 + blend_s);
-        lp.press_t1 = pk.b->t_s;
+        lp.press_t0 = std::max(sa->t_s, st.t0 + blend_s);
+        lp.press_t1 = sb->t_s;
       }
     }
     // The feet that land in this stage: their landing press from its last stance (the next
     // stage, if it squeezes, designs its own; the latch ramps a landed foot into it).
-    if (pk.last) {
-      std::array<std::optional<Eigen::Vector3d>, kLegs> landing;
+    if (at_ends && pk.last) {
+      PerLeg landing;
       for (int leg = 0; leg < kLegs; ++leg) {
         const LegPlan& lp = st.legs[std::size_t(leg)];
         if (lp.mode == LegMode::Swing && !lp.carried && pk.last->stance.standing[std::size_t(leg)])  // where the sample has it

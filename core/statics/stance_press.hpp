@@ -9,18 +9,21 @@
 // feet at |F_t|/|F_n| ≈ 0.93 where the LP needs 0.44, drives at U_max).
 //
 // Here, for every stage whose stance needs friction to squeeze (a standing foot on a
-// surface that is not level), the stance at the stage's middle is solved as the LP of
+// surface that is not level), a sampled stance of the stage is solved as the LP of
 // core/statics/least_friction.hpp with every U_max scaled by `torque_share` (the
-// rest is left to the dynamics), and each standing foot in stance gets the press
-// that makes its drives produce that LP's force f at the programmed pose:
+// rest is left to the dynamics), and each standing foot in stance gets the target at
+// which its drives produce that LP's force f at the programmed pose, exactly through
+// the kinematics (a linear J K⁻¹ τ is off by a factor ~2 for a pole foot, which lies
+// nearly on its α axis):
 //
-//   τ = g_leg(φ) − Jᵀ f            the drive torques of the LP's distribution (J: the contact point's)
-//   press = J_c K⁻¹ τ − f / c_n      K = diag(χ1 of α, β, γ); c_n the contact stiffness
+//   τ = g_leg(φ) − Jᵀ f       the drive torques of the LP's distribution (J: the contact point's)
+//   φ = IK(stand − f / c_n)   the foot sits f/c_n inside its anchor (c_n the contact stiffness)
+//   φ0 = φ + K⁻¹ τ            K = diag(χ1 of α, β, γ): the drives make τ there
+//   press = FK(φ0) − stand
 //
-// (J_c: the foot centre's Jacobian; φ0 = φ + K⁻¹τ moves the foot target by J_c K⁻¹τ; the foot sits f/c_n inside
-// its anchor).  The press changes from stage to stage: Programme::press_blend_s
-// blends it across a boundary the foot stands through.  It uses the programme,
-// the mass model and the map only (SPEC §4: what the controller may know).
+// The press changes from stage to stage: Programme::press_blend_s blends it across a
+// boundary the foot stands through.  It uses the programme, the mass model and the map
+// only (SPEC §4: what the controller may know).
 #include "core/sim/model.hpp"
 
 namespace hexclimb {
@@ -30,7 +33,8 @@ struct StancePressResult {
   int infeasible = 0;  ///< stages left with their presses: no distribution within the scaled drives
 };
 
-/// Replaces the stance presses of `m.programme` as above; sets its press_blend_s.
+/// Replaces the stance presses of `m.programme` as above, designed at the stage's middle
+/// stance; sets its press_blend_s.
 /// `at_ends` (control.stance_press_at = "ends"): each stage is designed at two stances, a
 /// quarter of it in from either end (the first no earlier than the end of the press blend
 /// across its start), its stance presses λ-blended between them (LegPlan::press_end), and
