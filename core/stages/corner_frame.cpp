@@ -6,7 +6,8 @@ namespace hexclimb {
 
 CornerFrame::CornerFrame(const RobotModel& robot_, const CornerGeometry& p_)
     : robot(robot_), p(p_), theta(p_.angle_deg * M_PI / 180) {
-  eta_e = p.foot_span / std::tan(theta / 2);
+  x_f = p.foot_span + p.span_per_deg * (p.angle_deg - 90);
+  eta_e = x_f / std::tan(theta / 2);
   d = eta_e + robot.p.c / 2 + p.belly_clearance;
   D = d + robot.p.a / 2;
 }
@@ -30,7 +31,7 @@ BodyPose CornerFrame::on_surface(double zc) const {
 }
 
 Eigen::Vector3d CornerFrame::side_point(int leg, double z) const {
-  return Eigen::Vector3d(D, robot.side[leg] * p.foot_span, z) + robot.p.foot_radius * normal(leg);
+  return Eigen::Vector3d(D, robot.side[leg] * x_f, z) + robot.p.foot_radius * normal(leg);
 }
 
 Eigen::Vector3d CornerFrame::press(int leg, double z, const BodyPose& body) const {

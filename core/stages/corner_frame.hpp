@@ -7,7 +7,7 @@
 // towards the approaching robot (heading −x); its two faces stand at ±θ/2 to the approach,
 // so that their outward normals are (−sin(θ/2), ±cos(θ/2), 0).  The edge stands at
 // η_e = x_f / tan(θ/2) (θ = 90°: η_e = x_f), so that the paper's footholds
-// ((−1)^i x_f, 0, ζ) lie on the faces.  On the corner the body is vertical, its long axis
+// ((−1)^i x_f, 0, ζ) lie on the faces; x_f follows θ by CornerGeometry::span_per_deg.  On the corner the body is vertical, its long axis
 // up, its belly towards the edge, its centre at η = d = η_e + c/2 + belly clearance.
 #include <string>
 
@@ -21,7 +21,10 @@ namespace hexclimb {
 struct CornerGeometry {
   double angle_deg = 90;          ///< θ, interior angle of the dihedral [deg]
   double height = 2.0;            ///< H, height of the corner [m]
-  double foot_span = 0.28;        ///< x_f, the footholds' half-span across the bisector [m]
+  double foot_span = 0.28;        ///< x_f at θ = 90° [m]
+  /// x_f = foot_span + span_per_deg · (θ − 90°): the footholds move out on a wider corner and in on
+  /// a narrower one, so that the hips keep their feet within reach and α off its stops [m/deg].
+  double span_per_deg = 0.0;
   double inset_m = 0.018;         ///< depth of each foothold inside its face, along the face normal [m]
   double belly_clearance = 0.02;  ///< the belly's distance from the edge while on the corner [m]
   double h0 = 0.2;                ///< height of the body's edges on the ground [m]
@@ -33,6 +36,7 @@ struct CornerFrame : ClimbSurface {
   const RobotModel& robot;
   CornerGeometry p;
   double theta;   ///< θ [rad]
+  double x_f;     ///< the footholds' half-span across the bisector at this θ (span_per_deg) [m]
   double eta_e;   ///< the edge's η, x_f / tan(θ/2) [m]
   double d;       ///< the body centre's η on the corner [m]
   double D;       ///< the paper's origin at world x = D = d + a/2 (the body starts centred over the world origin) [m]

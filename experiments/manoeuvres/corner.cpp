@@ -36,7 +36,9 @@ struct CornerParams {
     v("corner.climb_ratio", climb_ratio, "-", 0.5, 30, "the front edge's goal height / robot.a");
     v("corner.inset_m", corner.inset_m, "m", 0.0, 0.1, "footholds lie this far inside their face, along its normal (squeeze)");
     v("corner.foot_span", corner.foot_span, "m", 0.02, 1.0,
-      "x_f, half-span of the footholds across the bisector; the edge stands at eta = x_f / tan(theta/2)");
+      "x_f at theta = 90 deg, half-span of the footholds across the bisector; the edge stands at eta = x_f / tan(theta/2)");
+    v("corner.span_per_deg", corner.span_per_deg, "m/deg", -0.01, 0.01,
+      "x_f = corner.foot_span + this x (theta - 90 deg): the footholds' half-span follows the corner's angle");
     v("corner.belly_clearance", corner.belly_clearance, "m", 0.0, 1.0, "the belly's distance from the edge while on the corner");
     v("corner.step_plane", corner.step_plane,
       "step plane e_n of the swings on the faces: 'lateral' (the paper's, along xi) or 'normal' (square to the face)",

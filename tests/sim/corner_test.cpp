@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -74,4 +75,28 @@ TEST(Corner, AtFrictionOneOrLessItFailsByFriction) {
       EXPECT_NE(e["detail"].get<std::string>().find("on corner"), std::string::npos) << e.dump();
     }
   }
+}
+
+TEST(Corner, TheDefaultClimbsWithSensorNoiseAndInitialOffsets) {
+  // The sweep's robustness set (configs/sweeps/corner.toml) and the yaw offset of the other
+  // manoeuvres' tests, at the scenario's friction.
+  for (std::uint64_t seed : {1, 2, 3}) {
+    RunJson r = run_scenario({kCorner,
+                              {"perturb.noise.angle_rad=0.0005", "perturb.noise.rate_rads=0.005", "perturb.init.pos_sigma_m=0.002",
+                               "perturb.init.yaw_sigma_rad=0.01"},
+                              seed, "", 0});
+    EXPECT_TRUE(r["success"].get<bool>()) << "seed " << seed << ": " << r["failure_mode"] << " in " << r["failure_stage"];
+  }
+}
+
+TEST(Corner, BelowItsStaticBoundItFailsBySlipOrFall) {
+  // The statics' bound is a lower bound on the friction the programme needs: 0.05 below it the
+  // dynamics fail, and by friction, not by reach or a collision.
+  RunJson nominal = run_scenario({kCorner, {}, 0, "", 0});
+  const double bound = nominal["statics"]["min_friction"].get<double>();
+  ASSERT_GT(bound, 1.0);
+  RunJson r = run_scenario({kCorner, {"contact.friction=" + std::to_string(bound - 0.05)}, 0, "", 0});
+  ASSERT_FALSE(r["success"].get<bool>()) << "k_f " << bound - 0.05;
+  const std::string mode = r["failure_mode"].get<std::string>();
+  EXPECT_TRUE(mode == "slip" || mode == "fall") << mode << " in " << r["failure_stage"];
 }

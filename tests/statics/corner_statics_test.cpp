@@ -103,12 +103,12 @@ TEST(CornerStatics, EveryStanceOnTheFacesNeedsMoreThanOneAndTheSqueezeBound) {
 }
 
 TEST(CornerStatics, TheLargestBoundRisesWithTheAngleAndStaysAboveTanHalfTheta) {
-  // The edge stands at η = x_f / tan(θ/2): at 60° the default half-span (0.277 m) puts it so far
-  // out that the feet cannot reach the faces; with x_f = 0.2 m every angle's programme reaches
-  // them (some joint angles then pass their stops, which the statics do not judge).
+  // The default programme at each angle: x_f follows θ (corner.span_per_deg).  At 60° some of
+  // its samples are out of reach and some α joints past their stops: the statics skip the first
+  // and do not judge the second, so the faces' stances still say what the friction must be.
   double last = 0;
   for (double deg : {60.0, 90.0, 120.0}) {
-    const CornerStatics c = corner_statics({"corner.angle_deg=" + std::to_string(deg), "corner.foot_span=0.2"});
+    const CornerStatics c = corner_statics({"corner.angle_deg=" + std::to_string(deg)});
     std::printf("corner %.0f deg: %zu stances on the faces, largest mu* %.4f, tan(theta/2) %.4f\n", deg, c.stances.size(), c.largest,
                 std::tan(c.theta / 2));
     ASSERT_GT(c.stances.size(), 50u) << deg << " deg: few stances on the faces";
