@@ -7,8 +7,9 @@
 // towards the approaching robot (heading −x); its two faces stand at ±θ/2 to the approach,
 // so that their outward normals are (−sin(θ/2), ±cos(θ/2), 0).  The edge stands at
 // η_e = x_f / tan(θ/2) (θ = 90°: η_e = x_f), so that the paper's footholds
-// ((−1)^i x_f, 0, ζ) lie on the faces; x_f follows θ by CornerGeometry::span_per_deg.  On the corner the body is vertical, its long axis
-// up, its belly towards the edge, its centre at η = d = η_e + c/2 + belly clearance.
+// ((−1)^i x_f, 0, ζ) lie on the faces; x_f follows θ by CornerGeometry::span_per_deg.  On
+// the corner the body is vertical, its long axis up, its belly towards the edge, its centre at
+// η = d = η_e + c/2 + belly clearance.
 #include <string>
 
 #include "core/model/obstacles.hpp"

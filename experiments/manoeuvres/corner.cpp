@@ -67,6 +67,10 @@ void build_corner(const ParamSet& ps, Model* m) {
   const RobotModel& r = m->robot;
   const double a = r.p.a;
   const CornerFrame f(r, cp.corner);
+  if (f.x_f < 0.02)
+    throw InputError("corner.span_per_deg = " + format_double(cp.corner.span_per_deg) + " with corner.foot_span = " +
+                     format_double(cp.corner.foot_span) + " puts the footholds' half-span x_f at " + format_double(f.x_f) +
+                     " m at corner.angle_deg = " + format_double(cp.corner.angle_deg) + "; it must be at least 0.02 m");
   m->obstacles.push_back({"ground", ShapeKind::Ground, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, cp.friction_ground,
                           cp.friction_ground});
   m->obstacles.push_back(f.obstacle(cp.friction_corner, cp.friction_corner));

@@ -145,6 +145,14 @@ TEST(CornerScenario, BadInputNamesTheKeyAndTheLimit) {
     EXPECT_NE(msg.find("corner.height"), std::string::npos) << msg;
     EXPECT_NE(msg.find("at least"), std::string::npos) << msg;
   }
+  try {
+    load_scenario(kCorner, {"corner.angle_deg=150", "corner.span_per_deg=-0.01"});
+    FAIL() << "a negative foothold half-span was accepted";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("corner.span_per_deg"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("at least 0.02 m"), std::string::npos) << msg;
+  }
   // The minimum it names is accepted, a millimetre less is not.
   std::string minimum;
   try {
