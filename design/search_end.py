@@ -4,17 +4,18 @@
 A coordinate-wise local search over the free numbers of a few plan stages, each candidate
 evaluated through scripts/onto-top-plan.py's evaluate() (hexclimb check + hexclimb statics).
 
-    design/search_end.py BASE.plan TAIL.tmpl [--iters N] [--out BEST.plan] [--first K]
+    design/search_end.py BASE.plan TAIL.tmpl [--upto N] [--iters N] [--random N] [--hold] [--out BEST]
 
-BASE.plan: the stages before the ones searched (comment lines '#' ignored).
+BASE.plan: the stages before the ones searched (comment lines '#' ignored); with --upto N only its
+first N stages (so a record can serve as the base of its own later stages).
 TAIL.tmpl: the stages searched, with free numbers written {name:start:lo:hi:step}, e.g.
     body {X:-0.15:-0.25:0.0:0.02} {Z:0.15:0.1:0.3:0.02} 90;
 A line '#free {name:...}' declares a free number used only in {=EXPR}.  A number written plain is fixed; {name} repeats a free number, {-name} its negative, {180-name}
 180 minus it (mirrored legs), {=EXPR} a python expression of the free numbers (e.g. {=r*math.cos(math.radians(th))}).  Lines starting with '#' are ignored.
 Top footholds beyond --disc are penalised (the dry run does not test it).
 Score per tail stage (and the hold, if --hold): penalties for unreachable samples, samples past a
-stop, IK jumps above --jump (default 15 deg), clearance below --clear (default 10 mm), mu* above
---mu (default 0.8), plus 0.2 mu* (so that among clean designs the one needing least friction wins).
+stop, IK jumps above --jump (default 15 deg), clearance below --clear (default 12 mm; the limit is 10),
+mu* above --mu (default 0.7; the limit is 0.8), plus 0.2 mu* (so that among clean designs the one needing least friction wins).
 Prints the best tail (numbers filled in) and its per-stage evaluation.
 """
 import argparse, importlib.util, math, os, random, re, sys
@@ -105,6 +106,7 @@ def main():
     ap.add_argument('tail')
     ap.add_argument('--hexclimb', default=os.path.join(ROOT, 'build', 'hexclimb'))
     ap.add_argument('--scenario', default=os.path.join(ROOT, 'configs', 'scenarios', 'pole_climb.toml'))
+    ap.add_argument('--upto', type=int, help='use only the first UPTO stages of BASE.plan')
     ap.add_argument('--iters', type=int, default=200, help='evaluations at most')
     ap.add_argument('--jump', type=float, default=15.0)
     ap.add_argument('--clear', type=float, default=12.0, help='clearance aimed at [mm] (the limit is 10)')
@@ -118,6 +120,9 @@ def main():
     a = ap.parse_args()
     random.seed(a.seed)
     base = strip(open(a.base).read())
+    if a.upto is not None:
+        base = ';'.join(i for i in base.split(';') if i.strip())
+        base = ';'.join(base.split(';')[:a.upto]) + ';'
     lines = open(a.tail).read().splitlines()
     tmpl = '\n'.join(l for l in lines if not l.strip().startswith('#'))
     decl = '\n'.join(l for l in lines if l.strip().startswith('#free'))  # free numbers used only in {=EXPR}
