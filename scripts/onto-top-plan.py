@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Evaluate an onto-top plan (pole.top_plan) stage by stage: the dry run (`hexclimb check`:
-reach, joint stops, IK jumps, link clearance) and the statics (`hexclimb statics`: the least
+reach, joint stops, IK jumps, link clearance), whether each `top` foothold lies on the disc, and the statics (`hexclimb statics`: the least
 friction each stance needs), for the stages onto_top.1..N and the final hold.
 
 Usage: scripts/onto-top-plan.py PLANFILE [--hexclimb build/hexclimb] [--set key=value ...]
@@ -34,6 +34,24 @@ def evaluate(hexclimb, scenario, plan, sets, sample):
         sys.exit((chk.stderr or st.stderr).strip() or 'no onto_top stages in the programme')
     return rows
 
+def off_disc(hexclimb, scenario, plan, sets):
+    """Per stage (onto_top.N), the `top` footholds that lie off the top disc: a ball foot's centre must
+    stand within pole.radius - robot.foot_radius of the axis (the dry run does not test it: a foot there
+    hangs over the rim, and the statics may count it as standing on the rim's edge)."""
+    args = sum((['--set', s] for s in sets), [])
+    out = subprocess.run([hexclimb, 'params', scenario] + args, capture_output=True, text=True).stdout
+    val = {q[0]: float(q[1]) for q in (l.split() for l in out.splitlines()) if len(q) > 1 and q[0] in ('pole.radius', 'robot.foot_radius')}
+    limit = val['pole.radius'] - val['robot.foot_radius']
+    flags = {}
+    for n, stage in enumerate(plan.split(';'), start=1):
+        w = stage.split()
+        for i, word in enumerate(w):
+            if word == 'top' and i + 3 < len(w):
+                r = (float(w[i + 2]) ** 2 + float(w[i + 3]) ** 2) ** 0.5
+                if r > limit + 1e-9:
+                    flags[f'onto_top.{n}'] = f'OFF THE DISC: leg(s) {w[i + 1]} at {r:.4f} m from the axis (at most {limit:.3f})'
+    return flags
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('plan')
@@ -44,9 +62,11 @@ def main():
     a = ap.parse_args()
     text = sys.stdin.read() if a.plan == '-' else open(a.plan).read()
     plan = ' '.join(l for l in text.splitlines() if not l.strip().startswith('#'))
+    flags = off_disc(a.hexclimb, a.scenario, plan, a.set)
     for name, r in evaluate(a.hexclimb, a.scenario, plan, a.set, a.sample).items():
         print(f"{name:12s} unreachable {r['unreachable']:3d} past_stop {r['past_stop']:3d} jump {r['jump']:6.1f} deg "
-              f"clearance {r['clearance'] * 1000:6.1f} mm  mu* {r.get('mu', float('nan')):.3f}  {r['closest'][:70]}")
+              f"clearance {r['clearance'] * 1000:6.1f} mm  mu* {r.get('mu', float('nan')):.3f}  {r['closest'][:70]}"
+              + (f"  {flags[name]}" if name in flags else ''))
 
 if __name__ == '__main__':
     main()

@@ -4,7 +4,7 @@
 A coordinate-wise local search over the free numbers of a few plan stages, each candidate
 evaluated through scripts/onto-top-plan.py's evaluate() (hexclimb check + hexclimb statics).
 
-    design/search_end.py BASE.plan TAIL.tmpl [--upto N] [--iters N] [--random N] [--hold] [--out BEST]
+    docs/onto-top/search/search_end.py BASE.plan TAIL.tmpl [--upto N] [--iters N] [--random N] [--hold] [--out BEST]
 
 BASE.plan: the stages before the ones searched (comment lines '#' ignored); with --upto N only its
 first N stages (so a record can serve as the base of its own later stages).
@@ -21,7 +21,7 @@ Prints the best tail (numbers filled in) and its per-stage evaluation.
 import argparse, importlib.util, math, os, random, re, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(HERE)))  # docs/onto-top/search/ -> the checkout
 spec = importlib.util.spec_from_file_location('otp', os.path.join(ROOT, 'scripts', 'onto-top-plan.py'))
 otp = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(otp)
