@@ -71,6 +71,7 @@ def main():
     iters = int(sys.argv[1]) if len(sys.argv) > 1 else 200
     rng = random.Random(int(sys.argv[2]) if len(sys.argv) > 2 else 1)
     extra = sys.argv[3:]
+    default = defaults()  # the scenario's keys, read once
     x = {}
     best, info = run(x, extra)
     print('start', best, info, flush=True)
@@ -80,12 +81,7 @@ def main():
             lo, hi, st = KEYS[k]
             cur = y.get(k, None)
             if cur is None: cur = (lo + hi) / 2 if rng.random() < 0.3 else None
-            if cur is None:
-                # read the default from params
-                out = subprocess.run([HEX, 'params', SC], capture_output=True, text=True).stdout
-                for line in out.splitlines():
-                    q = line.split()
-                    if q and q[0] == k: cur = float(q[1])
+            if cur is None: cur = default[k]
             y[k] = min(hi, max(lo, round((cur + rng.choice([-1, 1]) * st * rng.choice([1, 1, 2, 4])) / st) * st))
         s, inf = run(y, extra)
         if s <= best:

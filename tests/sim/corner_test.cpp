@@ -92,7 +92,8 @@ TEST(Corner, TheDefaultClimbsWithSensorNoiseAndInitialOffsets) {
 TEST(Corner, BelowItsStaticBoundItFailsBySlipOrFall) {
   // The statics' bound is a lower bound on the friction the programme needs: 0.05 below it the
   // dynamics fail, and by friction, not by reach or a collision.
-  RunJson nominal = run_scenario({kCorner, {}, 0, "", 0});
+  // The bound is the programme's (computed before any step): one step is enough to read it.
+  RunJson nominal = run_scenario({kCorner, {"sim.max_steps=1"}, 0, "", 0});
   const double bound = nominal["statics"]["min_friction"].get<double>();
   ASSERT_GT(bound, 1.0);
   RunJson r = run_scenario({kCorner, {"contact.friction=" + std::to_string(bound - 0.05)}, 0, "", 0});
