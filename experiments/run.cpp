@@ -307,6 +307,14 @@ std::vector<StageCheckRow> check_scenario(const std::string& path, const std::ve
     if (row->worst_stop.empty()) row->worst_stop = c.worst_stop;
     row->max_joint_jump_deg = std::max(row->max_joint_jump_deg, c.max_joint_jump_deg);
     if (!(row->min_friction >= c.min_friction)) row->min_friction = c.min_friction;  // NaN-aware maximum
+    if (c.min_axis_m < row->min_axis_m) {
+      row->min_axis_m = c.min_axis_m;
+      row->axis_leg = c.axis_leg;
+    }
+    if (c.max_support_gap_m > row->max_support_gap_m) {
+      row->max_support_gap_m = c.max_support_gap_m;
+      row->gap_leg = c.gap_leg;
+    }
   }
   return rows;
 }

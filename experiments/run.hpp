@@ -78,6 +78,10 @@ struct StageCheckRow {
   double max_joint_jump_deg;  ///< largest change of a programmed joint angle between two samples [deg]
   std::string worst_stop;  ///< the joint furthest past a stop, or empty
   double min_friction = NAN;  ///< statics: the largest μ* (a lower bound on the friction needed; +inf: none enough)
+  double min_axis_m = 1e9;    ///< closest approach of a standing foot's target to its hip's α axis [m] (StageCheck)
+  int axis_leg = 0;
+  double max_support_gap_m = 0;  ///< largest gap between a standing foot and its support [m] (StageCheck)
+  int gap_leg = 0;
 };
 std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
                                           double sample_s, const std::string& trace_csv = "");

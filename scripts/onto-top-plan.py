@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Evaluate an onto-top plan (pole.top_plan) stage by stage: the dry run (`hexclimb check`:
-reach, joint stops, IK jumps, link clearance), whether each `top` foothold lies on the disc, and the statics (`hexclimb statics`: the least
+reach, joint stops, IK jumps, link clearance, standing feet near their alpha axis or off their support), whether each `top` foothold lies on the disc, and the statics (`hexclimb statics`: the least
 friction each stance needs), for the stages onto_top.1..N and the final hold.
 
 Usage: scripts/onto-top-plan.py PLANFILE [--hexclimb build/hexclimb] [--set key=value ...]
@@ -19,11 +19,16 @@ def evaluate(hexclimb, scenario, plan, sets, sample):
     if chk.returncode not in (0, 1) and not chk.stdout:
         sys.exit(chk.stderr.strip())
     pat = re.compile(r'(\S+)\s+(\d+)\s+(\d+)\s+(\d+)\s+(-?[\d.]+) m\s+([\d.]+) deg\s+([\d.]+) deg\s+(\S+)\s+(-?[\d.]+) m\s+(.*)')
+    warn = re.compile(r'\s+(\S+): leg (\d) (?:at )?([\d.]+) mm( off its support)?$')
     for line in chk.stdout.splitlines():
         m = pat.match(line)
         if m and (m.group(1).startswith('onto_top') or m.group(1) == 'hold'):
             rows[m.group(1)] = dict(unreachable=int(m.group(3)), past_stop=int(m.group(4)), jump=float(m.group(7)),
-                                    clearance=float(m.group(9)), closest=m.group(10))
+                                    clearance=float(m.group(9)), closest=m.group(10), flags='')
+        w = warn.match(line)
+        if w and w.group(1) in rows:  # `check`'s warnings: a standing foot on its alpha axis, or off its support
+            rows[w.group(1)]['flags'] += (f'  leg {w.group(2)} {w.group(3)} mm OFF ITS SUPPORT' if w.group(4)
+                                          else f'  leg {w.group(2)} target {w.group(3)} mm FROM ITS ALPHA AXIS')
     st = subprocess.run([hexclimb, 'statics', scenario, '--sample-s', sample] + args, capture_output=True, text=True)
     for line in st.stdout.splitlines():
         p = line.split()
@@ -65,7 +70,7 @@ def main():
     flags = off_disc(a.hexclimb, a.scenario, plan, a.set)
     for name, r in evaluate(a.hexclimb, a.scenario, plan, a.set, a.sample).items():
         print(f"{name:12s} unreachable {r['unreachable']:3d} past_stop {r['past_stop']:3d} jump {r['jump']:6.1f} deg "
-              f"clearance {r['clearance'] * 1000:6.1f} mm  mu* {r.get('mu', float('nan')):.3f}  {r['closest'][:70]}"
+              f"clearance {r['clearance'] * 1000:6.1f} mm  mu* {r.get('mu', float('nan')):.3f}  {r['closest'][:70]}{r['flags']}"
               + (f"  {flags[name]}" if name in flags else ''))
 
 if __name__ == '__main__':

@@ -54,6 +54,20 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
         world_foot = step_cycle(c, std::min(t, st.t1), st.t0, st.t1 - st.t0).p;
       }
       const Eigen::Vector3d target = R.transpose() * (world_foot - ps.body.p) - m.robot.body_p_attach[leg];
+      if (lp.mode == LegMode::Stance && !st.non_supporting[leg]) {
+        const Eigen::Vector3d aim = R.transpose() * (ps.legs[leg].world_p - ps.body.p) - m.robot.body_p_attach[leg];
+        const double axis = std::hypot(aim.x(), aim.y());
+        if (axis < c.min_axis_m) {
+          c.min_axis_m = axis;
+          c.axis_leg = leg + 1;
+        }
+        double gap = INFINITY;
+        for (const Obstacle& o : m.obstacles) gap = std::min(gap, std::fabs(query(o, world_foot).distance - m.robot.p.foot_radius));
+        if (std::isfinite(gap) && gap > c.max_support_gap_m) {
+          c.max_support_gap_m = gap;
+          c.gap_leg = leg + 1;
+        }
+      }
       const IkResult ik = leg_ik(g, target, alpha_hint[leg], ps.legs[leg].straighten);
       alpha_hint[leg] = ik.q[0];
       if (have_prev)

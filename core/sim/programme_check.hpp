@@ -27,6 +27,17 @@ struct StageCheck {
   double closest_t = 0;                 ///< when [s]
   double max_joint_jump_deg = 0;        ///< largest change of a programmed joint angle between samples [deg]
   std::string worst_stop;               ///< the joint furthest past a stop, e.g. "leg 5 alpha -1.52 rad", or empty
+  /// Smallest distance of a standing foot's target (press included: where its drives aim) from
+  /// its hip's α axis [m], and whose.  Near that axis α is undefined: the inverse kinematics
+  /// swings α round as the body moves a millimetre, and the leg whips its thigh round with it.
+  double min_axis_m = 1e9;
+  int axis_leg = 0;                     ///< 1..6 (0: no standing foot)
+  /// Largest gap between a standing foot's support point (its foothold without the press)
+  /// and the nearest known surface [m], and whose: a foot meant to stand must touch its
+  /// support (a foot programmed past a rim hangs in the air; the statics' 1 cm contact
+  /// tolerance would still count it as standing).
+  double max_support_gap_m = 0;
+  int gap_leg = 0;                      ///< 1..6 (0: none)
   double min_friction = NAN;            ///< statics (SPEC §9): the largest μ* of the stage's stances, a lower
                                         ///< bound on the friction it needs (+inf: none is enough; NaN: no stance)
   std::string friction_binding;         ///< what binds at that stance (core/statics/programme_statics.hpp)

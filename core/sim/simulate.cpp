@@ -108,7 +108,7 @@ void write_trace_header(std::ostream& os) {
   for (int l = 1; l <= kLegs; ++l)
     os << ",contact" << l << ",fn" << l << ",ft" << l << ",sliding" << l << ",foot" << l << "_x,foot" << l << "_y,foot"
        << l << "_z,f" << l << "_x,f" << l << "_y,f" << l << "_z,surface" << l;
-  os << "\n";
+  os << ",clearance_m,closest\n";
 }
 
 // ---------------------------------------------------------------- initialise
@@ -448,7 +448,9 @@ void record(const Model& m, const SimOptions& opts, RunState& s) {
          << "," << c.world_f.y() << "," << c.world_f.z() << ","
          << (c.active ? m.obstacles[c.obstacle].name + "." + surface_name(c.surface) : std::string());
     }
-    os << "\n";
+    // The true state's closest pair (within 0.1 m; 0.1 and nothing beyond), for reading a collision.
+    const auto hit = closest_approach(m.robot, b, s.legs, m.obstacles, 0.1);
+    os << "," << (hit ? hit->distance_m : 0.1) << "," << (hit ? describe(*hit) : std::string()) << "\n";
   }
 }
 

@@ -86,6 +86,8 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
               << "  closest\n";
     bool bad = false, stops = false, jumps = false;
     constexpr double kJumpDeg = 30;
+    constexpr double kAxisM = 0.01, kGapM = 0.001;
+    std::string near_axis, off_support;
     for (const auto& r : rows) {
       std::cout << std::left << std::setw(18) << r.stage << std::right << std::setw(8) << r.samples << std::setw(12)
                 << r.unreachable << std::setw(12) << r.joint_limit << std::setw(12) << std::fixed << std::setprecision(3)
@@ -97,12 +99,26 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
       bad |= r.unreachable > 0 || r.min_clearance_m < 0;
       stops |= r.joint_limit > 0;
       jumps |= r.max_joint_jump_deg > kJumpDeg;
+      if (r.min_axis_m < kAxisM)
+        near_axis += "  " + r.stage + ": leg " + std::to_string(r.axis_leg) + " at " + fixed(r.min_axis_m * 1000, 1) + " mm\n";
+      if (r.max_support_gap_m > kGapM)
+        off_support += "  " + r.stage + ": leg " + std::to_string(r.gap_leg) + " " + fixed(r.max_support_gap_m * 1000, 1) +
+                       " mm off its support\n";
     }
     std::cout << (bad ? "the programme reaches out of the workspace or into an obstacle (see above)\n"
                       : "every programmed pose is reachable and clear of obstacles\n");
     if (stops) std::cout << "some programmed joint angles pass the joint stops (past_stop above)\n";
     if (jumps) std::cout << "some programmed joint angles jump by more than " << kJumpDeg
                          << " deg between samples (an IK branch flip: the leg would whip round)\n";
+    if (!near_axis.empty())
+      std::cout << "some standing feet's targets come within " << fixed(kAxisM * 1000, 0)
+                << " mm of their hip's alpha axis (alpha is undefined there: as the body moves, the leg's alpha target can "
+                   "swing round and the thigh with it):\n"
+                << near_axis;
+    if (!off_support.empty())
+      std::cout << "some standing feet do not touch their support (more than " << fixed(kGapM * 1000, 0)
+                << " mm between the foot's ball and the nearest surface: a foot past a rim hangs in the air):\n"
+                << off_support;
     std::cout << "\n" << statics_meaning() << "(largest per stage; `hexclimb statics` names the binding constraints)\n";
     exit_code = 0;
   });

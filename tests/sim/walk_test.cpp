@@ -194,3 +194,42 @@ TEST(ProgrammeCheck, ReportsJointJumpsStopsAndATrace) {
   while (std::getline(in, line)) ++rows;
   EXPECT_GT(rows, 1000);
 }
+
+TEST(ProgrammeCheck, FlagsStandingFeetOnTheirAlphaAxisAndFeetOffTheirSupport) {
+  const char* pole = "configs/scenarios/pole_climb.toml";
+  // The shipped programmes keep every standing foot's target clear of its hip's α axis and
+  // every standing foot on its support.
+  for (const char* sc : {kWalk, pole})
+    for (const auto& row : check_scenario(sc, {}, 0.01)) {
+      EXPECT_GT(row.min_axis_m, 0.01) << sc << " " << row.stage << " leg " << row.axis_leg;
+      EXPECT_LT(row.max_support_gap_m, 0.001) << sc << " " << row.stage << " leg " << row.gap_leg;
+    }
+  // The first nine stages of the turn in place on the pole's side (docs/onto-top/logroll-whole.plan):
+  // the body's yaw carries leg 5's hip over its foot, whose pressed target passes within a
+  // millimetre of the α axis in onto_top.9; the dynamics then swing α5 round and its thigh
+  // hits the pole (measured 2026-12-16).
+  const std::string turn =
+      "pole.top_plan=side 6 -0.040 15.0; side 4 -0.240 10.0; side 2 -0.600 5.0; body -0.3150 -0.3445 0 yaw -5.000; "
+      "body -0.3150 -0.3567 0 yaw -10.000; body -0.3150 -0.3618 0 yaw -12.500; side 1 -0.720 30.0; side 2 -0.260 10.0; "
+      "body -0.3150 -0.3664 0 yaw -15.000";
+  bool seen = false;
+  for (const auto& row : check_scenario(pole, {"pole.until=\"top\"", "pole.top_rearrange=false", turn}, 0.01))
+    if (row.stage == "onto_top.9") {
+      seen = true;
+      EXPECT_LT(row.min_axis_m, 0.002);
+      EXPECT_EQ(row.axis_leg, 5);
+    }
+  EXPECT_TRUE(seen);
+  // Front feet programmed onto the top beyond its rim stand on nothing.
+  double gap = 0;
+  int leg = 0;
+  for (const auto& row : check_scenario(pole, {"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
+                                               "pole.top_front_y=0.235"}, 0.01))
+    if (row.stage == "hold") {
+      gap = row.max_support_gap_m;
+      leg = row.gap_leg;
+    }
+  // The ball's centre is ρ = 15 mm above the top's plane, nearest to the rim's edge.
+  EXPECT_NEAR(gap, std::hypot(std::hypot(0.147, 0.235) - 0.24, 0.015) - 0.015, 1e-4);
+  EXPECT_EQ(leg, 5);
+}
