@@ -26,7 +26,9 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
     *trace << "t_s,stage";
     for (int leg = 1; leg <= kLegs; ++leg)
       *trace << ",alpha" << leg << "_deg,beta" << leg << "_deg,gamma" << leg << "_deg,reach_margin" << leg << "_m";
-    *trace << ",closest,clearance_m\n";
+    *trace << ",closest,clearance_m";
+    for (int leg = 1; leg <= kLegs; ++leg) *trace << ",axis" << leg << "_m";  // standing feet only (else empty)
+    *trace << "\n";
   }
   for (double t = 0; t <= prog.end_time() + 1e-12; t += sample_s) {
     const ProgrammedState ps = prog.eval(t);
@@ -39,6 +41,8 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
     const Stage& st = prog.stages[ps.stage];
     std::array<Eigen::Vector3d, kLegs> q_deg;
     std::array<double, kLegs> margin{};
+    std::array<double, kLegs> axis_m;
+    axis_m.fill(NAN);
     for (int leg = 0; leg < kLegs; ++leg) {
       const LegGeometry g = leg_geometry(m.robot, leg);
       // Where the foot can physically be: presses into a surface are servo error
@@ -56,7 +60,7 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
       const Eigen::Vector3d target = R.transpose() * (world_foot - ps.body.p) - m.robot.body_p_attach[leg];
       if (lp.mode == LegMode::Stance && !st.non_supporting[leg]) {
         const Eigen::Vector3d aim = R.transpose() * (ps.legs[leg].world_p - ps.body.p) - m.robot.body_p_attach[leg];
-        const double axis = std::hypot(aim.x(), aim.y());
+        const double axis = axis_m[leg] = std::hypot(aim.x(), aim.y());
         if (axis < c.min_axis_m) {
           c.min_axis_m = axis;
           c.axis_leg = leg + 1;
@@ -105,7 +109,12 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
       *trace << t << "," << st.name;
       for (int leg = 0; leg < kLegs; ++leg)
         *trace << "," << q_deg[leg][0] << "," << q_deg[leg][1] << "," << q_deg[leg][2] << "," << margin[leg];
-      *trace << "," << pair << "," << (hit ? hit->distance_m : 1.0) << "\n";
+      *trace << "," << pair << "," << (hit ? hit->distance_m : 1.0);
+      for (int leg = 0; leg < kLegs; ++leg) {
+        *trace << ",";
+        if (std::isfinite(axis_m[leg])) *trace << axis_m[leg];
+      }
+      *trace << "\n";
     }
   }
   ProgrammeStaticsOptions so;

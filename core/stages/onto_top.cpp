@@ -46,6 +46,19 @@ ProgrammeBuilder::Swing top_step(const PoleFrame& f, const PoleSwingParams& sw, 
                                  leave_direction(f, from, true), height, false, Eigen::Vector3d::Zero(), sw.chord_window,
                                  sw.press_fraction};
 }
+// A step onto the rim's edge: the ball rests on the edge circle where the top foothold (x, y)
+// would hang over it (|(x, y)| > r), touching it along the normal a ball just over the top's
+// plane at (x, y) would have (the contact of SPEC §3 on the rim: the surface's nearest point is
+// the edge, its normal tilted out of the vertical).
+ProgrammeBuilder::Swing edge_step(const PoleFrame& f, const PoleSwingParams& sw, int leg, const Eigen::Vector3d& from, double x,
+                                  double y, double height) {
+  ProgrammeBuilder::Swing s = top_step(f, sw, leg, from, x, y, height);
+  const double rho = f.robot.p.foot_radius;
+  const Eigen::Vector2d radial = Eigen::Vector2d(x, f.robot.side[leg] * y).normalized();
+  const Eigen::Vector3d edge(f.D + f.p.radius * radial.x(), f.p.radius * radial.y(), f.p.height);
+  s.target = edge + rho * (s.target - edge).normalized();
+  return s;
+}
 }  // namespace
 
 double onto_top_start_z(const PoleFrame& f, const OntoTopParams& p) { return f.p.height - p.x_star_top - f.robot.p.a / 2; }
@@ -75,7 +88,7 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
     double duration = stage_time, lift = p.top_step_height, X1 = X, Z1 = Z, deg1 = tau_deg, yaw1 = yaw_deg;
     bool rolled = false;
     double s1 = 0, g1 = 0;
-    enum class To { Top, Side, Tuck };
+    enum class To { Top, Edge, Side, Tuck };
     struct Step { int leg; To to; double u, v, w; };
     std::vector<Step> steps;
     do {
@@ -99,14 +112,18 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
         if (duration <= 0) throw InputError(where + "the duration must be > 0 s");
       } else if (word == "lift") {
         lift = number("the step height");
-      } else if (word == "top" || word == "side") {
+      } else if (word == "top" || word == "edge" || word == "side") {
         std::string legs;
         if (!(in >> legs) || legs.empty() || legs.size() > 2)
           throw InputError(where + "expected one leg or a pair (e.g. 5 or 56) after '" + word + "'");
-        const double u = number(word == "top" ? "x" : "z"), v = number(word == "top" ? "y" : "the polar angle");
+        const bool side = word == "side";
+        const double u = number(side ? "z" : "x"), v = number(side ? "the polar angle" : "y");
+        if (word == "edge" && !(std::hypot(u, v) > f.p.radius))
+          throw InputError(where + "an edge foothold (x, y) must lie beyond the rim: |(x, y)| = " + format_double(std::hypot(u, v)) +
+                           " m, pole.radius = " + format_double(f.p.radius) + " m (on the disc, use 'top')");
         for (char c : legs) {
           if (c < '1' || c > '6') throw InputError(where + "legs are numbered 1..6, got '" + legs + "'");
-          steps.push_back({c - '1', word == "top" ? To::Top : To::Side, u, v, 0});
+          steps.push_back({c - '1', side ? To::Side : word == "top" ? To::Top : To::Edge, u, v, 0});
         }
       } else if (word == "tuck") {
         std::string legs;
@@ -118,7 +135,7 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
           steps.push_back({c - '1', To::Tuck, bx, by, bz});
         }
       } else {
-        throw InputError(where + "unknown word '" + word + "' (expected body, roll, yaw, top, side, tuck, time or lift)");
+        throw InputError(where + "unknown word '" + word + "' (expected body, roll, yaw, top, edge, side, tuck, time or lift)");
       }
     } while (in >> word);
     if (steps.size() > 2 || (steps.size() == 2 && steps[0].leg / 2 != steps[1].leg / 2))
@@ -148,6 +165,8 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
         tucked[st.leg] = body_t;
       } else if (st.to == To::Top) {
         s = top_step(f, sw, st.leg, b.chord_end(st.leg), st.u, st.v, lift);
+      } else if (st.to == To::Edge) {
+        s = edge_step(f, sw, st.leg, b.chord_end(st.leg), st.u, st.v, lift);
       } else {
         s = onto_pole_at(f, sw, st.leg, h + st.u, st.v * M_PI / 180, to);
         s.height_m = lift;

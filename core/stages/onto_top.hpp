@@ -94,7 +94,8 @@ struct OntoTopParams {
       "onto top as data (empty: the seven stages above): stages onto_top.1..N separated by ';', each of words "
       "'body X Z DEG' (the body moves, six feet or the others standing, lambda-blended to centre X ahead of the axis, "
       "height Z above the top, turned DEG from vertical: 0 on the side, 90 horizontal), 'top LEGS x y' (one leg or a "
-      "pair, e.g. 56, steps onto the top at x ahead of the axis, lateral y), 'side LEGS z polar' (onto the side at "
+      "pair, e.g. 56, steps onto the top at x ahead of the axis, lateral y), 'edge LEGS x y' (onto the rim's edge where the top "
+      "foothold x, y beyond the rim would hang over it, the ball touching the edge), 'side LEGS z polar' (onto the side at "
       "height z relative to the top, polar deg towards the robot), 'tuck LEGS x y z' (off the support to x, y (outward), z "
       "from the hip in the body frame, then held there, carried with the body and not supporting, until it steps again), "
       "'time T' [s], 'lift H' (step apex) [m]");

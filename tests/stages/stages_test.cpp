@@ -344,6 +344,37 @@ TEST(Stages, OntoTopPlanRejectsABadStageNamingItAndTheWord) {
   EXPECT_NE(plan_error("yaw -90; roll 0.1 0.05 20 yaw 0").find("a roll keeps the yaw"), std::string::npos);
   EXPECT_NE(plan_error(" ; ").find("no stages"), std::string::npos);
   EXPECT_EQ(plan_error("side 56 -0.04 0; top 5 0.05 0.12;"), "");
+  // An edge foothold on the disc names the rule, the distance and the radius.
+  const std::string e = plan_error("edge 2 0.1 0.1");
+  EXPECT_NE(e.find("stage 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("must lie beyond the rim"), std::string::npos) << e;
+  EXPECT_NE(e.find("pole.radius = 0.24"), std::string::npos) << e;
+}
+
+TEST(Stages, OntoTopPlanEdgePutsTheBallOnTheRimAlongTheContactNormalOfTheTopFoothold) {
+  // edge 2 0.163 0.1931 (the log roll's legs 2/6, 12.7 mm beyond the rim): the ball touches the
+  // rim's edge circle, in the direction of (x, y) from the axis, along the normal the ball just
+  // over the top's plane at (x, y) would have; that ball would hang 4.7 mm off the edge.
+  const Model m = plan_model("body -0.315 -0.2 0 yaw -90; edge 2 0.163 0.1931");
+  const Obstacle* pole = nullptr;
+  for (const Obstacle& o : m.obstacles)
+    if (o.name == "pole") pole = &o;
+  ASSERT_NE(pole, nullptr);
+  const double r = pole->size.x(), h = pole->size.z(), rho = m.robot.p.foot_radius;
+  const Stage* st = nullptr;
+  for (const Stage& s : m.programme.stages)
+    if (s.name == "onto_top.2") st = &s;
+  ASSERT_NE(st, nullptr);
+  const LegPlan& l2 = st->legs[1];
+  ASSERT_EQ(l2.mode, LegMode::Swing);
+  const Eigen::Vector3d B = l2.swing.B - Eigen::Vector3d(pole->centre.x(), pole->centre.y(), 0);
+  const SurfaceQuery q = query(*pole, l2.swing.B);
+  EXPECT_NEAR(q.distance, rho, 1e-12);                              // touching
+  EXPECT_NEAR(std::atan2(B.y(), B.x()), std::atan2(0.1931, 0.163), 1e-12);  // in the foothold's direction
+  const double over = std::hypot(0.163, 0.1931) - r;                // the top foothold's overhang
+  EXPECT_NEAR(q.normal.z() / std::hypot(q.normal.x(), q.normal.y()), rho / over, 1e-9);  // its normal
+  EXPECT_GT(std::hypot(B.x(), B.y()), r);                           // on the edge, not the disc
+  EXPECT_GT(B.z(), h);
 }
 
 TEST(Stages, OntoTopPlanPlacesFeetWhereItSaysAndItsRollKeepsTheBellyAboveTheRim) {

@@ -26,6 +26,10 @@ HEX = os.environ.get('HEX', os.path.join(ROOT, 'build', 'hexclimb'))
 SC = os.path.join(ROOT, 'configs', 'scenarios', 'pole_climb.toml')
 
 CLEAR, MU, JUMP = 0.010, 0.8, 15.0
+# a standing foot must stay this far from its hip's alpha axis over the moves it stands through
+# (there alpha is undefined: the pressed target crossing it swings alpha round, measured in onto_top.9
+# of the first record); `hexclimb check` flags targets (press included) within 10 mm
+AXIS = float(os.environ.get('AXIS', 0.015))
 NEVAL = 0
 LEFT_UP = float(os.environ.get('LEFT_UP', 0.5))  # left feet on the side: higher is better (they go up)
 RIGHT_DOWN = float(os.environ.get('RIGHT_DOWN', 0.3))  # right feet 3, 5 lower, 1 round the near face
@@ -46,7 +50,13 @@ def evaluate(plan):
     return otp.evaluate(HEX, SC, '; '.join(plan), [], '0.01')
 
 def clean(r):
-    return r['unreachable'] == 0 and r['past_stop'] == 0 and r['jump'] <= JUMP and r['clearance'] >= CLEAR and r.get('mu', 9) <= MU
+    return (r['unreachable'] == 0 and r['past_stop'] == 0 and r['jump'] <= JUMP and r['clearance'] >= CLEAR
+            and r.get('mu', 9) <= MU and 'ALPHA AXIS' not in r.get('flags', '') and 'OFF ITS SUPPORT' not in r.get('flags', ''))
+
+def axis_distance(leg, body, p):
+    """Distance of the foot p from leg's alpha axis (the body normal through its attachment) [m]."""
+    rel = kin.sub(kin.mtv(kin.body_R(body[2], body[3]), kin.sub(p, kin.centre(body))), kin.HIP[leg])
+    return math.hypot(rel[0], rel[1])
 
 def stage_rows(rows, n0, n1):
     return [rows.get(f'onto_top.{i}') for i in range(n0 + 1, n1 + 1)]
@@ -64,6 +74,7 @@ def path_margin(leg, f, P0, P1, n=6):
         body = tuple(a + (b - a) * l for a, b in zip(P0, P1))
         mi, q = kin.leg_margin(leg, body, p)
         if last is not None and abs(q[0] - last) > 20: return -1.0
+        if axis_distance(leg, body, p) < AXIS: return -1.0
         last = q[0]
         m = min(m, mi)
     return m
@@ -189,7 +200,7 @@ def unlock(plan, feet, L, P0, P1, P2, allow, log, rounds=3):
         return [rows[f'onto_top.{n + i + 1}'] for i in range(len(extra))]
     r0 = rows_of([word(L, fL)])[0]
     best_mu = r0.get('mu', 9)
-    geo = lambda r: r['unreachable'] == 0 and r['past_stop'] == 0 and r['jump'] <= JUMP and r['clearance'] >= CLEAR
+    geo = lambda r: r['unreachable'] == 0 and r['past_stop'] == 0 and r['jump'] <= JUMP and r['clearance'] >= CLEAR and 'ALPHA AXIS' not in r.get('flags', '')
     if not geo(r0): return None
     log(f"  unlock leg {L + 1} ({word(L, fL)}: mu* {best_mu:.3f})")
     for rnd in range(rounds):
