@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "core/sim/programme_check.hpp"
+#include "core/sim/step_bound.hpp"
 #include "core/sim/simulate.hpp"
 #include "experiments/scenario.hpp"
 
@@ -276,9 +277,13 @@ std::vector<ParamRow> list_params(const std::string& path, const std::vector<std
 }
 
 std::vector<StageCheckRow> check_scenario(const std::string& path, const std::vector<std::string>& overrides,
-                                          double sample_s, const std::string& trace_csv) {
+                                          double sample_s, const std::string& trace_csv, CheckStep* step) {
   if (!(sample_s > 0)) throw InputError("--sample must be a positive time in seconds");
   LoadedScenario sc = load_scenario(path, overrides);
+  if (step) {
+    const StepBound b = step_bound(sc.model, true);
+    *step = {sc.model.sim.dt_s, b.allowed_s, b.worst_stage};
+  }
   std::vector<StageCheckRow> rows;
   std::ofstream trace;
   if (!trace_csv.empty()) {

@@ -83,8 +83,14 @@ struct StageCheckRow {
   double max_support_gap_m = 0;  ///< largest gap between a standing foot and its support [m] (StageCheck)
   int gap_leg = 0;
 };
+/// `step` (optional): the model's sim.dt_s and its stable step bound over the programme's
+/// stances (core/sim/step_bound.hpp, over_programme).
+struct CheckStep {
+  double dt_s = 0, allowed_s = 0;
+  std::string worst_stage;
+};
 std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
-                                          double sample_s, const std::string& trace_csv = "");
+                                          double sample_s, const std::string& trace_csv = "", CheckStep* step = nullptr);
 
 /// The statics of a scenario's programme (SPEC §9; core/statics/programme_statics.hpp),
 /// sampled every `sample_s`.  `csv` (optional): μ* of every sample (full bisection).

@@ -9,7 +9,15 @@
 //   h < h*(ω, β) = (−β + sqrt(β² + 4 ω²)) / ω².
 //
 // The stiffest modes are taken from the generalised inverse mass matrix M⁻¹
-// (24 × 24, core/physics/multibody.hpp) at the programme's initial pose, with
+// (24 × 24, core/physics/multibody.hpp) at the programme's initial pose (the
+// guard), or — `over_programme`, for `hexclimb check` — also at every stage's
+// middle and end (the programmed pose, the standing feet in contact; the worst sets
+// the bound: a leg's inertia about its joints and its foot's Jacobian change with the
+// pose.  Measured 2026-12-16 on a turn on the pole's side: the stances of
+// onto_top.13-15 allow 0.90-0.94 ms, and at sim.dt_s = 1 ms leg 2's knee chattered
+// period-2 there (γ rate ±6.3 rad/s alternating every step, the foot at its cone every
+// other step) until it slipped; at 0.5 and 0.25 ms the same run went on to the same
+// physical slip in onto_top.26), with
 //   K = diag(χ1) on the joints  +  Σ_feet J_fᵀ c_n J_f     (all six feet in contact)
 //   C = diag(χ2 + c_e)          +  Σ_feet J_fᵀ d_n δ_w J_f  (δ_w = m g / c_n: one foot under the whole weight)
 // ω²_max = λ_max(M⁻¹K), β_max = λ_max(M⁻¹C), both taken at their worst together
@@ -36,10 +44,12 @@ struct StepBound {
   double h_star_s = 0;     ///< h*(ω_max, β_max) [s]
   double allowed_s = 0;    ///< kStepSafety × h* [s]
   bool reachable = true;   ///< the initial stance is within reach (else the bound is not meaningful)
+  std::string worst_stage; ///< the stage whose stance sets the bound (empty: the initial pose)
 };
 
 /// @pre the model is built (programme, robot, drives, contact).
-StepBound step_bound(const Model& m);
+/// `over_programme`: the worst of the initial pose and the programme's stances (above).
+StepBound step_bound(const Model& m, bool over_programme = false);
 
 /// Throws InputError naming sim.dt_s and the bound when m.sim.dt_s exceeds it
 /// (unless sim.dt_guard is off).

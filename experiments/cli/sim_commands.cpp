@@ -79,7 +79,8 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
   check->add_option("--sample", copts->sample_s, "sampling period [s]");
   check->add_option("--trace", copts->trace, "write every sample (joint angles, reach margins, closest pair) to this CSV");
   check->callback([copts, &exit_code] {
-    const auto rows = check_scenario(copts->scenario, copts->sets, copts->sample_s, copts->trace);
+    CheckStep step;
+    const auto rows = check_scenario(copts->scenario, copts->sets, copts->sample_s, copts->trace, &step);
     std::cout << std::left << std::setw(18) << "stage" << std::right << std::setw(8) << "samples" << std::setw(12)
               << "unreachable" << std::setw(12) << "past_stop" << std::setw(14) << "reach_margin" << std::setw(12)
               << "max|alpha|" << std::setw(10) << "jump" << std::setw(9) << "mu*" << std::setw(12) << "clearance"
@@ -115,6 +116,11 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
                 << " mm of their hip's alpha axis (alpha is undefined there: as the body moves, the leg's alpha target can "
                    "swing round and the thigh with it):\n"
                 << near_axis;
+    if (step.allowed_s > 0 && step.dt_s > step.allowed_s)
+      std::cout << "sim.dt_s = " << format_double(step.dt_s) << " s is above the stable step bound of the stance of "
+                << (step.worst_stage.empty() ? std::string("the initial pose") : step.worst_stage) << " ("
+                << format_double(step.allowed_s)
+                << " s, core/sim/step_bound.hpp): the explicit drive and contact forces can chatter there; lower sim.dt_s\n";
     if (!off_support.empty())
       std::cout << "some standing feet do not touch their support (more than " << fixed(kGapM * 1000, 0)
                 << " mm between the foot's ball and the nearest surface: a foot past a rim hangs in the air):\n"

@@ -298,3 +298,31 @@ TEST(Sensors, AttitudeNoiseKeysAreDrawnFromTheRunsSeed) {
   EXPECT_EQ(physical_part(a).dump(), physical_part(b).dump());
   EXPECT_NE(a["body_final"].dump(), c["body_final"].dump());  // the attitude reading enters the latch
 }
+
+TEST(StepGuard, AStanceAlongTheProgrammeCanNeedASmallerStepThanTheStartAndChattersAboveIt) {
+  // The first 16 stages of a turn in place on the pole's side (the onto-top design's start):
+  // the initial pose allows more than 1 ms, but from onto_top.12 on the stances allow less
+  // (0.90-0.94 ms in onto_top.13-15).  At 1 ms leg 2's knee chatters period-2 there (its
+  // foot at the cone every other step) and the foot ratchets 2 cm down the pole; at 0.5 ms
+  // the same programme stands (slip below 2 mm) and reaches its hold.
+  const std::vector<std::string> sets = {
+      "pole.until=\"top\"", "pole.top_rearrange=false", "sim.dt_guard=false",
+      "pole.top_plan=side 6 -0.040 15.0; side 4 -0.240 10.0; side 2 -0.600 5.0; body -0.3150 -0.3445 0 yaw -5.000; "
+      "side 2 -0.580 5.0; side 5 -0.140 0.0; body -0.3150 -0.3567 0 yaw -10.000; side 2 -0.320 10.0; side 1 -0.840 40.0; "
+      "side 5 -0.160 0.0; body -0.3150 -0.3618 0 yaw -12.500; side 2 -0.260 10.0; side 3 -0.600 20.0; side 4 -0.220 10.0; "
+      "side 2 -0.220 15.0; top 6 -0.100 0.140"};
+  const Model m = load_scenario(kPole, sets).model;
+  EXPECT_GT(step_bound(m).allowed_s, 0.001);
+  const StepBound along = step_bound(m, true);
+  EXPECT_LT(along.allowed_s, 0.001);
+  EXPECT_EQ(along.worst_stage.rfind("onto_top.", 0), 0u) << along.worst_stage;
+  std::vector<std::string> at1 = sets, at05 = sets;
+  at1.push_back("sim.dt_s=0.001");
+  at05.push_back("sim.dt_s=0.0005");
+  RunJson coarse = run_scenario({kPole, at1, 0, "", 0});
+  EXPECT_EQ(coarse["failure_mode"], "slip");
+  EXPECT_EQ(coarse["failure_stage"], "onto_top.15");
+  RunJson fine = run_scenario({kPole, at05, 0, "", 0});
+  EXPECT_EQ(fine["failure_stage"], "hold") << fine["failure_mode"];  // not on the top yet: the plan stops at 16 stages
+  EXPECT_LT(fine["stage_stance_slip_max_m"]["onto_top.15"].get<double>(), 0.002);
+}
