@@ -5,12 +5,16 @@ in the order 6, 1, 4, 3, 2, 5 is re-placed, one at a time, if a candidate beats 
 candidates are screened with docs/onto-top/yaw/kin.py (joint margins over this move and the next, link clearances
 against the pole, the body and the other legs, the swing's path, how many coming moves the foothold lasts,
 a pull towards the key stance) and judged by the real dry run and statics (scripts/onto-top-plan.py: 0
-unreachable, 0 past a stop, IK jump <= 15 deg, clearance >= 10 mm, mu* <= 0.8).  A leg with no clean
+unreachable, 0 past a stop, IK jump <= 15 deg, clearance >= 10 mm, mu* <= 0.8, no alpha-axis or support
+flag of `hexclimb check`).  A leg with no clean
 candidate makes room first (the leg that blocks it steps, depth 2); a leg whose every step needs mu* > 0.8
 is unlocked (unlock: the others re-placed, chosen by that step's mu*).  Then the body turns.
 
   HEX=build/hexclimb H6=-0.03 CHECKPOINT=out.plan docs/onto-top/yaw/yaw_search.py
 environment: H6 (the body's height keeps leg 6's hip at H6 from the top; else Z0 -> Z1 linear in yaw),
+  AXIS (a standing foot's least distance from its hip's alpha axis over the moves it stands through,
+  default 0.015 m; docs/onto-top/logroll-v2.plan stages 1-85 are its output with AXIS=0.03, H6=-0.03, resumed
+  once from its checkpoint at yaw -40),
   SCHED (yaws, 'from:to:step,...', default '0:-10:5,-10:-30:2.5,-30:-90:5'), X (body centre, -0.315),
   RESUME (go on from a plan file), CHECKPOINT (the clean plan so far is written there after every stage),
   TOP_BONUS, LEFT_UP, RIGHT_DOWN, ATTRACT, ATTRACT_TOP, LIFE_W, UNLOCK_LIFE (weights, see below).
