@@ -166,6 +166,11 @@ INSTANTIATE_TEST_SUITE_P(Angles, TurnInPlace, ::testing::Values(180.0, -90.0, 45
 #include "experiments/scenario.hpp"
 
 namespace {
+const Obstacle* pole_of(const Model& m) {
+  for (const Obstacle& o : m.obstacles)
+    if (o.name == "pole") return &o;
+  return nullptr;
+}
 // pole.top_turn_law = roll: in every turning stage (onto_top.4 to .6) the rim point below
 // the body (world (D - r, 0, h)) lies under the belly at the gap, which goes linearly in the
 // turn from pole.d - r - c/2 (vertical) to pole.top_roll_gap (horizontal): the body never
@@ -175,9 +180,7 @@ TEST(Stages, RollingTurnKeepsTheBellyAtItsGapAboveTheRim) {
                                          "pole.top_turn_law=\"roll\"", "pole.top_roll_gap=0.02", "pole.top_rise=-0.1", "pole.d=0.315",
                                          "pole.top_turn_deg=40", "pole.top_body5_deg=70", "pole.top_body6_deg=90"};
   const Model m = hexclimb::load_scenario("configs/scenarios/pole_climb.toml", sets).model;
-  const Obstacle* pole = nullptr;
-  for (const Obstacle& o : m.obstacles)
-    if (o.name == "pole") pole = &o;
+  const Obstacle* pole = pole_of(m);
   ASSERT_NE(pole, nullptr);
   const double r = pole->size.x(), h = pole->size.z(), half_c = m.robot.p.c / 2;
   const Eigen::Vector3d rim(pole->centre.x() - r, 0, h);
@@ -356,9 +359,7 @@ TEST(Stages, OntoTopPlanEdgePutsTheBallOnTheRimAlongTheContactNormalOfTheTopFoot
   // rim's edge circle, in the direction of (x, y) from the axis, along the normal the ball just
   // over the top's plane at (x, y) would have; that ball would hang 4.7 mm off the edge.
   const Model m = plan_model("body -0.315 -0.2 0 yaw -90; edge 2 0.163 0.1931");
-  const Obstacle* pole = nullptr;
-  for (const Obstacle& o : m.obstacles)
-    if (o.name == "pole") pole = &o;
+  const Obstacle* pole = pole_of(m);
   ASSERT_NE(pole, nullptr);
   const double r = pole->size.x(), h = pole->size.z(), rho = m.robot.p.foot_radius;
   const Stage* st = nullptr;
@@ -382,9 +383,7 @@ TEST(Stages, OntoTopPlanPlacesFeetWhereItSaysAndItsRollKeepsTheBellyAboveTheRim)
   // 45 mm to 70 mm: at every sample the rim point sits below the belly at a gap between the two,
   // and the gap and the turn move one way.
   const Model m = plan_model("body -0.315 -0.2 0 yaw -90; top 2 -0.05 0.19; side 5 -0.53 45; roll 0.14 0.07 35");
-  const Obstacle* pole = nullptr;
-  for (const Obstacle& o : m.obstacles)
-    if (o.name == "pole") pole = &o;
+  const Obstacle* pole = pole_of(m);
   ASSERT_NE(pole, nullptr);
   const double r = pole->size.x(), h = pole->size.z(), half_c = m.robot.p.c / 2, rho = m.robot.p.foot_radius;
   const Eigen::Vector3d axis(pole->centre.x(), 0, h);
