@@ -15,6 +15,7 @@ A line '#free {name:...}' declares a free number used only in {=EXPR}.  A number
 Top footholds beyond --disc are penalised (the dry run does not test it).
 Score per tail stage (and the hold, if --hold): penalties for unreachable samples, samples past a
 stop, IK jumps above --jump (default 15 deg), clearance below --clear (default 12 mm; the limit is 10),
+`hexclimb check`'s alpha-axis and off-support flags,
 mu* above --mu (default 0.7; the limit is 0.8), plus 0.2 mu* (so that among clean designs the one needing least friction wins).
 Prints the best tail (numbers filled in) and its per-stage evaluation.
 """
@@ -59,6 +60,11 @@ def stage_penalty(r, a):
     p += 2 * max(0.0, r['jump'] - a.jump)
     c = r['clearance'] * 1000
     p += 3 * max(0.0, a.clear - c)
+    # `hexclimb check`'s flags: a standing foot's target near its hip's alpha axis, a foot off its support
+    if 'ALPHA AXIS' in r.get('flags', ''):
+        p += 30
+    if 'OFF ITS SUPPORT' in r.get('flags', ''):
+        p += 30
     mu = r.get('mu', float('inf'))
     if not math.isfinite(mu):
         p += 200
