@@ -27,7 +27,8 @@ std::string record_stages(std::size_t n = 0) {
 }
 
 std::vector<std::string> plan_sets(const std::string& plan) {
-  return {"pole.until=\"top\"", "pole.top_rearrange=false", "pole.top_plan=" + plan, "sim.dt_s=0.0005"};
+  return {"pole.until=\"top\"", "pole.top_rearrange=false", "pole.top_plan=" + plan, "sim.dt_s=0.0005",
+          "control.stance_press_share=1.0"};
 }
 
 TEST(OntoTopDesign, TheRecordIsReachableClearAndKeepsStandingFeetOffTheirAlphaAxesAndOnTheirSupports) {
@@ -48,24 +49,25 @@ TEST(OntoTopDesign, TheRecordIsReachableClearAndKeepsStandingFeetOffTheirAlphaAx
   EXPECT_EQ(stages, 136);  // onto_top.1..135 and the hold
 }
 
-TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1_3) {
+TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
   // Stages 1-95: from the climbing stance at the rim, the body turned in place on the side to yaw
-  // -90 deg, the feet in the log roll's key stance, leg 4 ready for the roll.  Noise-free at k_f 1.3
-  // no foot slips, nothing collides and the body does not fall; the run ends in the hold because
-  // the body is not on the top yet (the plan stops there).  At 1.05 leg 1 slips in onto_top.26.
-  RunJson r = run_scenario({kPole, [] {
-                              auto s = plan_sets(record_stages(95));
-                              s.push_back("contact.friction=1.3");
-                              return s;
-                            }(),
-                            0, "", 0});
+  // -90 deg, the feet in the log roll's key stance, leg 4 ready for the roll; the stance presses
+  // designed with the whole U_max.  At k_f 1.0, with sensor noise and initial offsets (seed 1), no
+  // foot slips, nothing collides and the body does not fall: the run ends in the hold because the
+  // body is not on the top yet (the plan stops there).  At 0.8 leg 4 or 1 slips in onto_top.25,
+  // the top 6 step, whose presses the drives' torque limits.
+  auto at1 = plan_sets(record_stages(95));
+  for (const char* s : {"contact.friction=1.0", "perturb.noise.angle_rad=0.0005", "perturb.noise.rate_rads=0.005",
+                        "perturb.init.pos_sigma_m=0.002", "perturb.init.yaw_sigma_rad=0.01"})
+    at1.push_back(s);
+  RunJson r = run_scenario({kPole, at1, 1, "", 0});
   EXPECT_EQ(r["failure_mode"], "timeout") << r["failure_stage"] << " " << r["failure_time_s"];
   EXPECT_EQ(r["failure_stage"], "hold");
   auto low = plan_sets(record_stages(95));
-  low.push_back("contact.friction=1.05");
+  low.push_back("contact.friction=0.8");
   RunJson s = run_scenario({kPole, low, 0, "", 0});
   EXPECT_EQ(s["failure_mode"], "slip");
-  EXPECT_EQ(s["failure_stage"], "onto_top.26");
+  EXPECT_EQ(s["failure_stage"], "onto_top.25");
 }
 
 }  // namespace
