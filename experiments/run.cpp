@@ -325,9 +325,12 @@ std::vector<StageCheckRow> check_scenario(const std::string& path, const std::ve
 }
 
 ProgrammeStatics statics_scenario(const std::string& path, const std::vector<std::string>& overrides, double sample_s,
-                                  const std::string& csv) {
+                                  const std::string& csv, double torque_share) {
   if (!(sample_s > 0)) throw InputError("--sample-s must be a positive time in seconds");
+  if (!(torque_share > 0 && torque_share <= 1))
+    throw InputError("--torque-share must lie in (0, 1], got " + format_double(torque_share));
   LoadedScenario sc = load_scenario(path, overrides);
+  for (DriveParams& d : sc.model.drives.cls) d.u_max *= torque_share;
   ProgrammeStaticsOptions opts;
   opts.sample_s = sample_s;
   const StaticsInput in = statics_input(sc.model, opts);

@@ -94,8 +94,10 @@ std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, cons
 
 /// The statics of a scenario's programme (SPEC §9; core/statics/programme_statics.hpp),
 /// sampled every `sample_s`.  `csv` (optional): μ* of every sample (full bisection).
+/// `torque_share` (0, 1]: every drive's U_max scaled by it (what designed stance presses leave
+/// to the distribution: control.stance_press_share).
 ProgrammeStatics statics_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
-                                  double sample_s, const std::string& csv = "");
+                                  double sample_s, const std::string& csv = "", double torque_share = 1.0);
 
 /// The programme statics of a model, from a process-wide cache keyed by a digest of
 /// everything they depend on (statics_key: the programme where it is sampled, the robot,

@@ -30,6 +30,7 @@ void register_statics_commands(CLI::App& app, int& exit_code) {
     std::vector<std::string> sets;
     double sample_s = 0.01;
     std::string csv;
+    double torque_share = 1.0;
   };
   auto opts = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand(
@@ -39,10 +40,15 @@ void register_statics_commands(CLI::App& app, int& exit_code) {
   cmd->add_option("scenario", opts->scenario, "scenario TOML file")->required();
   cmd->add_option("--set", opts->sets, "override a parameter: key=value (repeatable)");
   cmd->add_option("--sample-s", opts->sample_s, "sampling period of the programme [s]");
+  cmd->add_option("--torque-share", opts->torque_share,
+                  "every drive's U_max scaled by this share (0, 1]: what stance presses designed at "
+                  "control.stance_press_share leave to the force distribution");
   cmd->add_option("--csv", opts->csv, "write mu* of every sample (t_s, stage, min_friction, standing, reason) to this CSV");
   cmd->callback([opts, &exit_code] {
-    const ProgrammeStatics st = statics_scenario(opts->scenario, opts->sets, opts->sample_s, opts->csv);
-    std::cout << statics_meaning() << "\n";
+    const ProgrammeStatics st = statics_scenario(opts->scenario, opts->sets, opts->sample_s, opts->csv, opts->torque_share);
+    std::cout << statics_meaning();
+    if (opts->torque_share != 1.0) std::cout << "Every U_max scaled by --torque-share " << format_double(opts->torque_share) << ".\n";
+    std::cout << "\n";
     std::size_t wname = 5;
     for (const auto& s : st.stages) wname = std::max(wname, s.name.size());
     std::cout << std::left << std::setw(4) << "#" << std::setw(wname + 2) << "stage" << std::right << std::setw(8) << "t0"

@@ -423,3 +423,28 @@ TEST(StancePress, AChangingPressRunsBackwardsInTheReversedStage) {
   }
   EXPECT_GT((fwd.eval(1.0).legs[2].world_p - fwd.eval(3.0).legs[2].world_p).norm(), 0.004);
 }
+
+TEST(ProgrammeStatics, ATorqueShareIsTheSameAsScaledDrivesAndNeedsAtLeastTheFullDrivesFriction) {
+  // What presses designed at control.stance_press_share = 0.7 leave to the distribution: every U_max
+  // at 70 %.  The same as setting the scaled limits by hand, and never less friction than the full drives.
+  const ProgrammeStatics full = statics_scenario(kPole, kShortPole, 0.05);
+  const ProgrammeStatics share = statics_scenario(kPole, kShortPole, 0.05, "", 0.7);
+  std::vector<std::string> by_hand = kShortPole;
+  for (const char* s : {"drive.alpha.u_max=35", "drive.beta.u_max=56", "drive.gamma.u_max=35"}) by_hand.push_back(s);
+  const ProgrammeStatics hand = statics_scenario(kPole, by_hand, 0.05);
+  ASSERT_EQ(share.stages.size(), full.stages.size());
+  EXPECT_TRUE(same(share, hand));
+  bool more = false;
+  for (std::size_t k = 0; k < full.stages.size(); ++k) {
+    if (std::isnan(full.stages[k].min_friction)) continue;
+    EXPECT_GE(share.stages[k].min_friction, full.stages[k].min_friction - 1e-9) << full.stages[k].name;
+    more |= share.stages[k].min_friction > full.stages[k].min_friction + 1e-3;
+  }
+  EXPECT_TRUE(more);  // the rim climb's squeeze is torque-limited somewhere
+  try {
+    statics_scenario(kPole, kShortPole, 0.05, "", 1.5);
+    FAIL() << "a share of 1.5 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--torque-share must lie in (0, 1], got 1.5"), std::string::npos) << e.what();
+  }
+}
