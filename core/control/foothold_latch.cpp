@@ -11,13 +11,9 @@ std::optional<SensedFoot> sensed_foot(const RobotModel& robot, const std::vector
                                       const Eigen::Vector3d& phi, int leg, double max_gap_m) {
   const LegKinematics k = leg_kinematics({robot.p.l1, robot.p.l2, robot.side[leg]}, phi);
   const Eigen::Vector3d foot = world_p_body + world_q_body * (robot.body_p_attach[leg] + k.foot);
-  std::optional<SurfaceQuery> best;
-  for (const Obstacle& o : obstacles) {
-    const SurfaceQuery q = query(o, foot);
-    if (!best || q.distance < best->distance) best = q;
-  }
-  if (!best || best->distance - robot.p.foot_radius > max_gap_m) return std::nullopt;
-  return SensedFoot{foot, foot - (best->distance - robot.p.foot_radius) * best->normal, best->normal};
+  const NearestSurface near = nearest_surface(obstacles, foot);
+  if (near.index < 0 || near.q.distance - robot.p.foot_radius > max_gap_m) return std::nullopt;
+  return SensedFoot{foot, foot - (near.q.distance - robot.p.foot_radius) * near.q.normal, near.q.normal};
 }
 
 Eigen::Vector3d unloaded_foot(const RobotModel& robot, const BodyPose& body, const Eigen::Vector3d& phi, int leg) {

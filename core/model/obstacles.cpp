@@ -132,6 +132,15 @@ SurfaceQuery query(const Obstacle& o, const Eigen::Vector3d& p) {
   return {1e9, Eigen::Vector3d(0, 0, 1), SurfaceKind::Top};
 }
 
+NearestSurface nearest_surface(const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& p) {
+  NearestSurface best;
+  for (int k = 0; k < int(obstacles.size()); ++k) {
+    const SurfaceQuery q = query(obstacles[std::size_t(k)], p);
+    if (best.index < 0 || q.distance < best.q.distance) best = {k, q};
+  }
+  return best;
+}
+
 double segment_distance(const Obstacle& o, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double stop_above) {
   auto f = [&](double u) { return query(o, p0 + u * (p1 - p0)).distance; };
   if (o.kind == ShapeKind::Ground) return std::min(f(0), f(1));

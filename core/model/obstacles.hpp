@@ -38,6 +38,14 @@ struct SurfaceQuery {
 };
 
 SurfaceQuery query(const Obstacle& o, const Eigen::Vector3d& p);
+
+/// The obstacle whose surface lies nearest to p (the first of equals) and its query;
+/// index −1 when there is none.
+struct NearestSurface {
+  int index = -1;
+  SurfaceQuery q{};
+};
+NearestSurface nearest_surface(const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& p);
 double friction_of(const Obstacle& o, SurfaceKind s);
 const char* surface_name(SurfaceKind s);
 

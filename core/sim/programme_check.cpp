@@ -65,9 +65,9 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
           c.min_axis_m = axis;
           c.axis_leg = leg + 1;
         }
-        double gap = INFINITY;
-        for (const Obstacle& o : m.obstacles) gap = std::min(gap, std::fabs(query(o, world_foot).distance - m.robot.p.foot_radius));
-        if (std::isfinite(gap) && gap > c.max_support_gap_m) {
+        const NearestSurface near = nearest_surface(m.obstacles, world_foot);
+        const double gap = near.index < 0 ? 0.0 : std::fabs(near.q.distance - m.robot.p.foot_radius);
+        if (gap > c.max_support_gap_m) {
           c.max_support_gap_m = gap;
           c.gap_leg = leg + 1;
         }

@@ -99,16 +99,9 @@ ProgrammeStances programme_stances(const Model& m, double sample_s) {
       if (ik.status != IkStatus::Ok && smp.unreachable_leg < 0) smp.unreachable_leg = leg;
       if (!on_support) continue;
       // The surface under the foot: the nearest one, if the ball (nearly) touches it.
-      int best = -1;
-      SurfaceQuery q{};
-      for (int k = 0; k < int(m.obstacles.size()); ++k) {
-        const SurfaceQuery qk = query(m.obstacles[k], foot);
-        if (best < 0 || qk.distance < q.distance) {
-          best = k;
-          q = qk;
-        }
-      }
-      if (best < 0 || std::fabs(q.distance - m.robot.p.foot_radius) > kTouchTolM) continue;
+      const NearestSurface near = nearest_surface(m.obstacles, foot);
+      const SurfaceQuery& q = near.q;
+      if (near.index < 0 || std::fabs(q.distance - m.robot.p.foot_radius) > kTouchTolM) continue;
       s.standing[leg] = true;
       s.world_p_contact[leg] = foot - q.distance * q.normal;
       s.world_n[leg] = q.normal;

@@ -116,15 +116,15 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
                 << " mm of their hip's alpha axis (alpha is undefined there: as the body moves, the leg's alpha target can "
                    "swing round and the thigh with it):\n"
                 << near_axis;
+    if (!off_support.empty())
+      std::cout << "some standing feet do not touch their support (more than " << fixed(kGapM * 1000, 0)
+                << " mm between the foot's ball and the nearest surface: a foot past a rim hangs in the air):\n"
+                << off_support;
     if (step.allowed_s > 0 && step.dt_s > step.allowed_s)
       std::cout << "sim.dt_s = " << format_double(step.dt_s) << " s is above the stable step bound of the stance of "
                 << (step.worst_stage.empty() ? std::string("the initial pose") : step.worst_stage) << " ("
                 << format_double(step.allowed_s)
                 << " s, core/sim/step_bound.hpp): the explicit drive and contact forces can chatter there; lower sim.dt_s\n";
-    if (!off_support.empty())
-      std::cout << "some standing feet do not touch their support (more than " << fixed(kGapM * 1000, 0)
-                << " mm between the foot's ball and the nearest surface: a foot past a rim hangs in the air):\n"
-                << off_support;
     std::cout << "\n" << statics_meaning() << "(largest per stage; `hexclimb statics` names the binding constraints)\n";
     exit_code = 0;
   });
