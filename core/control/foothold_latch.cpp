@@ -24,7 +24,7 @@ Eigen::Vector3d unloaded_foot(const RobotModel& robot, const BodyPose& body, con
 bool starts_on_support(const Programme& prog, int stage, int leg) {
   if (stage <= 0) return true;
   const LegPlan& before = prog.stages[stage - 1].legs[leg];
-  return before.mode == LegMode::Stance || !before.straighten;
+  return before.mode == LegMode::Stance || !(before.straighten || before.airborne);
 }
 
 Eigen::Vector3d estimate_body_position(const RobotModel& robot, const Programme& prog, int stage,

@@ -73,7 +73,7 @@ std::optional<SensedFoot> sensed_foot(const RobotModel& robot, const std::vector
 
 /// Whether the programme has `leg` standing on a support at the start of stage
 /// `stage`: always at the first stage; later, if the previous stage held it in
-/// stance or ended its swing on a support (not a *straighten* target).
+/// stance or ended its swing on a support (not a *straighten* target, not an *airborne* one).
 bool starts_on_support(const Programme& prog, int stage, int leg);
 
 /// Where `leg`'s servo error vanishes: p_body,prog + R_prog (attach + FK(φ̃)) [m].

@@ -178,6 +178,7 @@ void ProgrammeBuilder::stage_path(const std::string& name, double duration, Body
                          sw.press_fraction, sw.chord_window};
     lp.swing.release_lift_m = sw.release_lift_m;
     lp.straighten = sw.straighten;
+    lp.airborne = sw.airborne;
     if (sw.carried) {
       lp.carried = true;
       lp.body_target = sw.target;

@@ -67,6 +67,9 @@ struct LegPlan {
   const Eigen::Vector3d& final_press() const { return press_end ? *press_end : press; }
   StepCycle swing{};                                   ///< swing: A → B
   bool straighten = false;  ///< swing target may be out of reach on purpose (SPEC §4)
+  /// Swing only: it ends off every support on purpose (a leg tucked in the air): the controller
+  /// latches no foothold when the next stage starts, and the next swing starts where this one ends.
+  bool airborne = false;
   /// Swing only: the target is carried with the programmed body, at `body_target` in the body
   /// frame (relative to the body centre) for the whole stage, instead of the step cycle A → B
   /// (a straightened leg held sideways while the body moves; A and B are where that point is
@@ -183,6 +186,7 @@ class ProgrammeBuilder {
     /// `target` is in the body frame, relative to the body centre, and carried with the
     /// body through the stage (LegPlan::carried); `straighten` should be set with it.
     bool carried = false;
+    bool airborne = false;  ///< see LegPlan::airborne
   };
 
   /// A stage in which the body moves to `body_to` (λ-blended) while `swings` legs step.

@@ -162,6 +162,7 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
         const Eigen::Vector3d e_n = leave_direction(f, b.chord_end(st.leg), false);
         s = ProgrammeBuilder::Swing{st.leg, to.p + to.q * body_t, e_n, lift, false, Eigen::Vector3d::Zero(), sw.chord_window,
                                     sw.press_fraction};
+        s.airborne = true;
         tucked[st.leg] = body_t;
       } else if (st.to == To::Top) {
         s = top_step(f, sw, st.leg, b.chord_end(st.leg), st.u, st.v, lift);
@@ -170,6 +171,10 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
       } else {
         s = onto_pole_at(f, sw, st.leg, h + st.u, st.v * M_PI / 180, to);
         s.height_m = lift;
+        // From the top down onto the side: the step plane tilts up (between the side's normal
+        // and the vertical), so the foot leaves the disc and clears the rim instead of being
+        // dragged across the top towards the edge along the side's horizontal normal.
+        if (!tucked[st.leg] && b.chord_end(st.leg).z() > h - 1e-6) s.e_n = (s.e_n + Eigen::Vector3d::UnitZ()).normalized();
       }
       swings.push_back(s);
     }
@@ -185,6 +190,7 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
       }
       ProgrammeBuilder::Swing s{leg, *tucked[leg], Eigen::Vector3d::UnitZ(), 0, false};
       s.carried = true;
+      s.airborne = true;
       swings.push_back(s);
       held[leg] = true;
     }

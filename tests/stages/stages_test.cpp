@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "core/control/foothold_latch.hpp"
 #include "core/stages/ground_to_pole.hpp"
 #include "core/stages/side_traverse.hpp"
 #include "core/stages/turn_in_place.hpp"
@@ -376,6 +377,62 @@ TEST(Stages, OntoTopPlanEdgePutsTheBallOnTheRimAlongTheContactNormalOfTheTopFoot
   EXPECT_NEAR(q.normal.z() / std::hypot(q.normal.x(), q.normal.y()), rho / over, 1e-9);  // its normal
   EXPECT_GT(std::hypot(B.x(), B.y()), r);                           // on the edge, not the disc
   EXPECT_GT(B.z(), h);
+}
+
+TEST(Stages, OntoTopPlanStepFromTheTopDownOntoTheSideLeavesTheDiscUpwardsAndClearsTheRim) {
+  // side 2 -0.03 -20 from a top foothold: the swing must lift off the disc and pass outside the
+  // rim before it drops to the side.  Along the side's horizontal normal alone the half-ellipse
+  // would lie flat on the top and drag the foot across it to the edge (measured in the dynamics:
+  // a slip of the stance foot in the step itself, at every friction).
+  const Model m = plan_model("body -0.315 -0.2 0 yaw -90; top 2 -0.05 0.19; side 2 -0.03 -20");
+  const Obstacle* pole = pole_of(m);
+  ASSERT_NE(pole, nullptr);
+  const double r = pole->size.x(), h = pole->size.z(), rho = m.robot.p.foot_radius;
+  const Stage* st = nullptr;
+  for (const Stage& s : m.programme.stages)
+    if (s.name == "onto_top.3") st = &s;
+  ASSERT_NE(st, nullptr);
+  const LegPlan& l2 = st->legs[1];
+  ASSERT_EQ(l2.mode, LegMode::Swing);
+  const StepCycle c = stopped_by_support(l2.swing);
+  EXPECT_GT(c.A.z(), h);       // it leaves the top
+  EXPECT_LT(c.B.z(), h - 0.02);  // for the side
+  double apex = -1, over_disc_low = 1;
+  for (int k = 1; k < 200; ++k) {
+    const Eigen::Vector3d p = step_cycle(c, st->t0 + (st->t1 - st->t0) * k / 200.0, st->t0, st->t1 - st->t0).p;
+    const double radial = std::hypot(p.x() - pole->centre.x(), p.y() - pole->centre.y());
+    apex = std::max(apex, p.z() - (h + rho));
+    if (radial < r + rho) over_disc_low = std::min(over_disc_low, p.z() - (h + rho));  // over the disc or the rim
+  }
+  EXPECT_GT(apex, 0.02) << "the foot rises off the disc";
+  EXPECT_GT(over_disc_low, -1e-9) << "the ball never goes into the top or the rim before it is outside it";
+}
+
+TEST(Stages, OntoTopPlanTuckedLegsEndTheirSwingsInTheAirSoTheControllerLatchesNoFootholdAfterThem) {
+  // tuck 1 to a point on its hip's alpha axis, across it (lift 0: a straight chord, alpha stays
+  // 0), then down onto the side: each swing after a tuck starts where the tuck left the foot.
+  // Were a tuck taken for a landing on a support, the latch would keep the leg's old foothold
+  // and the next swing would start there (measured: leg 1's alpha target jumped by 77 deg when
+  // the second tuck began, and its thigh hit leg 3's).
+  const Model m = plan_model("body -0.315 -0.2 0 yaw -90; tuck 1 0 0.03 -0.35; tuck 1 0 -0.03 -0.35 lift 0; side 1 -0.3 135");
+  const Programme& prog = m.programme;
+  std::vector<int> k;
+  for (int i = 0; i < int(prog.stages.size()); ++i)
+    if (prog.stages[i].name.rfind("onto_top.", 0) == 0) k.push_back(i);
+  ASSERT_EQ(k.size(), 4u);
+  for (int i = 1; i < 4; ++i) ASSERT_EQ(prog.stages[k[i]].legs[0].mode, LegMode::Swing) << i;
+  EXPECT_TRUE(prog.stages[k[1]].legs[0].airborne);
+  EXPECT_TRUE(prog.stages[k[2]].legs[0].airborne);
+  EXPECT_FALSE(prog.stages[k[3]].legs[0].airborne);        // it lands on the side
+  EXPECT_TRUE(starts_on_support(prog, k[1], 0));            // from its stance
+  EXPECT_FALSE(starts_on_support(prog, k[2], 0));           // from the first tuck, in the air
+  EXPECT_FALSE(starts_on_support(prog, k[3], 0));           // from the second
+  EXPECT_TRUE(starts_on_support(prog, k[3] + 1, 0));        // after the landing (the hold)
+  // The chord of each swing starts where the one before ended, and the straight one keeps the
+  // foot on the alpha axis' plane: no body-x offset from the hip at either end.
+  EXPECT_LT((prog.stages[k[2]].legs[0].swing.A - prog.stages[k[1]].legs[0].swing.B).norm(), 1e-12);
+  EXPECT_LT((prog.stages[k[3]].legs[0].swing.A - prog.stages[k[2]].legs[0].swing.B).norm(), 1e-12);
+  EXPECT_EQ(prog.stages[k[2]].legs[0].swing.height_m, 0.0);
 }
 
 TEST(Stages, OntoTopPlanPlacesFeetWhereItSaysAndItsRollKeepsTheBellyAboveTheRim) {
