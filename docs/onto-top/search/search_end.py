@@ -123,6 +123,8 @@ def main():
     ap.add_argument('--random', type=int, default=0, help='random starts before the coordinate search')
     ap.add_argument('--seed', type=int, default=1)
     ap.add_argument('--out', help='write the best tail (filled) here')
+    ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                    help='a parameter for every evaluation (repeatable), e.g. drive.beta.u_max=64 to design with a drive reserve')
     a = ap.parse_args()
     random.seed(a.seed)
     base = strip(open(a.base).read())
@@ -144,7 +146,7 @@ def main():
             return cache[key]
         plan = base + ' ' + strip(fill(tmpl, vals))
         try:
-            rows = otp.evaluate(a.hexclimb, a.scenario, plan, [], '0.01')
+            rows = otp.evaluate(a.hexclimb, a.scenario, plan, a.set, '0.01')
         except SystemExit as e:
             print('error:', e, file=sys.stderr)
             cache[key] = (1e9, {})
