@@ -45,11 +45,12 @@ void BM_Walk(benchmark::State& st) {
   if (!r.success) st.SkipWithError("walk did not succeed");
   report(st, wall, r.sim_time_s, r.steps);
 }
-// The default pole climb (ground -> pole -> rim) with the conservative collision broad phase
+// The pole's rim climb (ground -> pole -> rim) with the conservative collision broad phase
 // and with a full check at every step: the difference per step is what the broad phase saves.
 void pole_climb(benchmark::State& st, const char* mode) {
   LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/pole_climb.toml",
-                                    {std::string("sim.collision_check=\"") + mode + "\""});
+                                    {"pole.until=\"rim\"", "sim.dt_s=0.001", "control.stance_press_share=0.7",
+                                     std::string("sim.collision_check=\"") + mode + "\""});
   const auto [r, wall] = simulate_repeatedly(st, sc.model);
   st.counters["full_checks_per_step"] = double(r.collision_checks) / double(r.steps);
   report(st, wall, r.sim_time_s, r.steps);

@@ -18,7 +18,7 @@ golden_dump() {
   local hex=$1 out=$2 tmp=$3 s
   mkdir -p "$out"
   : > "$out/runs.txt"
-  for s in walk pole pole_top; do
+  for s in walk pole pole_top pole_whole; do
     rm -f "$tmp/golden_$s.sqlite"
     "$hex" sweep "tests/data/golden_$s.toml" --db "$tmp/golden_$s.sqlite" -j 2 > /dev/null 2> "$tmp/sweep_$s.log" ||
       { cat "$tmp/sweep_$s.log" >&2; return 1; }
@@ -31,9 +31,14 @@ golden_dump() {
     echo "## params $walk"; "$hex" params "$walk"
     echo "## params $pole"; "$hex" params "$pole"
     echo "## check $walk"; "$hex" check "$walk" || echo "(exit $?)"
-    echo "## check $pole (pole.until = rim from the ground)"; "$hex" check "$pole" || echo "(exit $?)"
+    echo "## check $pole (the default: from the ground onto the top)"; "$hex" check "$pole" || echo "(exit $?)"
+    echo "## check $pole (pole.until = rim from the ground)"
+    "$hex" check "$pole" --set 'pole.until="rim"' --set sim.dt_s=0.001 --set control.stance_press_share=0.7 || echo "(exit $?)"
     echo "## check $pole pole.start=pole pole.until=cycles"
-    "$hex" check "$pole" --set 'pole.start="pole"' --set 'pole.until="cycles"' || echo "(exit $?)"
-    echo "## check $pole pole.until=top"; "$hex" check "$pole" --set 'pole.until="top"' || echo "(exit $?)"
+    "$hex" check "$pole" --set 'pole.start="pole"' --set 'pole.until="cycles"' --set sim.dt_s=0.001 --set control.stance_press_share=0.7 ||
+      echo "(exit $?)"
+    echo "## check $pole pole.until=top, the seven stages"
+    "$hex" check "$pole" --set 'pole.until="top"' --set 'pole.top_plan=""' --set pole.top_rearrange=true --set sim.dt_s=0.001 \
+      --set control.stance_press_share=0.7 || echo "(exit $?)"
   } >> "$out/programmes.txt" 2>&1
 }

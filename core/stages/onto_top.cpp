@@ -71,7 +71,14 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
   double X = c0.x() - f.D, Z = c0.z() - h, tau_deg = 0, yaw_deg = 0;
   // Legs held off the support (tuck): their target in the body frame, carried with the body.
   std::array<std::optional<Eigen::Vector3d>, kLegs> tucked;
-  std::stringstream all(p.top_plan);
+  // '#' starts a comment that runs to the end of its line (the shipped plan explains its stages).
+  std::string text;
+  {
+    std::stringstream lines(p.top_plan);
+    std::string line;
+    for (bool first = true; std::getline(lines, line); first = false) text += (first ? "" : "\n") + line.substr(0, line.find('#'));
+  }
+  std::stringstream all(text);
   std::string item;
   int n = 0;
   while (std::getline(all, item, ';')) {

@@ -98,7 +98,7 @@ struct OntoTopParams {
       "foothold x, y beyond the rim would hang over it, the ball touching the edge), 'side LEGS z polar' (onto the side at "
       "height z relative to the top, polar deg towards the robot), 'tuck LEGS x y z' (off the support to x, y (outward), z "
       "from the hip in the body frame, then held there, carried with the body and not supporting, until it steps again), "
-      "'time T' [s], 'lift H' (step apex) [m]");
+      "'time T' [s], 'lift H' (step apex) [m]; '#' starts a comment to the end of its line");
     v("pole.top_roll_x", top_roll_x, "m", -1, 1, "onto top, roll: body centre ahead of the axis when horizontal");
   }
 };

@@ -1,6 +1,8 @@
 // Pole: holding still mid-pole by friction alone (issue 4's static fact).
 #include <gtest/gtest.h>
 
+#include "tests/sim/pole_rim.hpp"
+
 #include <cmath>
 
 #include "core/sim/params.hpp"
@@ -15,7 +17,7 @@ const char* kPole = "configs/scenarios/pole_climb.toml";
 
 TEST(Pole, HoldingStillMidPoleCarriesTheWeightWithoutSliding) {
   // All six feet in stance mid-pole, the drives holding the pose for 2 s.
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=1.0"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, rim_climb({"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=1.0"}), 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"];
   const double weight = 21.0 * 9.81;
   EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), weight, 0.02 * weight);
@@ -44,7 +46,7 @@ TEST(Pole, HoldingStillMidPoleCarriesTheWeightWithoutSliding) {
 TEST(Pole, SlipperyPoleCannotBeHeld) {
   // Friction 0.1, below the hold stance's static bound (mu* = 0.129 with the default keys): no
   // force distribution holds it, so the dynamics must not (measured: 0.15 slips, 0.2 holds).
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=0.1"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, rim_climb({"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=2", "contact.friction=0.1"}), 0, "", 0});
   ASSERT_GT(r["statics"]["min_friction"].get<double>(), 0.1);
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
@@ -53,7 +55,7 @@ TEST(Pole, SlipperyPoleCannotBeHeld) {
 
 TEST(Pole, TooShortPoleIsRejectedWithTheMinimum) {
   try {
-    run_scenario({kPole, {"pole.height=0.5"}, 0, "", 0});
+    run_scenario({kPole, rim_climb({"pole.height=0.5"}), 0, "", 0});
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("needs at least"), std::string::npos) << e.what();
@@ -61,7 +63,7 @@ TEST(Pole, TooShortPoleIsRejectedWithTheMinimum) {
 }
 
 TEST(Pole, ClimbsTwoCyclesAtFrictionOne) {
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "contact.friction=1.0"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, rim_climb({"pole.start=\"pole\"", "pole.until=\"cycles\"", "contact.friction=1.0"}), 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
   // Two cycles raise the body by 4 x* = 0.12 m, carried by friction on the pole side alone.
   EXPECT_NEAR(r["body_final"]["z"].get<double>(), 0.45 + 0.12, 0.03);
@@ -72,7 +74,7 @@ TEST(Pole, LowFrictionFailsOnThePoleBySlipOrFall) {
   // Two cycles from the pole need k_f 0.7.  At 0.4-0.5 the robot slides down so that the body
   // meets the pole within 3 ms of a foot's 2 cm slide (either event may come first: a
   // collision then); at 0.3 the slide comes 2 s earlier, clearly first.
-  RunJson r = run_scenario({kPole, {"pole.start=\"pole\"", "pole.until=\"cycles\"", "contact.friction=0.3"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, rim_climb({"pole.start=\"pole\"", "pole.until=\"cycles\"", "contact.friction=0.3"}), 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
@@ -81,7 +83,7 @@ TEST(Pole, LowFrictionFailsOnThePoleBySlipOrFall) {
 
 TEST(Pole, FromTheGroundOntoThePoleAndOneCycleUpAtFrictionOne) {
   // SPEC §6.2 ground → pole (stages ground_to_pole.1–4), then one climbing cycle, by friction alone.
-  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.until=\"cycles\"", "pole.cycles=1", "contact.friction=1.0"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, rim_climb({"pole.start=\"ground\"", "pole.until=\"cycles\"", "pole.cycles=1", "contact.friction=1.0"}), 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
   for (const char* s : {"ground_to_pole.1", "ground_to_pole.2", "ground_to_pole.3", "ground_to_pole.4", "climb"})
     EXPECT_TRUE(r["stage_torque_peak_norm"].contains(s)) << s;
@@ -95,24 +97,24 @@ TEST(Pole, FromTheGroundAtLowFrictionFailsBySlipOrFallAfterTheFirstStage) {
   // holds from friction 0.75; at 0.5-0.7 the feet on the pole slide together in the first cycle and the
   // body meets the pole (tests/sim/friction_failure.hpp); at 0.4 a rear foot slides on the ground
   // as it leaves in ground_to_pole.4.
-  RunJson r = run_scenario({kPole, {"pole.start=\"ground\"", "pole.until=\"cycles\"", "pole.cycles=1", "contact.friction=0.4"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, rim_climb({"pole.start=\"ground\"", "pole.until=\"cycles\"", "pole.cycles=1", "contact.friction=0.4"}), 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
   EXPECT_NE(r["failure_stage"].get<std::string>(), "ground_to_pole.1");
 }
 
-TEST(Pole, DefaultScenarioClimbsFromTheGroundToTheRimAtFrictionOne) {
-  // The default programme: ground → pole, then as many climbing cycles as the 1.2 m pole allows.
-  RunJson r = run_scenario({kPole, {"contact.friction=1.0"}, 0, "", 0});
+TEST(Pole, TheRimClimbGoesFromTheGroundToTheRimAtFrictionOne) {
+  // The rim climb: ground → pole, then as many climbing cycles as the 1.2 m pole allows.
+  RunJson r = run_scenario({kPole, rim_climb({"contact.friction=1.0"}), 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
   // Body centre from h0 + a/2 = 0.51 m up five cycles of 2x* = 0.06 m: the front feet end 0.12 m below the rim.
   EXPECT_NEAR(r["body_final"]["z"].get<double>(), 0.51 + 5 * 0.06, 0.03);
   EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81);
 }
 
-TEST(Pole, DefaultScenarioAtFrictionPointFourFailsBySlipOrFall) {
-  RunJson r = run_scenario({kPole, {"contact.friction=0.4"}, 0, "", 0});
+TEST(Pole, TheRimClimbAtFrictionPointFourFailsBySlipOrFall) {
+  RunJson r = run_scenario({kPole, rim_climb({"contact.friction=0.4"}), 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   const std::string mode = r["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << mode;
@@ -123,7 +125,7 @@ TEST(Pole, HeightRatioSetsThePoleHeightAndATallerPoleTakesMoreCycles) {
   // h = 2.4a = 1.44 m (taller poles: see the scenario file — the body drifts towards the pole
   // over many cycles under the honest controller): the climb ends where the front edge is
   // within 2x* + x*_top of the rim.
-  RunJson r = run_scenario({kPole, {"pole.height_ratio=2.4", "contact.friction=1.0"}, 0, "", 0});
+  RunJson r = run_scenario({kPole, rim_climb({"pole.height_ratio=2.4", "contact.friction=1.0"}), 0, "", 0});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"];
   const double zc = r["body_final"]["z"].get<double>();
   EXPECT_GT(zc + 0.3, 1.44 - 0.06 - 2 * 0.03 - 0.03);
@@ -135,7 +137,7 @@ namespace {
 TEST(Pole, BellyClearanceMakesTheBodyDistanceFollowTheRadius) {
   // pole.belly_clearance > 0: d = r + c/2 + clearance, so a radius sweep keeps the belly's gap.
   for (double r : {0.18, 0.30}) {
-    const Model m = load_scenario(kPole, {"pole.radius=" + std::to_string(r), "pole.belly_clearance=0.045"}).model;
+    const Model m = load_scenario(kPole, rim_climb({"pole.radius=" + std::to_string(r), "pole.belly_clearance=0.045"})).model;
     const double d = r + m.robot.p.c / 2 + 0.045;
     bool found = false;
     for (const Obstacle& o : m.obstacles)

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/sim/pole_rim.hpp"
+
 #include "experiments/run.hpp"
 #include "core/sim/params.hpp"
 
@@ -179,8 +181,8 @@ TEST(ProgrammeCheck, ReportsJointJumpsStopsAndATrace) {
   // A front foot stepping from outside the hip line onto the pole top under the body
   // flips the knee-up IK branch: the dry run reports it as a jump.
   const char* pole = "configs/scenarios/pole_climb.toml";
-  const std::vector<std::string> top = {"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
-                                        "pole.top_front_x=0.15", "pole.top_front_y=0.05"};
+  const std::vector<std::string> top = seven_stages({"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
+                                                     "pole.top_front_x=0.15", "pole.top_front_y=0.05"});
   const std::string csv = ::testing::TempDir() + "check_trace.csv";
   double jump = 0;
   for (const auto& row : check_scenario(pole, top, 0.01, csv))
@@ -213,7 +215,7 @@ TEST(ProgrammeCheck, FlagsStandingFeetOnTheirAlphaAxisAndFeetOffTheirSupport) {
       "body -0.3150 -0.3567 0 yaw -10.000; body -0.3150 -0.3618 0 yaw -12.500; side 1 -0.720 30.0; side 2 -0.260 10.0; "
       "body -0.3150 -0.3664 0 yaw -15.000";
   bool seen = false;
-  for (const auto& row : check_scenario(pole, {"pole.until=\"top\"", "pole.top_rearrange=false", turn}, 0.01))
+  for (const auto& row : check_scenario(pole, seven_stages({"pole.until=\"top\"", "pole.top_rearrange=false", turn}), 0.01))
     if (row.stage == "onto_top.9") {
       seen = true;
       EXPECT_LT(row.min_axis_m, 0.002);
@@ -223,8 +225,8 @@ TEST(ProgrammeCheck, FlagsStandingFeetOnTheirAlphaAxisAndFeetOffTheirSupport) {
   // Front feet programmed onto the top beyond its rim stand on nothing.
   double gap = 0;
   int leg = 0;
-  for (const auto& row : check_scenario(pole, {"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
-                                               "pole.top_front_y=0.235"}, 0.01))
+  for (const auto& row : check_scenario(pole, seven_stages({"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
+                                                            "pole.top_front_y=0.235"}), 0.01))
     if (row.stage == "hold") {
       gap = row.max_support_gap_m;
       leg = row.gap_leg;

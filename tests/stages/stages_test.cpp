@@ -1,6 +1,8 @@
 // Stage elements (core/stages/): contracts on the programmes they append.
 #include <gtest/gtest.h>
 
+#include "tests/sim/pole_rim.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -177,9 +179,10 @@ const Obstacle* pole_of(const Model& m) {
 // turn from pole.d - r - c/2 (vertical) to pole.top_roll_gap (horizontal): the body never
 // comes nearer the rim than the smaller of the two, whatever the footholds.
 TEST(Stages, RollingTurnKeepsTheBellyAtItsGapAboveTheRim) {
-  const std::vector<std::string> sets = {"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
-                                         "pole.top_turn_law=\"roll\"", "pole.top_roll_gap=0.02", "pole.top_rise=-0.1", "pole.d=0.315",
-                                         "pole.top_turn_deg=40", "pole.top_body5_deg=70", "pole.top_body6_deg=90"};
+  const std::vector<std::string> sets = seven_stages({"pole.until=\"top\"", "pole.start=\"pole\"", "pole.start_height=0.77",
+                                                      "pole.top_turn_law=\"roll\"", "pole.top_roll_gap=0.02", "pole.top_rise=-0.1",
+                                                      "pole.d=0.315", "pole.top_turn_deg=40", "pole.top_body5_deg=70",
+                                                      "pole.top_body6_deg=90"});
   const Model m = hexclimb::load_scenario("configs/scenarios/pole_climb.toml", sets).model;
   const Obstacle* pole = pole_of(m);
   ASSERT_NE(pole, nullptr);

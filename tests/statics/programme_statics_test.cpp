@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/sim/pole_rim.hpp"
+
 #include "core/sim/programme_check.hpp"
 #include "core/kinematics/leg.hpp"
 #include "core/kinematics/robot_points.hpp"
@@ -17,7 +19,7 @@ using namespace hexclimb;
 namespace {
 const char* kWalk = "configs/scenarios/walk.toml";
 const char* kPole = "configs/scenarios/pole_climb.toml";
-const std::vector<std::string> kShortPole = {"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=1"};
+const std::vector<std::string> kShortPole = rim_climb({"pole.start=\"pole\"", "pole.until=\"cycles\"", "pole.cycles=1"});
 
 bool same(const ProgrammeStatics& a, const ProgrammeStatics& b) {
   auto eq = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
@@ -304,8 +306,8 @@ TEST(StancePress, DesignedPressesMakeTheDrivesProduceTheStaticsForces) {
 // in the stage is designed at its last stance (press_B).  From the ground, where the body turns
 // by 30 deg per transition stage.
 TEST(StancePress, DesignedAtBothEndsTheTargetsMakeEachEndsStaticsForces) {
-  const std::vector<std::string> sets = {"pole.until=\"cycles\"", "pole.cycles=1", "control.stance_press=\"statics\"",
-                                         "control.stance_press_at=\"ends\""};
+  const std::vector<std::string> sets = rim_climb({"pole.until=\"cycles\"", "pole.cycles=1", "control.stance_press=\"statics\"",
+                                                   "control.stance_press_at=\"ends\""});
   const LoadedScenario designed = load_scenario(kPole, sets);
   const Model& m = designed.model;
   const ProgrammeStances stances = programme_stances(m, 0.05);
