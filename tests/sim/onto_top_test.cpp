@@ -1,8 +1,11 @@
-// The onto-top design records docs/onto-top/logroll-v2.plan and logroll-v3.plan (issue 12, not yet a success):
+// The shipped onto-top plan (configs/scenarios/pole_climb.toml) and the earlier design record
+// docs/onto-top/logroll-v2.plan:
 // what its dry run and its dynamics are known to do, so that a change which breaks them shows.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
@@ -71,45 +74,80 @@ TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
   EXPECT_EQ(s["failure_stage"], "onto_top.25");
 }
 
-const char* kV3 = "docs/onto-top/logroll-v3.plan";
+// The shipped pole climb (configs/scenarios/pole_climb.toml's defaults): the paper's whole manoeuvre,
+// ground -> pole -> rim -> onto the top by pole.top_plan (issue 12).
+RunJson default_at(double friction, int seed = 0, bool noisy = false) {
+  std::vector<std::string> sets = {"contact.friction=" + std::to_string(friction)};
+  if (noisy)
+    for (const char* s : {"perturb.noise.angle_rad=0.0005", "perturb.noise.rate_rads=0.005", "perturb.init.pos_sigma_m=0.002",
+                          "perturb.init.yaw_sigma_rad=0.01"})
+      sets.push_back(s);
+  return run_scenario({kPole, sets, std::uint64_t(seed), "", 0});
+}
 
-TEST(OntoTopDesign, V3TheRollWithTheRightLegsUnderTheBodyIsReachableAndClear) {
-  // Stages 1-124 of v3: the right legs cross their alpha axes in the air and stand on the side under
-  // the body, and the body rolls to horizontal with no foot on the rim's edge.
-  const std::string plan = record_stages(124, kV3);
-  ASSERT_FALSE(plan.empty());
+TEST(OntoTop, TheDefaultGoesFromTheGroundOntoThePolesTopAtFriction1_4) {
+  // Its lowest friction noise-free is 1.3 (below); the success test runs 0.1 above it.  Success: after
+  // the 1 s hold, all six feet stand on the top disc, the body is level and still; it stands 0.415 m
+  // over the top (h = 1.2 m), its weight on the feet.
+  const RunJson r = default_at(1.4);
+  ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
+  EXPECT_NEAR(r["body_final"]["z"].get<double>(), 1.2 + 0.415, 0.01);
+  EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81);
+}
+
+TEST(OntoTop, TheDefaultSucceedsWithSensorNoiseAndInitialOffsetsForSeeds1To3AtFriction1_4) {
+  for (int seed : {1, 2, 3}) {
+    const RunJson r = default_at(1.4, seed, true);
+    EXPECT_TRUE(r["success"].get<bool>()) << "seed " << seed << ": " << r["failure_mode"] << " " << r["failure_stage"];
+  }
+}
+
+TEST(OntoTop, TheDefaultsStaticBoundIs1_034AndJustBelowItAFootSlipsInTheRollOverTheRim) {
+  // The bound: onto_top.124, leg 3 lifted off the side with the body horizontal beside the rim.  At the
+  // bound - 0.05 the first stance to run out of friction in the dynamics is onto_top.112 (the top 6 step
+  // at 50 deg of roll, mu* 0.979): a slip, not a collision nor an unreachable pose.
+  const ProgrammeStatics st = statics_scenario(kPole, {}, 0.01);
+  EXPECT_NEAR(st.min_friction, 1.034, 0.0005);
+  EXPECT_NE(st.reason.find("onto_top.124"), std::string::npos) << st.reason;
+  const RunJson r = default_at(st.min_friction - 0.05);
+  EXPECT_FALSE(r["success"].get<bool>());
+  EXPECT_EQ(r["failure_mode"], "slip");
+  EXPECT_EQ(r["failure_stage"], "onto_top.112");
+}
+
+TEST(OntoTop, OverFrictions0_5To1_3NoSuccessLiesBelowTheStaticBoundAndTheLowestIs1_3) {
+  const double bound = statics_scenario(kPole, {}, 0.01).min_friction;
+  double lowest = INFINITY;
+  for (int k = 0; k <= 16; ++k) {
+    const double f = 0.5 + 0.05 * k;
+    const RunJson r = default_at(f);
+    const bool ok = r["success"].get<bool>();
+    if (ok) lowest = std::min(lowest, f);
+    if (!ok) {
+      const std::string mode = r["failure_mode"].get<std::string>();
+      EXPECT_TRUE(mode == "slip" || mode == "fall") << f << ": " << mode << " in " << r["failure_stage"];
+    }
+    if (f < bound) EXPECT_FALSE(ok) << f;
+  }
+  EXPECT_NEAR(lowest, 1.3, 1e-9);
+}
+
+TEST(OntoTop, TheDefaultIsReachableAndClearAndKeepsItsStandingFeetOnTheirSupports) {
+  // The dry run of the whole manoeuvre: the onto-top stages and the hold.  Its tightest clearance is
+  // 3 mm (onto_top.125-128: the thighs of legs 2/4/6 over the disc, with the body beside the rim).
   int stages = 0;
-  double worst = 0;
-  for (const auto& row : check_scenario(kPole, plan_sets(plan), 0.01)) {
+  for (const auto& row : check_scenario(kPole, {}, 0.01)) {
     if (row.stage.rfind("onto_top.", 0) != 0 && row.stage != "hold") continue;
     ++stages;
     EXPECT_EQ(row.unreachable, 0) << row.stage;
     EXPECT_EQ(row.joint_limit, 0) << row.stage;
-    EXPECT_GE(row.min_clearance_m, 0.0085) << row.stage << " " << row.closest;
+    EXPECT_GE(row.min_clearance_m, 0.0025) << row.stage << " " << row.closest;
+    EXPECT_GT(row.min_axis_m, 0.01) << row.stage << " leg " << row.axis_leg;
     EXPECT_LT(row.max_support_gap_m, 0.001) << row.stage << " leg " << row.gap_leg;
     EXPECT_LT(row.max_joint_jump_deg, 16.0) << row.stage;
-    worst = std::max(worst, row.min_friction);
+    EXPECT_LE(row.min_friction, 1.0345) << row.stage;
   }
-  EXPECT_EQ(stages, 125);
-  EXPECT_LE(worst, 1.04);  // onto_top.124 (the side 3 step, 1.034); v2's roll on the disc needed 1.14
-}
-
-TEST(OntoTopDesign, V3HoldsInTheDynamicsToStage128AtFriction1_3AndSlipsAt1_2) {
-  // Stages 1-128 of v3 at k_f 1.3 with sensor noise and initial offsets (seed 1): no slip, collision
-  // or fall; the run ends in the hold because the body is not on the top yet.  At 1.2 a foot slips
-  // in onto_top.124 (the side 3 step, the stance of the largest mu*, 1.034).
-  auto at = plan_sets(record_stages(128, kV3));
-  for (const char* s : {"contact.friction=1.3", "perturb.noise.angle_rad=0.0005", "perturb.noise.rate_rads=0.005",
-                        "perturb.init.pos_sigma_m=0.002", "perturb.init.yaw_sigma_rad=0.01"})
-    at.push_back(s);
-  RunJson r = run_scenario({kPole, at, 1, "", 0});
-  EXPECT_EQ(r["failure_mode"], "timeout") << r["failure_stage"] << " " << r["failure_time_s"];
-  EXPECT_EQ(r["failure_stage"], "hold");
-  auto low = plan_sets(record_stages(128, kV3));
-  low.push_back("contact.friction=1.2");
-  RunJson s = run_scenario({kPole, low, 0, "", 0});
-  EXPECT_EQ(s["failure_mode"], "slip");
-  EXPECT_EQ(s["failure_stage"], "onto_top.124");
+  EXPECT_EQ(stages, 146);  // onto_top.1..145 and the hold
 }
 
 }  // namespace
