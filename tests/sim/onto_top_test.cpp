@@ -35,22 +35,29 @@ std::vector<std::string> plan_sets(const std::string& plan) {
           "control.stance_press_share=1.0"};
 }
 
-TEST(OntoTopDesign, TheRecordIsReachableClearAndKeepsStandingFeetOffTheirAlphaAxesAndOnTheirSupports) {
-  const std::string plan = record_stages();
-  ASSERT_FALSE(plan.empty());
+/// The dry run and statics of the onto-top stages and the hold: every pose reachable and within the
+/// stops, the links at least `clearance` apart, standing feet more than `axis` from their alpha axes and
+/// on their supports, IK jumps under 16 deg, mu* at most `mu`.  Returns the stages checked.
+int expect_clean_dry_run(const std::vector<std::string>& sets, double clearance, double axis, double mu) {
   int stages = 0;
-  for (const auto& row : check_scenario(kPole, plan_sets(plan), 0.01)) {
+  for (const auto& row : check_scenario(kPole, sets, 0.01)) {
     if (row.stage.rfind("onto_top.", 0) != 0 && row.stage != "hold") continue;
     ++stages;
     EXPECT_EQ(row.unreachable, 0) << row.stage;
     EXPECT_EQ(row.joint_limit, 0) << row.stage;
-    EXPECT_GE(row.min_clearance_m, 0.0095) << row.stage << " " << row.closest;
-    EXPECT_GT(row.min_axis_m, 0.02) << row.stage << " leg " << row.axis_leg;
+    EXPECT_GE(row.min_clearance_m, clearance) << row.stage << " " << row.closest;
+    EXPECT_GT(row.min_axis_m, axis) << row.stage << " leg " << row.axis_leg;
     EXPECT_LT(row.max_support_gap_m, 0.001) << row.stage << " leg " << row.gap_leg;
     EXPECT_LT(row.max_joint_jump_deg, 16.0) << row.stage;
-    EXPECT_LE(row.min_friction, 0.8) << row.stage;
+    EXPECT_LE(row.min_friction, mu) << row.stage;
   }
-  EXPECT_EQ(stages, 136);  // onto_top.1..135 and the hold
+  return stages;
+}
+
+TEST(OntoTopDesign, TheRecordIsReachableClearAndKeepsStandingFeetOffTheirAlphaAxesAndOnTheirSupports) {
+  const std::string plan = record_stages();
+  ASSERT_FALSE(plan.empty());
+  EXPECT_EQ(expect_clean_dry_run(plan_sets(plan), 0.0095, 0.02, 0.8), 136);  // onto_top.1..135 and the hold
 }
 
 TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
@@ -135,19 +142,7 @@ TEST(OntoTop, OverFrictions0_5To1_3NoSuccessLiesBelowTheStaticBoundAndTheLowestI
 TEST(OntoTop, TheDefaultIsReachableAndClearAndKeepsItsStandingFeetOnTheirSupports) {
   // The dry run of the whole manoeuvre: the onto-top stages and the hold.  Its tightest clearance is
   // 3 mm (onto_top.125-128: the thighs of legs 2/4/6 over the disc, with the body beside the rim).
-  int stages = 0;
-  for (const auto& row : check_scenario(kPole, {}, 0.01)) {
-    if (row.stage.rfind("onto_top.", 0) != 0 && row.stage != "hold") continue;
-    ++stages;
-    EXPECT_EQ(row.unreachable, 0) << row.stage;
-    EXPECT_EQ(row.joint_limit, 0) << row.stage;
-    EXPECT_GE(row.min_clearance_m, 0.0025) << row.stage << " " << row.closest;
-    EXPECT_GT(row.min_axis_m, 0.01) << row.stage << " leg " << row.axis_leg;
-    EXPECT_LT(row.max_support_gap_m, 0.001) << row.stage << " leg " << row.gap_leg;
-    EXPECT_LT(row.max_joint_jump_deg, 16.0) << row.stage;
-    EXPECT_LE(row.min_friction, 1.0345) << row.stage;
-  }
-  EXPECT_EQ(stages, 146);  // onto_top.1..145 and the hold
+  EXPECT_EQ(expect_clean_dry_run({}, 0.0025, 0.01, 1.0345), 146);  // onto_top.1..145 and the hold
 }
 
 }  // namespace

@@ -329,6 +329,15 @@ Model plan_model(const std::string& plan) {
   sets.push_back("pole.top_plan=\"" + plan + "\"");
   return hexclimb::load_scenario("configs/scenarios/pole_climb.toml", sets).model;
 }
+/// Leg `leg`'s plan in stage `name`, if it swings there (nullptr otherwise); `stage` gets the stage.
+const LegPlan* swing_in(const Model& m, const std::string& name, int leg, const Stage** stage = nullptr) {
+  for (const Stage& s : m.programme.stages)
+    if (s.name == name && s.legs[std::size_t(leg)].mode == LegMode::Swing) {
+      if (stage) *stage = &s;
+      return &s.legs[std::size_t(leg)];
+    }
+  return nullptr;
+}
 std::string plan_error(const std::string& plan) {
   try {
     plan_model(plan);
@@ -366,12 +375,9 @@ TEST(Stages, OntoTopPlanEdgePutsTheBallOnTheRimAlongTheContactNormalOfTheTopFoot
   const Obstacle* pole = pole_of(m);
   ASSERT_NE(pole, nullptr);
   const double r = pole->size.x(), h = pole->size.z(), rho = m.robot.p.foot_radius;
-  const Stage* st = nullptr;
-  for (const Stage& s : m.programme.stages)
-    if (s.name == "onto_top.2") st = &s;
-  ASSERT_NE(st, nullptr);
-  const LegPlan& l2 = st->legs[1];
-  ASSERT_EQ(l2.mode, LegMode::Swing);
+  const LegPlan* swing = swing_in(m, "onto_top.2", 1);
+  ASSERT_NE(swing, nullptr);
+  const LegPlan& l2 = *swing;
   const Eigen::Vector3d B = l2.swing.B - Eigen::Vector3d(pole->centre.x(), pole->centre.y(), 0);
   const SurfaceQuery q = query(*pole, l2.swing.B);
   EXPECT_NEAR(q.distance, rho, 1e-12);                              // touching
@@ -392,11 +398,9 @@ TEST(Stages, OntoTopPlanStepFromTheTopDownOntoTheSideLeavesTheDiscUpwardsAndClea
   ASSERT_NE(pole, nullptr);
   const double r = pole->size.x(), h = pole->size.z(), rho = m.robot.p.foot_radius;
   const Stage* st = nullptr;
-  for (const Stage& s : m.programme.stages)
-    if (s.name == "onto_top.3") st = &s;
-  ASSERT_NE(st, nullptr);
-  const LegPlan& l2 = st->legs[1];
-  ASSERT_EQ(l2.mode, LegMode::Swing);
+  const LegPlan* swing = swing_in(m, "onto_top.3", 1, &st);
+  ASSERT_NE(swing, nullptr);
+  const LegPlan& l2 = *swing;
   const StepCycle c = stopped_by_support(l2.swing);
   EXPECT_GT(c.A.z(), h);       // it leaves the top
   EXPECT_LT(c.B.z(), h - 0.02);  // for the side
