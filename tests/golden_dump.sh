@@ -27,18 +27,19 @@ golden_dump() {
   done
   : > "$out/programmes.txt"
   local walk=configs/scenarios/walk.toml pole=configs/scenarios/pole_climb.toml
+  # the rim climb's step and press share (the scenario's defaults are the manoeuvre onto the top)
+  local rim=(--set sim.dt_s=0.001 --set control.stance_press_share=0.7)
   {
     echo "## params $walk"; "$hex" params "$walk"
     echo "## params $pole"; "$hex" params "$pole"
     echo "## check $walk"; "$hex" check "$walk" || echo "(exit $?)"
     echo "## check $pole (the default: from the ground onto the top)"; "$hex" check "$pole" || echo "(exit $?)"
     echo "## check $pole (pole.until = rim from the ground)"
-    "$hex" check "$pole" --set 'pole.until="rim"' --set sim.dt_s=0.001 --set control.stance_press_share=0.7 || echo "(exit $?)"
+    "$hex" check "$pole" --set 'pole.until="rim"' "${rim[@]}" || echo "(exit $?)"
     echo "## check $pole pole.start=pole pole.until=cycles"
-    "$hex" check "$pole" --set 'pole.start="pole"' --set 'pole.until="cycles"' --set sim.dt_s=0.001 --set control.stance_press_share=0.7 ||
-      echo "(exit $?)"
+    "$hex" check "$pole" --set 'pole.start="pole"' --set 'pole.until="cycles"' "${rim[@]}" || echo "(exit $?)"
     echo "## check $pole pole.until=top, the seven stages"
-    "$hex" check "$pole" --set 'pole.until="top"' --set 'pole.top_plan=""' --set pole.top_rearrange=true --set sim.dt_s=0.001 \
-      --set control.stance_press_share=0.7 || echo "(exit $?)"
+    "$hex" check "$pole" --set 'pole.until="top"' --set 'pole.top_plan=""' --set pole.top_rearrange=true "${rim[@]}" ||
+      echo "(exit $?)"
   } >> "$out/programmes.txt" 2>&1
 }

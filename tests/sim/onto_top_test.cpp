@@ -30,6 +30,10 @@ std::string record_stages(std::size_t n = 0, const char* path = "docs/onto-top/l
   return out;
 }
 
+/// Sensor noise (5e-4 rad, 5e-3 rad/s) and initial offsets (2 mm, 0.01 rad): the issue's robustness case.
+const std::vector<std::string> kNoisy = {"perturb.noise.angle_rad=0.0005", "perturb.noise.rate_rads=0.005",
+                                         "perturb.init.pos_sigma_m=0.002", "perturb.init.yaw_sigma_rad=0.01"};
+
 std::vector<std::string> plan_sets(const std::string& plan) {
   return {"pole.until=\"top\"", "pole.top_rearrange=false", "pole.top_plan=" + plan, "sim.dt_s=0.0005",
           "control.stance_press_share=1.0"};
@@ -68,9 +72,8 @@ TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
   // body is not on the top yet (the plan stops there).  At 0.8 leg 4 or 1 slips in onto_top.25,
   // the top 6 step, whose presses the drives' torque limits.
   auto at1 = plan_sets(record_stages(95));
-  for (const char* s : {"contact.friction=1.0", "perturb.noise.angle_rad=0.0005", "perturb.noise.rate_rads=0.005",
-                        "perturb.init.pos_sigma_m=0.002", "perturb.init.yaw_sigma_rad=0.01"})
-    at1.push_back(s);
+  at1.push_back("contact.friction=1.0");
+  at1.insert(at1.end(), kNoisy.begin(), kNoisy.end());
   RunJson r = run_scenario({kPole, at1, 1, "", 0});
   EXPECT_EQ(r["failure_mode"], "timeout") << r["failure_stage"] << " " << r["failure_time_s"];
   EXPECT_EQ(r["failure_stage"], "hold");
@@ -85,10 +88,7 @@ TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
 // ground -> pole -> rim -> onto the top by pole.top_plan (issue 12).
 RunJson default_at(double friction, int seed = 0, bool noisy = false) {
   std::vector<std::string> sets = {"contact.friction=" + std::to_string(friction)};
-  if (noisy)
-    for (const char* s : {"perturb.noise.angle_rad=0.0005", "perturb.noise.rate_rads=0.005", "perturb.init.pos_sigma_m=0.002",
-                          "perturb.init.yaw_sigma_rad=0.01"})
-      sets.push_back(s);
+  if (noisy) sets.insert(sets.end(), kNoisy.begin(), kNoisy.end());
   return run_scenario({kPole, sets, std::uint64_t(seed), "", 0});
 }
 

@@ -7,19 +7,20 @@
 
 namespace hexclimb {
 
+/// `head`, then `sets` (later sets win).
+inline std::vector<std::string> with(std::vector<std::string> head, const std::vector<std::string>& sets) {
+  head.insert(head.end(), sets.begin(), sets.end());
+  return head;
+}
+
 inline std::vector<std::string> rim_climb(const std::vector<std::string>& sets = {}) {
-  std::vector<std::string> out = {"pole.until=\"rim\"", "sim.dt_s=0.001", "control.stance_press_share=0.7"};
-  out.insert(out.end(), sets.begin(), sets.end());
-  return out;
+  return with({"pole.until=\"rim\"", "sim.dt_s=0.001", "control.stance_press_share=0.7"}, sets);
 }
 
 /// The scenario's seven onto-top stages of SPEC 6.2 (pole.top_plan empty, the paper's start stance),
 /// at the rim climb's step and share, as they were measured before the shipped plan.
 inline std::vector<std::string> seven_stages(const std::vector<std::string>& sets = {}) {
-  std::vector<std::string> out = {"sim.dt_s=0.001", "control.stance_press_share=0.7", "pole.top_plan=\"\"",
-                                  "pole.top_rearrange=true"};
-  out.insert(out.end(), sets.begin(), sets.end());
-  return out;
+  return with({"sim.dt_s=0.001", "control.stance_press_share=0.7", "pole.top_plan=\"\"", "pole.top_rearrange=true"}, sets);
 }
 
 }  // namespace hexclimb
