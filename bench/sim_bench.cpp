@@ -29,15 +29,17 @@ std::pair<SimResult, double> simulate_repeatedly(benchmark::State& st, const Mod
   return {r, wall};
 }
 
-void BM_Stand(benchmark::State& st) {
-  LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/walk.toml", {});
+void stand(benchmark::State& st, std::vector<std::string> overrides) {
+  LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/walk.toml", overrides);
   ProgrammeBuilder pb(sc.model.programme.initial_body, sc.model.programme.initial_feet);
   pb.stage_path("hold", 5.0, hold_pose(sc.model.programme.initial_body), sc.model.programme.initial_body, {});
   sc.model.programme = std::move(pb).build();
   sc.model.goal = nullptr;
   const auto [r, wall] = simulate_repeatedly(st, sc.model);
+  st.counters["success"] = r.success;
   report(st, wall, r.sim_time_s, r.steps);
 }
+void BM_Stand(benchmark::State& st) { stand(st, {}); }
 
 void BM_Walk(benchmark::State& st) {
   LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/walk.toml", {});
@@ -57,10 +59,49 @@ void pole_climb(benchmark::State& st, const char* mode) {
 }
 void BM_PoleClimbConservativeCheck(benchmark::State& st) { pole_climb(st, "conservative"); }
 void BM_PoleClimbEveryStepCheck(benchmark::State& st) { pole_climb(st, "every_step"); }
+
+// Each shipped scenario on its defaults, and on the explicit reference scheme at the step the
+// scenario used before the implicit scheme (core/physics/implicit_step.hpp), side by side:
+// Scheme/<scenario>/<scheme>/<dt>.  The model is loaded once; a run's wall time is its own.
+void scenario(benchmark::State& st, const std::string& file, std::vector<std::string> overrides) {
+  overrides.push_back("sim.dt_guard=false");
+  LoadedScenario sc = load_scenario(std::string(HEXCLIMB_SOURCE_DIR "/configs/scenarios/") + file, overrides);
+  const auto [r, wall] = simulate_repeatedly(st, sc.model);
+  st.counters["success"] = r.success;
+  report(st, wall, r.sim_time_s, r.steps);
+}
+
+void register_schemes() {
+  // The standing robot at each scheme's steps (for the comparison with other engines).
+  for (const char* scheme : {"explicit", "implicit"})
+    for (const char* dt : {"0.001", "0.002", "0.004", "0.008"})
+      benchmark::RegisterBenchmark((std::string("Stand/") + scheme + "/" + dt).c_str(), stand,
+                                   std::vector<std::string>{std::string("sim.scheme=\"") + scheme + "\"",
+                                                            std::string("sim.dt_s=") + dt, "sim.dt_guard=false"})
+          ->Unit(benchmark::kMillisecond)->MinTime(1.0);
+  struct Case { const char* file; const char* explicit_dt; };
+  for (const Case c : {Case{"walk.toml", "0.001"}, Case{"pole_climb.toml", "0.0005"}, Case{"pole_ledge.toml", "0.001"},
+                       Case{"beam.toml", "0.0005"}, Case{"corner.toml", "0.001"}}) {
+    const std::string name = std::string("Scheme/") + c.file;
+    benchmark::RegisterBenchmark((name + "/default").c_str(), scenario, c.file, std::vector<std::string>{})
+        ->Unit(benchmark::kMillisecond)->MinTime(1.0);
+    benchmark::RegisterBenchmark((name + "/explicit/" + c.explicit_dt).c_str(), scenario, c.file,
+                                 std::vector<std::string>{"sim.scheme=\"explicit\"", std::string("sim.dt_s=") + c.explicit_dt})
+        ->Unit(benchmark::kMillisecond)->MinTime(1.0);
+  }
+}
 }  // namespace
 
 BENCHMARK(BM_PoleClimbConservativeCheck)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PoleClimbEveryStepCheck)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_Stand)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_Walk)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK_MAIN();
+
+int main(int argc, char** argv) {
+  register_schemes();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

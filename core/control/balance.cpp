@@ -86,10 +86,13 @@ BalanceCommand balance_law(const RobotModel& robot, const BalanceParams& p, cons
   if (mode == BalanceMode::TwoFeet) {
     out.est = estimate_balance(robot, s, feet, standing);
     out.u3 = (p.c3 * out.est.xi_c_m + p.c4 * out.est.xi_dot_mps) / 2 - p.c2 * b3d + g3;
+    out.slope3 = p.c2;
   } else {
     out.u3 = -p.c5 * (beta.kp * b3 + beta.kd * b3d) - p.c2 * b3d + g3;
+    out.slope3 = p.c5 * beta.kd + p.c2;
   }
   out.u4 = -p.c1 * (beta.kp * (b4 + b3) + beta.kd * b4d) - p.c2 * b4d + g4;
+  out.slope4 = p.c1 * beta.kd + p.c2;
   return out;
 }
 

@@ -83,6 +83,9 @@ BalanceEstimate estimate_balance(const RobotModel& robot, const SensorReadings& 
 /// Drive voltages U0 (before saturation) of β3 and β4 [N·m].
 struct BalanceCommand {
   double u3 = 0, u4 = 0;
+  /// −∂U/∂β̇ of each on its own joint's rate (the implicit step's slope; ξ̇_c's share through
+  /// the pole's own motion is left explicit) [N·m·s/rad]
+  double slope3 = 0, slope4 = 0;
   BalanceEstimate est;
 };
 BalanceCommand balance_law(const RobotModel& robot, const BalanceParams& p, const DriveParams& beta, BalanceMode mode,

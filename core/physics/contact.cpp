@@ -4,8 +4,11 @@
 
 namespace hexclimb {
 
-void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& centre,
-                  const Eigen::Vector3d& v_C, double radius, FootContact* c) {
+namespace {
+/// The touch: the surface the foot is on (or its deepest one), its depth, the anchor at first
+/// touch.  False (and the memory forgotten) when the ball does not reach a surface.
+bool touch(const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& centre, double radius, FootContact* c,
+           Eigen::Vector3d* n_out, Eigen::Vector3d* r_C_out) {
   // The foot keeps the surface it is anchored to; otherwise it touches the deepest one.
   int best = -1;
   SurfaceQuery q{};
@@ -26,7 +29,7 @@ void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles
   const double delta = radius - q.distance;
   if (best < 0 || delta <= 0) {
     *c = FootContact{};
-    return;
+    return false;
   }
   const Eigen::Vector3d n = q.normal;
   const Eigen::Vector3d r_C = centre - radius * n;  // the ball's point towards the surface
@@ -39,6 +42,17 @@ void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles
   c->surface = q.surface;
   c->friction = friction_of(obstacles[best], q.surface);
   c->depth_m = delta;
+  *n_out = n;
+  *r_C_out = r_C;
+  return true;
+}
+}  // namespace
+
+void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles, const Eigen::Vector3d& centre,
+                  const Eigen::Vector3d& v_C, double radius, FootContact* c) {
+  Eigen::Vector3d n, r_C;
+  if (!touch(obstacles, centre, radius, c, &n, &r_C)) return;
+  const double delta = c->depth_m;
 
   const Eigen::Vector3d spring = c->world_p_anchor - r_C;
   const Eigen::Vector3d Fp = p.stiffness * spring - p.damping * delta * v_C;
@@ -65,6 +79,44 @@ void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles
   c->world_f = N + Ft;
   c->world_f_tangential = Ft;
   c->world_p_contact = r_C;
+}
+
+void foot_contact_linearise(const ContactParams& p, const std::vector<Obstacle>& obstacles,
+                            const Eigen::Vector3d& centre, const Eigen::Vector3d& v_C, double radius, double h,
+                            FootContact* c, ContactLinear* lin) {
+  Eigen::Vector3d n, r_C;
+  *lin = ContactLinear{};
+  if (!touch(obstacles, centre, radius, c, &n, &r_C)) return;
+  lin->active = true;
+  lin->p_force = r_C;
+  lin->p_vel = centre;
+  lin->n = n;
+  lin->fp = p.stiffness * (c->world_p_anchor - r_C - h * v_C) - p.damping * c->depth_m * v_C;
+  lin->b = p.damping * c->depth_m + h * p.stiffness;
+  lin->k_f = c->friction;
+  c->world_p_contact = r_C;
+}
+
+void foot_contact_settle(const ContactParams& p, double h, const Eigen::Vector3d& f, FootRegime regime,
+                         const Eigen::Vector3d& v_end, const Eigen::Vector3d& n, FootContact* c) {
+  if (!c->active) return;
+  if (regime == FootRegime::Released) {
+    *c = FootContact{};
+    return;
+  }
+  const double fn = f.dot(n);
+  const Eigen::Vector3d Ft = f - fn * n;
+  if (regime == FootRegime::Sliding) {
+    c->sliding = true;
+    const Eigen::Vector3d r_end = c->world_p_contact + h * v_end;
+    const Eigen::Vector3d new_anchor = r_end + n * (c->world_p_anchor - r_end).dot(n) + Ft / p.stiffness;
+    c->slip_step_m = (new_anchor - c->world_p_anchor).norm();
+    c->world_p_anchor = new_anchor;
+  }
+  c->normal_n = fn;
+  c->tangential_n = Ft.norm();
+  c->world_f = f;
+  c->world_f_tangential = Ft;
 }
 
 }  // namespace hexclimb

@@ -104,6 +104,113 @@ void Multibody::step(double dt) {
   mb_->clearForcesAndTorques();
 }
 
+void Multibody::free_velocity_update(double dt) {
+  const btVector3 g(0, 0, -kGravity);
+  mb_->addBaseForce(mb_->getBaseMass() * g);
+  for (int i = 0; i < kJoints; ++i) mb_->addLinkForce(i, mb_->getLinkMass(i) * g);
+  mb_->computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt, scratch_->r, scratch_->v, scratch_->m, false, false,
+                                                            false);
+  mb_->clearForcesAndTorques();
+}
+
+void Multibody::advance_positions(double dt) { mb_->stepPositionsMultiDof(dt); }
+
+Eigen::Matrix<double, 6 + kJoints, 1> Multibody::velocity() const {
+  Eigen::Matrix<double, 6 + kJoints, 1> v;
+  v.segment<3>(0) = eig(mb_->getBaseVel());
+  v.segment<3>(3) = eig(mb_->getBaseOmega());
+  for (int j = 0; j < kJoints; ++j) v[6 + j] = mb_->getJointVel(j);
+  return v;
+}
+
+void Multibody::set_velocity(const Eigen::Matrix<double, 6 + kJoints, 1>& v) {
+  mb_->setBaseVel(btVector3(v[0], v[1], v[2]));
+  mb_->setBaseOmega(btVector3(v[3], v[4], v[5]));
+  for (int j = 0; j < kJoints; ++j) mb_->setJointVel(j, v[6 + j]);
+}
+
+namespace {
+Eigen::Matrix3d rot(const btQuaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).toRotationMatrix(); }
+Eigen::Matrix3d skew(const Eigen::Vector3d& c) {
+  Eigen::Matrix3d S;
+  S << 0, -c.z(), c.y(), c.z(), 0, -c.x(), -c.y(), c.x(), 0;
+  return S;
+}
+/// A rigid body's inertia in the coordinates (v, ω) of a reference point: mass m, centre of
+/// mass c from the point, world inertia Ic about its centre.
+Eigen::Matrix<double, 6, 6> body_inertia(double m, const Eigen::Vector3d& c, const Eigen::Matrix3d& Ic) {
+  const Eigen::Matrix3d C = skew(c);
+  Eigen::Matrix<double, 6, 6> I;
+  I.topLeftCorner<3, 3>() = m * Eigen::Matrix3d::Identity();
+  I.topRightCorner<3, 3>() = -m * C;
+  I.bottomLeftCorner<3, 3>() = m * C;
+  I.bottomRightCorner<3, 3>() = Ic - m * C * C;
+  return I;
+}
+}  // namespace
+
+Multibody::MassBlocks Multibody::mass_blocks() const {
+  MassBlocks b;
+  const Eigen::Matrix3d Rb = rot(mb_->getWorldToBaseRot()).transpose();
+  b.base_p = eig(mb_->getBasePos());
+  b.fixed_base = mb_->hasFixedBase();
+  const btVector3& Ib = mb_->getBaseInertia();
+  b.base = body_inertia(mb_->getBaseMass(), Eigen::Vector3d::Zero(),
+                        Rb * Eigen::Vector3d(Ib.x(), Ib.y(), Ib.z()).asDiagonal() * Rb.transpose());
+  for (int leg = 0; leg < kLegs; ++leg) {
+    // World frames of the leg's three links (the chain base → α → β → γ).
+    std::array<Eigen::Matrix<double, 6, 6>, 3> inertia;
+    std::array<Eigen::Matrix<double, 6, 1>, 3> s;  // each joint's motion at the base point, (v, ω)
+    Eigen::Matrix3d R = Rb;
+    Eigen::Vector3d com = b.base_p;
+    for (int k = 0; k < 3; ++k) {
+      const int i = 3 * leg + k;
+      const btMultibodyLink& L = mb_->getLink(i);
+      R = R * rot(mb_->getParentToLocalRot(i)).transpose();
+      com += R * eig(mb_->getRVector(i));
+      b.axis[i] = R * eig(L.getAxisTop(0));
+      b.pivot[i] = com - R * eig(L.m_dVector);
+      const btVector3& I = mb_->getLinkInertia(i);
+      inertia[k] = body_inertia(mb_->getLinkMass(i), com - b.base_p,
+                                R * Eigen::Vector3d(I.x(), I.y(), I.z()).asDiagonal() * R.transpose());
+      s[k].head<3>() = b.axis[i].cross(b.base_p - b.pivot[i]);
+      s[k].tail<3>() = b.axis[i];
+    }
+    // Composite inertias of the subtrees below each joint: γ {shank}, β {thigh, shank}, α {all three}.
+    std::array<Eigen::Matrix<double, 6, 6>, 3> comp;
+    comp[2] = inertia[2];
+    comp[1] = inertia[1] + comp[2];
+    comp[0] = inertia[0] + comp[1];
+    b.base += comp[0];
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Matrix<double, 6, 1> Is = comp[k] * s[k];
+      b.coupling[leg].col(k) = Is;
+      for (int r = 0; r <= k; ++r) b.legs[leg](r, k) = b.legs[leg](k, r) = s[r].dot(Is);
+    }
+  }
+  return b;
+}
+
+Eigen::Matrix<double, 3, 9> Multibody::MassBlocks::point_jacobian(int leg, const Eigen::Vector3d& x) const {
+  Eigen::Matrix<double, 3, 9> J;
+  J.leftCols<3>().setIdentity();
+  J.block<3, 3>(0, 3) = -skew(x - base_p);
+  for (int k = 0; k < 3; ++k) J.col(6 + k) = axis[3 * leg + k].cross(x - pivot[3 * leg + k]);
+  return J;
+}
+
+Eigen::MatrixXd Multibody::MassBlocks::dense() const {
+  const int n = 6 + kJoints;
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+  M.topLeftCorner<6, 6>() = base;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    M.block<6, 3>(0, 6 + 3 * leg) = coupling[leg];
+    M.block<3, 6>(6 + 3 * leg, 0) = coupling[leg].transpose();
+    M.block<3, 3>(6 + 3 * leg, 6 + 3 * leg) = legs[leg];
+  }
+  return M;
+}
+
 Eigen::MatrixXd Multibody::inverse_mass_matrix() {
   const BaseState saved = base();
   std::array<double, kJoints> q{}, qd{}, zero{};

@@ -47,8 +47,38 @@ class Multibody {
                          const Eigen::Vector3d& world_p_com);
   void add_joint_torque(int j, double tau_nm);
 
-  /// Adds gravity, integrates one step of length dt, clears forces.
+  /// Adds gravity, integrates one step of length dt, clears forces (every force explicit).
   void step(double dt);
+
+  /// The two halves of a step for a linearly implicit scheme (core/physics/implicit_step.hpp):
+  /// `free_velocity_update` adds gravity and updates the velocities by dt·M⁻¹(forces added so
+  /// far − bias) (Bullet's articulated-body algorithm), then clears forces; the scheme then
+  /// sets the velocities it solved for (`set_velocity`), and `advance_positions` moves the
+  /// positions by dt with them.
+  void free_velocity_update(double dt);
+  void advance_positions(double dt);
+  /// Generalised velocity in the coordinates of inverse_mass_matrix(): base v, base ω (world), joint rates.
+  Eigen::Matrix<double, 6 + kJoints, 1> velocity() const;
+  void set_velocity(const Eigen::Matrix<double, 6 + kJoints, 1>& v);
+
+  /// The joint-space mass matrix M at the current configuration, in the coordinates of
+  /// inverse_mass_matrix(), from one composite-rigid-body pass over Bullet's links.  A tree of
+  /// a floating base and six 3-link legs gives it an arrow shape: the base block, each leg's
+  /// coupling to the base, each leg's own 3 × 3 block (legs do not couple to each other).
+  /// It also keeps each joint's world axis and pivot, for point Jacobians.
+  struct MassBlocks {
+    Eigen::Matrix<double, 6, 6> base;                     ///< base × base
+    std::array<Eigen::Matrix<double, 6, 3>, kLegs> coupling;  ///< base × leg joints
+    std::array<Eigen::Matrix3d, kLegs> legs;              ///< leg joints × leg joints
+    Eigen::Vector3d base_p;                               ///< base centre of mass [m]
+    bool fixed_base = false;                              ///< the base is welded: its 6 rows do not move
+    std::array<Eigen::Vector3d, kJoints> axis, pivot;     ///< world joint axes and pivots
+    /// Velocity of a world point x moving with the leg's shank: J · (v, ω, φ̇_leg) (3 × 9).
+    Eigen::Matrix<double, 3, 9> point_jacobian(int leg, const Eigen::Vector3d& x) const;
+    /// The whole M (24 × 24), for tests.
+    Eigen::MatrixXd dense() const;
+  };
+  MassBlocks mass_blocks() const;
 
   /// The generalised inverse mass matrix M⁻¹ at the current configuration (24 × 24;
   /// coordinates: base linear velocity (world), base angular velocity (world), the 18

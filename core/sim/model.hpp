@@ -21,6 +21,7 @@ namespace hexclimb {
 
 struct SimParams {
   double dt_s = 0.001;               ///< integration step [s]
+  std::string scheme = "explicit";   ///< "implicit": drives and contacts linearly implicit (core/physics/implicit_step.hpp); "explicit": every force at the step's start
   std::int64_t max_steps = 5000000;  ///< step budget: exceeding it is a timeout
   double trace_hz = 100;             ///< --trace sampling rate [Hz]
   std::string collision_check = "conservative";  ///< "conservative" (broad phase, core/physics/collision_watch.hpp) | "every_step"
@@ -37,6 +38,10 @@ struct SimParams {
   template <class V>
   void fields(V& v) {
     v("sim.dt_s", dt_s, "s", 1e-5, 0.01, "integration step");
+    v("sim.scheme", scheme,
+      "discretisation: 'implicit' takes the drives' and the feet's damping and springs at the step's end "
+      "(core/physics/implicit_step.hpp); 'explicit' takes every force at the step's start (the reference)",
+      {"explicit", "implicit"});
     v("sim.max_steps", max_steps, "-", 1, 1e12, "step budget; a run that exceeds it is a timeout");
     v("sim.trace_hz", trace_hz, "Hz", 1, 1e5, "sampling rate of --trace");
     v("sim.collision_check", collision_check,

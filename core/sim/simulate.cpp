@@ -1,6 +1,6 @@
 // The step pipeline (STYLE.md), as named steps over the run's one mutable state:
 //
-//   sense → programme → drives → contact → judge → record → (goal) → perturb → integrate
+//   sense → programme → drives → contact → perturb → solve → judge → record → (goal) → integrate
 //
 // sense      the true state of this step (for physics and judging) and the sensor
 //            readings (the only thing the controller sees, SPEC §4)
@@ -8,11 +8,14 @@
 //            and feet at t; inverse kinematics → φ0, φ̇0
 // drives     the drive law on the sensed joint state; shaft torques applied
 // contact    the paper's foot contact forces, applied
+// perturb    the push on the body
+// solve      sim.scheme = "implicit": the step's end velocity, with the drives and the
+//            contacts taken at it (core/physics/implicit_step.hpp); the torques and forces
+//            judged and recorded are then the ones applied over the step
 // judge      the outcomes of SPEC §7: numerical, collision, fall, slip (per contact
 //            interval), unreachable
 // record     metrics and the trace
-// perturb    the push on the body
-// integrate  one step of the multibody dynamics
+// integrate  one step of the multibody dynamics (implicit: the positions, with the solved velocity)
 #include "core/sim/simulate.hpp"
 
 #include <chrono>
@@ -24,6 +27,7 @@
 #include "core/kinematics/robot_points.hpp"
 #include "core/physics/collision.hpp"
 #include "core/physics/collision_watch.hpp"
+#include "core/physics/implicit_step.hpp"
 #include "core/physics/multibody.hpp"
 #include "core/sim/contact_interval.hpp"
 #include "core/sim/rng.hpp"
@@ -66,8 +70,11 @@ struct RunState {
   std::array<double, kJoints> torque{}, u{};       ///< shaft torque M and drive voltage U [N·m]
   std::array<bool, kJoints> saturated{};
   std::array<bool, kJoints> past_limit{};
+  std::array<DriveLinear, kJoints> drive_lin{};    ///< implicit scheme: each drive over the step
+  bool balance_on = false;                         ///< the balance law drives β3, β4 this step
   // contact
   std::array<FootContact, kLegs> feet{};
+  std::array<ContactLinear, kLegs> foot_lin{};     ///< implicit scheme: each foot over the step
   std::array<ContactInterval, kLegs> interval{};
   // judge
   CollisionWatch watch;
@@ -263,17 +270,35 @@ void drives(const Model& m, RunState& s) {
   const PerturbParams& pp = m.perturb;
   const std::optional<BalanceCommand> bal = balance_command(m, s);
   SimResult::StageBalance* sb = bal ? &s.r.stage_balance[std::size_t(s.ps.stage)] : nullptr;
+  s.balance_on = bal.has_value();
   if (sb) {
     sb->law_s += m.sim.dt_s;
     if (m.programme.stages[s.ps.stage].balance == BalanceMode::TwoFeet)
       sb->xi_peak_m = std::max(sb->xi_peak_m, std::fabs(bal->est.xi_c_m));
     for (int j : {kBalanceJoint3, kBalanceJoint4}) sb->beta_peak_rad = std::max(sb->beta_peak_rad, std::fabs(s.q[j]));
   }
+  const bool implicit = m.sim.scheme == "implicit";
+  const double h = m.sim.dt_s;
   for (int j = 0; j < kJoints; ++j) {
     const DriveParams& dp = m.drives.cls[j % 3];
     const double umax = perturbed_u_max(dp.u_max, pp, j);
     // The law sees the encoders; the back-EMF is the motor's physics (true rate).
     const bool by_law = bal && (j == kBalanceJoint3 || j == kBalanceJoint4);
+    if (implicit) {
+      // The law over the step (core/physics/implicit_step.hpp); `solve` applies it.
+      DriveLinear& dl = s.drive_lin[j];
+      dl.u_max = umax;
+      dl.c_e = dp.c_e;
+      if (by_law) {
+        dl.u0 = j == kBalanceJoint3 ? bal->u3 : bal->u4;
+        dl.slope = j == kBalanceJoint3 ? bal->slope3 : bal->slope4;
+      } else {
+        const double rate_err = s.sensed.phi_dot[j] - s.phi0_dot[j];
+        dl.u0 = -dp.kp * (s.sensed.phi[j] - s.phi0[j] + h * rate_err) - dp.kd * rate_err;
+        dl.slope = dp.kd + h * dp.kp;
+      }
+      continue;
+    }
     const DriveOutput d = by_law ? drive_voltage(dp, umax, j == kBalanceJoint3 ? bal->u3 : bal->u4, s.qd[j])
                                  : drive_law(dp, umax, s.qd[j], s.phi0[j], s.phi0_dot[j], s.sensed.phi[j], s.sensed.phi_dot[j]);
     if (by_law && j == kBalanceJoint3) sb->torque_peak_nm = std::max(sb->torque_peak_nm, std::fabs(d.m));
@@ -288,11 +313,45 @@ void drives(const Model& m, RunState& s) {
 
 // ---------------------------------------------------------------- contact
 void contact(const Model& m, RunState& s) {
+  const bool implicit = m.sim.scheme == "implicit";
   for (int leg = 0; leg < kLegs; ++leg) {
     FootContact& c = s.feet[leg];
+    if (implicit) {  // the law over the step; `solve` applies it
+      foot_contact_linearise(m.contact, m.obstacles, s.legs[leg].world_p_foot, s.legs[leg].world_v_foot,
+                             m.robot.p.foot_radius, m.sim.dt_s, &c, &s.foot_lin[leg]);
+      continue;
+    }
     foot_contact(m.contact, m.obstacles, s.legs[leg].world_p_foot, s.legs[leg].world_v_foot, m.robot.p.foot_radius, &c);
     if (c.active) s.mb.add_link_force_at(3 * leg + 2, c.world_f, c.world_p_contact, s.legs[leg].world_p_shank_com);
   }
+}
+
+// ---------------------------------------------------------------- solve
+/// sim.scheme = "implicit": the step's end velocity with the drives and contacts taken at it;
+/// the applied torques and foot forces become this step's (for judging and records).
+void solve(const Model& m, RunState& s) {
+  if (m.sim.scheme != "implicit") return;
+  ImplicitOutcome out;
+  implicit_velocity_step(s.mb, m.sim.dt_s, s.drive_lin, s.foot_lin, &out);
+  for (int j = 0; j < kJoints; ++j) {
+    s.torque[j] = out.torque[j];
+    s.u[j] = out.u[j];
+    s.saturated[j] = out.saturated[j];
+    const double umax = s.drive_lin[j].u_max;
+    if (umax > 0) s.r.max_abs_u_over_umax = std::max(s.r.max_abs_u_over_umax, std::fabs(out.u[j]) / umax);
+    else if (out.u[j] != 0) s.r.max_abs_u_over_umax = INFINITY;
+  }
+  for (int leg = 0; leg < kLegs; ++leg)
+    foot_contact_settle(m.contact, m.sim.dt_s, out.force[leg], out.regime[leg], out.v_foot_end[leg],
+                        s.foot_lin[leg].n, &s.feet[leg]);
+  if (s.balance_on) {
+    double& peak = s.r.stage_balance[std::size_t(s.ps.stage)].torque_peak_nm;
+    peak = std::max(peak, std::fabs(out.torque[kBalanceJoint3]));
+  }
+  if (!out.converged && s.r.implicit_unsettled_steps++ == 0)
+    s.r.events.push_back(s.event(m, "implicit_unsettled", 0, "",
+                                 "the drive/foot regimes of the implicit step did not settle in " +
+                                     std::to_string(kImplicitIterations) + " passes (the last one's applied)"));
 }
 
 // ---------------------------------------------------------------- judge
@@ -501,7 +560,8 @@ void perturb(const Model& m, RunState& s) {
 
 // ---------------------------------------------------------------- integrate
 void integrate(const Model& m, RunState& s) {
-  s.mb.step(m.sim.dt_s);
+  if (m.sim.scheme == "implicit") s.mb.advance_positions(m.sim.dt_s);  // velocities: `solve`
+  else s.mb.step(m.sim.dt_s);
   ++s.step;
   s.t = s.step * m.sim.dt_s;
 }
@@ -524,10 +584,11 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
       programme(m, s);
       drives(m, s);
       contact(m, s);
+      perturb(m, s);
+      solve(m, s);
       judge(m, s);
       record(m, opts, s);
       if (s.failure || finished(m, opts, wall0, s)) break;
-      perturb(m, s);
       integrate(m, s);
     }
   }

@@ -13,7 +13,7 @@ namespace hexclimb {
 
 struct Event {
   double t;            ///< [s]
-  std::string kind;    ///< slip, fall, collision, unreachable, numerical, joint_limit, push, timeout
+  std::string kind;    ///< slip, fall, collision, unreachable, numerical, joint_limit, push, timeout, implicit_unsettled
   std::string stage;
   int leg = 0;         ///< 1..6, 0 = none
   std::string link;    ///< "thigh", "shank", "knee", "body", "" = none
@@ -32,6 +32,7 @@ struct SimResult {
   double wall_time_s = 0;
   std::int64_t steps = 0;
   std::int64_t collision_checks = 0;  ///< full forbidden-contact checks run (core/physics/collision_watch.hpp)
+  std::int64_t implicit_unsettled_steps = 0;  ///< sim.scheme = implicit: steps whose drive/foot regimes did not settle (core/physics/implicit_step.hpp)
   Eigen::Vector3d body_initial = Eigen::Vector3d::Constant(NAN);  ///< body centre at t = 0 (with its offsets) [m]
   Eigen::Vector3d body_final = Eigen::Vector3d::Constant(NAN);
   // Tracking of the body against the programme.

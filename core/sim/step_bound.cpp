@@ -57,7 +57,9 @@ StepBound bound_at(const Model& m, const BaseState& base, const std::array<doubl
   b.beta_max = largest_eigenvalue(Minv, C);
   b.drives_only_s = h_star(largest_eigenvalue(Minv, Kd), largest_eigenvalue(Minv, Cd));
   b.h_star_s = h_star(b.omega2_max, b.beta_max);
-  b.allowed_s = kStepSafety * b.h_star_s;
+  b.resolution_s = b.omega2_max > 0 ? kImplicitResolution / std::sqrt(b.omega2_max) : INFINITY;
+  b.implicit = m.sim.scheme == "implicit";
+  b.allowed_s = b.implicit ? b.resolution_s : kStepSafety * b.h_star_s;
   return b;
 }
 }  // namespace
@@ -116,9 +118,11 @@ void check_step_size(const Model& m) {
   const StepBound b = step_bound(m);
   if (b.reachable && m.sim.dt_s > b.allowed_s)
     throw InputError("sim.dt_s = " + format_double(m.sim.dt_s) + " s is above the stable step bound " +
-                     format_double(b.allowed_s) + " s of this model (" + format_double(kStepSafety) +
-                     " x h* = " + format_double(b.h_star_s) +
-                     " s from its stiffest drive/contact mode, " +
+                     format_double(b.allowed_s) + " s of this model (" +
+                     (b.implicit ? "sim.scheme implicit: " + format_double(kImplicitResolution) + " / omega_max, omega_max = " +
+                                       format_double(std::sqrt(b.omega2_max)) + " rad/s"
+                                 : format_double(kStepSafety) + " x h* = " + format_double(b.h_star_s) + " s") +
+                     " from its stiffest drive/contact mode, " +
                      (b.worst_stage.empty() ? std::string("at the initial pose") : "in the stance of stage " + b.worst_stage) +
                      "; the drives alone allow " + format_double(b.drives_only_s) +
                      " s; see core/sim/step_bound.hpp); lower sim.dt_s, "

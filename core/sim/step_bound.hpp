@@ -29,20 +29,33 @@
 // at 1.4 ms (stable and unchanged up to 1.2 ms), so the guard sits 14 % below
 // the measured onset.  A model whose initial stance is out of reach is not
 // guarded (its run ends at t = 0 as `unreachable`).
+//
+// sim.scheme = "implicit" (core/physics/implicit_step.hpp) takes the drives' and the feet's
+// damping and springs at the step's end: every linear mode of K and C is then stable at any
+// step, and the damping no longer limits it.  What still needs the step small is resolving
+// the stiffest mode itself: the implicit springs add a numerical damping h·K that grows with
+// the step, and the feet's regimes (touch, stick, slide) change once per step at most.  The
+// implicit guard asks h ω_max ≤ kImplicitResolution, ω_max² = λ_max(M⁻¹K) over the same
+// poses as above.  The factor is measured (tests/sim/fidelity_test.cpp,
+// StepGuard.ImplicitBound*): see kImplicitResolution.
 #include <string>
 
 #include "core/sim/model.hpp"
 
 namespace hexclimb {
 
-constexpr double kStepSafety = 1.0;  ///< allowed step = kStepSafety × h*
+constexpr double kStepSafety = 1.0;  ///< explicit: allowed step = kStepSafety × h*
+/// implicit: allowed step = kImplicitResolution / ω_max.
+constexpr double kImplicitResolution = 2.0;
 
 struct StepBound {
   double omega2_max = 0;   ///< largest ω² of M⁻¹K [1/s²]
   double beta_max = 0;     ///< largest β of M⁻¹C [1/s]
   double drives_only_s = 0;  ///< h* with the drives alone (no contact terms) [s]
   double h_star_s = 0;     ///< h*(ω_max, β_max) [s]
-  double allowed_s = 0;    ///< kStepSafety × h* [s]
+  double resolution_s = 0; ///< kImplicitResolution / ω_max [s]
+  bool implicit = false;   ///< the bound is the implicit scheme's
+  double allowed_s = 0;    ///< explicit: kStepSafety × h*; implicit: resolution_s [s]
   bool reachable = true;   ///< the initial stance is within reach (else the bound is not meaningful)
   std::string worst_stage; ///< the stage whose stance sets the bound (empty: the initial pose)
 };

@@ -1,0 +1,167 @@
+#include "core/physics/implicit_step.hpp"
+
+#include <Eigen/LU>
+
+namespace hexclimb {
+
+namespace {
+using V24 = Eigen::Matrix<double, 6 + kJoints, 1>;
+using V9 = Eigen::Matrix<double, 9, 1>;
+
+V9 leg_part(const V24& v, int leg) {
+  V9 x;
+  x.head<6>() = v.head<6>();
+  x.tail<3>() = v.segment<3>(6 + 3 * leg);
+  return x;
+}
+
+/// −1, 0, +1: where U(Δ) lies against ±U_max.
+int saturation(const DriveLinear& d, double delta) {
+  const double u = d.u0 - d.slope * delta;
+  return u > d.u_max ? 1 : (u < -d.u_max ? -1 : 0);
+}
+
+FootRegime regime_of(const ContactLinear& c, const Eigen::Vector3d& fp, Eigen::Vector3d* t) {
+  const double fn = fp.dot(c.n);
+  if (!(fn > 0)) return FootRegime::Released;
+  const Eigen::Vector3d ft = fp - fn * c.n;
+  const double ftn = ft.norm();
+  if (ftn >= c.k_f * fn && ftn > 0) {
+    *t = ft / ftn;
+    return FootRegime::Sliding;
+  }
+  return FootRegime::Sticking;
+}
+}  // namespace
+
+void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinear, kJoints>& drives,
+                            const std::array<ContactLinear, kLegs>& feet, ImplicitOutcome* out) {
+  const V24 v0 = mb.velocity();
+  const Multibody::MassBlocks M = mb.mass_blocks();
+  mb.free_velocity_update(h);
+  const V24 dfree = mb.velocity() - v0;
+
+  std::array<Eigen::Matrix<double, 3, 9>, kLegs> JF, JV;
+  for (int leg = 0; leg < kLegs; ++leg)
+    if (feet[leg].active) {
+      JF[leg] = M.point_jacobian(leg, feet[leg].p_force);
+      JV[leg] = M.point_jacobian(leg, feet[leg].p_vel);
+    }
+
+  // Regimes at the step's start velocity (Δ = 0).
+  std::array<int, kJoints> sat{};
+  for (int j = 0; j < kJoints; ++j) sat[j] = saturation(drives[j], 0.0);
+  std::array<FootRegime, kLegs> reg{};
+  std::array<Eigen::Vector3d, kLegs> tdir{};
+  for (int leg = 0; leg < kLegs; ++leg)
+    reg[leg] = feet[leg].active ? regime_of(feet[leg], feet[leg].fp, &tdir[leg]) : FootRegime::Released;
+
+  V24 delta = dfree;
+  out->converged = false;
+  int it = 0;
+  while (it < kImplicitIterations) {
+    ++it;
+    // Assemble M + h B (arrow blocks) and h (f_e − B Δ_free).
+    Eigen::Matrix<double, 6, 6> Abb = M.base;
+    std::array<Eigen::Matrix<double, 6, 3>, kLegs> Abl = M.coupling;
+    std::array<Eigen::Matrix<double, 3, 6>, kLegs> Alb;
+    std::array<Eigen::Matrix3d, kLegs> All = M.legs;
+    for (int leg = 0; leg < kLegs; ++leg) Alb[leg] = M.coupling[leg].transpose();
+    V24 rhs = V24::Zero();
+    for (int j = 0; j < kJoints; ++j) {
+      const DriveLinear& d = drives[j];
+      const double qd = v0[6 + j];
+      const double B = sat[j] == 0 ? d.slope + d.c_e : d.c_e;
+      const double fe = (sat[j] == 0 ? d.u0 : sat[j] * d.u_max) - d.c_e * qd;
+      All[j / 3](j % 3, j % 3) += h * B;
+      rhs[6 + j] += h * (fe - B * dfree[6 + j]);
+    }
+    for (int leg = 0; leg < kLegs; ++leg) {
+      if (reg[leg] == FootRegime::Released) continue;
+      const ContactLinear& c = feet[leg];
+      Eigen::Matrix3d Bc;
+      Eigen::Vector3d Fe;
+      if (reg[leg] == FootRegime::Sticking) {
+        Bc = c.b * Eigen::Matrix3d::Identity();
+        Fe = c.fp;
+      } else {
+        const Eigen::Vector3d dir = c.n + c.k_f * tdir[leg];
+        Bc = c.b * dir * c.n.transpose();
+        Fe = c.fp.dot(c.n) * dir;
+      }
+      const Eigen::Matrix<double, 3, 9> G = Bc * JV[leg];
+      const Eigen::Matrix<double, 9, 9> H = h * JF[leg].transpose() * G;
+      Abb += H.topLeftCorner<6, 6>();
+      Abl[leg] += H.topRightCorner<6, 3>();
+      Alb[leg] += H.bottomLeftCorner<3, 6>();
+      All[leg] += H.bottomRightCorner<3, 3>();
+      const V9 g = h * JF[leg].transpose() * (Fe - G * leg_part(dfree, leg));
+      rhs.head<6>() += g.head<6>();
+      rhs.segment<3>(6 + 3 * leg) += g.tail<3>();
+    }
+    // Solve by the Schur complement on the base.
+    Eigen::Matrix<double, 6, 6> S = Abb;
+    Eigen::Matrix<double, 6, 1> rb = rhs.head<6>();
+    std::array<Eigen::Matrix3d, kLegs> Ainv;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      Ainv[leg] = All[leg].inverse();
+      const Eigen::Matrix<double, 6, 3> AbA = Abl[leg] * Ainv[leg];
+      S -= AbA * Alb[leg];
+      rb -= AbA * rhs.segment<3>(6 + 3 * leg);
+    }
+    V24 x;
+    if (M.fixed_base) x.head<6>().setZero();
+    else x.head<6>() = S.partialPivLu().solve(rb);
+    for (int leg = 0; leg < kLegs; ++leg)
+      x.segment<3>(6 + 3 * leg) = Ainv[leg] * (rhs.segment<3>(6 + 3 * leg) - Alb[leg] * x.head<6>());
+    delta = dfree + x;
+
+    // Re-evaluate the regimes at the solution.
+    bool same = true;
+    std::array<int, kJoints> sat_new{};
+    for (int j = 0; j < kJoints; ++j) {
+      sat_new[j] = saturation(drives[j], delta[6 + j]);
+      same &= sat_new[j] == sat[j];
+    }
+    std::array<FootRegime, kLegs> reg_new{};
+    std::array<Eigen::Vector3d, kLegs> t_new = tdir;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      if (!feet[leg].active) continue;
+      const Eigen::Vector3d fp = feet[leg].fp - feet[leg].b * (JV[leg] * leg_part(delta, leg));
+      reg_new[leg] = regime_of(feet[leg], fp, &t_new[leg]);
+      same &= reg_new[leg] == reg[leg];
+    }
+    if (same) {
+      out->converged = true;
+      break;
+    }
+    if (it == kImplicitIterations) break;  // keep the regimes the last solve used
+    sat = sat_new;
+    reg = reg_new;
+    tdir = t_new;
+  }
+  out->iterations = it;
+
+  // What was applied over the step, in the regimes of the last solve.
+  const V24 v1 = v0 + delta;
+  for (int j = 0; j < kJoints; ++j) {
+    const DriveLinear& d = drives[j];
+    out->saturated[j] = sat[j] != 0;
+    out->u[j] = sat[j] == 0 ? d.u0 - d.slope * delta[6 + j] : sat[j] * d.u_max;
+    out->torque[j] = out->u[j] - d.c_e * v1[6 + j];
+  }
+  for (int leg = 0; leg < kLegs; ++leg) {
+    out->regime[leg] = reg[leg];
+    out->force[leg].setZero();
+    out->v_foot_end[leg].setZero();
+    if (!feet[leg].active) continue;
+    const ContactLinear& c = feet[leg];
+    const Eigen::Vector3d fp = c.fp - c.b * (JV[leg] * leg_part(delta, leg));
+    if (reg[leg] == FootRegime::Sticking) out->force[leg] = fp;
+    else if (reg[leg] == FootRegime::Sliding) out->force[leg] = fp.dot(c.n) * (c.n + c.k_f * tdir[leg]);
+    out->v_foot_end[leg] = JV[leg] * leg_part(v1, leg);
+  }
+  mb.set_velocity(v1);
+}
+
+}  // namespace hexclimb

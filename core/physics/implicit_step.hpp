@@ -1,0 +1,65 @@
+#pragma once
+// The linearly implicit step (sim.scheme = "implicit"): the drives' and the feet's velocity
+// terms, and their springs, are taken at the end of the step instead of its start.
+//
+// The continuous model is the same as the explicit scheme's (core/control/drive.hpp,
+// core/physics/contact.hpp); only its discretisation changes.  Over one step of length h,
+//
+//   M (v⁺ − v) = h f_o(v)  +  h f_d(v⁺)  +  h Σ_feet J_Cᵀ F_c(v⁺)
+//
+// f_o: gravity, Coriolis/gyroscopic terms and the push, explicit (Bullet's articulated-body
+// algorithm gives v_free = v + h M⁻¹ f_o).  f_d, F_c: the drives and the foot contacts,
+// linear in the end-of-step velocity within their current regime:
+//
+//   drive      U(v⁺) = U0 − s (φ̇⁺ − φ̇),  M = clamp(U, ±U_max) − c_e φ̇⁺
+//              U0 = the law at the step's start with its angle predicted to the step's end
+//              (−χ1 h (φ̃̇ − φ̇0) added: Tan, Liu & Turk's stable PD), s = χ2 + h χ1;
+//              a saturated U contributes no derivative: only the back-EMF c_e stays implicit
+//   contact    F'(v⁺) = c_n (r_T − r_C − h v_C⁺) − d_n δ v_C⁺  (the paper's law at the
+//              predicted contact point), then the unilateral release and the Coulomb cone:
+//              sticking F = F', sliding F = N' + k_f |N'| t̂ (|F_τ| on the cone, exactly),
+//              released F = 0
+//
+// Each regime (a drive saturated or not; a foot released, sticking or sliding) is chosen by
+// an active-set iteration: solve with the regimes of the last iterate, re-evaluate them at the
+// solution, repeat until none changes (at most kImplicitIterations).  The system matrix
+// M + h B has M's arrow shape (base, six legs, no leg-leg coupling: a foot's Jacobian touches
+// only the base and its own leg), so each solve is a 6 × 6 Schur complement and six 3 × 3
+// blocks: no dense 24 × 24 factorisation.
+#include <array>
+
+#include <Eigen/Core>
+
+#include "core/model/robot.hpp"
+#include "core/physics/contact.hpp"
+#include "core/physics/multibody.hpp"
+
+namespace hexclimb {
+
+constexpr int kImplicitIterations = 8;
+
+/// One drive over the step: U(Δ) = u0 − slope·Δ, M = clamp(U, ±u_max) − c_e (φ̇ + Δ), Δ = φ̇⁺ − φ̇.
+struct DriveLinear {
+  double u0 = 0;     ///< [N·m]
+  double slope = 0;  ///< [N·m·s/rad]
+  double u_max = 0;  ///< [N·m]
+  double c_e = 0;    ///< [N·m·s/rad]
+};
+
+struct ImplicitOutcome {
+  std::array<double, kJoints> u{}, torque{};     ///< U and the shaft torque M applied over the step [N·m]
+  std::array<bool, kJoints> saturated{};
+  std::array<Eigen::Vector3d, kLegs> force{};    ///< foot force applied over the step [N]
+  std::array<FootRegime, kLegs> regime{};
+  std::array<Eigen::Vector3d, kLegs> v_foot_end{};  ///< v_C⁺, the ball centre's velocity at the step's end [m/s]
+  int iterations = 0;                            ///< active-set passes taken
+  bool converged = true;                         ///< the regimes settled within kImplicitIterations
+};
+
+/// Runs the step's velocity half: the free update (forces already added to `mb` — the push —
+/// plus gravity), then the implicit drives and contacts; leaves v⁺ in `mb`.  The caller then
+/// calls mb.advance_positions(h).
+void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinear, kJoints>& drives,
+                            const std::array<ContactLinear, kLegs>& feet, ImplicitOutcome* out);
+
+}  // namespace hexclimb
