@@ -51,7 +51,7 @@ void BM_Walk(benchmark::State& st) {
 // and with a full check at every step: the difference per step is what the broad phase saves.
 void pole_climb(benchmark::State& st, const char* mode) {
   LoadedScenario sc = load_scenario(HEXCLIMB_SOURCE_DIR "/configs/scenarios/pole_climb.toml",
-                                    {"pole.until=\"rim\"", "sim.dt_s=0.001", "control.stance_press_share=0.7",
+                                    {"pole.until=\"rim\"", "sim.scheme=\"implicit\"", "sim.dt_s=0.002", "control.stance_press_share=0.7",
                                      std::string("sim.collision_check=\"") + mode + "\""});
   const auto [r, wall] = simulate_repeatedly(st, sc.model);
   st.counters["full_checks_per_step"] = double(r.collision_checks) / double(r.steps);

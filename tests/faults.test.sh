@@ -260,8 +260,11 @@ cat > "$T/hang.toml" <<TOML
 name = "hang"
 scenario = "$ROOT/configs/scenarios/walk.toml"
 seed = 11
+[set]
+"sim.dt_s" = 0.0005             # small explicit steps keep the long walks slow
+"sim.scheme" = "explicit"
 [grid]
-"walk.distance" = [0.1, 40.0]   # the 40 m walks take ~2 s, well over the 0.6 s limit
+"walk.distance" = [0.1, 40.0]   # the 40 m walks take ~3 s, well over the 0.6 s limit
 "contact.friction" = [0.6, 1.0]
 TOML
 "$HEX" sweep "$T/hang.toml" --db "$T/hang-ref.sqlite" -j 2 --wall-limit 0 2>/dev/null

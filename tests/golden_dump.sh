@@ -28,7 +28,7 @@ golden_dump() {
   : > "$out/programmes.txt"
   local walk=configs/scenarios/walk.toml pole=configs/scenarios/pole_climb.toml
   # the rim climb's step and press share (the scenario's defaults are the manoeuvre onto the top)
-  local rim=(--set sim.dt_s=0.001 --set control.stance_press_share=0.7)
+  local rim=(--set sim.scheme=implicit --set sim.dt_s=0.002 --set control.stance_press_share=0.7)
   {
     echo "## params $walk"; "$hex" params "$walk"
     echo "## params $pole"; "$hex" params "$pole"

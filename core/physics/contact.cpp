@@ -82,7 +82,7 @@ void foot_contact(const ContactParams& p, const std::vector<Obstacle>& obstacles
 }
 
 void foot_contact_linearise(const ContactParams& p, const std::vector<Obstacle>& obstacles,
-                            const Eigen::Vector3d& centre, const Eigen::Vector3d& v_C, double radius, double h,
+                            const Eigen::Vector3d& centre, const Eigen::Vector3d& v_C, double radius,
                             FootContact* c, ContactLinear* lin) {
   Eigen::Vector3d n, r_C;
   *lin = ContactLinear{};
@@ -91,8 +91,8 @@ void foot_contact_linearise(const ContactParams& p, const std::vector<Obstacle>&
   lin->p_force = r_C;
   lin->p_vel = centre;
   lin->n = n;
-  lin->fp = p.stiffness * (c->world_p_anchor - r_C - h * v_C) - p.damping * c->depth_m * v_C;
-  lin->b = p.damping * c->depth_m + h * p.stiffness;
+  lin->fp = p.stiffness * (c->world_p_anchor - r_C) - p.damping * c->depth_m * v_C;
+  lin->b = p.damping * c->depth_m;
   lin->k_f = c->friction;
   c->world_p_contact = r_C;
 }

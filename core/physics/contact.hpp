@@ -59,19 +59,19 @@ struct ContactLinear {
   Eigen::Vector3d p_vel = Eigen::Vector3d::Zero();    ///< the ball's centre, whose velocity the law uses [m]
   Eigen::Vector3d n = Eigen::Vector3d::UnitZ();       ///< surface normal
   Eigen::Vector3d fp = Eigen::Vector3d::Zero();       ///< F' at the step's start velocity [N]
-  double b = 0;                                       ///< d_n δ + h c_n [N·s/m]
+  double b = 0;                                       ///< d_n δ [N·s/m]
   double k_f = 0;                                     ///< friction coefficient [-]
 };
 
 enum class FootRegime { Released, Sticking, Sliding };
 
 /// The same law for the linearly implicit step (core/physics/implicit_step.hpp): the touch
-/// and its anchor as in foot_contact, then F' with the spring at the predicted contact point,
-/// F'(v_C⁺) = c_n (r_T − r_C − h v_C⁺) − d_n δ v_C⁺, linear in v_C⁺ (`lin`).  The release and
+/// and its anchor as in foot_contact, then F'(v_C⁺) = c_n (r_T − r_C) − d_n δ v_C⁺, linear in
+/// the end-of-step velocity v_C⁺ (`lin`).  The release and
 /// the cone are left to the step's solve; foot_contact_settle() then records what it applied.
 void foot_contact_linearise(const ContactParams& p, const std::vector<Obstacle>& obstacles,
                             const Eigen::Vector3d& world_p_foot, const Eigen::Vector3d& world_v_foot,
-                            double foot_radius_m, double h, FootContact* c, ContactLinear* lin);
+                            double foot_radius_m, FootContact* c, ContactLinear* lin);
 
 /// Records the force the implicit step applied (`f`, in `regime`) in the foot's memory: a
 /// released foot forgets its anchor; a sliding one moves its anchor so that the tangential

@@ -21,6 +21,9 @@ int saturation(const DriveLinear& d, double delta) {
   return u > d.u_max ? 1 : (u < -d.u_max ? -1 : 0);
 }
 
+/// Towards the constraint: sticking, then sliding, then released.
+int rank(FootRegime r) { return r == FootRegime::Sticking ? 0 : (r == FootRegime::Sliding ? 1 : 2); }
+
 FootRegime regime_of(const ContactLinear& c, const Eigen::Vector3d& fp, Eigen::Vector3d* t) {
   const double fn = fp.dot(c.n);
   if (!(fn > 0)) return FootRegime::Released;
@@ -59,7 +62,7 @@ void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinea
   V24 delta = dfree;
   out->converged = false;
   int it = 0;
-  while (it < kImplicitIterations) {
+  while (it < kImplicitFreePasses + 2 * (kJoints + kLegs)) {  // each monotone pass moves at least one regime on
     ++it;
     // Assemble M + h B (arrow blocks) and h (f_e − B Δ_free).
     Eigen::Matrix<double, 6, 6> Abb = M.base;
@@ -89,13 +92,13 @@ void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinea
         Bc = c.b * dir * c.n.transpose();
         Fe = c.fp.dot(c.n) * dir;
       }
-      const Eigen::Matrix<double, 3, 9> G = Bc * JV[leg];
-      const Eigen::Matrix<double, 9, 9> H = h * JF[leg].transpose() * G;
+      const Eigen::Matrix<double, 3, 9> G = (h * Bc).lazyProduct(JV[leg]);
+      const Eigen::Matrix<double, 9, 9> H = JF[leg].transpose().lazyProduct(G);
       Abb += H.topLeftCorner<6, 6>();
       Abl[leg] += H.topRightCorner<6, 3>();
       Alb[leg] += H.bottomLeftCorner<3, 6>();
       All[leg] += H.bottomRightCorner<3, 3>();
-      const V9 g = h * JF[leg].transpose() * (Fe - G * leg_part(dfree, leg));
+      const V9 g = JF[leg].transpose() * (h * Fe - G * leg_part(dfree, leg));
       rhs.head<6>() += g.head<6>();
       rhs.segment<3>(6 + 3 * leg) += g.tail<3>();
     }
@@ -116,29 +119,39 @@ void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinea
       x.segment<3>(6 + 3 * leg) = Ainv[leg] * (rhs.segment<3>(6 + 3 * leg) - Alb[leg] * x.head<6>());
     delta = dfree + x;
 
-    // Re-evaluate the regimes at the solution.
-    bool same = true;
-    std::array<int, kJoints> sat_new{};
+    // Re-evaluate the regimes at the solution.  From pass kImplicitFreePasses on, a regime may
+    // only move towards the constraint (a drive into saturation; a foot from sticking to
+    // sliding to released), so that the passes end.
+    const bool monotone = it >= kImplicitFreePasses;
+    bool same = true, forced = false;
     for (int j = 0; j < kJoints; ++j) {
-      sat_new[j] = saturation(drives[j], delta[6 + j]);
-      same &= sat_new[j] == sat[j];
+      const int n = saturation(drives[j], delta[6 + j]);
+      if (n == sat[j]) continue;
+      if (monotone && sat[j] != 0) {
+        forced = true;
+        continue;
+      }
+      same = false;
+      sat[j] = n;
     }
-    std::array<FootRegime, kLegs> reg_new{};
-    std::array<Eigen::Vector3d, kLegs> t_new = tdir;
     for (int leg = 0; leg < kLegs; ++leg) {
       if (!feet[leg].active) continue;
       const Eigen::Vector3d fp = feet[leg].fp - feet[leg].b * (JV[leg] * leg_part(delta, leg));
-      reg_new[leg] = regime_of(feet[leg], fp, &t_new[leg]);
-      same &= reg_new[leg] == reg[leg];
+      Eigen::Vector3d t = tdir[leg];
+      const FootRegime n = regime_of(feet[leg], fp, &t);
+      if (n == reg[leg]) continue;
+      if (monotone && rank(n) < rank(reg[leg])) {
+        forced = true;
+        continue;
+      }
+      same = false;
+      reg[leg] = n;
+      tdir[leg] = t;
     }
     if (same) {
-      out->converged = true;
+      out->converged = !forced;
       break;
     }
-    if (it == kImplicitIterations) break;  // keep the regimes the last solve used
-    sat = sat_new;
-    reg = reg_new;
-    tdir = t_new;
   }
   out->iterations = it;
 

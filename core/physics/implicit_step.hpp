@@ -1,28 +1,35 @@
 #pragma once
 // The linearly implicit step (sim.scheme = "implicit"): the drives' and the feet's velocity
-// terms, and their springs, are taken at the end of the step instead of its start.
+// terms (the damping) are taken at the end of the step instead of its start; the springs stay
+// explicit (as MuJoCo's implicitfast: D = ∂f/∂v only).
 //
 // The continuous model is the same as the explicit scheme's (core/control/drive.hpp,
 // core/physics/contact.hpp); only its discretisation changes.  Over one step of length h,
 //
 //   M (v⁺ − v) = h f_o(v)  +  h f_d(v⁺)  +  h Σ_feet J_Cᵀ F_c(v⁺)
 //
+// Taking the springs implicitly too (Tan, Liu & Turk's stable PD; the contact spring at the
+// predicted contact point) was tried: it adds a numerical damping h·χ1, h·c_n that took 20 % off
+// a dropped robot's rebound at 2 ms and 12 % off the walk's slip; with the damping alone both
+// stay within 5 % (tests/physics/implicit_step_test.cpp).
+//
 // f_o: gravity, Coriolis/gyroscopic terms and the push, explicit (Bullet's articulated-body
 // algorithm gives v_free = v + h M⁻¹ f_o).  f_d, F_c: the drives and the foot contacts,
 // linear in the end-of-step velocity within their current regime:
 //
 //   drive      U(v⁺) = U0 − s (φ̇⁺ − φ̇),  M = clamp(U, ±U_max) − c_e φ̇⁺
-//              U0 = the law at the step's start with its angle predicted to the step's end
-//              (−χ1 h (φ̃̇ − φ̇0) added: Tan, Liu & Turk's stable PD), s = χ2 + h χ1;
+//              U0 = the law at the step's start, s = χ2 (the balance law: its own rate gains);
 //              a saturated U contributes no derivative: only the back-EMF c_e stays implicit
-//   contact    F'(v⁺) = c_n (r_T − r_C − h v_C⁺) − d_n δ v_C⁺  (the paper's law at the
-//              predicted contact point), then the unilateral release and the Coulomb cone:
+//   contact    F'(v⁺) = c_n (r_T − r_C) − d_n δ v_C⁺  (the paper's law, its damping at the
+//              step's end), then the unilateral release and the Coulomb cone:
 //              sticking F = F', sliding F = N' + k_f |N'| t̂ (|F_τ| on the cone, exactly),
 //              released F = 0
 //
 // Each regime (a drive saturated or not; a foot released, sticking or sliding) is chosen by
 // an active-set iteration: solve with the regimes of the last iterate, re-evaluate them at the
-// solution, repeat until none changes (at most kImplicitIterations).  The system matrix
+// solution, repeat until none changes.  After kImplicitFreePasses passes a regime may only
+// move towards its constraint (into saturation; sticking → sliding → released), so the passes
+// end; a step that needed to hold a regime against its re-evaluation is reported unsettled.  The system matrix
 // M + h B has M's arrow shape (base, six legs, no leg-leg coupling: a foot's Jacobian touches
 // only the base and its own leg), so each solve is a 6 × 6 Schur complement and six 3 × 3
 // blocks: no dense 24 × 24 factorisation.
@@ -36,7 +43,7 @@
 
 namespace hexclimb {
 
-constexpr int kImplicitIterations = 8;
+constexpr int kImplicitFreePasses = 4;
 
 /// One drive over the step: U(Δ) = u0 − slope·Δ, M = clamp(U, ±u_max) − c_e (φ̇ + Δ), Δ = φ̇⁺ − φ̇.
 struct DriveLinear {
@@ -53,7 +60,7 @@ struct ImplicitOutcome {
   std::array<FootRegime, kLegs> regime{};
   std::array<Eigen::Vector3d, kLegs> v_foot_end{};  ///< v_C⁺, the ball centre's velocity at the step's end [m/s]
   int iterations = 0;                            ///< active-set passes taken
-  bool converged = true;                         ///< the regimes settled within kImplicitIterations
+  bool converged = true;                         ///< the regimes settled without holding one against its re-evaluation
 };
 
 /// Runs the step's velocity half: the free update (forces already added to `mb` — the push —

@@ -20,8 +20,8 @@
 namespace hexclimb {
 
 struct SimParams {
-  double dt_s = 0.001;               ///< integration step [s]
-  std::string scheme = "explicit";   ///< "implicit": drives and contacts linearly implicit (core/physics/implicit_step.hpp); "explicit": every force at the step's start
+  double dt_s = 0.002;               ///< integration step [s]
+  std::string scheme = "implicit";   ///< "implicit": drives and contacts linearly implicit (core/physics/implicit_step.hpp); "explicit": every force at the step's start
   std::int64_t max_steps = 5000000;  ///< step budget: exceeding it is a timeout
   double trace_hz = 100;             ///< --trace sampling rate [Hz]
   std::string collision_check = "conservative";  ///< "conservative" (broad phase, core/physics/collision_watch.hpp) | "every_step"

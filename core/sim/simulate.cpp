@@ -278,7 +278,6 @@ void drives(const Model& m, RunState& s) {
     for (int j : {kBalanceJoint3, kBalanceJoint4}) sb->beta_peak_rad = std::max(sb->beta_peak_rad, std::fabs(s.q[j]));
   }
   const bool implicit = m.sim.scheme == "implicit";
-  const double h = m.sim.dt_s;
   for (int j = 0; j < kJoints; ++j) {
     const DriveParams& dp = m.drives.cls[j % 3];
     const double umax = perturbed_u_max(dp.u_max, pp, j);
@@ -293,9 +292,8 @@ void drives(const Model& m, RunState& s) {
         dl.u0 = j == kBalanceJoint3 ? bal->u3 : bal->u4;
         dl.slope = j == kBalanceJoint3 ? bal->slope3 : bal->slope4;
       } else {
-        const double rate_err = s.sensed.phi_dot[j] - s.phi0_dot[j];
-        dl.u0 = -dp.kp * (s.sensed.phi[j] - s.phi0[j] + h * rate_err) - dp.kd * rate_err;
-        dl.slope = dp.kd + h * dp.kp;
+        dl.u0 = -dp.kp * (s.sensed.phi[j] - s.phi0[j]) - dp.kd * (s.sensed.phi_dot[j] - s.phi0_dot[j]);
+        dl.slope = dp.kd;
       }
       continue;
     }
@@ -318,7 +316,7 @@ void contact(const Model& m, RunState& s) {
     FootContact& c = s.feet[leg];
     if (implicit) {  // the law over the step; `solve` applies it
       foot_contact_linearise(m.contact, m.obstacles, s.legs[leg].world_p_foot, s.legs[leg].world_v_foot,
-                             m.robot.p.foot_radius, m.sim.dt_s, &c, &s.foot_lin[leg]);
+                             m.robot.p.foot_radius, &c, &s.foot_lin[leg]);
       continue;
     }
     foot_contact(m.contact, m.obstacles, s.legs[leg].world_p_foot, s.legs[leg].world_v_foot, m.robot.p.foot_radius, &c);
@@ -351,7 +349,8 @@ void solve(const Model& m, RunState& s) {
   if (!out.converged && s.r.implicit_unsettled_steps++ == 0)
     s.r.events.push_back(s.event(m, "implicit_unsettled", 0, "",
                                  "the drive/foot regimes of the implicit step did not settle in " +
-                                     std::to_string(kImplicitIterations) + " passes (the last one's applied)"));
+                                     std::to_string(kImplicitFreePasses) +
+                                     " free passes; held towards their constraints (core/physics/implicit_step.hpp)"));
 }
 
 // ---------------------------------------------------------------- judge

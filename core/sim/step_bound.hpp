@@ -31,13 +31,13 @@
 // guarded (its run ends at t = 0 as `unreachable`).
 //
 // sim.scheme = "implicit" (core/physics/implicit_step.hpp) takes the drives' and the feet's
-// damping and springs at the step's end: every linear mode of K and C is then stable at any
-// step, and the damping no longer limits it.  What still needs the step small is resolving
-// the stiffest mode itself: the implicit springs add a numerical damping h·K that grows with
-// the step, and the feet's regimes (touch, stick, slide) change once per step at most.  The
-// implicit guard asks h ω_max ≤ kImplicitResolution, ω_max² = λ_max(M⁻¹K) over the same
-// poses as above.  The factor is measured (tests/sim/fidelity_test.cpp,
-// StepGuard.ImplicitBound*): see kImplicitResolution.
+// damping at the step's end; the springs stay explicit.  For one mode the update is then stable
+// iff h² ω² < 4 + 2 h β: the damping only widens the range, so the implicit guard asks
+// h < kImplicitResolution / ω_max = 2 / ω_max (the undamped limit, β ignored), ω_max² =
+// λ_max(M⁻¹K) over the same poses as above.  Measured on the default walk: the bound is
+// 2.42 ms (ω_max 825 rad/s); at 2 and 3 ms the walk's slip and torque peaks are within 5 % and
+// 0.5 % of the explicit scheme at 0.25 ms, at 4 ms it slips in step.7 (tests/sim/fidelity_test.cpp,
+// StepGuard.TheImplicitBoundSitsBelowTheWalksOnset).
 #include <string>
 
 #include "core/sim/model.hpp"
@@ -45,7 +45,7 @@
 namespace hexclimb {
 
 constexpr double kStepSafety = 1.0;  ///< explicit: allowed step = kStepSafety × h*
-/// implicit: allowed step = kImplicitResolution / ω_max.
+/// implicit: allowed step = kImplicitResolution / ω_max (the stiffest spring, explicit).
 constexpr double kImplicitResolution = 2.0;
 
 struct StepBound {

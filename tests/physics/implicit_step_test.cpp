@@ -6,6 +6,9 @@
 
 #include <Eigen/Dense>
 
+#include "core/control/drive.hpp"
+#include "core/kinematics/robot_points.hpp"
+#include "core/physics/contact.hpp"
 #include "core/physics/implicit_step.hpp"
 #include "core/physics/multibody.hpp"
 
@@ -76,7 +79,7 @@ TEST(ImplicitStep, AStiffDrivenJointOnASmallInertiaIsStableWhereTheExplicitStepD
         const double gain_p = kp, gain_d = kd, goal = j == 2 ? target : 0;
         const double e = mb.q(j) - goal, ed = mb.qd(j);
         if (implicit) {
-          d[j] = {-gain_p * (e + h * ed) - gain_d * ed, gain_d + h * gain_p, 1e6, 0};
+          d[j] = {-gain_p * e - gain_d * ed, gain_d, 1e6, 0};
         } else {
           mb.add_joint_torque(j, -gain_p * e - gain_d * ed);
         }
@@ -109,4 +112,144 @@ TEST(ImplicitStep, AStiffDrivenJointOnASmallInertiaIsStableWhereTheExplicitStepD
     mb.step(1e-5);
   }
   EXPECT_NEAR(impl, mb.q(2), 1e-6);
+}
+
+namespace {
+/// The robot's base welded upright; every joint held at 0 by the drive law over the implicit
+/// step (as core/sim/simulate.cpp builds it), leg 1's α (a vertical axis: no gravity moment)
+/// following φ0 = w t.  `load` is added to α's shaft each step.  Checks the law on the applied
+/// torque each step; returns the largest lag over the second half.
+struct ImplicitJoint {
+  double max_lag = 0, max_abs_m = 0, max_abs_u = 0, final_rate = 0;
+  void run(const DriveParams& dp, double w, bool feed_forward, double load, double T, double h) {
+    RobotModel model{RobotParams{}};
+    Multibody mb(model, /*fixed_base=*/true);
+    BaseState b{Eigen::Vector3d(0, 0, 1.0), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    std::array<double, kJoints> q{}, qd{};
+    mb.set_state(b, q, qd);
+    const std::array<ContactLinear, kLegs> feet{};
+    for (int k = 0; k * h < T; ++k) {
+      const double t = k * h;
+      std::array<DriveLinear, kJoints> d{};
+      for (int j = 0; j < kJoints; ++j) {
+        const double phi0 = j == 0 ? w * t : 0.0, phi0d = j == 0 && feed_forward ? w : 0.0;
+        const double rate_err = mb.qd(j) - phi0d;
+        d[j] = {-dp.kp * (mb.q(j) - phi0) - dp.kd * rate_err, dp.kd, dp.u_max, dp.c_e};
+      }
+      const double rate0 = mb.qd(0);
+      if (load != 0) mb.add_joint_torque(0, load);
+      ImplicitOutcome out;
+      implicit_velocity_step(mb, h, d, feet, &out);
+      // The law holds on what was applied: |U| ≤ U_max, U linear in the rate below saturation,
+      // M = U − c_e φ̇⁺ (the back-EMF of the end-of-step rate, outside the clamp).
+      EXPECT_LE(std::fabs(out.u[0]), dp.u_max + 1e-9);
+      if (!out.saturated[0]) EXPECT_NEAR(out.u[0], d[0].u0 - d[0].slope * (mb.qd(0) - rate0), 1e-9);
+      else EXPECT_DOUBLE_EQ(std::fabs(out.u[0]), dp.u_max);
+      EXPECT_NEAR(out.torque[0], out.u[0] - dp.c_e * mb.qd(0), 1e-9);
+      max_abs_m = std::max(max_abs_m, std::fabs(out.torque[0]));
+      max_abs_u = std::max(max_abs_u, std::fabs(out.u[0]));
+      mb.advance_positions(h);
+      if (t > T / 2) max_lag = std::max(max_lag, std::fabs(w * (t + h) - mb.q(0)));
+    }
+    final_rate = mb.qd(0);
+  }
+};
+}  // namespace
+
+TEST(ImplicitDrive, RateFeedForwardTracksARampWithTheExplicitLawsLag) {
+  DriveParams dp;  // kp 1200, kd 6, c_e 0.5, U_max 50
+  ImplicitJoint with, without;
+  with.run(dp, 1.0, true, 0.0, 2.0, 0.002);
+  without.run(dp, 1.0, false, 0.0, 2.0, 0.002);
+  // The continuous law's lags (as the explicit DriveLaw test): (kd + c_e) w / kp without φ̇0,
+  // c_e w / kp with it; the implicit step keeps them at 2 ms.
+  EXPECT_NEAR(without.max_lag, (dp.kd + dp.c_e) * 1.0 / dp.kp, 2e-4);
+  EXPECT_NEAR(with.max_lag, dp.c_e * 1.0 / dp.kp, 2e-4);
+  EXPECT_LT(with.max_lag, 0.2 * without.max_lag);
+}
+
+TEST(ImplicitDrive, VoltageSaturatesAndABackDrivenJointSeesMoreThanUmax) {
+  DriveParams dp;
+  dp.u_max = 20;
+  ImplicitJoint j;
+  j.run(dp, 0.0, true, 60.0, 0.5, 0.002);
+  EXPECT_DOUBLE_EQ(j.max_abs_u, dp.u_max);
+  EXPECT_GT(j.final_rate, 1.0);  // driven by the load
+  EXPECT_GT(j.max_abs_m, dp.u_max + 0.4 * dp.c_e * j.final_rate);
+}
+
+namespace {
+/// The whole robot, its drives holding a standing pose, dropped 1 cm onto flat ground: the
+/// body's lowest point after the impact, its rebound, and the feet's settled depth.
+struct Drop {
+  double lowest_z = 1e9, rebound_z = -1e9, depth_m = 0;
+};
+Drop drop(bool implicit, double h) {
+  RobotModel model{RobotParams{}};
+  Multibody mb(model);
+  const ContactParams cp;
+  const DriveParams dp;
+  std::vector<Obstacle> ground(1);
+  ground[0].name = "ground";
+  ground[0].kind = ShapeKind::Ground;
+  ground[0].centre.setZero();
+  ground[0].size.setZero();
+  ground[0].friction_top = ground[0].friction_side = 1.0;
+  // Standing pose: α 0, β 0.3, γ 1.6 on every leg; body so that the feet's balls are 1 cm up.
+  std::array<double, kJoints> q{}, qd{};
+  for (int leg = 0; leg < kLegs; ++leg) q[3 * leg + 1] = 0.3, q[3 * leg + 2] = 1.6;
+  BaseState b{Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  const LegPoints lp0 = leg_points(model, b, 0, Eigen::Vector3d(q[0], q[1], q[2]), Eigen::Vector3d::Zero());
+  b.world_p.z() = -lp0.world_p_foot.z() + model.p.foot_radius + 0.01;
+  mb.set_state(b, q, qd);
+  const std::array<double, kJoints> target = q;
+  std::array<FootContact, kLegs> fc{};
+  Drop out;
+  bool hit = false;
+  for (int k = 0; k * h < 1.5; ++k) {
+    const BaseState s = mb.base();
+    std::array<ContactLinear, kLegs> lin{};
+    std::array<DriveLinear, kJoints> d{};
+    for (int j = 0; j < kJoints; ++j) {
+      const double e = mb.q(j) - target[j], ed = mb.qd(j);
+      if (implicit) d[j] = {-dp.kp * e - dp.kd * ed, dp.kd, dp.u_max, dp.c_e};
+      else mb.add_joint_torque(j, std::clamp(-dp.kp * e - dp.kd * ed, -dp.u_max, dp.u_max) - dp.c_e * ed);
+    }
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const LegPoints lp = leg_points(model, s, leg, Eigen::Vector3d(mb.q(3 * leg), mb.q(3 * leg + 1), mb.q(3 * leg + 2)),
+                                      Eigen::Vector3d(mb.qd(3 * leg), mb.qd(3 * leg + 1), mb.qd(3 * leg + 2)));
+      if (implicit) {
+        foot_contact_linearise(cp, ground, lp.world_p_foot, lp.world_v_foot, model.p.foot_radius, &fc[leg], &lin[leg]);
+      } else {
+        foot_contact(cp, ground, lp.world_p_foot, lp.world_v_foot, model.p.foot_radius, &fc[leg]);
+        if (fc[leg].active) mb.add_link_force_at(3 * leg + 2, fc[leg].world_f, fc[leg].world_p_contact, lp.world_p_shank_com);
+      }
+    }
+    if (implicit) {
+      ImplicitOutcome o;
+      implicit_velocity_step(mb, h, d, lin, &o);
+      for (int leg = 0; leg < kLegs; ++leg)
+        foot_contact_settle(cp, h, o.force[leg], o.regime[leg], o.v_foot_end[leg], lin[leg].n, &fc[leg]);
+      mb.advance_positions(h);
+    } else {
+      mb.step(h);
+    }
+    const double z = mb.base().world_p.z();
+    hit |= fc[0].active;
+    if (hit && k * h < 0.3) out.lowest_z = std::min(out.lowest_z, z);
+    if (hit && k * h >= 0.3 && k * h < 0.6) out.rebound_z = std::max(out.rebound_z, z);
+  }
+  for (const FootContact& c : fc) out.depth_m += c.depth_m / kLegs;
+  return out;
+}
+}  // namespace
+
+TEST(ImplicitStep, ADroppedRobotLandsReboundsAndSettlesAsTheFineExplicitReference) {
+  const Drop ref = drop(false, 1e-4), imp = drop(true, 0.002);
+  ASSERT_GT(ref.depth_m, 0);
+  // Settled depth within 5 % (the weight over six feet on c_n); the impact's lowest point and
+  // the body's height after it within 5 % of the 1 cm drop and of the settled depth.
+  EXPECT_NEAR(imp.depth_m, ref.depth_m, 0.05 * ref.depth_m);
+  EXPECT_NEAR(imp.lowest_z, ref.lowest_z, 0.05 * 0.01);
+  EXPECT_NEAR(imp.rebound_z, ref.rebound_z, 0.05 * ref.depth_m);
 }

@@ -266,25 +266,47 @@ TEST(Outcome, UnreachableInitialStanceIsAnOutcomeNotAnError) {
 }
 
 TEST(StepGuard, AcceptsTheStableRangeAndRefusesTenMilliseconds) {
-  EXPECT_NO_THROW(load_scenario(kWalk, {"sim.dt_s=0.001"}));
-  EXPECT_NO_THROW(load_scenario(kWalk, {"sim.dt_s=0.00115"}));  // h* = 1.19 ms for the default walk
+  // The explicit reference scheme: h* = 1.19 ms for the default walk.
+  EXPECT_NO_THROW(load_scenario(kWalk, {"sim.scheme=\"explicit\"", "sim.dt_s=0.001"}));
+  EXPECT_NO_THROW(load_scenario(kWalk, {"sim.scheme=\"explicit\"", "sim.dt_s=0.00115"}));
   try {
-    load_scenario(kWalk, {"sim.dt_s=0.01"});
+    load_scenario(kWalk, {"sim.scheme=\"explicit\"", "sim.dt_s=0.01"});
     FAIL() << "10 ms accepted";
   } catch (const InputError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("sim.dt_s"), std::string::npos) << msg;
     EXPECT_NE(msg.find("bound"), std::string::npos) << msg;
   }
-  const StepBound b = step_bound(load_scenario(kWalk, {}).model);
+  const StepBound b = step_bound(load_scenario(kWalk, {"sim.scheme=\"explicit\"", "sim.dt_s=0.001"}).model);
   EXPECT_GT(b.allowed_s, 0.00115);
   EXPECT_LT(b.allowed_s, 0.0014);  // below the measured chatter onset
   EXPECT_LT(b.h_star_s, b.drives_only_s);  // the contacts stiffen the fastest mode
 }
 
+TEST(StepGuard, TheImplicitBoundSitsBelowTheWalksOnset) {
+  // sim.scheme = implicit (the default): 2 / omega_max = 2.42 ms for the default walk.  At 2 and
+  // 3 ms the walk matches the explicit reference at 0.25 ms (slip +5.4 % and +10.0 %, torque
+  // peaks within 0.5 %); at 4 ms a foot slips.
+  const StepBound b = step_bound(load_scenario(kWalk, {}).model);
+  EXPECT_TRUE(b.implicit);
+  EXPECT_GT(b.allowed_s, 0.002);  // the walk's default step
+  EXPECT_LT(b.allowed_s, 0.003);
+  const RunJson ref = run_scenario({kWalk, {"sim.scheme=\"explicit\"", "sim.dt_s=0.00025"}, 0, "", 0});
+  for (const auto& [dt, slip_tol] : {std::pair{"sim.dt_s=0.002", 0.07}, std::pair{"sim.dt_s=0.003", 0.12}}) {
+    const RunJson r = run_scenario({kWalk, {dt, "sim.dt_guard=false"}, 0, "", 0});
+    ASSERT_TRUE(r["success"].get<bool>()) << dt;
+    EXPECT_NEAR(r["slip"]["total_m"].get<double>(), ref["slip"]["total_m"].get<double>(),
+                slip_tol * ref["slip"]["total_m"].get<double>()) << dt;
+    EXPECT_NEAR(r["torque_peak_nm"]["beta"].get<double>(), ref["torque_peak_nm"]["beta"].get<double>(),
+                0.01 * ref["torque_peak_nm"]["beta"].get<double>()) << dt;
+  }
+  const RunJson over = run_scenario({kWalk, {"sim.dt_s=0.004", "sim.dt_guard=false"}, 0, "", 0});
+  EXPECT_FALSE(over["success"].get<bool>());
+}
+
 TEST(StepGuard, AnUnguardedBlowUpIsNumericalNotASlip) {
   for (const char* dt : {"sim.dt_s=0.005", "sim.dt_s=0.01"}) {
-    RunJson r = run_scenario({kWalk, {dt, "sim.dt_guard=false"}, 0, "", 0});
+    RunJson r = run_scenario({kWalk, {"sim.scheme=\"explicit\"", dt, "sim.dt_guard=false"}, 0, "", 0});
     EXPECT_EQ(r["failure_mode"], "numerical") << dt << " " << r["failure_stage"] << " " << r["failure_time_s"];
   }
 }
@@ -306,7 +328,7 @@ TEST(StepGuard, AStanceAlongTheProgrammeCanNeedASmallerStepThanTheStartAndChatte
   // foot at the cone every other step) and the foot ratchets 2 cm down the pole; at 0.5 ms
   // the same programme stands (slip below 2 mm) and reaches its hold.
   const std::vector<std::string> sets = {
-      "pole.until=\"top\"", "pole.top_rearrange=false", "sim.dt_guard=false",
+      "sim.scheme=\"explicit\"", "pole.until=\"top\"", "pole.top_rearrange=false", "sim.dt_guard=false",
       "pole.top_plan=side 6 -0.040 15.0; side 4 -0.240 10.0; side 2 -0.600 5.0; body -0.3150 -0.3445 0 yaw -5.000; "
       "side 2 -0.580 5.0; side 5 -0.140 0.0; body -0.3150 -0.3567 0 yaw -10.000; side 2 -0.320 10.0; side 1 -0.840 40.0; "
       "side 5 -0.160 0.0; body -0.3150 -0.3618 0 yaw -12.500; side 2 -0.260 10.0; side 3 -0.600 20.0; side 4 -0.220 10.0; "

@@ -14,13 +14,13 @@ inline std::vector<std::string> with(std::vector<std::string> head, const std::v
 }
 
 inline std::vector<std::string> rim_climb(const std::vector<std::string>& sets = {}) {
-  return with({"pole.until=\"rim\"", "sim.dt_s=0.001", "control.stance_press_share=0.7"}, sets);
+  return with({"pole.until=\"rim\"", "sim.scheme=\"implicit\"", "sim.dt_s=0.002", "control.stance_press_share=0.7"}, sets);
 }
 
 /// The scenario's seven onto-top stages of SPEC 6.2 (pole.top_plan empty, the paper's start stance),
 /// at the rim climb's step and share, as they were measured before the shipped plan.
 inline std::vector<std::string> seven_stages(const std::vector<std::string>& sets = {}) {
-  return with({"sim.dt_s=0.001", "control.stance_press_share=0.7", "pole.top_plan=\"\"", "pole.top_rearrange=true"}, sets);
+  return with({"sim.scheme=\"implicit\"", "sim.dt_s=0.002", "control.stance_press_share=0.7", "pole.top_plan=\"\"", "pole.top_rearrange=true"}, sets);
 }
 
 }  // namespace hexclimb
