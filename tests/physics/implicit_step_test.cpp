@@ -184,10 +184,11 @@ namespace {
 struct Drop {
   double lowest_z = 1e9, rebound_z = -1e9, depth_m = 0;
 };
-Drop drop(bool implicit, double h) {
+Drop drop(bool implicit, double h, double contact_damping = ContactParams{}.damping) {
   RobotModel model{RobotParams{}};
   Multibody mb(model);
-  const ContactParams cp;
+  ContactParams cp;
+  cp.damping = contact_damping;
   const DriveParams dp;
   std::vector<Obstacle> ground(1);
   ground[0].name = "ground";
@@ -235,6 +236,7 @@ Drop drop(bool implicit, double h) {
       mb.step(h);
     }
     const double z = mb.base().world_p.z();
+    if (!std::isfinite(z)) return Drop{NAN, NAN, NAN};
     hit |= fc[0].active;
     if (hit && k * h < 0.3) out.lowest_z = std::min(out.lowest_z, z);
     if (hit && k * h >= 0.3 && k * h < 0.6) out.rebound_z = std::max(out.rebound_z, z);
@@ -252,4 +254,72 @@ TEST(ImplicitStep, ADroppedRobotLandsReboundsAndSettlesAsTheFineExplicitReferenc
   EXPECT_NEAR(imp.depth_m, ref.depth_m, 0.05 * ref.depth_m);
   EXPECT_NEAR(imp.lowest_z, ref.lowest_z, 0.05 * 0.01);
   EXPECT_NEAR(imp.rebound_z, ref.rebound_z, 0.05 * ref.depth_m);
+}
+
+TEST(ImplicitStep, AHundredTimesTheFeetsDampingIsStableImplicitlyWhereTheExplicitStepFails) {
+  // d_n × 100: the feet's depth-proportional damping on a shank's small effective mass needs the
+  // explicit step below 2 / β; implicitly the same drop matches the fine explicit reference.
+  const double dn = 100 * ContactParams{}.damping;
+  const Drop ref = drop(false, 1e-4, dn), imp = drop(true, 0.002, dn), expl = drop(false, 0.002, dn);
+  ASSERT_GT(ref.depth_m, 0);
+  EXPECT_NEAR(imp.depth_m, ref.depth_m, 0.05 * ref.depth_m);
+  EXPECT_NEAR(imp.lowest_z, ref.lowest_z, 0.05 * 0.01);
+  EXPECT_FALSE(std::fabs(expl.depth_m - ref.depth_m) < 0.05 * ref.depth_m &&
+               std::fabs(expl.lowest_z - ref.lowest_z) < 0.05 * 0.01)
+      << "the explicit step should fail at 2 ms: depth " << expl.depth_m << ", lowest " << expl.lowest_z;
+}
+
+TEST(ImplicitStep, AFootDraggedAcrossTheGroundSlidesOnTheConeItself) {
+  // The base welded, leg 1's foot 3 mm into ground of k_f 0.3, its α driven 0.3 rad away: the
+  // drive's sideways pull (up to U_max / reach ≈ 150 N) is far above k_f N.  The force applied
+  // over each step lies inside the cone, on it whenever the foot slides, and the foot slides.
+  RobotModel model{RobotParams{}};
+  Multibody mb(model, /*fixed_base=*/true);
+  const ContactParams cp;
+  const DriveParams dp;
+  std::vector<Obstacle> ground(1);
+  ground[0].name = "ground";
+  ground[0].kind = ShapeKind::Ground;
+  ground[0].centre.setZero();
+  ground[0].size.setZero();
+  ground[0].friction_top = ground[0].friction_side = 0.3;
+  std::array<double, kJoints> q{}, qd{};
+  for (int leg = 0; leg < kLegs; ++leg) q[3 * leg + 1] = 0.3, q[3 * leg + 2] = 1.6;
+  q[7] = q[10] = q[13] = q[16] = 1.0;  // the other feet lifted clear
+  BaseState b{Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  const LegPoints lp0 = leg_points(model, b, 0, Eigen::Vector3d(q[0], q[1], q[2]), Eigen::Vector3d::Zero());
+  b.world_p.z() = -lp0.world_p_foot.z() + model.p.foot_radius - 0.003;
+  mb.set_state(b, q, qd);
+  std::array<double, kJoints> target = q;
+  target[0] = 0.3;
+  const double h = 0.002;
+  FootContact fc{};
+  int sliding = 0, touching = 0;
+  double slid = 0;
+  for (int k = 0; k < 200; ++k) {
+    std::array<DriveLinear, kJoints> d{};
+    for (int j = 0; j < kJoints; ++j)
+      d[j] = {-dp.kp * (mb.q(j) - target[j]) - dp.kd * mb.qd(j), dp.kd, dp.u_max, dp.c_e};
+    const LegPoints lp = leg_points(model, mb.base(), 0, Eigen::Vector3d(mb.q(0), mb.q(1), mb.q(2)),
+                                    Eigen::Vector3d(mb.qd(0), mb.qd(1), mb.qd(2)));
+    std::array<ContactLinear, kLegs> lin{};
+    foot_contact_linearise(cp, ground, lp.world_p_foot, lp.world_v_foot, model.p.foot_radius, &fc, &lin[0]);
+    ImplicitOutcome o;
+    implicit_velocity_step(mb, h, d, lin, &o);
+    foot_contact_settle(cp, h, o.force[0], o.regime[0], o.v_foot_end[0], lin[0].n, &fc);
+    mb.advance_positions(h);
+    if (o.regime[0] == FootRegime::Released) continue;
+    ++touching;
+    const double fn = o.force[0].z(), ft = o.force[0].head<2>().norm();
+    EXPECT_GT(fn, 0) << k;
+    EXPECT_LE(ft, 0.3 * fn + 1e-9) << k;
+    if (o.regime[0] == FootRegime::Sliding) {
+      ++sliding;
+      EXPECT_NEAR(ft, 0.3 * fn, 1e-9) << k;
+    }
+    slid += fc.slip_step_m;
+  }
+  EXPECT_GT(touching, 150);
+  EXPECT_GT(sliding, 20);
+  EXPECT_GT(slid, 0.01);  // the foot really went across the ground
 }
