@@ -95,13 +95,8 @@ void Multibody::add_link_force_at(int link, const Eigen::Vector3d& f, const Eige
 void Multibody::add_joint_torque(int j, double tau) { mb_->addJointTorque(j, tau); }
 
 void Multibody::step(double dt) {
-  const btVector3 g(0, 0, -kGravity);
-  mb_->addBaseForce(mb_->getBaseMass() * g);
-  for (int i = 0; i < kJoints; ++i) mb_->addLinkForce(i, mb_->getLinkMass(i) * g);
-  mb_->computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt, scratch_->r, scratch_->v, scratch_->m, false, false,
-                                                            false);
-  mb_->stepPositionsMultiDof(dt);
-  mb_->clearForcesAndTorques();
+  free_velocity_update(dt);
+  advance_positions(dt);
 }
 
 void Multibody::free_velocity_update(double dt) {

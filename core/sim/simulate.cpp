@@ -49,7 +49,9 @@ struct Failure {
 
 /// All that changes during a run (one per run, never shared).
 struct RunState {
-  RunState(const Model& m, std::uint64_t seed) : mb(m.robot), rng(seed), watch(m.robot, m.sim.collision_check == "every_step") {}
+  RunState(const Model& m, std::uint64_t seed)
+      : implicit(m.sim.scheme == "implicit"), mb(m.robot), rng(seed), watch(m.robot, m.sim.collision_check == "every_step") {}
+  const bool implicit;  ///< sim.scheme = "implicit" (core/physics/implicit_step.hpp)
   Multibody mb;
   Rng rng;
   double t = 0;  ///< [s]
@@ -277,13 +279,12 @@ void drives(const Model& m, RunState& s) {
       sb->xi_peak_m = std::max(sb->xi_peak_m, std::fabs(bal->est.xi_c_m));
     for (int j : {kBalanceJoint3, kBalanceJoint4}) sb->beta_peak_rad = std::max(sb->beta_peak_rad, std::fabs(s.q[j]));
   }
-  const bool implicit = m.sim.scheme == "implicit";
   for (int j = 0; j < kJoints; ++j) {
     const DriveParams& dp = m.drives.cls[j % 3];
     const double umax = perturbed_u_max(dp.u_max, pp, j);
     // The law sees the encoders; the back-EMF is the motor's physics (true rate).
     const bool by_law = bal && (j == kBalanceJoint3 || j == kBalanceJoint4);
-    if (implicit) {
+    if (s.implicit) {
       // The law over the step (core/physics/implicit_step.hpp); `solve` applies it.
       DriveLinear& dl = s.drive_lin[j];
       dl.u_max = umax;
@@ -311,10 +312,9 @@ void drives(const Model& m, RunState& s) {
 
 // ---------------------------------------------------------------- contact
 void contact(const Model& m, RunState& s) {
-  const bool implicit = m.sim.scheme == "implicit";
   for (int leg = 0; leg < kLegs; ++leg) {
     FootContact& c = s.feet[leg];
-    if (implicit) {  // the law over the step; `solve` applies it
+    if (s.implicit) {  // the law over the step; `solve` applies it
       foot_contact_linearise(m.contact, m.obstacles, s.legs[leg].world_p_foot, s.legs[leg].world_v_foot,
                              m.robot.p.foot_radius, &c, &s.foot_lin[leg]);
       continue;
@@ -328,7 +328,7 @@ void contact(const Model& m, RunState& s) {
 /// sim.scheme = "implicit": the step's end velocity with the drives and contacts taken at it;
 /// the applied torques and foot forces become this step's (for judging and records).
 void solve(const Model& m, RunState& s) {
-  if (m.sim.scheme != "implicit") return;
+  if (!s.implicit) return;
   ImplicitOutcome out;
   implicit_velocity_step(s.mb, m.sim.dt_s, s.drive_lin, s.foot_lin, &out);
   for (int j = 0; j < kJoints; ++j) {
@@ -559,7 +559,7 @@ void perturb(const Model& m, RunState& s) {
 
 // ---------------------------------------------------------------- integrate
 void integrate(const Model& m, RunState& s) {
-  if (m.sim.scheme == "implicit") s.mb.advance_positions(m.sim.dt_s);  // velocities: `solve`
+  if (s.implicit) s.mb.advance_positions(m.sim.dt_s);  // velocities: `solve`
   else s.mb.step(m.sim.dt_s);
   ++s.step;
   s.t = s.step * m.sim.dt_s;

@@ -11,18 +11,13 @@
 #include "core/physics/contact.hpp"
 #include "core/physics/implicit_step.hpp"
 #include "core/physics/multibody.hpp"
+#include "tests/physics/test_robot.hpp"
 
 using namespace hexclimb;
 
 namespace {
-void posed(Multibody& mb) {
-  BaseState b{Eigen::Vector3d(0.3, -0.2, 0.5),
-              Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized())),
-              Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-  std::array<double, kJoints> q{}, qd{};
-  for (int j = 0; j < kJoints; ++j) q[j] = 0.1 * (j % 3 + 1) * (j % 2 ? 1 : -1) + (j % 3 == 2 ? 1.5 : 0);
-  mb.set_state(b, q, qd);
-}
+using test::flat_ground;
+void posed(Multibody& mb) { test::pose_generally(mb); }
 }  // namespace
 
 TEST(MassMatrix, CompositeRigidBodyPassInvertsBulletsArticulatedBodyAlgorithm) {
@@ -190,12 +185,7 @@ Drop drop(bool implicit, double h, double contact_damping = ContactParams{}.damp
   ContactParams cp;
   cp.damping = contact_damping;
   const DriveParams dp;
-  std::vector<Obstacle> ground(1);
-  ground[0].name = "ground";
-  ground[0].kind = ShapeKind::Ground;
-  ground[0].centre.setZero();
-  ground[0].size.setZero();
-  ground[0].friction_top = ground[0].friction_side = 1.0;
+  const std::vector<Obstacle> ground = flat_ground(1.0);
   // Standing pose: α 0, β 0.3, γ 1.6 on every leg; body so that the feet's balls are 1 cm up.
   std::array<double, kJoints> q{}, qd{};
   for (int leg = 0; leg < kLegs; ++leg) q[3 * leg + 1] = 0.3, q[3 * leg + 2] = 1.6;
@@ -277,12 +267,7 @@ TEST(ImplicitStep, AFootDraggedAcrossTheGroundSlidesOnTheConeItself) {
   Multibody mb(model, /*fixed_base=*/true);
   const ContactParams cp;
   const DriveParams dp;
-  std::vector<Obstacle> ground(1);
-  ground[0].name = "ground";
-  ground[0].kind = ShapeKind::Ground;
-  ground[0].centre.setZero();
-  ground[0].size.setZero();
-  ground[0].friction_top = ground[0].friction_side = 0.3;
+  const std::vector<Obstacle> ground = flat_ground(0.3);
   std::array<double, kJoints> q{}, qd{};
   for (int leg = 0; leg < kLegs; ++leg) q[3 * leg + 1] = 0.3, q[3 * leg + 2] = 1.6;
   q[7] = q[10] = q[13] = q[16] = 1.0;  // the other feet lifted clear

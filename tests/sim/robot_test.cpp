@@ -8,6 +8,7 @@
 #include "core/physics/multibody.hpp"
 #include "core/sim/simulate.hpp"
 #include "experiments/scenario.hpp"
+#include "tests/physics/test_robot.hpp"
 
 using namespace hexclimb;
 
@@ -18,12 +19,8 @@ const char* kWalk = "configs/scenarios/walk.toml";
 TEST(Multibody, BulletFeetMatchLegForwardKinematics) {
   RobotModel model{RobotParams{}};
   Multibody mb(model);
-  BaseState b{Eigen::Vector3d(0.3, -0.2, 0.5),
-              Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized())),
-              Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-  std::array<double, kJoints> q{}, qd{};
-  for (int j = 0; j < kJoints; ++j) q[j] = 0.1 * (j % 3 + 1) * (j % 2 ? 1 : -1) + (j % 3 == 2 ? 1.5 : 0);
-  mb.set_state(b, q, qd);
+  test::pose_generally(mb);
+  const std::array<double, kJoints> q = test::general_joint_angles();
   for (int leg = 0; leg < kLegs; ++leg) {
     const Eigen::Vector3d ql(q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]);
     const LegPoints lp = leg_points(model, mb.base(), leg, ql, Eigen::Vector3d::Zero());
