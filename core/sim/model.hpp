@@ -35,6 +35,8 @@ struct SimParams {
   double stance_press_blend_s = 0.3; ///< ... a designed press changes across a stage boundary over this time [s]
   std::string stance_press_at = "ends";  ///< ... designed near each stage's ends and blended between, or at its middle
   double design_contact_stiffness = 3.0e4;  ///< ... the c_n the controller assumes (contact.stiffness is the physics') [N/m]
+  double stance_press_min_n = 0;     ///< ... every standing foot's normal reserve in the designed distribution [N]
+  double stance_press_mu_margin = 0.1;  ///< ... the friction above μ* the reserve may use [-]
   bool attitude_sensor = true;       ///< the body's attitude and rate are sensed; false: the controller takes the programmed ones
 
   template <class V>
@@ -74,6 +76,12 @@ struct SimParams {
     v("control.contact_stiffness", design_contact_stiffness, "N/m", 1.0, 1e8,
       "stance_press = statics: the foot contact's c_n the controller designs with (a foot stands F/c_n inside its "
       "surface); its own nominal figure, so that a sweep over contact.stiffness tests the controller instead of telling it");
+    v("control.stance_press_min_n", stance_press_min_n, "N", 0, 1000,
+      "stance_press = statics: where the least-friction distribution leaves a standing foot under this normal force, the "
+      "stance is designed at mu* + control.stance_press_mu_margin with every foot holding the largest common reserve up "
+      "to this beyond its cone's need (f = R n + f', f' in the cone); 0: the least-friction distribution as it is");
+    v("control.stance_press_mu_margin", stance_press_mu_margin, "-", 0, 10,
+      "stance_press = statics, stance_press_min_n > 0: how much friction above the stance's mu* the reserve may use");
     v("control.attitude_sensor", attitude_sensor,
       "the body carries an attitude sensor (orientation and rate, with perturb.noise.attitude_*); false: the controller "
       "reads the programmed attitude and angular rate instead (SPEC §4)");

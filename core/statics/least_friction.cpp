@@ -269,6 +269,15 @@ bool basis_certificate(const StaticsSolver::Clp& c, const std::vector<unsigned c
   return true;
 }
 
+/// The contact forces of a primal solution x of the LP in `c`: each generator column's share
+/// (columns of no contact — slacks, the reserve — left out).
+std::vector<Eigen::Vector3d> contact_forces(const StaticsSolver::Clp& c, const double* x, std::size_t contacts) {
+  std::vector<Eigen::Vector3d> f(contacts, Eigen::Vector3d::Zero());
+  for (std::size_t k = 0; k < c.col_contact.size(); ++k)
+    if (c.col_contact[k] >= 0) f[std::size_t(c.col_contact[k])] += x[k] * c.col_gen[k];
+  return f;
+}
+
 /// The last basis, mapped by name onto the LP just loaded (of another shape): columns and rows
 /// it also has keep their status, new columns start at their lower bound (0), new rows basic.
 /// Any basis is dual feasible for these zero-objective LPs, and Clp repairs a basis with too
@@ -319,12 +328,7 @@ bool StaticsSolver::feasible(const StaticsProblem& p, double mu, const Relax& re
     c.last_row_id = c.row_id;
     return st;
   };
-  auto extract = [&](std::vector<Eigen::Vector3d>& f) {
-    f.assign(p.contacts.size(), Eigen::Vector3d::Zero());
-    const double* x = c.model.primalColumnSolution();
-    for (std::size_t k = 0; k < c.col_contact.size(); ++k)
-      if (c.col_contact[k] >= 0) f[c.col_contact[k]] += x[k] * c.col_gen[k];
-  };
+  auto extract = [&](std::vector<Eigen::Vector3d>& f) { f = contact_forces(c, c.model.primalColumnSolution(), p.contacts.size()); };
   std::vector<Eigen::Vector3d> f;
   // The last basis, if it has the same shape, may still be feasible for this LP (a nearby
   // stance, or the same stance at a nearby μ): its basic solution, checked against every
@@ -364,6 +368,52 @@ bool StaticsSolver::feasible(const StaticsProblem& p, double mu, const Relax& re
     if (forces) *forces = std::move(f);
   }
   return st == 0;
+}
+
+double StaticsSolver::max_reserve(const StaticsProblem& p, double mu, double r_max,
+                                 std::vector<Eigen::Vector3d>* forces) {
+  if (p.contacts.empty()) return -1;
+  Clp& c = *clp_;
+  const Built b = build_lp(p, opts_, mu, {}, false, c);
+  // One more column, R ∈ [0, r_max], maximised: R n_i on every foot enters the balance and
+  // the torque rows of the joints that foot loads.
+  c.start.pop_back();
+  c.start.push_back(int(c.index.size()));
+  Eigen::Vector3d fsum = Eigen::Vector3d::Zero(), msum = Eigen::Vector3d::Zero();
+  for (const StaticsContact& ct : p.contacts) {
+    fsum += ct.world_n;
+    msum += (ct.world_p - p.world_com).cross(ct.world_n);
+  }
+  for (int d = 0; d < 3; ++d)
+    if (fsum[d] != 0) { c.index.push_back(d); c.value.push_back(fsum[d]); }
+  for (int d = 0; d < 3; ++d)
+    if (msum[d] != 0) { c.index.push_back(3 + d); c.value.push_back(msum[d]); }
+  for (std::size_t j = 0; j < p.joints.size(); ++j) {
+    const int r = b.joint_row[j];
+    if (r < 0) continue;
+    const double a = p.joints[j].world_a.dot(p.contacts[std::size_t(p.joints[j].contact)].world_n);
+    if (a != 0) { c.index.push_back(r); c.value.push_back(a); }
+  }
+  c.cl.push_back(0);
+  c.cu.push_back(r_max);
+  c.obj.push_back(-1);
+  c.start.push_back(int(c.index.size()));
+  ++lps_;
+  const int ncol = int(c.cl.size());
+  c.model.loadProblem(ncol, b.rows, c.start.data(), c.index.data(), c.value.data(), c.cl.data(), c.cu.data(),
+                      c.obj.data(), c.rl.data(), c.ru.data());
+  c.model.primal(0);
+  c.last_shape.clear();  // this LP's basis is no start for the feasibility LPs
+  c.last_col_id.clear();
+  c.feasible_shape.clear();
+  if (c.model.status() != 0) return -1;
+  const double* x = c.model.primalColumnSolution();
+  const double R = x[ncol - 1];
+  if (forces) {
+    *forces = contact_forces(c, x, p.contacts.size());
+    for (std::size_t i = 0; i < p.contacts.size(); ++i) (*forces)[i] += R * p.contacts[i].world_n;
+  }
+  return R;
 }
 
 std::string StaticsSolver::infinite_reason(const StaticsProblem& p) {

@@ -113,6 +113,11 @@ class StaticsSolver {
   /// "leg 3 beta torque".  Empty when none does alone (see active_constraints).
   std::vector<std::string> binding(const StaticsProblem& p, const LeastFriction& r);
 
+  /// The distribution at friction μ that gives every standing foot the largest common
+  /// reserve R ≤ r_max (as with_reserve: f_i = R n_i + f'_i, f'_i in the cone at μ): the
+  /// stance's forces (not the f'_i) in `forces`, R returned; −1 where μ admits none (R ≥ 0).
+  double max_reserve(const StaticsProblem& p, double mu, double r_max, std::vector<Eigen::Vector3d>* forces);
+
   int lps() const { return lps_; }            ///< LPs Clp solved
   int certified() const { return certified_; } ///< feasibility shown by the last basis, without Clp
 

@@ -33,8 +33,22 @@ std::optional<PerLeg> designed_targets(const Model& m, const std::array<double, 
   // A fresh solver: the LP's optimum may be degenerate, and a kept basis would make the
   // distribution chosen depend on which stances were solved before.
   StaticsSolver solver;
-  const LeastFriction lf = solver.least_friction(p);
+  LeastFriction lf = solver.least_friction(p);
   if (!std::isfinite(lf.mu) || lf.forces.size() != p.contacts.size()) return std::nullopt;
+  // The least-friction distribution is a vertex of the LP: it may leave a standing foot
+  // unloaded (onto the top, a foot on the pole's side at 0 N in 370 of the design stances), and
+  // the servo then shears it along its surface with nothing pressing it on.  Instead, at μ* plus
+  // control.stance_press_mu_margin, the distribution that gives every foot the largest normal
+  // reserve up to control.stance_press_min_n beyond its cone's need.
+  const double reserve = m.sim.stance_press_min_n;
+  bool light = false;
+  for (std::size_t c = 0; c < p.contacts.size(); ++c) light = light || p.contacts[c].world_n.dot(lf.forces[c]) < reserve;
+  if (light) {
+    StaticsSolver reserved;
+    std::vector<Eigen::Vector3d> f;
+    const double R = reserved.max_reserve(p, lf.mu + m.sim.stance_press_mu_margin, reserve, &f);
+    if (R > 0 && f.size() == p.contacts.size()) lf.forces = std::move(f);
+  }
   PerLeg out;
   for (std::size_t c = 0; c < p.contacts.size(); ++c) {
     const int leg = p.contacts[c].leg;

@@ -35,8 +35,9 @@ std::string record_stages(std::size_t n = 0, const char* path = "docs/onto-top/l
 
 
 std::vector<std::string> plan_sets(const std::string& plan) {
-  return {"pole.until=\"top\"", "pole.top_rearrange=false", "pole.top_plan=" + plan, "sim.dt_s=0.0005",
-          "control.stance_press_share=1.0"};
+  // As the record was designed and measured: the explicit scheme at 0.5 ms, the least-friction presses.
+  return {"pole.until=\"top\"", "pole.top_rearrange=false", "pole.top_plan=" + plan, "sim.scheme=\"explicit\"",
+          "sim.dt_s=0.0005", "control.stance_press_share=1.0", "control.stance_press_min_n=0"};
 }
 
 /// The dry run and statics of the onto-top stages and the hold: every pose reachable and within the
@@ -109,21 +110,21 @@ RunJson default_at(double friction, int seed = 0, const std::vector<std::string>
   return run_scenario({kPole, sets, std::uint64_t(seed), "", 0});
 }
 
-TEST(OntoTop, TheDefaultGoesFromTheGroundOntoThePolesTopAtFriction1_4) {
-  // Its lowest friction noise-free is 1.3 (below); the success test runs 0.1 above it.  Success: after
+TEST(OntoTop, TheDefaultGoesFromTheGroundOntoThePolesTopAtFriction1_35) {
+  // Its lowest friction noise-free is 1.25 (below); the success test runs 0.1 above it.  Success: after
   // the 1 s hold, all six feet stand on the top disc, the body is level and still; it stands 0.415 m
   // over the top (h = 1.2 m), its weight on the feet.
-  const RunJson r = default_at(1.4);
+  const RunJson r = default_at(1.35);
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " " << r["failure_stage"] << " " << r["failure_time_s"];
   EXPECT_NEAR(r["body_final"]["z"].get<double>(), 1.2 + 0.415, 0.01);
   EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81);
 }
 
-// With the sweeps' attitude sensor (5 mrad, correlated over 1 s) the climb fails: 0 of 3 seeds at
-// k_f 1.4 (slips in onto_top.16-25), 1 of 2 at 2.0 and at 3.0 (a collision in onto_top.16), because each
-// latch places the landing feet by the attitude reading (3 mm across the 0.6 m stance per 5 mrad,
-// against presses of a millimetre).  With a 1 mrad sensor it holds, as it does with 2 mrad for one
-// seed in two.  Without an attitude sensor (control.attitude_sensor = false) it slips in onto_top.128.
+// With the sweeps' attitude sensor (5 mrad, correlated over 1 s) the climb fails: seeds 1-3 at k_f 1.5,
+// 2.0 and 3.0 succeed twice in nine (slips in onto_top.50 and 114, collisions in onto_top.117-126, where
+// the thighs pass 3 mm from the disc), because each latch places the landing feet by the attitude
+// reading (3 mm across the 0.6 m stance per 5 mrad).  With a 1 mrad sensor it holds: seeds 1-3 at
+// 1.4 here, and at 1.5, 2.0 and 3.0 (9 of 9, measured).
 TEST(OntoTop, TheDefaultSucceedsWithSensorNoiseOfAOneMilliradianAttitudeAndInitialOffsetsForSeeds1To3AtFriction1_4) {
   for (int seed : {1, 2, 3}) {
     const RunJson r = default_at(1.4, seed, noisy_set("0.001"));
@@ -149,11 +150,16 @@ TEST(OntoTop, TheDefaultsStaticBoundIs1_034AndJustBelowItAFootSlipsInTheRollOver
   EXPECT_NE(test::slip_surface(r), "") << r["events"].dump();
 }
 
-TEST(OntoTop, OverFrictions0_5To1_3NoSuccessLiesBelowTheStaticBoundAndTheLowestIs1_3) {
+TEST(OntoTop, OverFrictions0_5To3NoSuccessLiesBelowTheStaticBoundTheLowestIs1_25AndMoreFrictionNeverFails) {
+  // Monotone in friction: every k_f from the lowest success up succeeds.  Without the presses' reserve
+  // (control.stance_press_min_n = 0) the climb slipped at 1.9, 2.0 (in the hold) and 3.0 (onto_top.128):
+  // a foot the least-friction distribution left unloaded was sheared along the pole by its servo.
   const double bound = statics_scenario(kPole, {}, 0.01).min_friction;
   double lowest = INFINITY;
-  for (int k = 0; k <= 16; ++k) {
-    const double f = 0.5 + 0.05 * k;
+  std::vector<double> frictions;
+  for (int k = 0; k <= 16; ++k) frictions.push_back(0.5 + 0.05 * k);
+  for (double f : {1.5, 1.9, 2.0, 2.5, 3.0}) frictions.push_back(f);
+  for (double f : frictions) {
     const RunJson r = default_at(f);
     const bool ok = r["success"].get<bool>();
     if (ok) lowest = std::min(lowest, f);
@@ -162,8 +168,9 @@ TEST(OntoTop, OverFrictions0_5To1_3NoSuccessLiesBelowTheStaticBoundAndTheLowestI
       EXPECT_TRUE(mode == "slip" || mode == "fall") << f << ": " << mode << " in " << r["failure_stage"];
     }
     if (f < bound) EXPECT_FALSE(ok) << f;
+    if (f > lowest) EXPECT_TRUE(ok) << f << ": " << r["failure_mode"] << " in " << r["failure_stage"];
   }
-  EXPECT_NEAR(lowest, 1.3, 1e-9);
+  EXPECT_NEAR(lowest, 1.25, 1e-9);
 }
 
 TEST(OntoTop, TheDefaultIsReachableAndClearAndKeepsItsStandingFeetOnTheirSupports) {

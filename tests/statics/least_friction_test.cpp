@@ -261,6 +261,38 @@ TEST(Statics, WedgeSqueezeWithTorqueLimitsExceedsTanBetaAndTendsToIt) {
   }
 }
 
+TEST(Statics, TheLargestReserveOnEveryFootIsWhatTheConeLeavesAtTheDrivesLimit) {
+  // The wedge's feet squeeze with N ≤ U/lever = 80 N, and each needs |f_t| = μ* N of tangential
+  // force on it (μ* the exact least friction).  With a reserve R the cone at μ holds |f_t| on
+  // N − R, so the largest common reserve at μ is 80 (1 − μ*/μ), capped at r_max; each foot of the
+  // distribution carries at least R, within its cone on N − R and its drive, and the stance balances.
+  const double beta = 30 * kDeg;
+  const StaticsProblem p = wedge_problem(beta, 0.1, 8.0);
+  const double mu_star = wedge_exact(beta, 0.1, 8.0);
+  for (const auto& [ratio, r_max] : std::vector<std::pair<double, double>>{{1.2, 100.0}, {1.2, 10.0}, {2.0, 100.0}}) {
+    const double mu = ratio * mu_star;
+    StaticsSolver solver;
+    std::vector<Eigen::Vector3d> f;
+    const double R = solver.max_reserve(p, mu, r_max, &f);
+    EXPECT_NEAR(R, std::min(r_max, 80.0 * (1 - 1 / ratio)), 1e-6) << ratio << " " << r_max;
+    Eigen::Vector3d F = p.mass_kg * p.world_gravity, M = Eigen::Vector3d::Zero();
+    ASSERT_EQ(f.size(), p.contacts.size());
+    for (std::size_t c = 0; c < p.contacts.size(); ++c) {
+      const double N = p.contacts[c].world_n.dot(f[c]);
+      EXPECT_GE(N, R - 1e-9) << ratio << " foot " << c + 1;
+      EXPECT_LE((f[c] - N * p.contacts[c].world_n).norm(), mu * (N - R) + 1e-6) << ratio << " foot " << c + 1;
+      EXPECT_LE(std::fabs(p.joints[c].g_nm - p.joints[c].world_a.dot(f[c])), p.joints[c].u_max_nm + 1e-9);
+      F += f[c];
+      M += (p.contacts[c].world_p - p.world_com).cross(f[c]);
+    }
+    EXPECT_LT(F.norm(), 1e-6) << ratio;
+    EXPECT_LT(M.norm(), 1e-6) << ratio;
+  }
+  // Below μ* no distribution at all, with or without a reserve.
+  StaticsSolver solver;
+  EXPECT_EQ(solver.max_reserve(p, 0.95 * mu_star, 10.0, nullptr), -1);
+}
+
 TEST(Statics, WedgeTooWeakADriveNamesItsJoint) {
   // Each foot's vertical force loads a drive through a 0.1 m lever; four drives of
   // 1 N·m carry 40 N at most, less than the 98 N weight: no friction is enough.

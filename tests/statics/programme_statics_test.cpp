@@ -321,8 +321,10 @@ TEST(StancePress, DesignedPressesMakeTheDrivesProduceTheStaticsForces) {
 // in the stage is designed at its last stance (press_B).  From the ground, where the body turns
 // by 30 deg per transition stage.
 TEST(StancePress, DesignedAtBothEndsTheTargetsMakeEachEndsStaticsForces) {
+  // The least-friction design (control.stance_press_min_n's reserve off: the reserve's own LP is
+  // Statics.TheLargestReserveOnEveryFoot..., its effect OntoTop.OverFrictions0_5To3...).
   const std::vector<std::string> sets = rim_climb({"pole.until=\"cycles\"", "pole.cycles=1", "control.stance_press=\"statics\"",
-                                                   "control.stance_press_at=\"ends\""});
+                                                   "control.stance_press_at=\"ends\"", "control.stance_press_min_n=0"});
   const LoadedScenario designed = load_scenario(kPole, sets);
   const Model& m = designed.model;
   const ProgrammeStances stances = programme_stances(m, 0.05);
