@@ -4,6 +4,8 @@
 #include "core/sim/step_bound.hpp"
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <toml++/toml.h>
 
@@ -53,6 +55,29 @@ void declare_obstacle(ParamSet& p, const std::string& name) {
   p.declare({k + "heading_deg", ParamType::Real, 0.0, "deg", -360, 360, "corner: direction its edge points to", false, {}});
   p.declare({k + "friction_top", ParamType::Real, 1.0, "-", 0, 10, "Coulomb friction on its top", false, {}});
   p.declare({k + "friction_side", ParamType::Real, 1.0, "-", 0, 10, "Coulomb friction on its sides", false, {}});
+}
+
+/// `pole.top_plan_file`: the onto-top plan in its own file, a path relative to the scenario file.  Its
+/// content, not its path, enters the run's parameters (pole.top_plan; the file key is left empty), and so
+/// its digest: `verify` and `replay` rebuild the same run from the stored parameters, and a changed file
+/// is a changed run.  Called once for the scenario file's own keys and once after the overrides, where a
+/// file named by --set replaces the scenario's plan and an inline --set pole.top_plan its file.
+void resolve_plan_file(ParamSet& p, const std::string& scenario_path, const std::string& plan_before) {
+  const std::string key = "pole.top_plan_file", plan_key = "pole.top_plan";
+  if (!p.has(key) || !p.has(plan_key) || p.string(key).empty()) return;
+  const std::string rel = p.string(key);
+  if (p.string(plan_key) != plan_before)
+    throw InputError(scenario_path + ": keys '" + key + "' = \"" + rel + "\" and '" + plan_key +
+                     "' are both given (expected one: the plan in its file or inline)");
+  const fs::path file = fs::path(rel).is_absolute() ? fs::path(rel) : fs::path(scenario_path).parent_path() / rel;
+  std::ifstream in(file);
+  if (!fs::is_regular_file(file) || !in)
+    throw InputError(scenario_path + ": key '" + key + "' = \"" + rel + "\": plan file " + file.string() +
+                     " not found (a path relative to the scenario file)");
+  std::stringstream text;
+  text << in.rdbuf();
+  p.set(plan_key, text.str(), key);
+  p.set(key, std::string(), key);
 }
 
 }  // namespace
@@ -120,7 +145,11 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
     throw InputError(path + ": key 'robot_file': robot parameter file " + robot_path.string() + " not found");
   apply_toml_file(p, robot_path.string());
   apply_toml_file(p, path, {"manoeuvre", "robot_file"});
+  const std::string no_plan;
+  resolve_plan_file(p, path, no_plan);  // the declared default: the scenario gives one of the two
+  const std::string plan = p.has("pole.top_plan") ? p.string("pole.top_plan") : no_plan;
   for (const auto& o : overrides) p.set_from_text(o, "--set");
+  resolve_plan_file(p, path, plan);
   if (p.is_set("contact.friction")) {
     const double kf = p.real("contact.friction");
     std::vector<std::string> keys;

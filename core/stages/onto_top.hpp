@@ -39,6 +39,7 @@ struct OntoTopParams {
   double top_roll_gap = 0.045;       ///< roll: gap between the belly and the rim once horizontal [m]
   double top_roll_x = 0.0;           ///< roll: body centre X once horizontal [m]
   std::string top_plan;              ///< non-empty: the stages onto the top as data (replaces onto_top.1–7; see fields)
+  std::string top_plan_file;         ///< the plan in its own file; resolved into top_plan when the scenario loads
 
   template <class V>
   void fields(V& v) {
@@ -99,6 +100,11 @@ struct OntoTopParams {
       "height z relative to the top, polar deg towards the robot), 'tuck LEGS x y z' (off the support to x, y (outward), z "
       "from the hip in the body frame, then held there, carried with the body and not supporting, until it steps again), "
       "'time T' [s], 'lift H' (step apex) [m]; '#' starts a comment to the end of its line");
+    v("pole.top_plan_file", top_plan_file,
+      "onto top: the plan (pole.top_plan's stages, '#' comments) in its own file, a path relative to the scenario "
+      "file; its content becomes pole.top_plan when the scenario loads (so the content, not the path, is in the run's "
+      "parameters and digest) and this key is left empty.  Give the plan either here or inline: a --set of one "
+      "replaces the scenario's other");
     v("pole.top_roll_x", top_roll_x, "m", -1, 1, "onto top, roll: body centre ahead of the axis when horizontal");
   }
 };

@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <set>
+#include <sstream>
 
 #include "core/control/foothold_latch.hpp"
 #include "core/stages/ground_to_pole.hpp"
@@ -516,4 +519,64 @@ TEST(Stages, OntoTopPlanTuckHoldsALegOffTheSupportCarriedWithTheBodyUntilItSteps
   const BodyPose end1 = plan[1]->body(plan[1]->t1);
   EXPECT_NEAR((step.swing.A - (end1.p + end1.q * body_t)).norm(), 0, 1e-9) << "it steps from where it was held";
   EXPECT_NE(plan_error("tuck 1 0.05 0.1").find("expected a number for z"), std::string::npos);
+}
+
+namespace {
+std::string load_error(const std::string& path, const std::vector<std::string>& sets) {
+  try {
+    load_scenario(path, sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+// pole.top_plan_file: the shipped plan lives in configs/plans/onto_top.plan.  Its content, not its path,
+// is the run's pole.top_plan (so in its parameters and digest); the same plan inline builds the same
+// programme; a --set of either replaces the scenario's other; both at once, or a missing file, are
+// input errors naming the keys and the file.
+TEST(Stages, TheOntoTopPlanFileIsReadIntoTheRunsParametersAndAnInlinePlanOfTheSameTextBuildsTheSame) {
+  const std::string scenario = "configs/scenarios/pole_climb.toml";
+  const std::string text = read_text("configs/plans/onto_top.plan");
+  ASSERT_GT(text.size(), 1000u);
+  const LoadedScenario shipped = load_scenario(scenario, {});
+  EXPECT_EQ(shipped.params.string("pole.top_plan"), text);
+  EXPECT_EQ(shipped.params.string("pole.top_plan_file"), "");
+  // The same text inline (as a --set replaces the scenario's file): the same stages, the same footholds.
+  const LoadedScenario inl = load_scenario(scenario, {"pole.top_plan='''" + text + "'''"});
+  EXPECT_EQ(inl.params.string("pole.top_plan"), text);
+  const Programme& a = shipped.model.programme;
+  const Programme& b = inl.model.programme;
+  ASSERT_EQ(a.stages.size(), b.stages.size());
+  for (std::size_t k = 0; k < a.stages.size(); ++k) {
+    EXPECT_EQ(a.stages[k].name, b.stages[k].name);
+    for (std::size_t i = 0; i < 6; ++i) {
+      EXPECT_EQ(a.stages[k].legs[i].foothold, b.stages[k].legs[i].foothold) << a.stages[k].name << " leg " << i + 1;
+      EXPECT_EQ(a.stages[k].legs[i].final_press(), b.stages[k].legs[i].final_press()) << a.stages[k].name << " leg " << i + 1;
+    }
+  }
+  // An empty inline plan is the paper's seven stages, whatever the scenario's file.
+  const LoadedScenario paper = load_scenario(scenario, {"pole.top_plan=\"\""});
+  EXPECT_EQ(paper.params.string("pole.top_plan"), "");
+  EXPECT_LT(paper.model.programme.stages.size(), a.stages.size());
+  // A changed file is a changed run: another file, given by --set, relative to the scenario.
+  const std::string other = "configs/scenarios/.stages_test_other.plan";
+  { std::ofstream(other) << "side 56 -0.04 0; top 5 0.05 0.12;\n"; }
+  const LoadedScenario changed = load_scenario(scenario, {"pole.top_plan_file=\".stages_test_other.plan\""});
+  std::remove(other.c_str());
+  EXPECT_EQ(changed.params.string("pole.top_plan"), "side 56 -0.04 0; top 5 0.05 0.12;\n");
+  // Errors name the keys and the file.
+  const std::string both = load_error(scenario, {"pole.top_plan_file=\"../plans/onto_top.plan\"", "pole.top_plan=\"top 5 0 0.1\""});
+  EXPECT_NE(both.find("pole.top_plan_file"), std::string::npos) << both;
+  EXPECT_NE(both.find("'pole.top_plan' are both given"), std::string::npos) << both;
+  const std::string missing = load_error(scenario, {"pole.top_plan_file=\"nowhere.plan\""});
+  EXPECT_NE(missing.find("configs/scenarios/nowhere.plan not found"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("pole.top_plan_file"), std::string::npos) << missing;
 }
