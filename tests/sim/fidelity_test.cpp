@@ -208,12 +208,13 @@ TEST(ContactInterval, SlideDuringAPressPhaseCountsAndADipKeepsTheInterval) {
 TEST(ContactInterval, TheSimulationJudgesSlideOutsideStancePhases) {
   // The default pole climb's swings have release and press phases on the surface; their
   // slide is in the per-stage figures (stage ground_to_pole.4: the rear pair's release).  Under the
-  // explicit scheme at 0.5 ms, where it was measured: under the implicit one at 2 ms (the scenario's
+  // explicit scheme at 0.5 ms and k_f 1.0, where it was measured: under the implicit one at 2 ms (the scenario's
   // default) the judged anchor path is 1.33-1.42x the ball's travel in frames (1.1-4.0 mm), an open
   // question of how the sliding anchor is placed at the step's predicted contact point.
   ViewRun v;
   RunJson r = run_scenario_with_frames({kPole, {"pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=0.5",
-                                               "sim.scheme=\"explicit\"", "sim.dt_s=0.0005"}, 0, "", 0}, v);
+                                               "sim.scheme=\"explicit\"", "sim.dt_s=0.0005",
+                                               "contact.friction=1.0"}, 0, "", 0}, v);
   const Programme& prog = v.scenario.model.programme;
   int slid = 0;
   for (std::size_t k = 0; k < prog.stages.size(); ++k)
