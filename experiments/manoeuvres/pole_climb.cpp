@@ -35,7 +35,11 @@ struct PoleClimbParams : PoleBaseParams {
       "ends within 2 x* + x*_top of the rim), 'top' (then the seven stages onto the top disc)",
       {"cycles", "rim", "top"});
     top.fields(v);
-    v("pole.start", start, "where the robot starts", {"pole", "ground"});
+    v("pole.start", start,
+      "where the robot starts: 'ground' (in front of the pole), 'pole' (in the climbing stance at pole.start_height), "
+      "'top' (in the final stance on the top disc that the climb from the ground onto the top ends in, settled; "
+      "needs pole.until = 'top')",
+      {"pole", "ground", "top"});
     v("pole.start_height", start_height, "m", 0.0, 20, "start = pole: height of the body centre");
     v("pole.cycles", cycles, "-", 0, 1000, "until = cycles: climbing cycles before the hold");
     v("pole.settle_time", settle_time, "s", 0.0, 100, "standing still before the first stage");
@@ -58,11 +62,20 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
   add_ground_and_pole(m, f, pp.friction_ground, pp.friction_pole_top, pp.friction_pole_side);
   const double xs = pp.gallop.x_star;
   const double a = r.p.a;
-  const bool from_ground = pp.start == "ground";
+  const bool on_top = pp.start == "top";
+  if (on_top && pp.until != "top")
+    throw InputError("pole.start = \"top\" with pole.until = \"" + pp.until +
+                     "\": a run started on the top has no climb left (expected pole.until = \"top\")");
+  const bool from_ground = pp.start == "ground" || on_top;
   const double zc0 = from_ground ? pole.h0 + a / 2 : pp.start_height;
   std::array<Eigen::Vector3d, kLegs> press, start;
   BodyPose body;
-  if (from_ground) {
+  if (on_top) {
+    const PoleStart t = top_start(f, pp, pp.top);
+    body = t.body;
+    start = t.feet;
+    press = t.press;
+  } else if (from_ground) {
     const PoleStart g = ground_start(f, pp.transition);
     body = g.body;
     start = g.feet;
@@ -86,11 +99,14 @@ void build_pole_climb(const ParamSet& ps, Model* m) {
 
   ProgrammeBuilder b(body, start, press);
   if (pp.settle_time > 0) b.stage_path("settle", pp.settle_time, hold_pose(body), body, {});
-  if (from_ground) append_ground_to_climbing_stance(b, f, pp.swing, pp.transition, pp.gallop);
-  // With the rim rule the climb ends where the front edge reaches h − x*_top (onto the top starts there).
-  const std::int64_t cycles = to_rim ? rim_cycles(pp.gallop, zc0, onto_top_start_z(f, pp.top)) : pp.cycles;
-  double zc = append_gallop_climb(b, f, pp.swing, pp.gallop, zc0, cycles);
-  if (onto_top) zc = append_onto_top(b, f, pp.swing, pp.top, pp.gallop.stage_time, zc);
+  double zc = body.p.z();
+  if (!on_top) {
+    if (from_ground) append_ground_to_climbing_stance(b, f, pp.swing, pp.transition, pp.gallop);
+    // With the rim rule the climb ends where the front edge reaches h − x*_top (onto the top starts there).
+    const std::int64_t cycles = to_rim ? rim_cycles(pp.gallop, zc0, onto_top_start_z(f, pp.top)) : pp.cycles;
+    zc = append_gallop_climb(b, f, pp.swing, pp.gallop, zc0, cycles);
+    if (onto_top) zc = append_onto_top(b, f, pp.swing, pp.top, pp.gallop.stage_time, zc);
+  }
   if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
   m->programme = std::move(b).build();
 

@@ -29,4 +29,21 @@ PoleStart ground_start(const PoleFrame& f, const GroundToPoleParams& p) {
   return s;
 }
 
+PoleStart top_start(const PoleFrame& f, const PoleBaseParams& base, const OntoTopParams& top) {
+  const PoleStart g = ground_start(f, base.transition);
+  ProgrammeBuilder b(g.body, g.feet, g.press);
+  append_ground_to_climbing_stance(b, f, base.swing, base.transition, base.gallop);
+  const double zc0 = f.p.h0 + f.robot.p.a / 2;
+  const std::int64_t cycles = rim_cycles(base.gallop, zc0, onto_top_start_z(f, top));
+  const double zc = append_gallop_climb(b, f, base.swing, base.gallop, zc0, cycles);
+  append_onto_top(b, f, base.swing, top, base.gallop.stage_time, zc);
+  PoleStart s;
+  s.body = b.body();
+  for (int leg = 0; leg < kLegs; ++leg) {
+    s.feet[std::size_t(leg)] = b.chord_end(leg);
+    s.press[std::size_t(leg)] = b.foot(leg) - b.chord_end(leg);
+  }
+  return s;
+}
+
 }  // namespace hexclimb

@@ -9,6 +9,7 @@
 #include "core/sim/params.hpp"
 #include "core/stages/gallop_climb.hpp"
 #include "core/stages/ground_to_pole.hpp"
+#include "core/stages/onto_top.hpp"
 
 namespace hexclimb {
 
@@ -60,5 +61,11 @@ struct PoleStart {
   std::array<Eigen::Vector3d, kLegs> feet, press;
 };
 PoleStart ground_start(const PoleFrame& f, const GroundToPoleParams& p);
+
+/// Where the climb from the ground onto the top ends (SPEC §6.3's start on the top): the body,
+/// the feet where they stand on the top disc (chord ends) and their presses, at the end of the
+/// programme ground → pole → the gallop to the rim → onto the top (`top`'s stages), as built, so
+/// that a run starting there starts where the shipped climb ends, with none of its drift.
+PoleStart top_start(const PoleFrame& f, const PoleBaseParams& base, const OntoTopParams& top);
 
 }  // namespace hexclimb

@@ -181,3 +181,39 @@ TEST(OntoTop, TheDefaultIsReachableAndClearAndKeepsItsStandingFeetOnTheirSupport
 
 }  // namespace
 }  // namespace hexclimb
+
+namespace hexclimb {
+namespace {
+
+// pole.start = "top": the run starts in the final stance the climb from the ground onto the top ends
+// in (its body, its feet on the disc, their presses), settled.  The same scenario from the ground ends
+// within the drift the climb hands over: measured 2.0 mm of the body (xy) and 3.7 mm of a foot at k_f
+// 1.35; the bound here is 5 mm.  The joints start on the branch the climb ends on (within 0.008 rad).
+TEST(OntoTop, AStartOnTheTopStandsWhereTheClimbFromTheGroundEndsWithinItsDrift) {
+  const RunJson ground = run_scenario({kPole, {}, 0, "", 0});
+  const RunJson top = run_scenario({kPole, {"pole.start=\"top\""}, 0, "", 0});
+  ASSERT_TRUE(ground["success"].get<bool>()) << ground["failure_mode"] << " in " << ground["failure_stage"];
+  ASSERT_TRUE(top["success"].get<bool>()) << top["failure_mode"] << " in " << top["failure_stage"];
+  for (const char* k : {"x", "y", "z"})
+    EXPECT_NEAR(top["body_final"][k].get<double>(), ground["body_final"][k].get<double>(), 0.005) << k;
+  EXPECT_LT(top["sim_time_s"].get<double>(), 2.0);  // the settle and the hold only
+  EXPECT_NEAR(top["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81);
+  // Also at the paper's k_f 1.0, which the climb itself does not reach: the top stance holds.
+  EXPECT_TRUE(run_scenario({kPole, {"pole.start=\"top\"", "contact.friction=1.0"}, 0, "", 0})["success"].get<bool>());
+}
+
+TEST(OntoTop, AStartOnTheTopWithAGoalOnThePoleIsAnInputErrorNamingBothKeys) {
+  for (const char* until : {"rim", "cycles"}) {
+    std::string e;
+    try {
+      load_scenario(kPole, {"pole.start=\"top\"", std::string("pole.until=\"") + until + "\""});
+    } catch (const InputError& x) {
+      e = x.what();
+    }
+    EXPECT_NE(e.find("pole.start = \"top\""), std::string::npos) << e;
+    EXPECT_NE(e.find(std::string("pole.until = \"") + until + "\""), std::string::npos) << e;
+  }
+}
+
+}  // namespace
+}  // namespace hexclimb
