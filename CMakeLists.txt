@@ -103,3 +103,6 @@ foreach(t ${SHELL_TESTS})
   add_test(NAME ${name} COMMAND bash ${t} $<TARGET_FILE:hexclimb> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)  # a part that cannot run here (tests/faults.test.sh)
 endforeach()
+# The documentation's commands (tests/docs.test.sh): about 1.5 min on 2 cores alone, within 3; the
+# limit leaves room for the other tests under ctest -j 2.
+set_tests_properties(docs PROPERTIES TIMEOUT 300)
