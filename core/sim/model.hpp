@@ -208,6 +208,14 @@ struct LedgeFacts {
   std::string variant;  ///< the variant that ran: "side", "tilt" or "level"
 };
 
+/// A programme that cannot be built for this obstacle (SPEC §7): the run's outcome is
+/// `unreachable` at `stage`, time 0, with the rule or the binding constraint in `detail` (a ledge
+/// variant whose geometric rule does not apply: stage "variant").  The model's programme is then
+/// only a stand at its start, for the tools that read it.
+struct Unbuildable {
+  std::string stage, detail;
+};
+
 struct Model {
   std::string manoeuvre;
   RobotModel robot;
@@ -221,6 +229,7 @@ struct Model {
   /// Empty string: goal reached (success); otherwise why not (→ timeout).
   std::function<std::string(const GoalView&)> goal;
   std::optional<LedgeFacts> ledge;  ///< set by ledge manoeuvres
+  std::optional<Unbuildable> unbuildable;  ///< set: the run is unreachable at time 0 (see Unbuildable)
   BalanceParams balance;            ///< the middle legs' balance law (stages with Stage::balance; the beam)
 };
 

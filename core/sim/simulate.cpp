@@ -131,11 +131,17 @@ void write_trace_header(std::ostream& os) {
 // ---------------------------------------------------------------- initialise
 /// Programmed pose (with random offsets), joints from IK of the start feet.
 /// False when the initial stance is out of reach: the run's outcome is then
-/// `unreachable` at stage `initial`, time 0.
+/// `unreachable` at stage `initial`, time 0 (or at the model's Unbuildable stage).
 bool initialise(const Model& m, const SimOptions& opts, RunState& s) {
   const Programme& prog = m.programme;
   const PerturbParams& pp = m.perturb;
   BaseState base{prog.initial_body.p, prog.initial_body.q, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  if (m.unbuildable) {
+    s.failure = Failure{4, "unreachable", Event{0.0, "unreachable", m.unbuildable->stage, 0, "", m.unbuildable->detail}};
+    s.body = base;
+    s.r.body_initial = base.world_p;
+    return false;
+  }
   if (pp.init_pos_sigma_m > 0) {
     base.world_p.x() += pp.init_pos_sigma_m * s.rng.normal();
     base.world_p.y() += pp.init_pos_sigma_m * s.rng.normal();

@@ -19,14 +19,22 @@
 //   Δ ≥ Δ_side = h0 + a/2 + p_x5 − x* + rim_margin
 // (p_x5 = a/2: the front attachments' offset along the body; 0.833 m = 1.388a with the
 // defaults); below that, tilt where the pole is higher (Δ > 0), level where the ledge is
-// higher or equal.  Tilt and level start from the pole's top (pole → ledge, part 2) and are
-// not available yet: choosing one is an input error saying so.
+// higher or equal.  A variant forced outside its region (side below Δ_side, level with the
+// ledge below the top, tilt with it above) is the outcome `unreachable` at stage `variant`,
+// time 0, with the rule in its detail (SPEC §7).  Tilt is not available yet: choosing it is an
+// input error saying so.
+//
+// The level variant climbs onto the top first (pole_climb's programme, its plan file; or starts
+// there, pole.start = "top"), then crosses onto the ledge along the body's own y axis, one leg at
+// a time (append_level_crossing below), into the tripod stance as near the wall as the turn
+// allows, turns in place to head away from the pole, and holds.
 #include <algorithm>
 #include <cmath>
 #include <optional>
 
 #include "core/sim/model.hpp"
 #include "core/sim/params.hpp"
+#include "core/stages/onto_top.hpp"
 #include "core/stages/side_traverse.hpp"
 #include "core/stages/turn_in_place.hpp"
 #include "experiments/manoeuvres/goal_rules.hpp"
@@ -61,6 +69,14 @@ struct PoleLedgeParams : PoleBaseParams {
   double hold_time = 1.0;      ///< [s]
   double friction_ground = 1.0, friction_pole_side = 1.0, friction_pole_top = 1.0;
   double friction_ledge_top = 1.0, friction_ledge_side = 1.0;
+  OntoTopParams top;             ///< tilt and level: the climb onto the top (pole_climb's plan)
+  std::string start = "ground";  ///< "ground", or "top": tilt and level start on the top
+  double level_near_m = 0.08;    ///< level: the first ledge footholds, this far in from its near wall [m]
+  double level_rim_m = 0.03;     ///< level: disc footholds at least this far inside the rim [m]
+  double level_body_h = 0.18;    ///< level: the body centre's height over the ledge top in the tripod stance [m]
+  double level_stage_time = 1.0; ///< level: t* of each body move and each leg transfer [s]
+  double level_step_m = 0.2;     ///< level: the longest leg transfer [m]
+  double level_spacing_m = 0.1;  ///< level: a landing foot keeps this far from every other foot [m]
 
   template <class V>
   void fields(V& v) {
@@ -72,8 +88,8 @@ struct PoleLedgeParams : PoleBaseParams {
     v("ledge.width", ledge_width, "m", 0.1, 20, "ledge size along y (across the approach), centred on the pole");
     v("ledge.depth", ledge_depth, "m", 0.1, 20, "ledge size along x, from its near wall (tangent to the pole's far side)");
     v("ledge.variant", variant,
-      "how the robot moves onto the ledge: auto (the geometric rule), side (traverse round the pole, then down), tilt or "
-      "level (from the pole's top: not available yet)",
+      "how the robot moves onto the ledge: auto (the geometric rule), side (traverse round the pole, then down), level "
+      "(the ledge at or above the pole's top: from the top, across onto it) or tilt (the pole higher: not available yet)",
       {"auto", "tilt", "level", "side"});
     v("ledge.traverse_sigma_deg", traverse.sigma_deg, "deg", 1, 90,
       "side traverse: polar angle the body centre advances round the pole per two stages (the paper's pi/6 = 30)");
@@ -123,8 +139,155 @@ struct PoleLedgeParams : PoleBaseParams {
     v("contact.friction_pole_top", friction_pole_top, "-", 0.0, 10, "Coulomb friction of the pole's top disc");
     v("contact.friction_ledge_top", friction_ledge_top, "-", 0.0, 10, "Coulomb friction of the ledge's top");
     v("contact.friction_ledge_side", friction_ledge_side, "-", 0.0, 10, "Coulomb friction of the ledge's walls");
+    top.fields(v);
+    v("pole.start", start,
+      "where the robot starts: 'ground' (in front of the pole), or 'top' (tilt and level: in the final stance on the top disc "
+      "that the climb from the ground onto the top ends in, settled; pole_climb's pole.start = 'top')",
+      {"ground", "top"});
+    v("ledge.level_near_m", level_near_m, "m", 0.02, 1.0,
+      "level: the left legs' first footholds on the ledge lie this far in from its near wall");
+    v("ledge.level_rim_m", level_rim_m, "m", 0.0, 0.2,
+      "level: the right legs' footholds on the disc, moved towards the ledge before they cross, stay this far inside the rim");
+    v("ledge.level_body_h", level_body_h, "m", 0.1, 0.5,
+      "level: the body centre's height over the ledge top in the tripod stance the crossing ends in (the walk's)");
+    v("ledge.level_stage_time", level_stage_time, "s", 0.1, 100, "level: duration of each body move and each leg transfer");
+    v("ledge.level_spacing_m", level_spacing_m, "m", 0.0, 0.5, "level: a landing foot keeps at least this far from every other foot (its shank from theirs)");
+    v("ledge.level_step_m", level_step_m, "m", 0.02, 1.0, "level: the longest leg transfer (a step over the gap to the ledge may be half as long again)");
   }
 };
+
+/// The level variant's crossing (SPEC §6.3: the ledge at or above the pole's top), from the stance
+/// on the top disc, where the body's long axis lies along world y and its left legs (2, 4, 6) face
+/// the ledge (+x).  The body moves over along its own y axis, the direction the legs reach best (a
+/// turn on the 0.48 m disc would need the feet inside the rim where they stand now), in a wave gait:
+/// one leg at a time (left middle, rear, front, then the right ones), the body advancing
+/// ledge.level_step_m / 6 with six feet standing before each transfer, then the leg stepping with
+/// the body still, the body's height blended from the top stance's to ledge.level_body_h over the
+/// ledge.  A foot's place, for the body half a cycle ahead: its place in the tripod stance `stance`
+/// if a support holds it (the disc, ledge.level_rim_m inside the rim; the ledge top,
+/// ledge.level_near_m in from its wall), else the supported point nearest it on the hip's outboard
+/// side with the leg's alpha within 60 deg and ledge.level_spacing_m from every other foot (slid
+/// along the body from the hip's plane as little as it can, then the lateral reach as long as it
+/// can, down to 6 cm), else none: the foot stands where it is this cycle.
+/// It starts so: the left feet step out onto the ledge and leg 3 to its place, the body still; the
+/// right end legs (1, 5), which stand inboard of their hips on the small disc, cross their hips'
+/// alpha axes in the air (as onto the top) and are carried while the body moves over by a first
+/// step, then land on their places.  A swing whose foot rises does so by that rise plus the step
+/// height, lifting straight up first.  Every foothold and body pose is a law of the ledge's height
+/// over the top, the robot and these keys, none tuned for one ledge.
+void append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotModel& r, const BodyPose& goal,
+                           const TripodStance& stance, double h_ledge, const PoleLedgeParams& pp) {
+  const double rho = r.p.foot_radius, R = f.p.radius, top = f.p.height;
+  const double wall_x = f.D + R, ledge_x = wall_x + pp.level_near_m, disc_r = R - pp.level_rim_m;
+  const BodyPose start = b.body();
+  const Eigen::Matrix3d Rq = start.q.toRotationMatrix();
+  const Eigen::Vector3d way = goal.p - start.p;
+  const double total = way.head<2>().norm();
+  const int cycles = std::max(1, int(std::ceil(total / pp.level_step_m - 1e-9)));
+  auto body_at = [&](double lam) {
+    BodyPose p = start;
+    p.p = start.p + std::clamp(lam, 0.0, 1.0) * way;  // its height too
+    return p;
+  };
+  auto supported = [&](Eigen::Vector3d p) -> std::optional<Eigen::Vector3d> {
+    if (p.x() >= ledge_x) p.z() = h_ledge + rho;
+    else if (std::hypot(p.x() - f.D, p.y()) <= disc_r) p.z() = top + rho;
+    else return std::nullopt;
+    return p;
+  };
+  auto place = [&](int leg, double lam) -> std::optional<Eigen::Vector3d> {
+    const BodyPose body = body_at(lam);
+    const Eigen::Vector3d attach = r.body_p_attach[std::size_t(leg)], nominal = stance.body_p_foot[std::size_t(leg)];
+    const double side = r.side[std::size_t(leg)], span = std::fabs(nominal.y() - attach.y());
+    const double max_tan = std::tan(60 * M_PI / 180);
+    auto clear = [&](const Eigen::Vector3d& p) {
+      for (int other = 0; other < kLegs; ++other)
+        if (other != leg && (b.chord_end(other) - p).head<2>().norm() < pp.level_spacing_m) return false;
+      return true;
+    };
+    for (double along = 0; along <= std::fabs(attach.x()) + 1e-9; along += 0.01) {
+      for (double lateral = span; lateral >= 0.06 - 1e-9; lateral -= 0.01) {
+        if (along > lateral * max_tan) break;
+        const double x = attach.x() - (attach.x() > 0 ? along : attach.x() < 0 ? -along : 0);
+        if (auto p = supported(body.p + Rq * Eigen::Vector3d(x, attach.y() + side * lateral, 0)); p && clear(*p)) return p;
+      }
+      if (attach.x() == 0) break;
+    }
+    return std::nullopt;
+  };
+  int n = 0;
+  // Legs crossed over in the air and carried (held in the body frame, not supporting) until they land.
+  std::vector<std::pair<int, Eigen::Vector3d>> carried;
+  auto add_stage = [&](const BodyPose& body, std::vector<ProgrammeBuilder::Swing> swings) {
+    for (const auto& [leg, body_t] : carried) {
+      ProgrammeBuilder::Swing sw{leg, body_t, Eigen::Vector3d::UnitZ(), 0, false};
+      sw.carried = true;
+      sw.airborne = true;
+      swings.push_back(sw);
+    }
+    b.stage("level." + std::to_string(++n), pp.level_stage_time, body, swings);
+    for (const auto& c : carried) b.last_stage().non_supporting[std::size_t(c.first)] = true;
+  };
+  auto step = [&](int leg, const Eigen::Vector3d& to, const BodyPose& body) {
+    const double rise = std::max(0.0, to.z() - b.chord_end(leg).z());
+    add_stage(body, {{leg, to, Eigen::Vector3d::UnitZ(), rise + pp.walk.swing.step_height, false, Eigen::Vector3d::Zero(),
+                      rise > 0 ? 0.15 : 0.0}});
+  };
+  const int order[kLegs] = {3, 1, 5, 2, 0, 4};  // left (2, 4, 6 face the ledge) middle, rear, front; then the right
+  // The start: each foot inboard of its hip crosses the hip's alpha axis in the air (30 mm inboard,
+  // 5 cm over the support, then a straight chord 30 mm outboard): the left ones then step out to
+  // their places, the right ones are carried through the body's first move and land after it.
+  for (int leg : order) {
+    const Eigen::Vector3d attach = r.body_p_attach[std::size_t(leg)];
+    const double side = r.side[std::size_t(leg)];
+    const Eigen::Vector3d foot_b = Rq.transpose() * (b.chord_end(leg) - start.p);
+    std::optional<Eigen::Vector3d> to = place(leg, 0.0);
+    if (side * (foot_b.y() - attach.y()) < 0) {
+      const double below = attach.z() + start.p.z() - b.chord_end(leg).z() - 0.05;
+      Eigen::Vector3d body_t;
+      for (double v : {-0.03, 0.03}) {
+        body_t = attach + Eigen::Vector3d(0, side * v, -below);
+        ProgrammeBuilder::Swing sw{leg, start.p + Rq * body_t, Eigen::Vector3d::UnitZ(), v < 0 ? pp.walk.swing.step_height : 0.0,
+                                   false, Eigen::Vector3d::Zero(), 0.0};
+        sw.airborne = true;
+        add_stage(start, {sw});
+      }
+      if (!to) {
+        carried.push_back({leg, body_t});
+        continue;
+      }
+    }
+    if (to) step(leg, *to, start);
+  }
+  double lam = 0;
+  if (!carried.empty()) {
+    lam = 1.0 / cycles;
+    add_stage(body_at(lam), {});
+    const auto landing = carried;
+    for (const auto& [leg, body_t] : landing) {
+      const std::optional<Eigen::Vector3d> to = place(leg, lam);
+      if (!to) throw InputError("ledge.variant = level: leg " + std::to_string(leg + 1) + " finds no foothold on the disc after the first move");
+      carried.erase(std::find_if(carried.begin(), carried.end(), [l = leg](const auto& c) { return c.first == l; }));
+      step(leg, *to, body_at(lam));
+    }
+  }
+  for (int c = 0; c < cycles; ++c)
+    for (int k = 0; k < kLegs; ++k) {
+      const double l = std::max(lam, double(6 * c + k + 1) / (6.0 * cycles));
+      const BodyPose over = body_at(l);
+      add_stage(over, {});
+      const int leg = order[k];
+      const std::optional<Eigen::Vector3d> to = place(leg, std::min(1.0, l + 0.5 / cycles));
+      if (to && (*to - b.chord_end(leg)).norm() > 1e-4) step(leg, *to, over);
+    }
+  // The last places: every foot to its tripod foothold for the goal, one at a time.
+  for (int leg : order) {
+    const std::optional<Eigen::Vector3d> to = place(leg, 1.0);
+    if (!to) throw InputError("ledge.variant = level: leg " + std::to_string(leg + 1) + " finds no tripod foothold on the ledge");
+    if ((*to - b.chord_end(leg)).norm() > 1e-4) step(leg, *to, goal);
+  }
+  add_stage(goal, {});
+}
 
 constexpr double kDefaultDeltaA = 1.5;
 
@@ -161,12 +324,19 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
                            " m above the ledge top must keep the front feet pole.rim_margin_m below the rim; else tilt (pole higher) "
                            "or level (ledge higher or equal)";
   const std::string variant = pp.variant != "auto" ? pp.variant : delta >= delta_side ? "side" : delta > 0 ? "tilt" : "level";
-  if (variant != "side")
-    throw InputError("ledge.variant: " + std::string(pp.variant == "auto" ? "auto chooses '" : "'") + variant +
-                     "' for delta/a = " + fmt_mm(delta / a) + ", which is not available yet (it starts from the pole's top: "
-                     "pole -> ledge, part 2); only 'side' is (" + rule + ")");
-  if (delta < delta_side)
-    throw InputError("ledge.variant = side: delta/a = " + fmt_mm(delta / a) + " is too small (" + rule + ")");
+  m->ledge = LedgeFacts{delta / a, variant};
+  // A variant outside its region (forced) is the outcome `unreachable` at stage `variant` (SPEC §7).
+  std::string misfit;
+  if (variant == "side" && delta < delta_side) misfit = "side: delta/a = " + fmt_mm(delta / a) + " is too small";
+  if (variant == "level" && delta > 0) misfit = "level: the ledge top lies " + fmt_mm(delta) + " m below the pole's top (level needs it at or above)";
+  if (variant == "tilt" && delta <= 0) misfit = "tilt: the ledge top lies " + fmt_mm(-delta) + " m above the pole's top (tilt needs the pole higher)";
+  if (misfit.empty() && variant == "tilt")
+    throw InputError("ledge.variant: " + std::string(pp.variant == "auto" ? "auto chooses 'tilt'" : "'tilt'") + " for delta/a = " +
+                     fmt_mm(delta / a) + ", which is not available yet (it starts from the pole's top: pole -> ledge, part 1); side and level are (" +
+                     rule + ")");
+  if (misfit.empty() && variant == "side" && pp.start == "top")
+    throw InputError("ledge.variant = side with pole.start = \"top\": the side variant climbs from the ground and leaves the pole "
+                     "from its side (expected pole.start = \"ground\", or ledge.variant = level or tilt)");
 
   // The ledge box, and room on it for the descent's end and the turn.
   const double near_x = f.D + pp.pole.radius;
@@ -174,24 +344,74 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   m->obstacles.push_back({"ledge", ShapeKind::Box, Eigen::Vector3d(near_x + pp.ledge_depth / 2, 0, h_ledge / 2),
                           Eigen::Vector3d(pp.ledge_depth, pp.ledge_width, h_ledge), 0, pp.friction_ledge_top,
                           pp.friction_ledge_side});
+  if (!misfit.empty()) {
+    m->unbuildable = Unbuildable{"variant", misfit + " (" + rule + ")"};
+    const PoleStart g0 = ground_start(f, pp.transition);
+    ProgrammeBuilder b(g0.body, g0.feet, g0.press);
+    b.stage_path("settle", std::max(pp.settle_time, 0.1), hold_pose(g0.body), g0.body, {});
+    m->programme = std::move(b).build();
+    m->goal = [](const GoalView&) -> std::string { return "the variant cannot apply"; };
+    return;
+  }
   const TripodStance stance = tripod_stance(r, pp.foot_span, h_ledge);
   double foot_circle = 0;  // the feet's largest distance from the body centre in the stance
   for (const auto& p : stance.body_p_foot) foot_circle = std::max(foot_circle, std::hypot(p.x(), p.y()));
   const double room = foot_circle + r.p.foot_radius + 0.02;
   // The descent ends with the body centre d + a/2 beyond the axis (the ground stance); the
-  // walk back brings it to where it turns (ledge.turn_x from the near wall).
+  // walk back brings it to where it turns (ledge.turn_x from the near wall).  The level crossing
+  // ends where it turns, as near the wall as the turn allows.
   const double end_x = f.D + pp.pole.d + a / 2;
-  const double turn_from_wall = pp.turn_x > 0 ? pp.turn_x : pp.ledge_depth - room, mid_x = near_x + turn_from_wall;
+  const double turn_from_wall = pp.turn_x > 0 ? pp.turn_x : variant == "level" ? room : pp.ledge_depth - room;
+  const double mid_x = near_x + turn_from_wall;
   if (turn_from_wall < room || pp.ledge_depth - turn_from_wall < room)
     throw InputError("ledge.depth = " + fmt_mm(pp.ledge_depth) + " m, ledge.turn_x = " + fmt_mm(pp.turn_x) +
-                     " m: no room for the 180 deg turn: the feet circle " + fmt_mm(foot_circle) + " m round the body centre, so its centre needs " +
+                     " m: no room for the turn: the feet circle " + fmt_mm(foot_circle) + " m round the body centre, so its centre needs " +
                      fmt_mm(room) + " m to both the near wall and the far edge");
   if (pp.ledge_width / 2 < room)
-    throw InputError("ledge.width = " + fmt_mm(pp.ledge_width) + " m leaves no room for the 180 deg turn: it needs at least " +
+    throw InputError("ledge.width = " + fmt_mm(pp.ledge_width) + " m leaves no room for the turn: it needs at least " +
                      fmt_mm(2 * room) + " m");
-  if (mid_x < end_x)
+  if (variant == "side" && mid_x < end_x)
     throw InputError("ledge.turn_x = " + fmt_mm(turn_from_wall) + " m lies nearer the pole than where the descent ends (" +
                      fmt_mm(end_x - near_x) + " m from the near wall)");
+
+  // Success: on the ledge top, level, heading away from the pole, in the tripod stance.
+  const double stand_n = m->outcome.stand_force_n;
+  const Eigen::Vector3d box_c(near_x + pp.ledge_depth / 2, 0, h_ledge);
+  const double half_x = pp.ledge_depth / 2, half_y = pp.ledge_width / 2;
+  m->goal = [stand_n, box_c, half_x, half_y, a, stance](const GoalView& g) -> std::string {
+    if (std::string why = six_feet_standing(g, stand_n, "ledge", "the ledge top"); !why.empty()) return why;
+    const Eigen::Vector3d p = g.body.world_p;
+    const double edge = std::min(half_x - std::fabs(p.x() - box_c.x()), half_y - std::fabs(p.y() - box_c.y()));
+    if (edge < a / 2) return "body centre " + fmt_mm(edge) + " m from the ledge edge (needs a/2)";
+    if (std::string why = body_horizontal(g); !why.empty()) return why;
+    const double yaw = heading_yaw(g.body.world_q);
+    if (std::fabs(yaw) > 10 * M_PI / 180) return "heading " + fmt_mm(yaw * 180 / M_PI) + " deg, not away from the pole within 10 deg";
+    return in_tripod_stance(g, stance);
+  };
+
+  if (variant == "level") {
+    // From the top (pole.start = "top"), or the whole climb from the ground onto it first.
+    const PoleStart t0 = pp.start == "top" ? top_start(f, pp, pp.top) : ground_start(f, pp.transition);
+    ProgrammeBuilder b(t0.body, t0.feet, t0.press);
+    if (pp.settle_time > 0) b.stage_path("settle", pp.settle_time, hold_pose(t0.body), t0.body, {});
+    if (pp.start != "top") {
+      append_ground_to_climbing_stance(b, f, pp.swing, pp.transition, pp.gallop);
+      const std::int64_t cycles = rim_cycles(pp.gallop, zc0, onto_top_start_z(f, pp.top));
+      const double zc = append_gallop_climb(b, f, pp.swing, pp.gallop, zc0, cycles);
+      append_onto_top(b, f, pp.swing, pp.top, pp.gallop.stage_time, zc);
+    }
+    BodyPose goal = b.body();
+    goal.p = Eigen::Vector3d(mid_x, 0, h_ledge + pp.level_body_h);
+    goal.v.setZero();
+    goal.w.setZero();
+    append_level_crossing(b, f, r, goal, stance, h_ledge, pp);
+    pp.turn.angle_deg = -heading_yaw(goal.q) * 180 / M_PI;
+    pp.turn.swing = pp.walk.swing;
+    const BodyPose end = append_turn_in_place(b, stance, pp.turn);
+    if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(end), end, {});
+    m->programme = std::move(b).build();
+    return;
+  }
 
   // The programme.
   const PoleStart g0 = ground_start(f, pp.transition);
@@ -273,22 +493,6 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   const BodyPose end = append_turn_in_place(b, stance, pp.turn);
   if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(end), end, {});
   m->programme = std::move(b).build();
-  m->ledge = LedgeFacts{delta / a, variant};
-
-  // Success: on the ledge top, level, heading away from the pole, in the tripod stance.
-  const double stand_n = m->outcome.stand_force_n;
-  const Eigen::Vector3d box_c(near_x + pp.ledge_depth / 2, 0, h_ledge);
-  const double half_x = pp.ledge_depth / 2, half_y = pp.ledge_width / 2;
-  m->goal = [stand_n, box_c, half_x, half_y, a, stance](const GoalView& g) -> std::string {
-    if (std::string why = six_feet_standing(g, stand_n, "ledge", "the ledge top"); !why.empty()) return why;
-    const Eigen::Vector3d p = g.body.world_p;
-    const double edge = std::min(half_x - std::fabs(p.x() - box_c.x()), half_y - std::fabs(p.y() - box_c.y()));
-    if (edge < a / 2) return "body centre " + fmt_mm(edge) + " m from the ledge edge (needs a/2)";
-    if (std::string why = body_horizontal(g); !why.empty()) return why;
-    const double yaw = heading_yaw(g.body.world_q);
-    if (std::fabs(yaw) > 10 * M_PI / 180) return "heading " + fmt_mm(yaw * 180 / M_PI) + " deg, not away from the pole within 10 deg";
-    return in_tripod_stance(g, stance);
-  };
 }
 
 }  // namespace hexclimb
