@@ -19,6 +19,7 @@ void declare_pole_climb(ParamSet&);
 void build_pole_climb(const ParamSet&, Model*);
 void declare_pole_ledge(ParamSet&);
 void build_pole_ledge(const ParamSet&, Model*);
+void resolve_pole_ledge(ParamSet&);
 void declare_corner(ParamSet&);
 void build_corner(const ParamSet&, Model*);
 void declare_beam(ParamSet&);
@@ -28,7 +29,7 @@ const std::vector<ManoeuvreDef>& manoeuvres() {
   static const std::vector<ManoeuvreDef> all = {
       {"walk", &declare_walk, &build_walk},
       {"pole_climb", &declare_pole_climb, &build_pole_climb},
-      {"pole_ledge", &declare_pole_ledge, &build_pole_ledge},
+      {"pole_ledge", &declare_pole_ledge, &build_pole_ledge, &resolve_pole_ledge},
       {"corner", &declare_corner, &build_corner},
       {"beam", &declare_beam, &build_beam},
   };
@@ -150,6 +151,7 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
   const std::string plan = p.has("pole.top_plan") ? p.string("pole.top_plan") : no_plan;
   for (const auto& o : overrides) p.set_from_text(o, "--set");
   resolve_plan_file(p, path, plan);
+  if (def->resolve) def->resolve(p);
   if (p.is_set("contact.friction")) {
     const double kf = p.real("contact.friction");
     std::vector<std::string> keys;

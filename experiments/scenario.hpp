@@ -17,6 +17,10 @@ struct ManoeuvreDef {
   std::string name;
   void (*declare)(ParamSet&);                   ///< its own keys (incl. per-surface friction)
   void (*build)(const ParamSet&, Model*);       ///< obstacles, programme, goal
+  /// After the files and the overrides, before the model is read: defaults that depend on other
+  /// keys, set where neither file nor override gave the key (a ledge variant's step), so that the
+  /// run's stored parameters hold the values it ran with.  May be null.
+  void (*resolve)(ParamSet&) = nullptr;
 };
 
 /// All manoeuvres known to this build.

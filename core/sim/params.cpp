@@ -90,6 +90,7 @@ namespace {
 
 void ParamSet::set(const std::string& key, const ParamValue& v, const std::string& source) {
   ParamDecl& d = mut(key, source);
+  d.given = true;
   auto in_range = [&](double x) { return std::isfinite(x) && x >= d.lo && x <= d.hi; };
   switch (d.type) {
     case ParamType::Real: {

@@ -40,6 +40,7 @@ struct ParamDecl {
   std::string doc;
   bool optional = false; ///< may stay unset (monostate)
   std::vector<std::string> choices;  ///< allowed values for String, empty = any
+  bool given = false;    ///< set by a file or an override (not its declared default)
 };
 
 class ParamSet {

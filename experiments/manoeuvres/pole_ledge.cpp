@@ -77,6 +77,12 @@ struct PoleLedgeParams : PoleBaseParams {
   double level_stage_time = 1.0; ///< level: t* of each body move and each leg transfer [s]
   double level_step_m = 0.2;     ///< level: the longest leg transfer [m]
   double level_spacing_m = 0.1;  ///< level: a landing foot keeps this far from every other foot [m]
+  // Each variant's step, scheme and presses (resolve_pole_ledge): the side's, and those from the top.
+  std::string side_scheme = "explicit", top_scheme = "implicit";
+  double side_dt_s = 0.001, top_dt_s = 0.002;
+  double side_press_share = 0.7, top_press_share = 1.0;
+  double side_press_min_n = 0, top_press_min_n = 15;
+  double side_press_mu_margin = 0.1, top_press_mu_margin = 0.2;
 
   template <class V>
   void fields(V& v) {
@@ -152,6 +158,16 @@ struct PoleLedgeParams : PoleBaseParams {
       "level: the body centre's height over the ledge top in the tripod stance the crossing ends in (the walk's)");
     v("ledge.level_stage_time", level_stage_time, "s", 0.1, 100, "level: duration of each body move and each leg transfer");
     v("ledge.level_spacing_m", level_spacing_m, "m", 0.0, 0.5, "level: a landing foot keeps at least this far from every other foot (its shank from theirs)");
+    v("ledge.side_scheme", side_scheme, "side variant: sim.scheme where neither the scenario's [sim] nor --set gives it", {"explicit", "implicit"});
+    v("ledge.side_dt_s", side_dt_s, "s", 1e-5, 0.01, "side variant: sim.dt_s where not given");
+    v("ledge.side_press_share", side_press_share, "-", 0.05, 1.0, "side variant: control.stance_press_share where not given");
+    v("ledge.side_press_min_n", side_press_min_n, "N", 0, 1000, "side variant: control.stance_press_min_n where not given");
+    v("ledge.side_press_mu_margin", side_press_mu_margin, "-", 0, 5, "side variant: control.stance_press_mu_margin where not given");
+    v("ledge.top_scheme", top_scheme, "level and tilt (from the top): sim.scheme where not given", {"explicit", "implicit"});
+    v("ledge.top_dt_s", top_dt_s, "s", 1e-5, 0.01, "level and tilt: sim.dt_s where not given");
+    v("ledge.top_press_share", top_press_share, "-", 0.05, 1.0, "level and tilt: control.stance_press_share where not given");
+    v("ledge.top_press_min_n", top_press_min_n, "N", 0, 1000, "level and tilt: control.stance_press_min_n where not given");
+    v("ledge.top_press_mu_margin", top_press_mu_margin, "-", 0, 5, "level and tilt: control.stance_press_mu_margin where not given");
     v("ledge.level_step_m", level_step_m, "m", 0.02, 1.0, "level: the longest leg transfer (a step over the gap to the ledge may be half as long again)");
   }
 };
@@ -295,35 +311,71 @@ constexpr double kDefaultDeltaA = 1.5;
 
 void declare_pole_ledge(ParamSet& p) { declare_fields(p, PoleLedgeParams{}); }
 
-void build_pole_ledge(const ParamSet& ps, Model* m) {
-  PoleLedgeParams pp = read_fields<PoleLedgeParams>(ps);
-  const RobotModel& r = m->robot;
-  pp.resolve(r);
+namespace {
+/// The ledge's height and the variant rule (both the model's build and the variant's defaults read it).
+struct VariantChoice {
+  double h_ledge = 0, delta = 0, delta_side = 0;
+  std::string variant, rule;
+};
+VariantChoice choose_variant(const PoleLedgeParams& pp, const RobotModel& r) {
   const double a = r.p.a, h_pole = pp.pole.height, xs = pp.gallop.x_star;
-
   // The ledge's height: one of ledge.height, ledge.delta_a.
   if (pp.ledge_height && pp.ledge_delta_a)
     throw InputError("ledge.height and ledge.delta_a are both given: give one (ledge.delta_a = (pole.height - ledge.height) / robot.a)");
   const std::string height_key = pp.ledge_height ? "ledge.height" : "ledge.delta_a";
-  const double h_ledge = pp.ledge_height ? *pp.ledge_height : h_pole - pp.ledge_delta_a.value_or(kDefaultDeltaA) * a;
+  VariantChoice c;
+  c.h_ledge = pp.ledge_height ? *pp.ledge_height : h_pole - pp.ledge_delta_a.value_or(kDefaultDeltaA) * a;
   const double lowest = a - 0.001;
-  if (h_ledge < lowest) {
+  if (c.h_ledge < lowest) {
     const std::string given = pp.ledge_height ? fmt_mm(*pp.ledge_height) : fmt_mm(pp.ledge_delta_a.value_or(kDefaultDeltaA));
-    throw InputError(height_key + " = " + given + " puts the ledge top at " + fmt_mm(h_ledge) +
+    throw InputError(height_key + " = " + given + " puts the ledge top at " + fmt_mm(c.h_ledge) +
                      " m, lower than robot.a - 1 mm = " + fmt_mm(lowest) + " m (a ledge the robot could nearly step onto from the ground; " +
                      "with pole.height = " + fmt_mm(h_pole) + " m, ledge.delta_a must be at most " + fmt_mm((h_pole - lowest) / a) + ")");
   }
-  const double delta = h_pole - h_ledge;
+  c.delta = h_pole - c.h_ledge;
+  const double zc0 = pp.pole.h0 + a / 2;  // the body centre once on the pole
+  c.delta_side = zc0 + r.body_p_attach[4].x() - xs + pp.pole.rim_margin_m;
+  c.rule = "side needs delta >= " + fmt_mm(c.delta_side) + " m (delta/a >= " + fmt_mm(c.delta_side / a) +
+           "): the climb that puts the body's lower edge pole.h0 = " + fmt_mm(pp.pole.h0) +
+           " m above the ledge top must keep the front feet pole.rim_margin_m below the rim; else tilt (pole higher) "
+           "or level (ledge higher or equal)";
+  c.variant = pp.variant != "auto" ? pp.variant : c.delta >= c.delta_side ? "side" : c.delta > 0 ? "tilt" : "level";
+  return c;
+}
+}  // namespace
 
-  // The variant rule.
+// Each variant runs at its own step, scheme and stance presses (documented in the scenario), where
+// neither the scenario's [sim]/[control] nor an override gives them: the side variant at the figures
+// of its map, those from the top (level, tilt) at the climb onto the top's.
+void resolve_pole_ledge(ParamSet& p) {
+  PoleLedgeParams pp = read_fields<PoleLedgeParams>(p);
+  const RobotModel r(read_fields<RobotParams>(p));
+  pp.resolve(r);
+  const VariantChoice c = choose_variant(pp, r);
+  const bool side = c.variant == "side";
+  const std::string from = "ledge." + std::string(side ? "side" : "top") + "_* (the " + c.variant + " variant's defaults)";
+  const std::vector<std::pair<std::string, ParamValue>> defaults = {
+      {"sim.scheme", side ? pp.side_scheme : pp.top_scheme},
+      {"sim.dt_s", side ? pp.side_dt_s : pp.top_dt_s},
+      {"control.stance_press_share", side ? pp.side_press_share : pp.top_press_share},
+      {"control.stance_press_min_n", side ? pp.side_press_min_n : pp.top_press_min_n},
+      {"control.stance_press_mu_margin", side ? pp.side_press_mu_margin : pp.top_press_mu_margin},
+  };
+  for (const auto& [key, value] : defaults)
+    if (!p.decl(key).given) p.set(key, value, from);
+}
+
+void build_pole_ledge(const ParamSet& ps, Model* m) {
+  PoleLedgeParams pp = read_fields<PoleLedgeParams>(ps);
+  const RobotModel& r = m->robot;
+  pp.resolve(r);
+  const double a = r.p.a;
+  const VariantChoice choice = choose_variant(pp, r);
+  const double h_ledge = choice.h_ledge, delta = choice.delta, delta_side = choice.delta_side;
+  const std::string& rule = choice.rule;
+  const std::string& variant = choice.variant;
   const PoleFrame f = pp.frame(r);
   const double zc0 = pp.pole.h0 + a / 2;  // the body centre once on the pole
-  const double delta_side = zc0 + r.body_p_attach[4].x() - xs + pp.pole.rim_margin_m;
-  const std::string rule = "side needs delta >= " + fmt_mm(delta_side) + " m (delta/a >= " + fmt_mm(delta_side / a) +
-                           "): the climb that puts the body's lower edge pole.h0 = " + fmt_mm(pp.pole.h0) +
-                           " m above the ledge top must keep the front feet pole.rim_margin_m below the rim; else tilt (pole higher) "
-                           "or level (ledge higher or equal)";
-  const std::string variant = pp.variant != "auto" ? pp.variant : delta >= delta_side ? "side" : delta > 0 ? "tilt" : "level";
   m->ledge = LedgeFacts{delta / a, variant};
   // A variant outside its region (forced) is the outcome `unreachable` at stage `variant` (SPEC §7).
   std::string misfit;

@@ -59,17 +59,15 @@ TEST(PoleLedge, InputErrorsNameTheKeyAndTheLimit) {
   // Both keys.
   e = input_error({"ledge.height=0.9", "ledge.delta_a=1.5"});
   EXPECT_TRUE(contains(e, "ledge.height") && contains(e, "ledge.delta_a") && contains(e, "both")) << e;
-  // The variant rule: below the side limit (1.388) auto chooses tilt, or level for a ledge at or above the pole;
-  // neither is available yet.
+  // The variant rule: below the side limit (1.388) auto chooses tilt, which is not available yet.
   e = input_error({"ledge.delta_a=1.0"});
   EXPECT_TRUE(contains(e, "'tilt'") && contains(e, "not available yet")) << e;
-  e = input_error({"ledge.delta_a=-0.3"});
-  EXPECT_TRUE(contains(e, "'level'") && contains(e, "not available yet")) << e;
   e = input_error({"ledge.delta_a=1.8", "ledge.variant=\"tilt\""});
   EXPECT_TRUE(contains(e, "'tilt'") && contains(e, "not available yet")) << e;
-  e = input_error({"ledge.delta_a=1.2", "ledge.variant=\"side\""});
-  EXPECT_TRUE(contains(e, "too small") && contains(e, "1.388")) << e;
   EXPECT_EQ(input_error({"ledge.delta_a=1.39", "ledge.variant=\"side\""}), "");
+  // The side variant climbs from the ground: a start on the top is an input error naming both keys.
+  e = input_error({"ledge.delta_a=1.5", "pole.start=\"top\""});
+  EXPECT_TRUE(contains(e, "ledge.variant = side") && contains(e, "pole.start = \"top\"")) << e;
   // No room on the ledge for the turn.
   e = input_error({"ledge.depth=0.8"});
   EXPECT_TRUE(contains(e, "ledge.depth")) << e;
@@ -131,4 +129,76 @@ TEST(PoleLedge, WithoutTheTouchDownSearchTheDescentMissesTheLedge) {
   RunJson searched = run_scenario({kLedge, {"ledge.delta_a=1.5"}, 0, "", 0});
   ASSERT_TRUE(searched["success"].get<bool>()) << searched["failure_mode"] << " in " << searched["failure_stage"];
   for (int leg = 1; leg <= kLegs; ++leg) EXPECT_EQ(surface_of(searched, leg), "ledge.top") << "leg " << leg;
+}
+
+namespace {
+RunJson ledge_run(const std::vector<std::string>& sets) { return run_scenario({kLedge, sets, 0, "", 0}); }
+}  // namespace
+
+// A variant forced outside its region is the outcome `unreachable` at stage `variant`, at time 0, with
+// the rule in its detail (SPEC §7): side below 1.388, level with the ledge below the top, tilt with it
+// above.  auto picks side at 1.5 and level at or below 0.
+TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithTheRule) {
+  struct Case {
+    const char* delta_a;
+    const char* variant;
+    const char* says;
+  };
+  for (const Case& c : {Case{"1.2", "side", "is too small"}, Case{"0.6", "level", "below the pole's top"},
+                        Case{"-0.3", "tilt", "above the pole's top"}}) {
+    const RunJson r = ledge_run({std::string("ledge.delta_a=") + c.delta_a, std::string("ledge.variant=\"") + c.variant + "\""});
+    EXPECT_FALSE(r["success"].get<bool>()) << c.variant;
+    EXPECT_EQ(r["failure_mode"], "unreachable") << c.variant;
+    EXPECT_EQ(r["failure_stage"], "variant") << c.variant;
+    EXPECT_EQ(r["failure_time_s"].get<double>(), 0.0) << c.variant;
+    EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), c.variant);
+    const std::string detail = r["events"].back()["detail"].get<std::string>();
+    EXPECT_TRUE(contains(detail, c.says) && contains(detail, "delta/a >= 1.388")) << detail;
+  }
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.5"}).model.ledge->variant, "side");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=-0.3", "pole.start=\"top\""}).model.ledge->variant, "level");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0", "pole.start=\"top\""}).model.ledge->variant, "level");
+}
+
+// Each variant runs at its own documented step, scheme and presses where the scenario and --set leave
+// them unset, and the run's parameters hold the values it ran with; a --set still wins.
+TEST(PoleLedge, EachVariantRunsAtItsOwnDefaultsAndTheRunStoresThem) {
+  const LoadedScenario side = load_scenario(kLedge, {"ledge.delta_a=1.5"});
+  EXPECT_EQ(side.params.string("sim.scheme"), "explicit");
+  EXPECT_EQ(side.params.real("sim.dt_s"), 0.001);
+  EXPECT_EQ(side.params.real("control.stance_press_share"), 0.7);
+  EXPECT_EQ(side.model.sim.dt_s, 0.001);
+  const LoadedScenario level = load_scenario(kLedge, {"ledge.delta_a=0", "pole.start=\"top\""});
+  EXPECT_EQ(level.params.string("sim.scheme"), "implicit");
+  EXPECT_EQ(level.params.real("sim.dt_s"), 0.002);
+  EXPECT_EQ(level.params.real("control.stance_press_share"), 1.0);
+  EXPECT_EQ(level.params.real("control.stance_press_min_n"), 15.0);
+  EXPECT_EQ(level.model.sim.dt_s, 0.002);
+  const LoadedScenario given = load_scenario(kLedge, {"ledge.delta_a=0", "pole.start=\"top\"", "sim.scheme=\"explicit\"", "sim.dt_s=0.0005"});
+  EXPECT_EQ(given.params.string("sim.scheme"), "explicit");
+  EXPECT_EQ(given.model.sim.dt_s, 0.0005);
+}
+
+// The level variant (the ledge top level with the pole's top, delta 0), from the top: the dry run of the
+// crossing, the turn and the hold is clean (every pose reachable, no joint past a stop, every link 10 mm
+// clear, no IK jump over 20 deg, standing feet on their supports), and in the dynamics it succeeds at the
+// paper's k_f 1.0: six feet on the ledge top, the weight on them, heading away from the pole, by level.
+TEST(PoleLedge, LevelVariantFromTheTopAtDeltaZeroIsCleanAndSucceedsAtFrictionOne) {
+  const std::vector<std::string> sets = {"ledge.delta_a=0", "pole.start=\"top\"", "contact.friction=1.0"};
+  int stages = 0;
+  for (const auto& row : check_scenario(kLedge, sets, 0.01)) {
+    ++stages;
+    EXPECT_EQ(row.unreachable, 0) << row.stage;
+    EXPECT_EQ(row.joint_limit, 0) << row.stage;
+    EXPECT_GE(row.min_clearance_m, 0.01) << row.stage << " " << row.closest;
+    EXPECT_LT(row.max_support_gap_m, 0.001) << row.stage << " leg " << row.gap_leg;
+    EXPECT_LT(row.max_joint_jump_deg, 20.0) << row.stage;
+  }
+  EXPECT_GT(stages, 60);
+  const RunJson r = ledge_run(sets);
+  ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " in " << r["failure_stage"] << " at " << r["failure_time_s"];
+  EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), "level");
+  EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81);
+  EXPECT_TRUE(r["stage_torque_peak_norm"].contains("level.1"));
+  EXPECT_TRUE(r["stage_torque_peak_norm"].contains("turn.1"));
 }
