@@ -262,18 +262,36 @@ RunJson run_and_record(const RunRequest& req, ViewRun* view) {
 RunJson run_scenario(const RunRequest& req) { return run_and_record(req, nullptr); }
 RunJson run_scenario_with_frames(const RunRequest& req, ViewRun& view) { return run_and_record(req, &view); }
 
+namespace {
+std::string range_text(const ParamDecl& d) {
+  std::string range;
+  if (d.type == ParamType::Real || d.type == ParamType::Int || d.type == ParamType::Vec3)
+    range = "[" + format_double(d.lo) + ", " + format_double(d.hi) + "]";
+  else if (!d.choices.empty())
+    for (auto& c : d.choices) range += (range.empty() ? "" : "|") + c;
+  return range;
+}
+}  // namespace
+
 std::vector<ParamRow> list_params(const std::string& path, const std::vector<std::string>& overrides) {
   LoadedScenario sc = load_scenario(path, overrides);
   std::vector<ParamRow> rows;
-  for (const ParamDecl& d : sc.params.all()) {
-    std::string range;
-    if (d.type == ParamType::Real || d.type == ParamType::Int || d.type == ParamType::Vec3)
-      range = "[" + format_double(d.lo) + ", " + format_double(d.hi) + "]";
-    else if (!d.choices.empty())
-      for (auto& c : d.choices) range += (range.empty() ? "" : "|") + c;
-    rows.push_back({d.key, to_text(d.value), d.unit, range, d.doc});
-  }
+  for (const ParamDecl& d : sc.params.all()) rows.push_back({d.key, to_text(d.value), d.unit, range_text(d), d.doc});
   return rows;
+}
+
+RunJson list_params_json(const std::string& path, const std::vector<std::string>& overrides) {
+  LoadedScenario sc = load_scenario(path, overrides);
+  RunJson j = RunJson::object();
+  for (const ParamDecl& d : sc.params.all()) {
+    RunJson& row = j[d.key];
+    row["value"] = param_json(d.value);
+    row["type"] = type_name(d.type);
+    row["unit"] = d.unit;
+    row["range"] = range_text(d);
+    row["description"] = d.doc;
+  }
+  return j;
 }
 
 std::vector<StageCheckRow> check_scenario(const std::string& path, const std::vector<std::string>& overrides,

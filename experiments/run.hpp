@@ -66,6 +66,10 @@ struct ParamRow {
   std::string key, value, unit, range, doc;
 };
 std::vector<ParamRow> list_params(const std::string& scenario_path, const std::vector<std::string>& overrides);
+/// The same listing for `hexclimb params --json`: one member per key, in declaration order,
+/// {value, type, unit, range, description}; the value whole and typed as in `sim --json`'s
+/// "params" (a number, integer, boolean, string or [x, y, z]; null where unset).
+RunJson list_params_json(const std::string& scenario_path, const std::vector<std::string>& overrides);
 
 /// Kinematic dry run of the scenario's programme (see core/sim/programme_check.hpp):
 /// one row per stage name (stages of one name merged: worst values).

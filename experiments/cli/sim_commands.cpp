@@ -17,6 +17,117 @@ std::string fixed(double x, int digits) {
   return o.str();
 }
 std::string fixed2(double x) { return fixed(x, 2); }
+
+// `hexclimb params` table.  Widths count code points (a unit such as "N·m" is one column a
+// character), not bytes.
+constexpr std::size_t kParamsLineWidth = 200;  // no line of the table is wider
+constexpr std::size_t kValueWidth = 40;        // a longer value is cut: its start and its length
+constexpr std::size_t kMinDocWidth = 40;       // descriptions wrap at this width at the least
+
+bool continuation_byte(char c) { return (static_cast<unsigned char>(c) & 0xC0) == 0x80; }
+
+std::size_t columns(const std::string& s) {
+  std::size_t n = 0;
+  for (char c : s) n += !continuation_byte(c);
+  return n;
+}
+
+std::string pad(const std::string& s, std::size_t width) {
+  const std::size_t n = columns(s);
+  return s + std::string(width > n ? width - n : 0, ' ');
+}
+
+// The value on one line: line breaks and tabs written as \n, \r, \t.  With `budget`, only
+// as many whole characters (escapes) as fit into that many columns.
+std::string one_line(const std::string& s, std::size_t budget = std::string::npos) {
+  std::string out;
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < s.size();) {
+    std::size_t len = 1;
+    while (i + len < s.size() && continuation_byte(s[i + len])) ++len;
+    const std::string ch = s[i] == '\n' ? "\\n" : s[i] == '\r' ? "\\r" : s[i] == '\t' ? "\\t" : s.substr(i, len);
+    const std::size_t w = columns(ch);
+    if (used + w > budget) break;
+    out += ch;
+    used += w;
+    i += len;
+  }
+  return out;
+}
+
+// The value column: the value whole when it fits into kValueWidth columns, else its start and
+// its length, e.g. `"# onto_top.1-95: the t ... (5984 chars)` — the length of
+// a string is that of its text, without the quotes that to_text() puts round it.
+std::string value_cell(const std::string& value, bool& cut) {
+  const std::string text = one_line(value);
+  cut = columns(text) > kValueWidth;
+  if (!cut) return text;
+  const bool quoted = value.size() >= 2 && value.front() == '"' && value.back() == '"';
+  const std::string tail = " ... (" + std::to_string(columns(value) - (quoted ? 2 : 0)) + " chars)";
+  std::string start = one_line(value, kValueWidth - columns(tail));
+  while (!start.empty() && start.back() == ' ') start.pop_back();
+  return start + tail;
+}
+
+// Greedy word wrap into lines of at most `width` columns (a longer word is split).
+std::vector<std::string> wrap(const std::string& text, std::size_t width) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::istringstream words(text);
+  for (std::string w; words >> w;) {
+    while (columns(w) > width) {  // split at a character boundary
+      if (!line.empty()) lines.push_back(std::move(line)), line.clear();
+      std::size_t cut = 0, n = 0;
+      while (n < width) {
+        ++cut;
+        while (cut < w.size() && continuation_byte(w[cut])) ++cut;
+        ++n;
+      }
+      lines.push_back(w.substr(0, cut));
+      w = w.substr(cut);
+    }
+    if (w.empty()) continue;
+    if (line.empty()) line = w;
+    else if (columns(line) + 1 + columns(w) <= width) line += " " + w;
+    else lines.push_back(std::move(line)), line = w;
+  }
+  if (!line.empty() || lines.empty()) lines.push_back(line);
+  return lines;
+}
+
+std::string rstrip(std::string s) {
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+void print_params_table(const std::vector<ParamRow>& rows) {
+  struct Cells { std::string key, value, unit, range; };
+  std::vector<Cells> cells;
+  std::size_t wk = 3, wv = 5, wu = 4, wr = 5;
+  bool any_cut = false;
+  for (const auto& r : rows) {
+    bool cut = false;
+    cells.push_back({one_line(r.key), value_cell(r.value, cut), one_line(r.unit), one_line(r.range)});
+    any_cut |= cut;
+    wk = std::max(wk, columns(cells.back().key));
+    wv = std::max(wv, columns(cells.back().value));
+    wu = std::max(wu, columns(cells.back().unit));
+    wr = std::max(wr, columns(cells.back().range));
+  }
+  const std::size_t doc_column = wk + wv + wu + wr + 8;
+  const std::size_t doc_width = std::max(kMinDocWidth, kParamsLineWidth > doc_column ? kParamsLineWidth - doc_column : 0);
+  auto row = [&](const Cells& c, const std::string& doc) {
+    const std::vector<std::string> lines = wrap(doc, doc_width);
+    std::cout << rstrip(pad(c.key, wk + 2) + pad(c.value, wv + 2) + pad(c.unit, wu + 2) + pad(c.range, wr + 2) + lines[0])
+              << "\n";
+    for (std::size_t k = 1; k < lines.size(); ++k) std::cout << std::string(doc_column, ' ') << lines[k] << "\n";
+  };
+  row({"key", "value", "unit", "range"}, "description");
+  for (std::size_t i = 0; i < rows.size(); ++i) row(cells[i], rows[i].doc);
+  if (any_cut)
+    std::cout << "(values longer than " << kValueWidth
+              << " characters are cut to their start and length; `hexclimb params --json` prints them whole)\n";
+}
 }  // namespace
 
 void register_sim_commands(CLI::App& app, int& exit_code) {
@@ -189,20 +300,13 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
   auto* params = app.add_subcommand("params", "list every settable key with its resolved value, unit and range");
   params->add_option("scenario", popts->scenario, "scenario TOML file")->required();
   params->add_option("--set", popts->sets, "override a parameter: key=value (repeatable)");
+  params->add_flag("--json", popts->json,
+                   "print one JSON object: every key with its whole value, type, unit, range and description");
   params->callback([popts, &exit_code] {
-    auto rows = list_params(popts->scenario, popts->sets);
-    std::size_t wk = 3, wv = 5, wu = 4, wr = 5;
-    for (auto& r : rows) {
-      wk = std::max(wk, r.key.size());
-      wv = std::max(wv, r.value.size());
-      wu = std::max(wu, r.unit.size());
-      wr = std::max(wr, r.range.size());
-    }
-    std::cout << std::left << std::setw(wk + 2) << "key" << std::setw(wv + 2) << "value" << std::setw(wu + 2) << "unit"
-              << std::setw(wr + 2) << "range" << "description\n";
-    for (auto& r : rows)
-      std::cout << std::left << std::setw(wk + 2) << r.key << std::setw(wv + 2) << r.value << std::setw(wu + 2) << r.unit
-                << std::setw(wr + 2) << r.range << r.doc << "\n";
+    if (popts->json)
+      std::cout << list_params_json(popts->scenario, popts->sets).dump(2) << "\n";
+    else
+      print_params_table(list_params(popts->scenario, popts->sets));
     exit_code = 0;
   });
 }
