@@ -1,6 +1,7 @@
 #include "experiments/runner/sweep_spec.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -35,6 +36,20 @@ std::vector<std::string> SweepSpec::varied_keys() const {
   for (const auto& a : grid) k.push_back(a.key);
   for (const auto& r : ranges) k.push_back(r.key);
   return k;
+}
+
+double grid_decimal(double x, double magnitude) {
+  if (!std::isfinite(x)) return x;
+  const double tolerance = kGridDecimalTolerance * std::max(magnitude, std::fabs(x));
+  if (std::fabs(x) <= tolerance) return 0.0;  // a crossing of zero: 1.4e-17 is 0
+  for (int p = 1; p <= kGridDecimalDigits; ++p) {
+    char buf[64];
+    const auto w = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, p);
+    double d = 0;
+    std::from_chars(buf, w.ptr, d);
+    if (std::fabs(d - x) <= tolerance) return d;
+  }
+  return x;
 }
 
 namespace {
@@ -159,11 +174,15 @@ GridAxis expand_axis(const Ctx& c, const std::string& key, const std::string& wh
   ax.scale = scale;
   ax.expanded = true;
   std::vector<ParamValue>& out = ax.values;
+  // Linear: start + i (stop - start) / (count - 1), snapped at the axis' magnitude; log: the
+  // same in log(x), snapped relative to the point itself (see grid_decimal()).
+  const double magnitude = std::max(std::fabs(start), std::fabs(stop));
   for (std::int64_t i = 0; i < count; ++i) {
     if (count == 1) { out.push_back(start); break; }
-    const double t01 = double(i) / double(count - 1);
-    double x = scale == AxisScale::Linear ? start + (stop - start) * t01
-                                          : std::exp(std::log(start) + (std::log(stop) - std::log(start)) * t01);
+    double x = scale == AxisScale::Linear
+                   ? grid_decimal(start + (stop - start) * double(i) / double(count - 1), magnitude)
+                   : grid_decimal(std::exp(std::log(start) + (std::log(stop) - std::log(start)) * double(i) / double(count - 1)),
+                                  0);
     if (i == 0) x = start;
     if (i == count - 1) x = stop;
     out.push_back(x);

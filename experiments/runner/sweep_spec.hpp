@@ -47,6 +47,23 @@ enum class SamplerKind { None, Random, Lhs, Sobol, Adaptive };
 std::string to_string(AxisScale s);
 std::string to_string(SamplerKind k);
 
+/// A point of a { start, stop, count } grid axis as the decimal a user would write: the
+/// computed value x (start + i (stop - start) / (count - 1), or its log-scale counterpart)
+/// becomes the decimal of the fewest significant digits, at most kGridDecimalDigits, that
+/// lies within kGridDecimalTolerance * max(magnitude, |x|) of it (printf's %.{p}g, p = 1, 2,
+/// ...), 0 where |x| itself is that small; x itself where there is none.  The tolerance is
+/// relative: `magnitude` is the axis' largest |start|, |stop| on a linear axis (its floating
+/// error is a few ulps of that; 0 on a log axis: relative to x).  So { start = 0.8,
+/// stop = 1.3, count = 6 } gives 0.8, 0.9, 1.0, 1.1, 1.2, 1.3 — the doubles of those decimals,
+/// found by `WHERE p_contact_friction = 1.2` — and a step of 1/3 keeps its computed values
+/// (0.3333333333 is 3e-11 away, far outside the tolerance).  Why 1e-12 and 10 digits: the
+/// floating error is ~1e-16 of the magnitude, so 1e-12 leaves a margin of 1e4; a looser
+/// tolerance such as 1e-9 would snap every value (a 10-digit decimal lies within 5e-10 of any
+/// number of magnitude 1), non-decimal steps included.
+constexpr double kGridDecimalTolerance = 1e-12;
+constexpr int kGridDecimalDigits = 10;
+double grid_decimal(double x, double magnitude);
+
 struct GridAxis {
   std::string key;                 ///< parameter key, e.g. "contact.friction"
   std::vector<ParamValue> values;  ///< in file order (start/stop/count expanded)
