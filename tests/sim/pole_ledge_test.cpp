@@ -202,3 +202,30 @@ TEST(PoleLedge, LevelVariantFromTheTopAtDeltaZeroIsCleanAndSucceedsAtFrictionOne
   EXPECT_TRUE(r["stage_torque_peak_norm"].contains("level.1"));
   EXPECT_TRUE(r["stage_torque_peak_norm"].contains("turn.1"));
 }
+
+// The level variant from the ground: the whole climb onto the top of the 3a pole (pole_climb's plan,
+// from its file), then the crossing.  The 3a climb's threshold is its own (the 2a climb's 1.25 does not
+// carry over: the longer climb's odometry drift leaves the body 12 mm below its programme at the rim,
+// against 3 mm on 2a, and a foot slips in onto_top.25 up to k_f 1.5); at 2.0 it goes all the way.
+TEST(PoleLedge, LevelVariantFromTheGroundAtDeltaZeroClimbsOntoTheTopAndCrossesAtFrictionTwo) {
+  const RunJson r = ledge_run({"ledge.delta_a=0", "contact.friction=2.0"});
+  ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " in " << r["failure_stage"] << " at " << r["failure_time_s"];
+  EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), "level");
+  EXPECT_TRUE(r["stage_torque_peak_norm"].contains("onto_top.145"));
+  EXPECT_TRUE(r["stage_torque_peak_norm"].contains("level.1"));
+  EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81);
+}
+
+// How high above the top the level variant reaches from the shipped top stance: 0.08a (4.8 cm) succeeds;
+// at 0.1a the top stance itself puts leg 4's shank into the ledge's wall (its foot stands 23 mm inside the
+// rim), so the run ends in a collision at once.  The paper reaches 0.35a with its own top stance.
+TEST(PoleLedge, LevelVariantReachesALedgeEightHundredthsOfABodyLengthAboveTheTopAndNoHigher) {
+  const RunJson ok = ledge_run({"ledge.delta_a=-0.08", "pole.start=\"top\"", "contact.friction=1.0"});
+  EXPECT_TRUE(ok["success"].get<bool>()) << ok["failure_mode"] << " in " << ok["failure_stage"];
+  const RunJson high = ledge_run({"ledge.delta_a=-0.1", "pole.start=\"top\"", "contact.friction=1.0"});
+  EXPECT_EQ(high["failure_mode"], "collision");
+  EXPECT_EQ(high["failure_stage"], "settle");
+  const std::string detail = high["events"].back()["detail"].get<std::string>();
+  EXPECT_EQ(high["events"].back()["leg"].get<int>(), 4) << detail;
+  EXPECT_TRUE(contains(detail, "ledge")) << detail;
+}
