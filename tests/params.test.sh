@@ -3,7 +3,7 @@
 # 200 characters (a long value is cut to its start and its length, a long description wraps
 # onto indented lines), and `params --json` is valid JSON holding every key of the table with
 # its value whole — every value the scenario file sets is in it exactly as the file has it
-# (pole_climb.toml's pole.top_plan, some 6000 characters, included).
+# (pole_climb.toml's plan, some 6000 characters read from its pole.top_plan_file, included).
 #   bash tests/params.test.sh path/to/hexclimb   (from the repository root)
 set -euo pipefail
 HEX=$(realpath "$1")
@@ -34,8 +34,16 @@ def flat(t, prefix=""):
         if isinstance(v, dict): yield from flat(v, prefix + k + ".")
         else: yield prefix + k, v
 compared = 0
+import os
 for key, v in flat(tomllib.load(open(sc, "rb"))):
     if key not in params: continue
+    if key == "pole.top_plan_file":
+        # The plan's file is read into pole.top_plan (its content is the run's parameter; the file key
+        # is left empty): --json holds the file's text whole there.
+        text = open(os.path.join(os.path.dirname(sc), v), encoding="utf-8").read()
+        assert params["pole.top_plan"]["value"] == text and params[key]["value"] == "", f"{sc}: {key} = {v!r} not read into pole.top_plan"
+        compared += 1
+        continue
     got = params[key]["value"]
     assert got == v and type(got) is type(v) or isinstance(v, int) and isinstance(got, float) and got == v, \
         f"{sc}: {key}: --json has {str(got)[:80]!r}, the file {str(v)[:80]!r}"

@@ -153,7 +153,7 @@ struct PoleLedgeParams : PoleBaseParams {
     v("ledge.level_near_m", level_near_m, "m", 0.02, 1.0,
       "level: the left legs' first footholds on the ledge lie this far in from its near wall");
     v("ledge.level_rim_m", level_rim_m, "m", 0.0, 0.2,
-      "level: the right legs' footholds on the disc, moved towards the ledge before they cross, stay this far inside the rim");
+      "level: every foothold on the disc stays this far inside its rim");
     v("ledge.level_body_h", level_body_h, "m", 0.1, 0.5,
       "level: the body centre's height over the ledge top in the tripod stance the crossing ends in (the walk's)");
     v("ledge.level_stage_time", level_stage_time, "s", 0.1, 100, "level: duration of each body move and each leg transfer");
