@@ -188,7 +188,8 @@ struct PoleLedgeParams : PoleBaseParams {
 /// It starts so: the left feet step out onto the ledge and leg 3 to its place, the body still; the
 /// right end legs (1, 5), which stand inboard of their hips on the small disc, cross their hips'
 /// alpha axes in the air (as onto the top) and are carried while the body moves over by a first
-/// step, then land on their places.  A swing whose foot rises does so by that rise plus the step
+/// step, then land on their places; a foot with no place yet (leg 3, its hip over the rim) steps
+/// after that move too.  A swing whose foot rises does so by that rise plus the step
 /// height, lifting straight up first.  Every foothold and body pose is a law of the ledge's height
 /// over the top, the robot and these keys, none tuned for one ledge.
 void append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotModel& r, const BodyPose& goal,
@@ -253,6 +254,7 @@ void append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotM
   // The start: each foot inboard of its hip crosses the hip's alpha axis in the air (30 mm inboard,
   // 5 cm over the support, then a straight chord 30 mm outboard): the left ones then step out to
   // their places, the right ones are carried through the body's first move and land after it.
+  std::vector<int> waiting;  // feet with no place yet for the body where it stands: they step after its first move
   for (int leg : order) {
     const Eigen::Vector3d attach = r.body_p_attach[std::size_t(leg)];
     const double side = r.side[std::size_t(leg)];
@@ -274,9 +276,10 @@ void append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotM
       }
     }
     if (to) step(leg, *to, start);
+    else waiting.push_back(leg);
   }
   double lam = 0;
-  if (!carried.empty()) {
+  if (!carried.empty() || !waiting.empty()) {
     lam = 1.0 / cycles;
     add_stage(body_at(lam), {});
     const auto landing = carried;
@@ -286,6 +289,8 @@ void append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotM
       carried.erase(std::find_if(carried.begin(), carried.end(), [l = leg](const auto& c) { return c.first == l; }));
       step(leg, *to, body_at(lam));
     }
+    for (int leg : waiting)
+      if (const std::optional<Eigen::Vector3d> to = place(leg, lam)) step(leg, *to, body_at(lam));
   }
   for (int c = 0; c < cycles; ++c)
     for (int k = 0; k < kLegs; ++k) {
