@@ -77,9 +77,12 @@ FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& 
       out.release_from[leg] = last_target[leg];
       out.release_normal[leg] = at->normal;
     } else if (search > 0) {
-      // The foot stands where it is sensed; the gap to the map's support is odometry's error.
+      // The foot stands where it is sensed; the gap to the map's support along the search is odometry's
+      // error (the search measures along its own direction only: a foot landing near a rim, whose nearest
+      // surface is the edge, says nothing of the odometry's error across it).
       out.stand[leg] = at->foot;
-      correction += at->foothold - at->foot;
+      const Eigen::Vector3d dir = before->swing.search_dir.normalized();
+      correction += dir * dir.dot(at->foothold - at->foot);
       ++searched;
     } else {
       out.stand[leg] = at->foothold;

@@ -71,6 +71,7 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
   double X = c0.x() - f.D, Z = c0.z() - h, tau_deg = 0, yaw_deg = 0;
   // Legs held off the support (tuck): their target in the body frame, carried with the body.
   std::array<std::optional<Eigen::Vector3d>, kLegs> tucked;
+  bool searched_top = false;  // the first step onto the top has been given its search
   // '#' starts a comment that runs to the end of its line (the shipped plan explains its stages).
   std::string text;
   {
@@ -222,6 +223,21 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
       b.stage(name, duration, b.body(), swings);
     for (int leg = 0; leg < kLegs; ++leg)
       if (held[leg]) b.last_stage().non_supporting[leg] = true;
+    // The first step onto the top searches for it (pole.top_search_m): the robot knows the top's height from its
+    // map and its own only from leg odometry, which sinks with the stance feet's creep on the side (the
+    // body 12 mm below its programme at the rim after a 3a climb); the gap the landing finds is
+    // odometry's error and moves every foothold with it (FootLatch::shift), where snapping the one foot
+    // onto the disc would strain the feet on the side by the gap.  Only the first: the later landings
+    // come after the climb's drift is known, and near the rim (legs 1, 3, 5 in onto_top.129-131) a
+    // search's press into the disc read as odometry error rocked the body by 3 cm.
+    if (p.top_search_m > 0 && !searched_top)
+      for (const Step& st : steps)
+        if (st.to == To::Top) {
+          StepCycle& c = b.last_stage().legs[st.leg].swing;
+          c.search_m = p.top_search_m;
+          c.search_dir = -Eigen::Vector3d::UnitZ();
+          searched_top = true;
+        }
     X = X1;
     Z = Z1;
     tau_deg = deg1;

@@ -40,6 +40,7 @@ struct OntoTopParams {
   double top_roll_x = 0.0;           ///< roll: body centre X once horizontal [m]
   std::string top_plan;              ///< non-empty: the stages onto the top as data (replaces onto_top.1–7; see fields)
   std::string top_plan_file;         ///< the plan in its own file; resolved into top_plan when the scenario loads
+  double top_search_m = 0;           ///< plan 'top' steps search this far below the top for it (0: no search) [m]
 
   template <class V>
   void fields(V& v) {
@@ -105,6 +106,9 @@ struct OntoTopParams {
       "file; its content becomes pole.top_plan when the scenario loads (so the content, not the path, is in the run's "
       "parameters and digest) and this key is left empty.  Give the plan either here or inline: a --set of one "
       "replaces the scenario's other");
+    v("pole.top_search_m", top_search_m, "m", 0, 0.1,
+      "onto top, plan: each 'top' step searches for the top up to this far below it, and the gap it finds corrects the leg "
+      "odometry (every foothold moves with it; 0: no search, the landing foot is snapped onto the disc)");
     v("pole.top_roll_x", top_roll_x, "m", -1, 1, "onto top, roll: body centre ahead of the axis when horizontal");
   }
 };

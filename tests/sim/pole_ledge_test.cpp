@@ -204,12 +204,17 @@ TEST(PoleLedge, LevelVariantFromTheTopAtDeltaZeroIsCleanAndSucceedsAtFrictionOne
 }
 
 // The level variant from the ground: the whole climb onto the top of the 3a pole (pole_climb's plan,
-// from its file), then the crossing.  The 3a climb's threshold is its own (the 2a climb's 1.25 does not
-// carry over: the longer climb's odometry drift leaves the body 12 mm below its programme at the rim,
-// against 3 mm on 2a, and a foot slips in onto_top.25 up to k_f 1.5); at 2.0 it goes all the way.
-TEST(PoleLedge, LevelVariantFromTheGroundAtDeltaZeroClimbsOntoTheTopAndCrossesAtFrictionTwo) {
-  const RunJson r = ledge_run({"ledge.delta_a=0", "contact.friction=2.0"});
+// from its file), then the crossing, at the climb's threshold + 0.1.  The 3a climb reaches the top from
+// k_f 1.25 as the 2a one does because its first step onto the top searches for the top
+// (pole.top_search_m): after the longer climb the body stands 12 mm below its programme at the rim
+// (3 mm on 2a), and without the search a foot slipped in onto_top.17-25 up to k_f 1.7.
+TEST(PoleLedge, LevelVariantFromTheGroundAtDeltaZeroClimbsOntoTheTopAndCrossesAtFriction1_35) {
+  const RunJson r = ledge_run({"ledge.delta_a=0", "contact.friction=1.35"});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " in " << r["failure_stage"] << " at " << r["failure_time_s"];
+  // Without the search the 3a climb slips onto the top (the drift it corrects).
+  const RunJson without = ledge_run({"ledge.delta_a=0", "contact.friction=1.35", "pole.top_search_m=0"});
+  EXPECT_EQ(without["failure_mode"], "slip");
+  EXPECT_EQ(without["failure_stage"].get<std::string>().rfind("onto_top.", 0), 0u) << without["failure_stage"];
   EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), "level");
   EXPECT_TRUE(r["stage_torque_peak_norm"].contains("onto_top.145"));
   EXPECT_TRUE(r["stage_torque_peak_norm"].contains("level.1"));
