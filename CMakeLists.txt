@@ -43,8 +43,7 @@ target_compile_definitions(hexclimb_core PUBLIC BT_USE_DOUBLE_PRECISION
                            HEXCLIMB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # experiments/ (manoeuvres, runner) and analysis/ (queries, reports).
-file(GLOB_RECURSE EXP_SOURCES CONFIGURE_DEPENDS experiments/*.cpp experiments/runner/*.cpp analysis/*.cpp)
-list(FILTER EXP_SOURCES EXCLUDE REGEX "experiments/cli/")
+file(GLOB_RECURSE EXP_SOURCES CONFIGURE_DEPENDS experiments/*.cpp analysis/*.cpp)
 add_library(hexclimb_experiments STATIC ${EXP_SOURCES})
 target_link_libraries(hexclimb_experiments PUBLIC hexclimb_core SQLite::SQLite3 OpenMP::OpenMP_CXX Boost::boost)
 
@@ -69,7 +68,8 @@ add_custom_target(hexclimb_code_version
   COMMENT "Code version (git commit, dirty flag, source hash)")
 add_dependencies(hexclimb_experiments hexclimb_code_version)
 
-file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS experiments/cli/*.cpp)
+# cli/: the command line, the top layer.
+file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(hexclimb ${CLI_SOURCES})
 target_link_libraries(hexclimb PRIVATE hexclimb_experiments CLI11::CLI11)
 

@@ -1,12 +1,13 @@
 # Regenerates generated/hexclimb/code_version.hpp at every build (cmake -P, see CMakeLists.txt):
 # git commit, dirty flag, and a SHA-256 over every compiled source file (core/, experiments/,
-# analysis/, CMakeLists.txt, cmake/).  The header is only rewritten when its content changes,
+# analysis/, cli/, CMakeLists.txt, cmake/).  The header is only rewritten when its content changes,
 # so an unchanged tree does not recompile anything.
 #   cmake -DSRC=<source dir> -DOUT=<header path> -P cmake/code_version.cmake
 file(GLOB_RECURSE files RELATIVE "${SRC}"
      "${SRC}/core/*.cpp" "${SRC}/core/*.hpp" "${SRC}/core/*.in"
      "${SRC}/experiments/*.cpp" "${SRC}/experiments/*.hpp"
-     "${SRC}/analysis/*.cpp" "${SRC}/analysis/*.hpp" "${SRC}/cmake/*.cmake")
+     "${SRC}/analysis/*.cpp" "${SRC}/analysis/*.hpp"
+     "${SRC}/cli/*.cpp" "${SRC}/cli/*.hpp" "${SRC}/cmake/*.cmake")
 list(APPEND files CMakeLists.txt)
 list(SORT files)
 set(listing "")
@@ -22,7 +23,7 @@ if(NOT rc EQUAL 0 OR NOT commit)
   set(commit "unknown")
   set(dirty 1)
 else()
-  execute_process(COMMAND git status --porcelain -- core experiments analysis cmake CMakeLists.txt
+  execute_process(COMMAND git status --porcelain -- core experiments analysis cli cmake CMakeLists.txt
                   WORKING_DIRECTORY "${SRC}" OUTPUT_VARIABLE status OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   if(status)
     set(dirty 1)

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "core/sim/params.hpp"
-#include "experiments/cli/commands.hpp"
+#include "cli/commands.hpp"
 #include "hexclimb/version.hpp"
 
 int main(int argc, char** argv) {

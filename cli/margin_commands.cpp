@@ -4,7 +4,7 @@
 #include <thread>
 
 #include "analysis/table.hpp"
-#include "experiments/cli/commands.hpp"
+#include "cli/commands.hpp"
 #include "experiments/margin/margin.hpp"
 
 namespace hexclimb::cli {

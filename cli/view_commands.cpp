@@ -1,5 +1,5 @@
 // --view of hexclimb sim | replay
-#include "experiments/cli/view_commands.hpp"
+#include "cli/view_commands.hpp"
 
 #include <chrono>
 #include <cstdio>

@@ -3,8 +3,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "experiments/cli/commands.hpp"
-#include "experiments/cli/view_commands.hpp"
+#include "cli/commands.hpp"
+#include "cli/view_commands.hpp"
 #include "experiments/manoeuvres/pole_top_stance.hpp"
 #include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
@@ -137,7 +137,7 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
     std::uint64_t seed = 0;
     bool json = false;
     std::string trace;
-    std::string view;                         // --view FILE.html (experiments/cli/view_commands.cpp)
+    std::string view;                         // --view FILE.html (cli/view_commands.cpp)
     double view_hz = analysis::kDefaultViewHz;
   };
   auto opts = std::make_shared<Opts>();

@@ -12,8 +12,8 @@
 #include "analysis/adaptive_report.hpp"
 #include "analysis/feasibility.hpp"
 #include "analysis/table.hpp"
-#include "experiments/cli/commands.hpp"
-#include "experiments/cli/view_commands.hpp"
+#include "cli/commands.hpp"
+#include "cli/view_commands.hpp"
 #include "experiments/runner/merge.hpp"
 #include "experiments/runner/runner.hpp"
 #include "experiments/runner/store.hpp"
@@ -244,7 +244,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     struct Opts {
       std::string db, run, trace, base_dir;
       bool json = false;
-      std::string view;  // --view FILE.html (experiments/cli/view_commands.cpp)
+      std::string view;  // --view FILE.html (cli/view_commands.cpp)
       double view_hz = analysis::kDefaultViewHz;
     };
     auto o = std::make_shared<Opts>();

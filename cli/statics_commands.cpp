@@ -4,7 +4,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "experiments/cli/commands.hpp"
+#include "cli/commands.hpp"
 #include "experiments/run.hpp"
 
 namespace hexclimb::cli {

@@ -4,7 +4,7 @@
 
 #include "analysis/report.hpp"
 #include "core/sim/params.hpp"
-#include "experiments/cli/commands.hpp"
+#include "cli/commands.hpp"
 
 namespace hexclimb::cli {
 
