@@ -21,10 +21,10 @@
 
 #include "analysis/margin_report.hpp"
 #include "analysis/svg.hpp"
+#include "analysis/view_replay.hpp"
 #include "experiments/run.hpp"
 #include "experiments/runner/code_version.hpp"
 #include "experiments/runner/record.hpp"
-#include "experiments/view_replay.hpp"
 
 namespace hexclimb::analysis {
 

@@ -1,9 +1,9 @@
 #pragma once
-// `--view FILE.html` of `hexclimb sim` and `hexclimb replay` (see experiments/view_replay.hpp).
+// `--view FILE.html` of `hexclimb sim` and `hexclimb replay` (see analysis/view_replay.hpp).
 #include <memory>
 #include <string>
 
-#include "experiments/view_replay.hpp"
+#include "analysis/view_replay.hpp"
 
 namespace hexclimb::cli {
 

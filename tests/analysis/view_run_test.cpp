@@ -2,8 +2,8 @@
 // result and the frames, the result bit-identical to a run without them.
 #include <gtest/gtest.h>
 
+#include "analysis/view_replay.hpp"
 #include "experiments/run.hpp"
-#include "experiments/view_replay.hpp"
 
 using namespace hexclimb;
 

@@ -1,4 +1,4 @@
-#include "experiments/view_replay.hpp"
+#include "analysis/view_replay.hpp"
 
 #include <chrono>
 #include <algorithm>
