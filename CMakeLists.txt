@@ -42,21 +42,12 @@ target_link_libraries(hexclimb_core PUBLIC PkgConfig::BULLET Eigen3::Eigen tomlp
 target_compile_definitions(hexclimb_core PUBLIC BT_USE_DOUBLE_PRECISION
                            HEXCLIMB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-# experiments/ (manoeuvres, runner) and analysis/ (queries, reports).
-file(GLOB_RECURSE EXP_SOURCES CONFIGURE_DEPENDS experiments/*.cpp analysis/*.cpp)
+# The layers, each library linked only to the ones below (tests/layers.test.sh checks the includes):
+# core → experiments → analysis → cli.
+# experiments/: manoeuvres, the runner (sweeps, SQLite store), margins, runs of scenarios.
+file(GLOB_RECURSE EXP_SOURCES CONFIGURE_DEPENDS experiments/*.cpp)
 add_library(hexclimb_experiments STATIC ${EXP_SOURCES})
 target_link_libraries(hexclimb_experiments PUBLIC hexclimb_core SQLite::SQLite3 OpenMP::OpenMP_CXX Boost::boost)
-
-# The 3-D viewer's page template and script (analysis/view/, see analysis/view.hpp), embedded as
-# C++ strings at build time; three.js itself (Debian's libjs-three) is read when a view is written.
-set(HEXCLIMB_VIEW_ASSETS ${CMAKE_BINARY_DIR}/generated/hexclimb/view_assets.cpp)
-add_custom_command(OUTPUT ${HEXCLIMB_VIEW_ASSETS}
-  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/analysis/view -DOUT=${HEXCLIMB_VIEW_ASSETS}
-          -P ${CMAKE_SOURCE_DIR}/cmake/embed_view.cmake
-  DEPENDS ${CMAKE_SOURCE_DIR}/analysis/view/viewer.html ${CMAKE_SOURCE_DIR}/analysis/view/viewer.js
-          ${CMAKE_SOURCE_DIR}/cmake/embed_view.cmake
-  COMMENT "Embedding the 3-D viewer (analysis/view/)")
-target_sources(hexclimb_experiments PRIVATE ${HEXCLIMB_VIEW_ASSETS})
 
 # Code version of run keys (git commit, dirty flag, hash of the compiled sources), rewritten at
 # every build when it changes; only experiments/runner/code_version.cpp includes it.
@@ -68,10 +59,26 @@ add_custom_target(hexclimb_code_version
   COMMENT "Code version (git commit, dirty flag, source hash)")
 add_dependencies(hexclimb_experiments hexclimb_code_version)
 
+# analysis/: feasibility tables, reports (HTML/SVG), 3-D views of runs (view.*, view_replay.*).
+file(GLOB_RECURSE ANALYSIS_SOURCES CONFIGURE_DEPENDS analysis/*.cpp)
+add_library(hexclimb_analysis STATIC ${ANALYSIS_SOURCES})
+target_link_libraries(hexclimb_analysis PUBLIC hexclimb_experiments)
+
+# The 3-D viewer's page template and script (analysis/view/, see analysis/view.hpp), embedded as
+# C++ strings at build time; three.js itself (Debian's libjs-three) is read when a view is written.
+set(HEXCLIMB_VIEW_ASSETS ${CMAKE_BINARY_DIR}/generated/hexclimb/view_assets.cpp)
+add_custom_command(OUTPUT ${HEXCLIMB_VIEW_ASSETS}
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/analysis/view -DOUT=${HEXCLIMB_VIEW_ASSETS}
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_view.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/analysis/view/viewer.html ${CMAKE_SOURCE_DIR}/analysis/view/viewer.js
+          ${CMAKE_SOURCE_DIR}/cmake/embed_view.cmake
+  COMMENT "Embedding the 3-D viewer (analysis/view/)")
+target_sources(hexclimb_analysis PRIVATE ${HEXCLIMB_VIEW_ASSETS})
+
 # cli/: the command line, the top layer.
 file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(hexclimb ${CLI_SOURCES})
-target_link_libraries(hexclimb PRIVATE hexclimb_experiments CLI11::CLI11)
+target_link_libraries(hexclimb PRIVATE hexclimb_analysis CLI11::CLI11)
 
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
 if(BENCH_SOURCES)
@@ -83,7 +90,7 @@ enable_testing()
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 list(FILTER TEST_SOURCES EXCLUDE REGEX "tests/statics/export_stances.cpp")
 add_executable(hexclimb-tests ${TEST_SOURCES})
-target_link_libraries(hexclimb-tests PRIVATE hexclimb_experiments GTest::gtest GTest::gtest_main)
+target_link_libraries(hexclimb-tests PRIVATE hexclimb_analysis GTest::gtest GTest::gtest_main)
 target_compile_definitions(hexclimb-tests PRIVATE HEXCLIMB_BINARY="$<TARGET_FILE:hexclimb>")
 add_dependencies(hexclimb-tests hexclimb)
 include(GoogleTest)
