@@ -580,3 +580,24 @@ TEST(Stages, TheOntoTopPlanFileIsReadIntoTheRunsParametersAndAnInlinePlanOfTheSa
   EXPECT_NE(missing.find("configs/scenarios/nowhere.plan not found"), std::string::npos) << missing;
   EXPECT_NE(missing.find("pole.top_plan_file"), std::string::npos) << missing;
 }
+
+// pole.top_search_m: the plan's first step onto the top (leg 6 in onto_top.16) searches for the top,
+// straight down, so that the gap it finds corrects the leg odometry; no later step does (they come after
+// the drift is known; near the rim a search's press was read as odometry error).  0: no search at all.
+TEST(Stages, OnlyThePlansFirstStepOntoTheTopSearchesForIt) {
+  auto searches = [](const std::string& value) {
+    std::vector<std::string> found;
+    const LoadedScenario sc = load_scenario("configs/scenarios/pole_climb.toml", {"pole.top_search_m=" + value});
+    for (const Stage& st : sc.model.programme.stages)
+      for (int leg = 0; leg < kLegs; ++leg) {
+        const LegPlan& lp = st.legs[std::size_t(leg)];
+        if (lp.mode != LegMode::Swing || lp.swing.search_m <= 0) continue;
+        found.push_back(st.name + " leg " + std::to_string(leg + 1));
+        EXPECT_LT((lp.swing.search_dir + Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+        EXPECT_EQ(lp.swing.search_m, 0.02);
+      }
+    return found;
+  };
+  EXPECT_EQ(searches("0.02"), std::vector<std::string>{"onto_top.16 leg 6"});
+  EXPECT_TRUE(searches("0").empty());
+}
