@@ -2,7 +2,7 @@
 """Design aid for the end of the log roll onto the pole's top (docs/onto-top/logroll-end.plan).
 
 A coordinate-wise local search over the free numbers of a few plan stages, each candidate
-evaluated through scripts/onto-top-plan.py's evaluate() (hexclimb check + hexclimb statics).
+evaluated through tools/design/onto-top-plan.py's evaluate() (hexclimb check + hexclimb statics).
 
     docs/onto-top/search/search_end.py BASE.plan TAIL.tmpl [--upto N] [--iters N] [--random N] [--hold] [--out BEST]
 
@@ -23,7 +23,7 @@ import argparse, importlib.util, math, os, random, re, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(HERE)))  # docs/onto-top/search/ -> the checkout
-spec = importlib.util.spec_from_file_location('otp', os.path.join(ROOT, 'scripts', 'onto-top-plan.py'))
+spec = importlib.util.spec_from_file_location('otp', os.path.join(ROOT, 'tools', 'design', 'onto-top-plan.py'))
 otp = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(otp)
 

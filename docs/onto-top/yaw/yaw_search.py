@@ -4,7 +4,7 @@ key stance): a greedy over yaw increments.  Per increment (body pose P0 -> P1, s
 in the order 6, 1, 4, 3, 2, 5 is re-placed, one at a time, if a candidate beats its present foothold:
 candidates are screened with docs/onto-top/yaw/kin.py (joint margins over this move and the next, link clearances
 against the pole, the body and the other legs, the swing's path, how many coming moves the foothold lasts,
-a pull towards the key stance) and judged by the real dry run and statics (scripts/onto-top-plan.py: 0
+a pull towards the key stance) and judged by the real dry run and statics (tools/design/onto-top-plan.py: 0
 unreachable, 0 past a stop, IK jump <= 15 deg, clearance >= 10 mm, mu* <= 0.8, no alpha-axis or support
 flag of `hexclimb check`).  A leg with no clean
 candidate makes room first (the leg that blocks it steps, depth 2); a leg whose every step needs mu* > 0.8
@@ -24,7 +24,7 @@ import sys, os, importlib.util, math, itertools
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import kin
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))  # docs/onto-top/yaw/ -> the checkout
-spec = importlib.util.spec_from_file_location('otp', os.path.join(ROOT, 'scripts', 'onto-top-plan.py'))
+spec = importlib.util.spec_from_file_location('otp', os.path.join(ROOT, 'tools', 'design', 'onto-top-plan.py'))
 otp = importlib.util.module_from_spec(spec); spec.loader.exec_module(otp)
 HEX = os.environ.get('HEX', os.path.join(ROOT, 'build', 'hexclimb'))
 SC = os.path.join(ROOT, 'configs', 'scenarios', 'pole_climb.toml')

@@ -7,7 +7,7 @@ sample (IK branch flips), and a support-polygon margin of the final stance below
 MARGIN (thigh-body pairs: clearance >= 0).  Random start (NINIT candidates) then a (1+4) local search, or with DE=1
 differential evolution (population NP, ITERATIONS generations); 2 processes.
 
-  scripts/search-onto-top.py ALPHA_LIMIT_DEG SEED ITERATIONS [START.json]
+  tools/design/search-onto-top.py ALPHA_LIMIT_DEG SEED ITERATIONS [START.json]
 environment: HEXCLIMB (default build/hexclimb), MARGIN (m, 0.08), NINIT (400),
   ONLY=stage,stage (penalise only those), VARY=key,key (mutate only those),
   MU (static bound target: each onto-top stage's largest mu* above it is penalised,
@@ -20,7 +20,7 @@ Writes the best candidate to best_<alpha>_<seed>.json and prints its --set value
 """
 import subprocess, random, math, sys, json, re, os
 from concurrent.futures import ThreadPoolExecutor
-ROOT=os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 HEX=os.environ.get('HEXCLIMB',os.path.join(ROOT,'build','hexclimb')); SC=os.path.join(ROOT,'configs','scenarios','pole_climb.toml')
 ALPHA_LIM=float(sys.argv[1]) if len(sys.argv)>1 else 80.2
 SEED=int(sys.argv[2]) if len(sys.argv)>2 else 1

@@ -3,7 +3,7 @@
 reach, joint stops, IK jumps, link clearance, standing feet near their alpha axis or off their support), whether each `top` foothold lies on the disc, and the statics (`hexclimb statics`: the least
 friction each stance needs), for the stages onto_top.1..N and the final hold.
 
-Usage: scripts/onto-top-plan.py PLANFILE [--hexclimb build/hexclimb] [--set key=value ...]
+Usage: tools/design/onto-top-plan.py PLANFILE [--hexclimb build/hexclimb] [--set key=value ...]
 PLANFILE holds the plan's stages, one or more per line, ';'-separated; '#' starts a comment line.
 The climb before the plan is the scenario's own (configs/scenarios/pole_climb.toml, pole.until = top,
 pole.top_rearrange = false: the plan starts from the climbing stance).

@@ -11,8 +11,8 @@ below.  The shipped 90-deg keys come from such a DE (40 generations, seed 1, ALP
 counted once per violated constraint and stage rather than per sample: mu* 1.80 -> 1.39, about 17 min on
 one core), rounded to 4 digits."""
 import os, random, re, subprocess, sys
-HEX = os.environ.get('HEXCLIMB', os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'build', 'hexclimb'))
-SC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'configs', 'scenarios', 'corner.toml')
+HEX = os.environ.get('HEXCLIMB', os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), 'build', 'hexclimb'))
+SC = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), 'configs', 'scenarios', 'corner.toml')
 KEYS = {  # key: (lo, hi, step)
     'corner.foot_span': (0.16, 0.32, 0.01), 'corner.belly_clearance': (0.015, 0.08, 0.01), 'corner.h0': (0.15, 0.35, 0.01),
     'corner.k_front1': (0, 8, 0.5), 'corner.k_rear2': (2, 7, 0.25), 'corner.k_middle3_a': (0.2, 0.8, 0.03),

@@ -7,7 +7,7 @@ hold: clearance below 4 mm (body - pole: 12 mm; thigh - body: 0), joint steps ab
 sample, samples past a joint stop, unreachable samples).  (1+2) search: two mutations of 1-3
 keys per iteration, 2 processes.
 
-  scripts/search-onto-top-dynamics.py START KEYS ITERATIONS SEED
+  tools/design/search-onto-top-dynamics.py START KEYS ITERATIONS SEED
 START: a file of `--set key=value` words (e.g. written from a sweep's [set] table) or a sweep
   TOML file whose [set] table is the start (e.g. configs/sweeps/pole_top_candidate.toml);
 KEYS: comma-separated keys to vary (numeric);
@@ -17,7 +17,7 @@ Writes the best candidate to START.best.json and prints every improvement.
 import json, os, random, re, shlex, subprocess, sys, tomllib
 from concurrent.futures import ThreadPoolExecutor
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 HEX = os.environ.get('HEXCLIMB', os.path.join(ROOT, 'build', 'hexclimb'))
 SC = os.path.join(ROOT, 'configs', 'scenarios', 'pole_climb.toml')
 FRICTIONS = [float(x) for x in os.environ.get('FRICTIONS', '1.0').split()]

@@ -7,7 +7,7 @@ score = sum over evals of (success ? 1000 + 0 : failure_time) (maximise)."""
 import sys, json, subprocess, random, re
 from concurrent.futures import ThreadPoolExecutor
 import os
-HEX=os.environ.get('HEXCLIMB',os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),'build','hexclimb'))
+HEX=os.environ.get('HEXCLIMB',os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),'build','hexclimb'))
 spec=json.load(open(sys.argv[1])); sc=spec['scenario']; keys=spec['keys']; fixed=spec.get('fixed',[])
 evals=spec['evals']; w=spec.get('weights',[1]*len(evals)); rng=random.Random(spec.get('rng',1))
 def cur_defaults():
