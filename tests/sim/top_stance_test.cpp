@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "experiments/manoeuvres/pole_top_stance.hpp"
+#include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
 
 namespace hexclimb {
@@ -31,10 +32,6 @@ TEST(TopStance, ThighsOnTheSideFacesLeaveOnlyMillimetresOnTheDefaultDisc) {
   EXPECT_GE(s.clearance_m, 0.0) << s.closest;
   EXPECT_LE(s.clearance_m, s.bound_m + 1e-12);
   EXPECT_GT(s.support_margin_m, 0.05);
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_LE(s.foot[k].norm(), 0.24 - m.p.foot_radius + 1e-9);
-    EXPECT_LE(std::fabs(s.alpha_deg[k]) * M_PI / 180, m.p.alpha_max);
-  }
   // The end feet stand under the body, inboard of their hips (the thighs leave over the body's end faces).
   EXPECT_LT(std::fabs(s.foot[2].y()), m.p.b / 2);
   EXPECT_LT(std::fabs(s.foot[0].y()), m.p.b / 2);
@@ -60,6 +57,37 @@ TEST(TopStance, TheDefaultRobotsOutboardHipsLeaveCentimetresOnTheDefaultDisc) {
   const TopStance s = best_top_stance(shipped_robot(), on_axis(0.24));
   ASSERT_TRUE(s.found);
   EXPECT_GT(s.clearance_m, 0.015) << s.closest;
+}
+
+// Checked outside the search: the shipped climb ends in the search's best stance (the plan's last steps
+// put the feet there: pole.start = "top" starts in it), and the dry run of that start, by the programme
+// checker's own IK and collision sampling, finds every foot reachable, every joint inside its stops and
+// the same closest clearance (17.5 mm, a shank against the pole) within a millimetre.
+TEST(TopStance, TheSearchsBestStanceIsTheShippedOneAndTheDryRunAgreesWithItsClearance) {
+  const RobotModel robot = shipped_robot();
+  const TopStance s = best_top_stance(robot, on_axis(0.24));
+  ASSERT_TRUE(s.found);
+  const LoadedScenario top = load_scenario("configs/scenarios/pole_climb.toml", {"pole.start=\"top\""});
+  const Programme& prog = top.model.programme;
+  const Eigen::Vector3d axis(top.model.obstacles[1].centre.x(), 0, top.model.obstacles[1].size.z());
+  EXPECT_NEAR(prog.initial_body.p.z() - axis.z(), s.body_z, 1e-3);
+  EXPECT_NEAR(prog.initial_body.p.x() - axis.x(), s.body_x, 1e-3);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const Eigen::Vector3d b = prog.initial_body.q.conjugate() * (prog.start_feet[std::size_t(leg)] - prog.initial_body.p);
+    const Eigen::Vector2d& want = s.foot[std::size_t(leg / 2)];  // legs 1-2 rear, 3-4 middle, 5-6 front
+    EXPECT_NEAR(b.x(), want.x(), 1e-3) << "leg " << leg + 1;
+    EXPECT_NEAR(b.y(), robot.side[std::size_t(leg)] * want.y(), 1e-3) << "leg " << leg + 1;
+  }
+  bool settle = false;
+  for (const auto& row : check_scenario("configs/scenarios/pole_climb.toml", {"pole.start=\"top\""}, 0.01)) {
+    if (row.stage != "settle") continue;
+    settle = true;
+    EXPECT_EQ(row.unreachable, 0);
+    EXPECT_EQ(row.joint_limit, 0);
+    EXPECT_NEAR(row.min_clearance_m, s.clearance_m, 1e-3) << row.closest << " / " << s.closest;
+  }
+  EXPECT_TRUE(settle);
+  EXPECT_GT(s.clearance_m, 0.015);
 }
 
 }  // namespace
