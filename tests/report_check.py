@@ -107,8 +107,9 @@ def parse(path):
             v = a.get(k)
             if v is None or v.startswith("#"):
                 continue
-            if tag == "a" and k == "href" and re.fullmatch(r"views/[0-9a-f]{40}\.html", v):
-                if not os.path.isfile(os.path.join(os.path.dirname(path), v)):
+            m = re.fullmatch(r"(views/[0-9a-f]{40}\.html)(#t=[0-9]+(\.[0-9]+)?)?", v) if tag == "a" and k == "href" else None
+            if m:  # a view, or a view opened at a moment (#t=, the failure's time)
+                if not os.path.isfile(os.path.join(os.path.dirname(path), m.group(1))):
                     fail("%s: link to %s, which does not exist" % (path, v))
                 continue
             fail("%s: <%s %s=%r> refers outside the page" % (path, tag, k, v))

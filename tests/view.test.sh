@@ -20,12 +20,12 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-selftest() {  # selftest PAGE: prints the #selftest text of PAGE?selftest
+selftest() {  # selftest PAGE [FRAGMENT]: prints the #selftest text of PAGE?selftest[#FRAGMENT]
   rm -rf "$T/profile"
   timeout 180 "$CHROMIUM" --headless --no-sandbox --disable-gpu --use-angle=swiftshader --enable-unsafe-swiftshader \
     --disable-background-networking --disable-component-update --disable-sync --no-first-run --disable-quic \
     --disable-extensions --user-data-dir="$T/profile" --force-device-scale-factor=1 --window-size=1280,900 \
-    --virtual-time-budget=10000 --dump-dom "file://$1?selftest" >"$T/dom.html" 2>"$T/chromium.log" ||
+    --virtual-time-budget=10000 --dump-dom "file://$1?selftest${2:+#$2}" >"$T/dom.html" 2>"$T/chromium.log" ||
     { tail -20 "$T/chromium.log" >&2; fail "chromium exited with an error on $1"; }
   python3 - "$T/dom.html" <<'PY'
 import html, re, sys
@@ -45,6 +45,15 @@ echo "ok: $(cat "$T/sim.err")"
 r=$(selftest "$T/pole.html")
 echo "$r"
 case "$r" in "SELFTEST PASS"*) ;; *) fail "pole climb view: $r" ;; esac
+# 1a. A link opens the view at a moment: #t=SECONDS, #stage=NAME (the self-test checks the clock, the
+# scrubber and the stage label); a fragment naming no stage of the run fails the self-test.
+r=$(selftest "$T/pole.html" "t=142.5")
+case "$r" in "SELFTEST PASS"*"opened at 142.500 s as #t=142.5 says"*) ;; *) fail "pole climb view at #t=142.5: $r" ;; esac
+r=$(selftest "$T/pole.html" "stage=onto_top.112")
+case "$r" in "SELFTEST PASS"*"as #stage=onto_top.112 says"*) ;; *) fail "pole climb view at #stage=onto_top.112: $r" ;; esac
+r=$(selftest "$T/pole.html" "stage=no_such_stage")
+case "$r" in "SELFTEST FAIL"*"names no time or stage"*) ;; *) fail "a view at #stage=no_such_stage passed: $r" ;; esac
+echo "ok: #t= and #stage= open the view at their moment"
 
 # 1b. One simulation gives the result and the view: `sim --json --view` prints the same result,
 # bit for bit (all but the wall time), as `sim --json` without a view.

@@ -1,6 +1,7 @@
 // The views' links: which runs the report links to 3-D views (choose_view_links, from
 // the data alone), the map cells' anchors, and the section that links the pre-rendered
 // views or gives the `replay --view` command of the others.
+#include <cstdio>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -28,6 +29,12 @@ std::string view_ref(const ReportInput& in, const ReportRun& r) {
   o << "<code>" << esc(r.key.substr(0, 12)) << "</code> " << esc(outcome_of(r)) << " ";
   if (v && !v->file.empty()) {
     o << "<a class=\"view-link\" href=\"" << esc(v->file) << "\" data-key=\"" << esc(r.key) << "\">3-D view</a>";
+    // A failing run's view opened at the moment it fails (viewer.js reads #t=).
+    if (!r.success && r.failure_time_s > 0) {
+      char t[32];
+      std::snprintf(t, sizeof t, "%.3f", r.failure_time_s);
+      o << " <a class=\"view-moment\" href=\"" << esc(v->file) << "#t=" << t << "\">at " << t << " s</a>";
+    }
     if (!v->reproduces)
       o << " <span class=\"warn\" title=\"" << esc(v->note) << "\">does NOT reproduce the stored run</span>";
   } else {

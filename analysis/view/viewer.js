@@ -3,6 +3,7 @@
 //   view.state(t)  → {t, stage, p:[x,y,z], q:[w,x,y,z]}: the true body pose drawn at time t
 //   view.seek(t), view.time(), view.setView('side'|'top'|'pole'|'free'), view.project([x,y,z]) → [px, py]
 // With ?selftest in the URL the page checks itself and writes SELFTEST PASS / SELFTEST FAIL: … into #selftest.
+// With #t=SECONDS or #stage=NAME it opens at that moment of the run.
 (function () {
   'use strict';
   var D = JSON.parse(document.getElementById('run-data').textContent);
@@ -383,6 +384,22 @@
     return [(v.x + 1) / 2 * c.width, (1 - v.y) / 2 * c.height];
   }
 
+  // A link opens the view at a moment of the run: view.html#t=142.5 (a time, s) or #stage=onto_top.112
+  // (the first frame of that stage), so that a report or a note can point at the moment a run fails.
+  // null: no such fragment, or one that names no time or stage of this run.
+  function hashTime() {
+    var h = decodeURIComponent(location.hash.replace(/^#/, '')), m;
+    if ((m = /^t=([-+0-9.eE]+)$/.exec(h))) {
+      var t = parseFloat(m[1]);
+      return isFinite(t) ? Math.min(Math.max(t, 0), T_END) : null;
+    }
+    if ((m = /^stage=(.+)$/.exec(h))) {
+      var si = D.stages.indexOf(m[1]);
+      for (var f = 0; si >= 0 && f < N; ++f) if (D.stage[f] === si) return D.t[f];
+    }
+    return null;
+  }
+
   window.view = {
     state: state, seek: seek, time: function () { return current; }, setView: setView, project: project,
     frames: N, tEnd: T_END, data: D
@@ -397,6 +414,21 @@
   }
   function selftest() {
     var fails = [], notes = [];
+    // 0. A page opened with #t= or #stage= shows that moment: the clock and the scrubber at its time.
+    if (location.hash) {
+      var want = hashTime();
+      if (want === null) fails.push('the URL fragment ' + location.hash + ' names no time or stage of this run');
+      else {
+        var at = D.t[parseInt(scrub.value, 10)];
+        var stageName = (/^#stage=(.+)$/.exec(decodeURIComponent(location.hash)) || [])[1];
+        if (Math.abs(current - want) > 1e-9 || !(Math.abs(at - want) <= 0.5 / D.hz + 1e-9) ||
+            $('time').textContent.indexOf(want.toFixed(3) + ' s') !== 0 ||
+            (stageName !== undefined && $('stage').textContent !== stageName))
+          fails.push('opened with ' + location.hash + ' at ' + current + ' s (scrubber ' + at + ' s, clock "' +
+                     $('clock').textContent + '"), not at ' + want + ' s');
+        notes.push('opened at ' + want.toFixed(3) + ' s as ' + location.hash + ' says');
+      }
+    }
     // 1. Every resource inline: no element with a source, no resource fetched.
     var ext = document.querySelectorAll('script[src],link[href],img[src],iframe[src],source[src],object[data]');
     if (ext.length) fails.push(ext.length + ' element(s) load an external resource');
@@ -523,11 +555,17 @@
   }
 
   window.addEventListener('resize', resize);
+  window.addEventListener('hashchange', function () {
+    var t = hashTime();
+    if (t !== null) { setPlaying(false); seek(t); }
+  });
   resize();
   setView('side');
-  seek(0);
+  var opened = hashTime();
+  seek(opened !== null ? opened : 0);
   requestAnimationFrame(tick);
   if (/[?&]selftest\b/.test(location.search)) {
     try { selftest(); } catch (e) { finish(['self-test threw: ' + e], []); }
+    seek(opened !== null ? opened : 0);
   }
 })();

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "analysis/feasibility.hpp"
 #include "analysis/report.hpp"
 #include "experiments/runner/record.hpp"
@@ -742,8 +744,17 @@ TEST(ReportViews, EachCellLinksItsEarliestFailureAndFirstSuccess) {
   in.view_limit = 4;
   for (int i : l.render) in.views[in.data.runs[std::size_t(i)].key] = {"views/" + key(i) + ".html", true, "", 1};
   const std::string html = render_report_html(in);
-  EXPECT_EQ(count(html, "class=\"view-link\""), count(html, "href=\"views/"));
+  // Every link to a view is the view itself or, for a failing run, the view at its failure's time.
+  EXPECT_EQ(count(html, "class=\"view-link\"") + count(html, "class=\"view-moment\""), count(html, "href=\"views/"));
   EXPECT_GE(count(html, "class=\"view-link\""), 4u);
+  EXPECT_GE(count(html, "class=\"view-moment\""), 1u);
+  for (int i : l.render) {
+    const ReportRun& r = in.data.runs[std::size_t(i)];
+    if (r.success || !(r.failure_time_s > 0)) continue;
+    char t[32];
+    std::snprintf(t, sizeof t, "%.3f", r.failure_time_s);
+    EXPECT_NE(html.find("href=\"views/" + key(i) + ".html#t=" + t + "\">at " + t + " s</a>"), std::string::npos) << r.key;
+  }
   EXPECT_NE(html.find("hexclimb replay --db " + path + " --run "), std::string::npos);
   EXPECT_NE(html.find("<a href=\"#views-cell-0-0\">"), std::string::npos);  // the map's cells link their rows
   EXPECT_NE(html.find("id=\"views-cell-0-0\""), std::string::npos);
