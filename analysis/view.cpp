@@ -131,9 +131,11 @@ fs::path three_js_dir() {
   return env && *env ? fs::path(env) : fs::path("/usr/share/javascript/three");
 }
 
-std::string render_view_html(const ViewInput& in) {
-  if (!in.model || !in.result || !in.frames) throw std::logic_error("render_view_html: model, result and frames are required");
-  if (!(in.hz >= 1 && in.hz <= 1000)) throw InputError("view: frame rate must be within [1, 1000] Hz");
+namespace {
+struct ThreeJs {
+  std::string three, orbit;
+};
+ThreeJs read_three_js() {
   const fs::path dir = three_js_dir();
   const std::string three = read_text(dir / "three.min.js");
   const std::string orbit = read_text(dir / "examples/js/controls/OrbitControls.js");
@@ -143,6 +145,20 @@ std::string render_view_html(const ViewInput& in) {
                      "): install Debian's libjs-three (scripts/install-deps.sh) or set HEXCLIMB_THREE_DIR");
   if (three.find("</script") != std::string::npos || orbit.find("</script") != std::string::npos)
     throw InputError("view: " + dir.string() + ": three.js contains '</script' and cannot be inlined");
+  return {three, orbit};
+}
+}  // namespace
+
+std::string shared_view_script() {
+  const ThreeJs t = read_three_js();
+  return t.three + "\n" + t.orbit + "\n";
+}
+
+std::string render_view_html(const ViewInput& in) {
+  if (!in.model || !in.result || !in.frames) throw std::logic_error("render_view_html: model, result and frames are required");
+  if (!(in.hz >= 1 && in.hz <= 1000)) throw InputError("view: frame rate must be within [1, 1000] Hz");
+  ThreeJs libs;
+  if (in.shared_script.empty()) libs = read_three_js();
 
   const Model& m = *in.model;
   const SimResult& r = *in.result;
@@ -250,10 +266,17 @@ std::string render_view_html(const ViewInput& in) {
   std::string js = view_assets::viewer_js;
   const auto at_js = html.find("@@VIEWER_JS@@");
   html.replace(at_js, 13, js);
+  if (!in.shared_script.empty()) {
+    const std::string inlined = "<script>@@THREE_JS@@</script>\n<script>@@ORBIT_JS@@</script>";
+    const auto at = html.find(inlined);
+    if (at == std::string::npos) throw std::logic_error("render_view_html: the page template has no library scripts");
+    html.replace(at, inlined.size(), "<script src=\"" + html_escape(in.shared_script) + "\" data-shared=\"1\"></script>");
+    return html;
+  }
   const auto at_orbit = html.find("@@ORBIT_JS@@");
-  html.replace(at_orbit, 12, orbit);
+  html.replace(at_orbit, 12, libs.orbit);
   const auto at_three = html.find("@@THREE_JS@@");
-  html.replace(at_three, 12, three);
+  html.replace(at_three, 12, libs.three);
   return html;
 }
 

@@ -22,7 +22,18 @@ struct ViewInput {
   const SimResult* result = nullptr; ///< events, stage names, body_initial, body_final
   const std::vector<Frame>* frames = nullptr;  ///< every step (run_scenario with a ViewRun); resampled at `hz`
   double hz = kDefaultViewHz;
+  /// Empty: the page is self-contained (three.js inlined, `sim --view`, `replay --view`).  Else the
+  /// file name, beside the page, of the libraries it shares with the other views of a report folder
+  /// (write it once with shared_view_script(); the folder stays the unit to copy).
+  std::string shared_script;
 };
+
+/// The file name a report's views share their libraries under (its views/ folder).
+inline constexpr const char* kSharedViewScript = "three.js";
+
+/// three.js and its orbit controls, as one script for a report folder's views to share.
+/// @throws InputError when three.js is not installed
+std::string shared_view_script();
 
 /// Directory of Debian's libjs-three (release 111): $HEXCLIMB_THREE_DIR, else /usr/share/javascript/three.
 std::filesystem::path three_js_dir();

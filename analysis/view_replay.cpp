@@ -52,7 +52,8 @@ std::string replay_view_command(const std::string& db, const std::string& key, c
 }
 
 ViewWritten write_run_view(const RunWithFrames& run, const std::string& title, std::vector<std::string> facts,
-                           const std::string& warning, const std::filesystem::path& file, double hz) {
+                           const std::string& warning, const std::filesystem::path& file, double hz,
+                           const std::string& shared_script) {
   const auto t0 = std::chrono::steady_clock::now();
   const SimResult& r = run.view.result;
   facts.insert(facts.begin(), outcome_text(r));
@@ -67,6 +68,7 @@ ViewWritten write_run_view(const RunWithFrames& run, const std::string& title, s
   in.result = &r;
   in.frames = &run.view.frames;
   in.hz = hz;
+  in.shared_script = shared_script;
   const std::string html = analysis::render_view_html(in);
   analysis::write_view(file, html);
   ViewWritten w;
@@ -98,7 +100,7 @@ std::string mismatch_warning(const std::string& key, const std::vector<runner::M
 }
 
 StoredRunView write_stored_run_view(runner::Db& db, const std::string& key, const std::string& base_dir,
-                                    const std::filesystem::path& file, double hz) {
+                                    const std::filesystem::path& file, double hz, const std::string& shared_script) {
   analysis::check_view_path(file);
   StoredRunView out;
   out.run = runner::reconstruct(db, key, base_dir);
@@ -119,7 +121,7 @@ StoredRunView write_stored_run_view(runner::Db& db, const std::string& key, cons
                              : "does NOT reproduce the stored run",
       sim_command(out.run.scenario_path, out.run.run.seed, out.run.run.overrides)};
   out.written = write_run_view(*cap->last, "run " + key.substr(0, 16) + " of sweep '" + out.run.sweep.name + "'", facts,
-                               mismatch_warning(key, out.mismatches), file, hz);
+                               mismatch_warning(key, out.mismatches), file, hz, shared_script);
   return out;
 }
 

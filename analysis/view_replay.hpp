@@ -41,8 +41,10 @@ struct ViewWritten {
   double write_s = 0;         ///< rendering and writing the page (after the simulation) [s]
 };
 /// Writes the page of a frame run.  `warning` is shown at the top of the page when not empty.
+/// `shared_script` (not empty): the page loads its libraries from that file beside it (ViewInput).
 ViewWritten write_run_view(const RunWithFrames& run, const std::string& title, std::vector<std::string> facts,
-                           const std::string& warning, const std::filesystem::path& file, double hz);
+                           const std::string& warning, const std::filesystem::path& file, double hz,
+                           const std::string& shared_script = "");
 
 /// Re-simulates stored run `key` (as `hexclimb replay` does), compares it with the stored run
 /// (runner::compare, as verify does) and writes its view; a mismatch is stated in the page.
@@ -52,7 +54,7 @@ struct StoredRunView {
   runner::Reconstructed run;
 };
 StoredRunView write_stored_run_view(runner::Db& db, const std::string& key, const std::string& base_dir,
-                                    const std::filesystem::path& file, double hz);
+                                    const std::filesystem::path& file, double hz, const std::string& shared_script = "");
 
 /// The text of a digest mismatch for the page and stderr ("" when none).
 std::string mismatch_warning(const std::string& key, const std::vector<runner::Mismatch>& ms);

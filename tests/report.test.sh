@@ -47,7 +47,21 @@ python3 tests/report_check.py bound "$T/bounds/index.html" "$T/bounds.sqlite"
 python3 tests/report_check.py stages "$T/bounds/index.html" "$T/bounds.sqlite"
 python3 tests/report_check.py views "$T/bounds/index.html" "$T/bounds.sqlite" 3
 grep -q 'data-kind="infinite"' "$T/bounds/index.html" || { echo "FAIL: no infinite bound marker" >&2; exit 1; }
-[ "$(ls "$T/bounds/views" | wc -l)" -eq 3 ] || { echo "FAIL: --views 3 wrote $(ls "$T/bounds/views" | wc -l) views" >&2; exit 1; }
+[ "$(ls "$T/bounds/views"/*.html | wc -l)" -eq 3 ] || { echo "FAIL: --views 3 wrote $(ls "$T/bounds/views"/*.html | wc -l) views" >&2; exit 1; }
+# The views share one three.js beside them: the folder is 3 pages and one library, not 3 copies of it.
+[ -f "$T/bounds/views/three.js" ] || { echo "FAIL: no shared views/three.js" >&2; exit 1; }
+for v in "$T"/bounds/views/*.html; do
+  [ "$(stat -c %s "$v")" -lt "$(stat -c %s "$T/bounds/views/three.js")" ] || { echo "FAIL: $v is as large as three.js: a copy inlined?" >&2; exit 1; }
+done
+echo "ok: 3 views share views/three.js ($(stat -c %s "$T/bounds/views/three.js") bytes), pages $(stat -c %s "$T"/bounds/views/*.html | tr '\n' ' ')bytes"
+# The views check fails on a view that inlines its own copy instead.
+first=$(ls "$T/bounds/views"/*.html | head -1)
+cp "$first" "$T/view_before_inline.html"
+sed -i 's|<script src="three.js" data-shared="1"></script>|<script>/*REVISION*/</script>|' "$first"
+if python3 tests/report_check.py views "$T/bounds/index.html" "$T/bounds.sqlite" 3 2>/dev/null; then
+  echo "FAIL: report_check views accepted a view that does not load the shared three.js" >&2; exit 1
+fi
+cp "$T/view_before_inline.html" "$first"
 # The checks can fail: a bound one column off, a marker moved, a stage's binding changed,
 # a view file missing, a wrong limit.
 python3 - "$T/bounds/index.html" "$T" <<'PY'
@@ -72,7 +86,7 @@ fi
 if python3 tests/report_check.py views "$T/bounds/index.html" "$T/bounds.sqlite" 2 2>/dev/null; then
   echo "FAIL: report_check views accepted 3 views for a limit of 2" >&2; exit 1
 fi
-mv "$T/bounds/views/$(ls "$T/bounds/views" | head -1)" "$T/moved_view.html"
+mv "$(ls "$T/bounds/views"/*.html | head -1)" "$T/moved_view.html"
 if python3 tests/report_check.py views "$T/bounds/index.html" "$T/bounds.sqlite" 3 2>/dev/null; then
   echo "FAIL: report_check views accepted a page whose view file is missing" >&2; exit 1
 fi

@@ -573,7 +573,21 @@ def check_views(html_path, db_path, limit):
         if not m[1].startswith("hexclimb replay --db ") or ("--run %s --view " % m[0]) not in m[1]:
             fail("%s: bad replay command %r" % (html_path, m[1]))
     vdir = os.path.join(os.path.dirname(html_path), "views")
-    files = sorted(os.listdir(vdir)) if os.path.isdir(vdir) else []
+    files = sorted(f for f in os.listdir(vdir) if f != "three.js") if os.path.isdir(vdir) else []
+    # The views share one three.js beside them (a report folder stays the unit to copy): each view page
+    # loads it and inlines no copy of its own.
+    if files:
+        lib = os.path.join(vdir, "three.js")
+        if not os.path.isfile(lib) or os.path.getsize(lib) < 100000:
+            fail("%s: the views' shared views/three.js is missing or too small" % html_path)
+        for f in files:
+            page = open(os.path.join(vdir, f), encoding="utf-8").read()
+            if '<script src="three.js" data-shared="1"></script>' not in page:
+                fail("%s: views/%s does not load the shared three.js" % (html_path, f))
+            if "REVISION" in page:
+                fail("%s: views/%s inlines its own three.js" % (html_path, f))
+    elif os.path.isdir(vdir) and os.path.isfile(os.path.join(vdir, "three.js")):
+        fail("%s: views/three.js left without views" % html_path)
     if len(files) > limit:
         fail("%s: %d view files, more than the limit %d" % (html_path, len(files), limit))
     if sorted(k + ".html" for k in viewed) != files:

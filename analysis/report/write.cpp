@@ -9,6 +9,7 @@
 #include <cctype>
 #include <chrono>
 #include <cstring>
+#include <fstream>
 #include <set>
 
 #include "analysis/margin_report.hpp"
@@ -125,13 +126,25 @@ void write_views(runner::Db& db, const ViewLinks& links, const std::string& base
     std::error_code ec;
     fs::create_directories(vdir, ec);
     if (ec) throw InputError(vdir.string() + ": cannot create the views directory (" + ec.message() + ")");
+    // One copy of three.js that every view of the folder loads (0.85 MB, not once per view).
+    const std::string libs = analysis::shared_view_script();
+    const fs::path lib = vdir / analysis::kSharedViewScript, tmp = lib.string() + ".tmp";
+    {
+      std::ofstream f(tmp, std::ios::binary);
+      f << libs;
+      if (!f) throw InputError(lib.string() + ": cannot write the views' shared three.js");
+    }
+    fs::rename(tmp, lib, ec);
+    if (ec) throw InputError(lib.string() + ": cannot write the views' shared three.js (" + ec.message() + ")");
+    w.view_bytes += libs.size();
   }
   for (int i : links.render) {
     const std::string& key = in.data.runs[std::size_t(i)].key;
     const std::string name = key + ".html";
     RenderedView v;
     try {
-      const StoredRunView sv = write_stored_run_view(db, key, base_dir, vdir / name, analysis::kDefaultViewHz);
+      const StoredRunView sv =
+          write_stored_run_view(db, key, base_dir, vdir / name, analysis::kDefaultViewHz, analysis::kSharedViewScript);
       v.file = "views/" + name;
       v.bytes = sv.written.bytes;
       v.reproduces = sv.mismatches.empty();
@@ -152,6 +165,7 @@ void write_views(runner::Db& db, const ViewLinks& links, const std::string& base
       const std::string name = e.path().filename().string();
       if (is_view_file_name(name) && !keep.count(name)) fs::remove(e.path(), ec);
     }
+  if (keep.empty()) fs::remove(vdir / analysis::kSharedViewScript, ec);  // no view left to share it
   w.view_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -429,11 +429,22 @@
         notes.push('opened at ' + want.toFixed(3) + ' s as ' + location.hash + ' says');
       }
     }
-    // 1. Every resource inline: no element with a source, no resource fetched.
-    var ext = document.querySelectorAll('script[src],link[href],img[src],iframe[src],source[src],object[data]');
+    // 1. Every resource inline, no resource fetched; but a view of a report folder loads the folder's one
+    //    shared three.js from beside it (<script src=... data-shared>, a plain file name, no folder).
+    var shared = document.querySelectorAll('script[src][data-shared]'), sharedNames = [];
+    for (var si = 0; si < shared.length; ++si) {
+      var src = shared[si].getAttribute('src');
+      if (!/^[A-Za-z0-9_.-]+\.js$/.test(src)) fails.push('shared script ' + src + ' is not a file beside the page');
+      sharedNames.push(src);
+    }
+    if (shared.length) notes.push('three.js shared from ' + sharedNames.join(', ') + ' beside the page');
+    var ext = document.querySelectorAll('script[src]:not([data-shared]),link[href],img[src],iframe[src],source[src],object[data]');
     if (ext.length) fails.push(ext.length + ' element(s) load an external resource');
-    var res = performance.getEntriesByType('resource');
+    var res = performance.getEntriesByType('resource').filter(function (r) {
+      return !sharedNames.some(function (n) { return r.name.slice(-(n.length + 1)) === '/' + n; });
+    });
     if (res.length) fails.push('network requests: ' + res.map(function (r) { return r.name; }).join(', '));
+    if (typeof THREE === 'undefined') fails.push('three.js is not loaded');
     if (!N) { fails.push('the run has no frames'); return finish(fails, notes); }
     var gl = renderer.getContext();
     if (!gl) { fails.push('no WebGL context'); return finish(fails, notes); }
