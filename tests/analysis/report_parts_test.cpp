@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "analysis/report.hpp"
+#include "tests/analysis/report_cells.hpp"
 #include "analysis/report/internal.hpp"
 
 using namespace hexclimb;
@@ -101,20 +102,7 @@ ReportInput input() {
   return in;
 }
 
-/// data-* attributes of every cell rect of an SVG, in document order.
-std::vector<std::map<std::string, std::string>> cells_of(const std::string& svg) {
-  std::vector<std::map<std::string, std::string>> out;
-  const std::regex rect("<rect class=\"cell[^\"]*\"[^>]*>");
-  const std::regex attr(" data-([a-z-]+)=\"([^\"]*)\"");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), rect); it != std::sregex_iterator(); ++it) {
-    std::map<std::string, std::string> a;
-    const std::string tag = it->str();
-    for (auto jt = std::sregex_iterator(tag.begin(), tag.end(), attr); jt != std::sregex_iterator(); ++jt)
-      a[(*jt)[1]] = (*jt)[2];
-    out.push_back(a);
-  }
-  return out;
-}
+using test::cells_of;
 
 std::vector<std::string> all_matches(const std::string& s, const std::string& re) {
   std::vector<std::string> out;

@@ -12,6 +12,7 @@
 
 #include "analysis/feasibility.hpp"
 #include "analysis/report.hpp"
+#include "tests/analysis/report_cells.hpp"
 #include "experiments/runner/record.hpp"
 #include "experiments/runner/store.hpp"
 
@@ -160,20 +161,7 @@ std::string svg_by_id(const std::string& html, const std::string& id) {
   return html.substr(p, html.find("</svg>", p) - p);
 }
 
-/// data-* attributes of every cell rect of an SVG, in document order.
-std::vector<std::map<std::string, std::string>> cells_of(const std::string& svg) {
-  std::vector<std::map<std::string, std::string>> out;
-  const std::regex rect("<rect class=\"cell[^\"]*\"[^>]*>");
-  const std::regex attr(" data-([a-z-]+)=\"([^\"]*)\"");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), rect); it != std::sregex_iterator(); ++it) {
-    std::map<std::string, std::string> a;
-    const std::string tag = it->str();
-    for (auto jt = std::sregex_iterator(tag.begin(), tag.end(), attr); jt != std::sregex_iterator(); ++jt)
-      a[(*jt)[1]] = (*jt)[2];
-    out.push_back(a);
-  }
-  return out;
-}
+using test::cells_of;
 
 std::size_t count(const std::string& s, const std::string& what) {
   std::size_t n = 0;
