@@ -1,4 +1,5 @@
 #include "core/stages/onto_top.hpp"
+#include "core/stages/held_leg.hpp"
 
 #include <array>
 #include <cmath>
@@ -196,10 +197,7 @@ static double append_onto_top_plan(ProgrammeBuilder& b, const PoleFrame& f, cons
         if (!tucks_again) tucked[leg].reset();
         continue;
       }
-      ProgrammeBuilder::Swing s{leg, *tucked[leg], Eigen::Vector3d::UnitZ(), 0, false};
-      s.carried = true;
-      s.airborne = true;
-      swings.push_back(s);
+      swings.push_back(held_in_air(leg, *tucked[leg]));
       held[leg] = true;
     }
     const std::string name = "onto_top." + std::to_string(n);

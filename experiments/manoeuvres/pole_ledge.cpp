@@ -34,6 +34,7 @@
 
 #include "core/sim/model.hpp"
 #include "core/sim/params.hpp"
+#include "core/stages/held_leg.hpp"
 #include "core/stages/onto_top.hpp"
 #include "core/stages/side_traverse.hpp"
 #include "core/stages/turn_in_place.hpp"
@@ -236,12 +237,7 @@ void append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotM
   // Legs crossed over in the air and carried (held in the body frame, not supporting) until they land.
   std::vector<std::pair<int, Eigen::Vector3d>> carried;
   auto add_stage = [&](const BodyPose& body, std::vector<ProgrammeBuilder::Swing> swings) {
-    for (const auto& [leg, body_t] : carried) {
-      ProgrammeBuilder::Swing sw{leg, body_t, Eigen::Vector3d::UnitZ(), 0, false};
-      sw.carried = true;
-      sw.airborne = true;
-      swings.push_back(sw);
-    }
+    for (const auto& [leg, body_t] : carried) swings.push_back(held_in_air(leg, body_t));
     b.stage("level." + std::to_string(++n), pp.level_stage_time, body, swings);
     for (const auto& c : carried) b.last_stage().non_supporting[std::size_t(c.first)] = true;
   };
