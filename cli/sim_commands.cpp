@@ -217,8 +217,12 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
         off_support += "  " + r.stage + ": leg " + std::to_string(r.gap_leg) + " " + fixed(r.max_support_gap_m * 1000, 1) +
                        " mm off its support\n";
     }
-    std::cout << (bad ? "the programme reaches out of the workspace or into an obstacle (see above)\n"
-                      : "every programmed pose is reachable and clear of obstacles\n");
+    if (!step.unbuildable.empty())
+      std::cout << "the programme cannot be built (a run is `unreachable` at time 0): " << step.unbuildable
+                << "\n  (only the stages before that point are listed above)\n";
+    else
+      std::cout << (bad ? "the programme reaches out of the workspace or into an obstacle (see above)\n"
+                        : "every programmed pose is reachable and clear of obstacles\n");
     if (stops) std::cout << "some programmed joint angles pass the joint stops (past_stop above)\n";
     if (jumps) std::cout << "some programmed joint angles jump by more than " << kJumpDeg
                          << " deg between samples (an IK branch flip: the leg would whip round)\n";

@@ -300,7 +300,8 @@ std::vector<StageCheckRow> check_scenario(const std::string& path, const std::ve
   LoadedScenario sc = load_scenario(path, overrides);
   if (step) {
     const StepBound b = step_bound(sc.model, true);
-    *step = {sc.model.sim.dt_s, b.allowed_s, b.worst_stage};
+    *step = {sc.model.sim.dt_s, b.allowed_s, b.worst_stage,
+             sc.model.unbuildable ? sc.model.unbuildable->stage + ": " + sc.model.unbuildable->detail : ""};
   }
   std::vector<StageCheckRow> rows;
   std::ofstream trace;

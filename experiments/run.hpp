@@ -92,6 +92,7 @@ struct StageCheckRow {
 struct CheckStep {
   double dt_s = 0, allowed_s = 0;
   std::string worst_stage;
+  std::string unbuildable;  ///< non-empty: the programme could not be built (Model::unbuildable): its stage and why
 };
 std::vector<StageCheckRow> check_scenario(const std::string& scenario_path, const std::vector<std::string>& overrides,
                                           double sample_s, const std::string& trace_csv = "", CheckStep* step = nullptr);

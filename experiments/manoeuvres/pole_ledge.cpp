@@ -37,6 +37,7 @@
 #include "core/stages/held_leg.hpp"
 #include "core/stages/onto_top.hpp"
 #include "core/stages/side_traverse.hpp"
+#include "core/stages/tilt_descent.hpp"
 #include "core/stages/turn_in_place.hpp"
 #include "experiments/manoeuvres/goal_rules.hpp"
 #include "experiments/manoeuvres/pole_keys.hpp"
@@ -78,6 +79,7 @@ struct PoleLedgeParams : PoleBaseParams {
   double level_stage_time = 1.0; ///< level: t* of each body move and each leg transfer [s]
   double level_step_m = 0.2;     ///< level: the longest leg transfer [m]
   double level_spacing_m = 0.1;  ///< level: a landing foot keeps this far from every other foot [m]
+  TiltDescentParams tilt;        ///< tilt: the turn on the disc and the descent (core/stages/tilt_descent.hpp)
   // Each variant's step, scheme and presses (resolve_pole_ledge): the side's, and those from the top.
   std::string side_scheme = "explicit", top_scheme = "implicit";
   double side_dt_s = 0.001, top_dt_s = 0.002;
@@ -169,6 +171,21 @@ struct PoleLedgeParams : PoleBaseParams {
     v("ledge.top_press_share", top_press_share, "-", 0.05, 1.0, "level and tilt: control.stance_press_share where not given");
     v("ledge.top_press_min_n", top_press_min_n, "N", 0, 1000, "level and tilt: control.stance_press_min_n where not given");
     v("ledge.top_press_mu_margin", top_press_mu_margin, "-", 0, 5, "level and tilt: control.stance_press_mu_margin where not given");
+    v("ledge.tilt_turn_step_deg", tilt.turn_step_deg, "deg", 1, 45, "tilt: the turn on the disc per cycle (each foot steps half of it ahead of the body)");
+    v("ledge.tilt_pitch_deg", tilt.pitch_deg, "deg", 0, 60, "tilt: the body's nose-down pitch while it moves down towards the ledge");
+    v("ledge.tilt_shift_m", tilt.shift_m, "m", -0.2, 0.3, "tilt: the pitching move's length towards the ledge (negative: back, the paper's), four feet on the disc");
+    v("ledge.tilt_rim_clear_m", tilt.rim_clear_m, "m", 0, 0.2, "tilt: the body's underside clears the pole's rim by this");
+    v("ledge.tilt_stage_time", tilt.stage_time, "s", 0.1, 100, "tilt: duration of each body move and each leg transfer");
+    v("ledge.tilt_step_m", tilt.step_m, "m", 0.02, 1.0, "tilt: the body's advance per wave cycle of the descent");
+    v("ledge.tilt_spacing_m", tilt.spacing_m, "m", 0, 0.5, "tilt: a landing foot keeps at least this far from every other foot");
+    v("ledge.tilt_reach_m", tilt.reach_m, "m", 0, 0.2, "tilt: every foothold lies at least this far inside its leg's reach (l1 + l2)");
+    v("ledge.tilt_near_m", tilt.near_m, "m", 0.02, 1.0, "tilt: footholds on the ledge lie at least this far in from its near wall");
+    v("ledge.tilt_rim_m", tilt.rim_m, "m", 0, 0.2, "tilt: footholds on the disc lie at least this far inside its rim");
+    v("ledge.tilt_rear_h", tilt.rear_h, "m", 0.05, 0.5, "tilt: the rear hips' height over the ledge top where the pitched line ends (the rear feet reach it)");
+    v("ledge.tilt_rear_beyond_m", tilt.rear_beyond_m, "m", 0.0, 0.5, "tilt: ... and this far beyond the rim (their thighs clear it while the rear feet reach back to the disc)");
+    v("ledge.tilt_hold_over_m", tilt.hold_over_m, "m", 0.0, 0.4, "tilt: ... and at least this far over the ledge top");
+    v("ledge.tilt_hold_below_m", tilt.hold_below_m, "m", 0.0, 0.4, "tilt: the front feet are carried through the pitch this far below their hips");
+    v("ledge.tilt_step_height", tilt.step_height, "m", 0.0, 0.3, "tilt: apex of each leg transfer");
     v("ledge.level_step_m", level_step_m, "m", 0.02, 1.0, "level: the longest leg transfer (a step over the gap to the ledge may be half as long again)");
   }
 };
@@ -383,10 +400,6 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   if (variant == "side" && delta < delta_side) misfit = "side: delta/a = " + fmt_mm(delta / a) + " is too small";
   if (variant == "level" && delta > 0) misfit = "level: the ledge top lies " + fmt_mm(delta) + " m below the pole's top (level needs it at or above)";
   if (variant == "tilt" && delta <= 0) misfit = "tilt: the ledge top lies " + fmt_mm(-delta) + " m above the pole's top (tilt needs the pole higher)";
-  if (misfit.empty() && variant == "tilt")
-    throw InputError("ledge.variant: " + std::string(pp.variant == "auto" ? "auto chooses 'tilt'" : "'tilt'") + " for delta/a = " +
-                     fmt_mm(delta / a) + ", which is not available yet (it starts from the pole's top: pole -> ledge, part 1); side and level are (" +
-                     rule + ")");
   if (misfit.empty() && variant == "side" && pp.start == "top")
     throw InputError("ledge.variant = side with pole.start = \"top\": the side variant climbs from the ground and leaves the pole "
                      "from its side (expected pole.start = \"ground\", or ledge.variant = level or tilt)");
@@ -414,7 +427,7 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   // walk back brings it to where it turns (ledge.turn_x from the near wall).  The level crossing
   // ends where it turns, as near the wall as the turn allows.
   const double end_x = f.D + pp.pole.d + a / 2;
-  const double turn_from_wall = pp.turn_x > 0 ? pp.turn_x : variant == "level" ? room : pp.ledge_depth - room;
+  const double turn_from_wall = pp.turn_x > 0 ? pp.turn_x : variant != "side" ? room : pp.ledge_depth - room;
   const double mid_x = near_x + turn_from_wall;
   if (turn_from_wall < room || pp.ledge_depth - turn_from_wall < room)
     throw InputError("ledge.depth = " + fmt_mm(pp.ledge_depth) + " m, ledge.turn_x = " + fmt_mm(pp.turn_x) +
@@ -442,7 +455,7 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
     return in_tripod_stance(g, stance);
   };
 
-  if (variant == "level") {
+  if (variant == "level" || variant == "tilt") {
     // From the top (pole.start = "top"), or the whole climb from the ground onto it first.
     const PoleStart t0 = pp.start == "top" ? top_start(f, pp, pp.top) : ground_start(f, pp.transition);
     ProgrammeBuilder b(t0.body, t0.feet, t0.press);
@@ -457,6 +470,16 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
     goal.p = Eigen::Vector3d(mid_x, 0, h_ledge + pp.level_body_h);
     goal.v.setZero();
     goal.w.setZero();
+    if (variant == "tilt") {
+      goal.q = Eigen::Quaterniond::Identity();  // heading away from the pole: no turn on the ledge
+      if (const std::string why = append_tilt_descent(b, f, m->obstacles, stance, h_ledge, goal, pp.tilt); !why.empty()) {
+        m->unbuildable = Unbuildable{"tilt", "tilt: " + why};
+        m->goal = [](const GoalView&) -> std::string { return "the tilt programme cannot be built"; };
+      }
+      if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
+      m->programme = std::move(b).build();
+      return;
+    }
     append_level_crossing(b, f, r, goal, stance, h_ledge, pp);
     pp.turn.angle_deg = -heading_yaw(goal.q) * 180 / M_PI;
     pp.turn.swing = pp.walk.swing;

@@ -59,11 +59,10 @@ TEST(PoleLedge, InputErrorsNameTheKeyAndTheLimit) {
   // Both keys.
   e = input_error({"ledge.height=0.9", "ledge.delta_a=1.5"});
   EXPECT_TRUE(contains(e, "ledge.height") && contains(e, "ledge.delta_a") && contains(e, "both")) << e;
-  // The variant rule: below the side limit (1.388) auto chooses tilt, which is not available yet.
-  e = input_error({"ledge.delta_a=1.0"});
-  EXPECT_TRUE(contains(e, "'tilt'") && contains(e, "not available yet")) << e;
-  e = input_error({"ledge.delta_a=1.8", "ledge.variant=\"tilt\""});
-  EXPECT_TRUE(contains(e, "'tilt'") && contains(e, "not available yet")) << e;
+  // The variant rule: below the side limit (1.388) auto chooses tilt (the pole higher).
+  EXPECT_EQ(input_error({"ledge.delta_a=1.0"}), "");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.0"}).model.ledge->variant, "tilt");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.6", "pole.start=\"top\""}).model.ledge->variant, "tilt");
   EXPECT_EQ(input_error({"ledge.delta_a=1.39", "ledge.variant=\"side\""}), "");
   // The side variant climbs from the ground: a start on the top is an input error naming both keys.
   e = input_error({"ledge.delta_a=1.5", "pole.start=\"top\""});
