@@ -133,7 +133,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
   // inboard), or 0 where the leg cannot stand on it (reach, stops, too near the axis, a link
   // nearer than clear_m to an obstacle, the body or another leg).
   // In the air (`standing` false) only the reach, the stops and the clearances count.
-  auto side_of = [&](int leg, const Eigen::Vector3d& q, const BodyPose& body, bool standing = true) {
+  auto side_of = [&](int leg, const Eigen::Vector3d& q, const BodyPose& body, bool standing = true, double clear = -1) {
     const std::size_t i = std::size_t(leg);
     const Eigen::Vector3d rel = body.q.conjugate() * (q - body.p) - r.body_p_attach[i];
     const IkResult ik = leg_ik(r.side[i] > 0 ? geo_left : geo_right, rel, 0.0);
@@ -155,7 +155,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       }
       legs[o] = leg_points(r, base, other, qo, Eigen::Vector3d::Zero());
     }
-    if (leg_closest_approach(r, base, legs, obstacles, leg + 1, true, p.clear_m)) return 0;
+    if (leg_closest_approach(r, base, legs, obstacles, leg + 1, true, clear >= 0 ? clear : p.clear_m)) return 0;
     return hy >= 0 ? 1 : -1;
   };
   auto clear_of_feet = [&](int leg, const Eigen::Vector3d& q) {
@@ -209,14 +209,54 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       held[i] = body_t;
     }
   };
+  // Whether the feet standing besides `leg` hold the robot: its centre of mass (the body, and each
+  // leg at the middle of hip and foot) lies p.support_margin_m inside their support polygon (horizontal).
+  auto supported_without = [&](int leg, const BodyPose& body) {
+    Eigen::Vector2d com = r.p.body_mass * body.p.head<2>();
+    double mass = r.p.body_mass;
+    std::vector<Eigen::Vector2d> feet;
+    for (int other = 0; other < kLegs; ++other) {
+      const std::size_t o = std::size_t(other);
+      const Eigen::Vector3d hip = body.p + body.q * r.body_p_attach[o];
+      const Eigen::Vector3d foot = held[o] ? Eigen::Vector3d(body.p + body.q * *held[o]) : b.chord_end(other);
+      const double m_leg = r.p.thigh_mass + r.p.shank_mass;
+      com += m_leg * (hip + foot).head<2>() / 2;
+      mass += m_leg;
+      if (other != leg && !held[o]) feet.push_back(foot.head<2>());
+    }
+    com /= mass;
+    if (feet.size() < 3) return false;
+    // Inside the convex hull by the margin: every hull edge (gift wrapping) has the point on its left.
+    std::sort(feet.begin(), feet.end(), [](const auto& u, const auto& v) { return u.x() < v.x() || (u.x() == v.x() && u.y() < v.y()); });
+    std::vector<Eigen::Vector2d> hull;
+    auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+      return (u - o).x() * (v - o).y() - (u - o).y() * (v - o).x();
+    };
+    for (int pass = 0; pass < 2; ++pass) {
+      const std::size_t start = hull.size();
+      for (const auto& q : feet) {
+        while (hull.size() >= start + 2 && cross(hull[hull.size() - 2], hull.back(), q) <= 0) hull.pop_back();
+        hull.push_back(q);
+      }
+      hull.pop_back();
+      std::reverse(feet.begin(), feet.end());
+    }
+    if (hull.size() < 3) return false;
+    for (std::size_t k = 0; k < hull.size(); ++k) {
+      const Eigen::Vector2d a = hull[k], e = hull[(k + 1) % hull.size()] - a;
+      if ((e.x() * (com - a).y() - e.y() * (com - a).x()) / e.norm() < p.support_margin_m) return false;
+    }
+    return true;
+  };
   // How far along the line (lam, up to `limit`) a foot at q can stand, on the side of its hip's alpha
   // axis it is on at lam = `from`; -1 where it cannot stand there.
   const double sub = 1.0 / (6.0 * cycles);
+  // A foot placed with clear_m keeps standing while it clears by keep_clear_m.
   auto lasts = [&](int leg, const Eigen::Vector3d& q, double from, double limit) {
-    const int s = side_of(leg, q, body_at(from));
+    const int s = side_of(leg, q, body_at(from), true, p.keep_clear_m);
     if (s == 0) return -1.0;
     double last = from;
-    while (last < limit - 1e-9 && side_of(leg, q, body_at(last + sub)) == s) last += sub;
+    while (last < limit - 1e-9 && side_of(leg, q, body_at(last + sub), true, p.keep_clear_m) == s) last += sub;
     return last;
   };
   // Before the pitch, each standing foot moves (middle legs first) to the disc point where it stands
@@ -254,7 +294,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     const double hip_z = (p1.p + p1.q * ahead).z();
     const double w = (std::max(hip_z - p.hold_below_m, h_ledge + rho + p.hold_over_m) - hip_z) / std::cos(th);
     const Eigen::Vector3d via[3] = {Eigen::Vector3d(0, -0.03, -below), Eigen::Vector3d(0, 0.03, -below),
-                                    Eigen::Vector3d(0.15, 0.05, std::clamp(w, -below, 0.0))};
+                                    Eigen::Vector3d(0.15, 0.05, std::clamp(w, -below, 0.05))};
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d body_t = r.body_p_attach[i] + Eigen::Vector3d(via[k].x(), r.side[i] * via[k].y(), via[k].z());
       stage("tilt." + std::to_string(++n), p.stage_time, faced,
@@ -317,7 +357,11 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       for (int other : order) {
         if (held[std::size_t(other)] || lasts(other, b.chord_end(other), l0, l) >= l - 1e-9) continue;
         if (const std::optional<Eigen::Vector3d> to = place(other, std::min(1.0, l + 0.5 / cycles), l0)) transfer(other, *to, body_at(l0));
-        else lift(other, body_at(l0));
+        else if (supported_without(other, body_at(l0))) lift(other, body_at(l0));
+        else
+          return "at " + std::to_string(int(std::lround(100 * l0))) + " % of the descent leg " + std::to_string(other + 1) +
+                 " can stand neither where it is nor on any foothold it reaches, and the other standing feet cannot hold the "
+                 "body without it (its centre of mass leaves their support polygon)";
       }
       const BodyPose body = body_at(l);
       stage("tilt." + std::to_string(++n), p.stage_time, body, {});
@@ -334,9 +378,6 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
         step = gain >= p.step_m / 2 && std::none_of(held.begin(), held.end(), [](const auto& h) { return h.has_value(); });
       }
       if (step) transfer(leg, *to, body);
-      // No place, and where it stands it cannot stand until its next turn: lifted (across its hip's
-      // alpha axis if it stands inboard) and held beside its hip until it finds one.
-      else if (!to && !held[std::size_t(leg)] && !stays) lift(leg, body);
     }
   // The last places: every foot to its tripod foothold for the goal.
   for (int leg : order) {

@@ -47,12 +47,14 @@ struct TiltDescentParams {
   double reach_m = 0.03;       ///< every foothold this far inside the leg's reach [m]
   double near_m = 0.08;        ///< ledge footholds this far in from its wall [m]
   double rim_m = 0.03;         ///< disc footholds this far inside its rim [m]
-  double rear_beyond_m = 0.10; ///< ... and beyond the rim by this (their thighs clear it as the rear feet reach back to the disc) [m]
+  double rear_beyond_m = 0.15; ///< ... and beyond the rim by this (their thighs clear it as the rear feet reach back to the disc) [m]
   double rear_h = 0.40;        ///< the rear hips' height over the ledge top at the end of the pitched line [m]
   double hold_below_m = 0.12;  ///< the front feet are carried through the pitch this far below their hips [m]
   double hold_over_m = 0.08;   ///< ... and at least this far over the ledge top [m]
   double step_height = 0.05;   ///< apex of each transfer [m]
-  double clear_m = 0.010;      ///< a standing leg's links clear the obstacles and the body by this [m]
+  double clear_m = 0.010;      ///< a foothold is chosen where the leg's links clear the obstacles, the body and the other legs by this [m]
+  double support_margin_m = 0.03;  ///< a leg is lifted only where the centre of mass stays this far inside the other feet's support [m]
+  double keep_clear_m = 0.005; ///< ... and the foot keeps standing there while they clear by this [m]
 };
 
 /// Appends the turn and the descent to `b` (which stands in the top stance), ending in `goal` (on

@@ -185,6 +185,9 @@ struct PoleLedgeParams : PoleBaseParams {
     v("ledge.tilt_rear_beyond_m", tilt.rear_beyond_m, "m", 0.0, 0.5, "tilt: ... and this far beyond the rim (their thighs clear it while the rear feet reach back to the disc)");
     v("ledge.tilt_hold_over_m", tilt.hold_over_m, "m", 0.0, 0.4, "tilt: ... and at least this far over the ledge top");
     v("ledge.tilt_hold_below_m", tilt.hold_below_m, "m", 0.0, 0.4, "tilt: the front feet are carried through the pitch this far below their hips");
+    v("ledge.tilt_clear_m", tilt.clear_m, "m", 0.0, 0.1, "tilt: a foothold is chosen where the leg's links clear the obstacles, the body and the other legs by this");
+    v("ledge.tilt_keep_clear_m", tilt.keep_clear_m, "m", 0.0, 0.1, "tilt: ... and the foot keeps standing there while they clear by this (else it steps or is lifted)");
+    v("ledge.tilt_support_margin_m", tilt.support_margin_m, "m", 0.0, 0.2, "tilt: a leg is lifted only where the centre of mass stays this far inside the other standing feet's support polygon");
     v("ledge.tilt_step_height", tilt.step_height, "m", 0.0, 0.3, "tilt: apex of each leg transfer");
     v("ledge.level_step_m", level_step_m, "m", 0.02, 1.0, "level: the longest leg transfer (a step over the gap to the ledge may be half as long again)");
   }
@@ -473,7 +476,7 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
     if (variant == "tilt") {
       goal.q = Eigen::Quaterniond::Identity();  // heading away from the pole: no turn on the ledge
       if (const std::string why = append_tilt_descent(b, f, m->obstacles, stance, h_ledge, goal, pp.tilt); !why.empty()) {
-        m->unbuildable = Unbuildable{"tilt", "tilt: " + why};
+        m->unbuildable = Unbuildable{"tilt", "the tilt law: " + why};
         m->goal = [](const GoalView&) -> std::string { return "the tilt programme cannot be built"; };
       }
       if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
