@@ -21,8 +21,9 @@
 // defaults); below that, tilt where the pole is higher (Δ > 0), level where the ledge is
 // higher or equal.  A variant forced outside its region (side below Δ_side, level with the
 // ledge below the top, tilt with it above) is the outcome `unreachable` at stage `variant`,
-// time 0, with the rule in its detail (SPEC §7).  Tilt is not available yet: choosing it is an
-// input error saying so.
+// time 0, with the rule in its detail (SPEC §7).  The tilt variant (core/stages/tilt_descent.hpp)
+// turns on the top to face the ledge, pitches nose down and walks down onto it; where its law finds
+// no way on, the run is `unreachable` at stage `tilt` with the reason.
 //
 // The level variant climbs onto the top first (pole_climb's programme, its plan file; or starts
 // there, pole.start = "top"), then crosses onto the ledge along the body's own y axis, one leg at
@@ -98,7 +99,8 @@ struct PoleLedgeParams : PoleBaseParams {
     v("ledge.depth", ledge_depth, "m", 0.1, 20, "ledge size along x, from its near wall (tangent to the pole's far side)");
     v("ledge.variant", variant,
       "how the robot moves onto the ledge: auto (the geometric rule), side (traverse round the pole, then down), level "
-      "(the ledge at or above the pole's top: from the top, across onto it) or tilt (the pole higher: not available yet)",
+      "(the ledge at or above the pole's top: from the top, across onto it) or tilt (the pole higher: from the top, turned to "
+      "face the ledge, pitched nose down and down onto it)",
       {"auto", "tilt", "level", "side"});
     v("ledge.traverse_sigma_deg", traverse.sigma_deg, "deg", 1, 90,
       "side traverse: polar angle the body centre advances round the pole per two stages (the paper's pi/6 = 30)");

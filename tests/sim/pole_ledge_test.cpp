@@ -2,6 +2,7 @@
 // variant in the dynamics.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -232,4 +233,51 @@ TEST(PoleLedge, LevelVariantReachesALedgeEightHundredthsOfABodyLengthAboveTheTop
   const std::string detail = high["events"].back()["detail"].get<std::string>();
   EXPECT_EQ(high["events"].back()["leg"].get<int>(), 4) << detail;
   EXPECT_TRUE(contains(detail, "ledge")) << detail;
+}
+
+// The tilt variant from the top (core/stages/tilt_descent.hpp): the turn on the disc, the nose-down
+// pitch, the wave down onto the ledge.  At delta/a 0.1 and 0.2 every stage is reachable, inside the
+// stops and clear (the law places feet with 10 mm, keeps them while 5 mm remain), every stance is
+// statically feasible, and the run succeeds at k_f 1.0 on the ledge top, heading away from the pole,
+// in the tripod stance.
+TEST(PoleLedge, TiltVariantFromTheTopAtShallowLedgesIsCleanAndSucceedsAtFrictionOne) {
+  for (const char* delta : {"0.1", "0.2"}) {
+    const std::vector<std::string> sets = {std::string("ledge.delta_a=") + delta, "pole.start=\"top\"", "contact.friction=1.0"};
+    CheckStep step;
+    int stages = 0;
+    for (const auto& row : check_scenario(kLedge, sets, 0.01, "", &step)) {
+      ++stages;
+      EXPECT_EQ(row.unreachable, 0) << delta << " " << row.stage;
+      EXPECT_EQ(row.joint_limit, 0) << delta << " " << row.stage;
+      EXPECT_GE(row.min_clearance_m, 0.004) << delta << " " << row.stage << " " << row.closest;
+      EXPECT_LT(row.max_joint_jump_deg, 20.0) << delta << " " << row.stage;
+      if (!std::isnan(row.min_friction)) EXPECT_LT(row.min_friction, 0.85) << delta << " " << row.stage;
+    }
+    EXPECT_EQ(step.unbuildable, "") << delta;
+    EXPECT_GT(stages, 120) << delta;
+    const RunJson r = ledge_run(sets);
+    ASSERT_TRUE(r["success"].get<bool>()) << delta << ": " << r["failure_mode"] << " in " << r["failure_stage"] << " at "
+                                          << r["failure_time_s"];
+    EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), "tilt");
+    EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81) << delta;
+    EXPECT_TRUE(r["stage_torque_peak_norm"].contains("tilt.turn.1")) << delta;
+    EXPECT_TRUE(r["stage_torque_peak_norm"].contains("tilt.pitch")) << delta;
+  }
+}
+
+// Where the law finds no way on, the programme is not built and the run is `unreachable` at stage
+// `tilt`, at time 0, naming the constraint: at delta/a 0.6 (the paper's Fig. 8) a leg can stand neither
+// on the disc nor on a ledge foothold it reaches, and the others cannot hold the body without it.
+TEST(PoleLedge, TiltVariantBeyondItsReachIsUnreachableAtStageTiltNamingTheConstraint) {
+  const RunJson r = ledge_run({"ledge.delta_a=0.6", "pole.start=\"top\"", "contact.friction=1.0"});
+  EXPECT_FALSE(r["success"].get<bool>());
+  EXPECT_EQ(r["failure_mode"], "unreachable");
+  EXPECT_EQ(r["failure_stage"], "tilt");
+  EXPECT_EQ(r["failure_time_s"].get<double>(), 0.0);
+  EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), "tilt");
+  const std::string detail = r["events"].back()["detail"].get<std::string>();
+  EXPECT_TRUE(contains(detail, "centre of mass") || contains(detail, "finds no foothold")) << detail;
+  CheckStep step;
+  check_scenario(kLedge, {"ledge.delta_a=0.6", "pole.start=\"top\""}, 0.01, "", &step);
+  EXPECT_TRUE(contains(step.unbuildable, "tilt")) << step.unbuildable;
 }
