@@ -42,6 +42,7 @@ struct ReportRun {
   /// older database).
   double static_bound = std::numeric_limits<double>::quiet_NaN();
   std::string static_reason;             ///< runs.static_reason
+  std::string variant;                   ///< runs.ledge_variant: the pole_ledge variant that ran ("" for other manoeuvres)
 };
 
 /// Everything one sweep's report shows, read from the database.
@@ -61,6 +62,7 @@ struct SweepData {
   std::vector<std::vector<std::string>> executions;  ///< started, finished, host, threads, shard, max_runs, completed, outcome, command
   bool has_slip = false, has_saturation = false, has_torque = false;  ///< which cost data the database holds
   bool has_statics = false;              ///< runs has static_min_friction (schema version 3)
+  bool has_variants = false;             ///< some run names a pole_ledge variant (runs.ledge_variant)
 };
 
 /// Picks a sweep: `selector` = a sweep name (its latest sweep of that name) or a numeric id;

@@ -102,6 +102,10 @@ std::vector<CellAgg> aggregate(const SweepData& d, const FeasibilityTable& t) {
     if (bx < 0 || by < 0) continue;
     CellAgg& a = agg[std::size_t(bx * ny + by)];
     ++a.runs;
+    if (!r.variant.empty()) {
+      ++a.variants[r.variant];
+      if (r.success) ++a.variant_successes[r.variant];
+    }
     if (r.success) {
       ++a.successes;
       for (int k = 0; k < 3; ++k) a.torque[k].add(r.torque_peak_norm[k]);

@@ -162,6 +162,7 @@ SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
   }
   d.has_statics = has("static_min_friction") && has("static_reason");
   sel += d.has_statics ? ", r.static_min_friction, r.static_reason" : ", NULL, NULL";
+  sel += has("ledge_variant") ? ", r.ledge_variant" : ", NULL";
   sel += " FROM runs r JOIN sweep_runs m ON m.key = r.key WHERE m.sweep = ?1 AND r.status IN ('done', 'error') "
          "ORDER BY m.run_index";
   std::map<std::string, std::size_t> index;
@@ -185,6 +186,8 @@ SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
     if (!std::holds_alternative<std::monostate>(bound)) r.static_bound = as_real(bound);
     else if (status == "done" && !r.static_reason.empty() && r.static_reason.rfind("no stances", 0) != 0)
       r.static_bound = std::numeric_limits<double>::infinity();
+    r.variant = as_text(row[11 + d.varied.size()]);
+    d.has_variants |= !r.variant.empty();
     for (double& t : r.torque_peak_norm) t = std::numeric_limits<double>::quiet_NaN();
     index[r.key] = d.runs.size();
     d.runs.push_back(std::move(r));

@@ -101,7 +101,8 @@ std::string feasibility_map(const SweepData& d, const FeasibilityTable& t, const
                  (c.runs ? "success " + std::to_string(c.successes) + " of " + std::to_string(c.runs) + " runs = " +
                                pct(c.success_rate) + "\n95 % Wilson interval [" + pct(c.ci95.lo) + ", " +
                                pct(c.ci95.hi) + "]\nfailures: " + failures_text(a, modes) +
-                               (mc.few ? "\nfewer than " + std::to_string(min_runs) + " runs" : "")
+                               (mc.few ? "\nfewer than " + std::to_string(min_runs) + " runs" : "") +
+                               (cell_variant(a).empty() ? "" : "\nvariant: " + cell_variant(a))
                          : std::string("no runs"));
     mc.data = {{"x", c.x_label},
                {"y", c.y_label},
@@ -114,6 +115,7 @@ std::string feasibility_map(const SweepData& d, const FeasibilityTable& t, const
                {"ci-hi", format_double(c.ci95.hi)},
                {"few", mc.few ? "1" : "0"},
                {"fill", svg::hex(mc.fill)}};
+    if (d.has_variants) mc.data.push_back({"variant", cell_variant(a)});
     if (links && c.runs) mc.href = "#views-cell-" + std::to_string(c.x_bin) + "-" + std::to_string(c.y_bin);
     m.cells.push_back(std::move(mc));
   }

@@ -79,6 +79,8 @@ struct CellAgg {
   std::uint64_t runs = 0, successes = 0;
   std::map<std::string, std::uint64_t> failures;  // mode → count
   std::map<std::string, std::uint64_t> stages;    // first-failure stage → count
+  std::map<std::string, std::uint64_t> variants;  // pole_ledge variant that ran → count (none for other manoeuvres)
+  std::map<std::string, std::uint64_t> variant_successes;  // variant → successes
   Stat torque[3], slip, saturation;               // over successful runs
 };
 
@@ -157,6 +159,10 @@ std::string stage_map(const SweepData& d, const FeasibilityTable& t, const std::
 std::string stage_chart(const SweepData& d);
 /// "Why it fails": the three failure maps (with a table) and the stage chart.
 std::string failures_section(const ReportInput& in, const std::optional<std::vector<CellAgg>>& agg);
+/// The variant of each cell of a pole_ledge map (analysis/report/variants.cpp): "" for other sweeps.
+std::string variants_section(const ReportInput& in, const std::optional<std::vector<CellAgg>>& agg);
+/// The variant most of a cell's runs ran ("" where none names one); ties: alphabetical.
+std::string cell_variant(const CellAgg& a);
 
 // ------------------------------------------------------------------ costs.cpp
 

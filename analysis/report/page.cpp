@@ -76,6 +76,7 @@ std::string render_report_html(const ReportInput& in) {
   o << stage_statics_section(in, links);
   o << "<h2 id=\"summary\">Summary</h2>\n" << sweep_facts_table(d);
 
+  o << variants_section(in, agg);
   o << failures_section(in, agg);
   o << costs_section(in, agg);
   o << one_parameter_section(d);

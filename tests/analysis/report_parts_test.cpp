@@ -301,3 +301,27 @@ TEST(ReportPage, TheFrameHoldsTheSectionsInOrder) {
   }
   EXPECT_EQ(page.substr(page.size() - 24), "</main>\n</body>\n</html>\n");
 }
+
+// The variants section (pole_ledge maps): absent where no run names a variant; else a map with the
+// variant most of each cell's runs ran, and per variant and x value its runs, successes and the lowest
+// y with a success.
+TEST(ReportVariants, AMapOfVariantsShowsEachCellsVariantAndItsLowestSucceedingY) {
+  ReportInput in = input();
+  EXPECT_EQ(variants_section(in, aggregate(in.data, *in.table)), "");
+  for (ReportRun& r : in.data.runs) r.variant = as_real(r.params[0]) < 0.6 ? "tilt" : "side";
+  in.data.has_variants = true;
+  const std::optional<std::vector<CellAgg>> agg = aggregate(in.data, *in.table);
+  const std::string html = variants_section(in, agg);
+  EXPECT_EQ(html.rfind("<h2 id=\"variants\">Variants</h2>", 0), 0u);
+  const auto cells = cells_of(html.substr(0, html.find("</svg>") + 6));
+  ASSERT_EQ(cells.size(), 6u);
+  for (const auto& c : cells) EXPECT_EQ(c.at("variant"), std::stod(c.at("x")) < 0.6 ? "tilt" : "side") << c.at("x");
+  // friction 0.2 (tilt) never succeeds, 0.5 (tilt) and 1.0 (side) from step length 0.1.
+  EXPECT_NE(html.find("<tr data-variant=\"tilt\" data-x=\"0.2\"><td>tilt</td><td class=\"num\">0.2</td><td class=\"num\">4</td>"
+                      "<td class=\"num\">0</td><td class=\"num\">–</td></tr>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<tr data-variant=\"tilt\" data-x=\"0.5\"><td>tilt</td><td class=\"num\">0.5</td><td class=\"num\">4</td>"
+                      "<td class=\"num\">4</td><td class=\"num\">0.1</td></tr>"),
+            std::string::npos);
+  EXPECT_NE(html.find("data-variant=\"side\" data-x=\"1.0\""), std::string::npos) << html;
+}
