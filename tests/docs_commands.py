@@ -43,7 +43,7 @@ PROGRAMS = ("hexclimb", "build/hexclimb", "make", "sqlite3", "xdg-open", "chromi
 
 # Commands that cannot run here, and why.  Key: a regular expression on the command.
 SKIP = {
-    r"^make ": "a make target: the set-up commands themselves (make demo: install, build and the 135-run demo; "
+    r"^make ": "a make target: the set-up commands themselves (make demo: install, build and the 40-run demo; "
                "make test: the whole suite, this test included); checked instead that the Makefile has the target "
                "(make -n)",
     r"^scripts/slurm-array\.sh ": "a cluster submission (sbatch); tests/cluster.test.sh runs it on a private SLURM "
@@ -57,7 +57,10 @@ SHORTENED = {
     "configs/sweeps/pole_ledge_side.toml": (2, "long sweep (156 runs, about 2 min on 2 threads)"),
     "configs/sweeps/beam.toml": (2, "long sweep (256 runs, about 80 s on 2 threads)"),
     "configs/sweeps/corner.toml": (2, "long sweep (340 runs, about 2 min on 2 threads)"),
-    "configs/sweeps/demo.toml": (2, "long sweep (135 runs, about 50 s on 2 threads)"),
+    "configs/sweeps/demo.toml": (2, "long sweep (40 whole pole -> ledge runs, about 2.5 min on 2 threads)"),
+    "configs/sweeps/pole_rim.toml": (2, "long sweep (135 runs, about 50 s on 2 threads)"),
+    "configs/sweeps/pole_ledge_map.toml": (2, "long sweep (352 runs, about 14 min on 2 threads)"),
+    "configs/sweeps/pole_ledge_tilt.toml": (2, "long sweep (70 runs, about 100 s on 2 threads)"),
     "configs/sweeps/pole_friction.toml": (2, "long sweep (110 runs)"),
     "configs/sweeps/pole_adaptive.toml": (2, "long adaptive sweep of pole climbs"),
 }
