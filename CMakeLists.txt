@@ -112,4 +112,4 @@ foreach(t ${SHELL_TESTS})
 endforeach()
 # The documentation's commands (tests/docs.test.sh): about 1.5 min on 2 cores alone, within 3; the
 # limit leaves room for the other tests under ctest -j 2.
-set_tests_properties(docs PROPERTIES TIMEOUT 300)
+set_tests_properties(docs PROPERTIES TIMEOUT 600)

@@ -356,12 +356,12 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       // A standing foot that could not stand through the next move steps first (or is lifted).
       for (int other : order) {
         if (held[std::size_t(other)] || lasts(other, b.chord_end(other), l0, l) >= l - 1e-9) continue;
-        if (const std::optional<Eigen::Vector3d> to = place(other, std::min(1.0, l + 0.5 / cycles), l0)) transfer(other, *to, body_at(l0));
-        else if (supported_without(other, body_at(l0))) lift(other, body_at(l0));
-        else
+        if (!supported_without(other, body_at(l0)))
           return "at " + std::to_string(int(std::lround(100 * l0))) + " % of the descent leg " + std::to_string(other + 1) +
-                 " can stand neither where it is nor on any foothold it reaches, and the other standing feet cannot hold the "
-                 "body without it (its centre of mass leaves their support polygon)";
+                 " cannot stand through the next move, and the other standing feet cannot hold the body while it steps "
+                 "(its centre of mass leaves their support polygon)";
+        if (const std::optional<Eigen::Vector3d> to = place(other, std::min(1.0, l + 0.5 / cycles), l0)) transfer(other, *to, body_at(l0));
+        else lift(other, body_at(l0));
       }
       const BodyPose body = body_at(l);
       stage("tilt." + std::to_string(++n), p.stage_time, body, {});
@@ -372,6 +372,8 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       // A foot that can stand where it is until its next turn steps only to a place step_m / 2 nearer
       // its stance place, and not while another leg is held (the support is short of a foot then).
       bool step = to && (*to - b.chord_end(leg)).norm() > 1e-4;
+      // Nor where the others cannot hold the body while it swings.
+      step = step && supported_without(leg, body);
       if (step && stays) {
         const Eigen::Vector2d nominal = body_at(std::min(1.0, l + 0.5 / cycles)).p.head<2>() + stance.body_p_foot[std::size_t(leg)].head<2>();
         const double gain = (b.chord_end(leg).head<2>() - nominal).norm() - (to->head<2>() - nominal).norm();
