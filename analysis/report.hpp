@@ -175,6 +175,7 @@ struct ReportOptions {
   int min_runs = kDefaultMinRuns;
   int views = kDefaultViews;  ///< views pre-rendered into DIR/views (0: none)
   std::string base_dir = {};  ///< directory the sweep file was in, if the stored one is not valid here (views)
+  bool check = false;         ///< PRAGMA quick_check of the file first (else the cheap check on open only)
 };
 /// What write_report wrote besides the page.
 struct ReportWritten {
@@ -196,6 +197,7 @@ struct CompareOptions {
   std::string x_key, y_key;
   std::string out_dir;           ///< empty = results/compare_<A>_vs_<B>/report
   int min_runs = kDefaultMinRuns;
+  bool check = false;            ///< PRAGMA quick_check of both files first (else the cheap check on open only)
 };
 std::filesystem::path write_compare(const CompareOptions& opt);
 

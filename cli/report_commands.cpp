@@ -14,6 +14,7 @@ void register_report_commands(CLI::App& app, int& exit_code) {
     std::vector<std::string> compare;
     int min_runs = analysis::kDefaultMinRuns;
     int views = analysis::kDefaultViews;
+    bool check = false;
   };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("report",
@@ -33,16 +34,19 @@ void register_report_commands(CLI::App& app, int& exit_code) {
   c->add_option("--compare", o->compare, "A.sqlite B.sqlite: difference of success rates B − A per cell "
                                          "(the same file twice with --sweep/--sweep-b compares two sweeps in it)")
       ->expected(2);
+  c->add_flag("--check", o->check, "check every page of the database(s) first (PRAGMA quick_check; reads the whole file)");
   c->callback([o, &exit_code] {
     std::filesystem::path out;
     if (!o->compare.empty()) {
       if (!o->db.empty()) throw InputError("report: give either --db FILE or --compare A.sqlite B.sqlite, not both");
       analysis::CompareOptions opt{o->compare[0], o->compare[1], o->sweep, o->sweep_b, o->x, o->y, o->out, o->min_runs};
+      opt.check = o->check;
       out = analysis::write_compare(opt);
     } else {
       if (o->db.empty()) throw InputError("report: --db FILE is required (or --compare A.sqlite B.sqlite)");
       if (!o->sweep_b.empty()) throw InputError("report: --sweep-b only applies with --compare");
       analysis::ReportOptions opt{o->db, o->sweep, o->x, o->y, o->out, o->min_runs, o->views, o->base_dir};
+      opt.check = o->check;
       analysis::ReportWritten w;
       out = analysis::write_report(opt, &w);
       std::cerr << "report: " << w.views << " view(s) in " << (out.parent_path() / "views").string() << " ("

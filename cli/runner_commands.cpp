@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <iomanip>
 #include <iostream>
@@ -18,6 +19,7 @@
 #include "experiments/runner/runner.hpp"
 #include "experiments/runner/store.hpp"
 #include "experiments/runner/verify.hpp"
+#include "experiments/runner/writer_lock.hpp"
 
 namespace hexclimb::cli {
 
@@ -51,6 +53,21 @@ struct StopSignals {
     sigaction(SIGTERM, &old_term, nullptr);
   }
 };
+
+// A reader's note about executions still marked 'running' while no writer holds the lock:
+// their process was killed (the next writer closes them as stale).
+void note_stale_executions(runner::Db& db, const std::string& path) {
+  const auto running = runner::running_executions(db);
+  if (running.empty()) return;
+  if (auto l = runner::read_lock(path)) {
+    const double now = double(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                  std::chrono::system_clock::now().time_since_epoch()).count()) / 1000;
+    if (runner::stale_reason(*l, now).empty()) return;  // a live writer: running indeed
+  }
+  for (const auto& e : running)
+    std::cerr << "note: " << path << ": " << e << " is marked 'running' but no writer holds the database: stale (its "
+              << "process was killed or its machine stopped; the next sweep or merge into it closes it)\n";
+}
 
 int default_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
 
@@ -142,8 +159,8 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
   // ---------------------------------------------------------------- query
   {
     struct Opts {
-      std::string db, sql;
-      bool csv = false, json = false, summary = false, boundary = false;
+      std::string db, sql, run;
+      bool csv = false, json = false, summary = false, boundary = false, check = false;
       std::vector<std::string> feas;
       std::int64_t sweep = -1;
     };
@@ -160,11 +177,21 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
                                            "boundary point's Wilson half-width");
     c->add_option("--sweep", o->sweep, "sweep id for --feasibility (default: the latest sweep varying X and Y) or "
                                        "--boundary (default: the latest adaptive sweep)");
+    c->add_option("--run", o->run, "print the stored run's full result JSON (key or a unique prefix), as `hexclimb sim "
+                                   "--json` printed it");
+    c->add_flag("--check", o->check, "check every page of the database first (PRAGMA quick_check; reads the whole file)");
     c->callback([o, &exit_code] {
-      const int modes = int(!o->sql.empty()) + int(o->summary) + int(!o->feas.empty()) + int(o->boundary);
-      if (modes != 1) throw InputError("query: give exactly one of SQL, --summary, --feasibility X Y or --boundary");
-      runner::Db db = runner::open_store_read_only(o->db);
-      db.require_intact();  // a damaged file is named, whatever pages the command reads
+      const int modes =
+          int(!o->sql.empty()) + int(o->summary) + int(!o->feas.empty()) + int(o->boundary) + int(!o->run.empty());
+      if (modes != 1) throw InputError("query: give exactly one of SQL, --summary, --feasibility X Y, --boundary or --run KEY");
+      runner::Db db = runner::open_store_read_only(o->db);  // checks the file's header and size
+      if (o->check) db.require_intact();
+      note_stale_executions(db, o->db);
+      if (!o->run.empty()) {
+        std::cout << runner::sim_json_of(db, runner::resolve_key(db, o->run)) << "\n";
+        exit_code = 0;
+        return;
+      }
       analysis::Table t;
       if (o->boundary) {
         std::optional<runner::SweepRow> pick;
@@ -220,7 +247,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     c->add_option("--base-dir", o->base_dir, "directory the sweep file was in, if the stored one is not valid here");
     c->callback([o, &exit_code] {
       runner::Db db = runner::open_store_read_only(o->db);
-      db.require_intact();  // a damaged file is named, whatever pages the command reads
+      db.require_intact();  // verify reads every page: a damaged file is named first
       auto keys = runner::verifiable_keys(db, o->sweep >= 0 ? std::optional<std::int64_t>(o->sweep) : std::nullopt);
       if (o->sample > 0) keys = runner::sample_keys(keys, std::size_t(o->sample), o->sample_seed);
       const auto out = runner::verify_runs(db, runner::real_engine(), runner::this_code_version(), keys, o->threads, o->base_dir);
@@ -246,6 +273,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
       bool json = false;
       std::string view;  // --view FILE.html (cli/view_commands.cpp)
       double view_hz = analysis::kDefaultViewHz;
+      bool check = false;
     };
     auto o = std::make_shared<Opts>();
     auto* c = app.add_subcommand("replay", "re-run one stored run with full tracing, for triage");
@@ -256,10 +284,11 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     c->add_option("--base-dir", o->base_dir, "directory the sweep file was in, if the stored one is not valid here");
     c->add_option("--view", o->view, "write a self-contained 3-D replay of the re-simulated run to this HTML file");
     c->add_option("--view-hz", o->view_hz, "frames per simulated second in the --view page (default 60)");
+    c->add_flag("--check", o->check, "check every page of the database first (PRAGMA quick_check; reads the whole file)");
     c->callback([o, &exit_code] {
       if (!o->view.empty()) analysis::check_view_path(o->view);
-      runner::Db db = runner::open_store_read_only(o->db);
-      db.require_intact();  // a damaged file is named, whatever pages the command reads
+      runner::Db db = runner::open_store_read_only(o->db);  // checks the file's header and size
+      if (o->check) db.require_intact();
       const std::string key = runner::resolve_key(db, o->run);
       const auto r = runner::reconstruct(db, key, o->base_dir);
       auto capture = std::make_shared<FrameCapture>();

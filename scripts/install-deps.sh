@@ -10,7 +10,7 @@ pkgs=(build-essential cmake pkg-config git
       libbullet-dev libeigen3-dev libsqlite3-dev sqlite3
       libtomlplusplus-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
       libboost-dev nlohmann-json3-dev python3 bc libjs-three
-      coinor-libclp-dev python3-scipy
+      coinor-libclp-dev python3-scipy python3-pandas  # python3-pandas: docs/python.md recipes (tests/python_recipes.test.sh)
       strace)  # strace: syscall delays of tests/faults.test.sh
 for arg in "$@"; do
   case "$arg" in

@@ -128,7 +128,9 @@ if mkdir -p "$T/small" && mount -t tmpfs -o size=4m tmpfs "$T/small" 2>/dev/null
   grep -qF "    hexclimb sweep $SW --db $DB -j 1 --wall-limit 0" "$T/full.err" ||
     fail "disk full: no resume command: $(cat "$T/full.err")"
   integrity_ok "$DB"
-  runs_kept "$DB" "disk full: exit 2, '$n of 20 planned runs are safely stored', the resume command; integrity ok, rows kept"
+  [ "$(sqlite3 "$DB" "SELECT outcome || '|' || substr(reason, 1, 10) FROM executions ORDER BY id DESC LIMIT 1")" = "interrupted|disk full:" ] ||
+    fail "disk full: the execution is not ended as interrupted by a full disk: $(sqlite3 "$DB" "SELECT * FROM executions")"
+  runs_kept "$DB" "disk full: exit 2, '$n of 20 planned runs are safely stored', the resume command; execution interrupted (disk full); integrity ok, rows kept"
   rm "$MNT/filler"
   "$HEX" sweep "$SW" --db "$DB" "${CMD_OPTS[@]}" 2> "$T/full2.err" || fail "resume after disk full: $(cat "$T/full2.err")"
   integrity_ok "$DB"
@@ -161,9 +163,17 @@ n=$(count_runs "$DB")
 [ -e "$DB.writer" ] || fail "kill -9 left no writer lock to test"
 integrity_ok "$DB"
 runs_kept "$DB" "a second sweep, and a merge, into a database being written exit 2 naming pid, host, start; its $n runs kept"
+# The killed writer's execution is still 'running': a reader says it is stale, the next writer closes it.
+"$HEX" query --db "$DB" --summary > /dev/null 2> "$T/w3q.err"
+grep -q "note: $DB: execution 1 (started .*, pid $pid on host $(hostname): .*) is marked 'running' but no writer holds the database: stale" \
+  "$T/w3q.err" || fail "a killed writer's execution is not shown as stale: $(cat "$T/w3q.err")"
 "$HEX" sweep "$SW" --db "$DB" "${CMD_OPTS[@]}" 2> "$T/w4.err" || fail "sweep after a killed writer: $(cat "$T/w4.err")"
 grep -q "taking over the stale writer lock of a hexclimb sweep, pid $pid on host $(hostname).*: pid $pid is gone on this host" \
   "$T/w4.err" || fail "stale lock of a killed writer: not said: $(cat "$T/w4.err")"
+grep -q "execution 1 (started .*, pid $pid on host .*) was left 'running': its process ended without closing it" "$T/w4.err" ||
+  fail "the killed writer's execution: not said stale: $(cat "$T/w4.err")"
+[ "$(sqlite3 "$DB" "SELECT outcome || '|' || substr(reason, 1, 6) FROM executions WHERE id = 1")" = "interrupted|stale:" ] ||
+  fail "the killed writer's execution is not closed as stale: $(sqlite3 "$DB" "SELECT * FROM executions")"
 grep -q "$n already stored" "$T/w4.err" || fail "stale lock: the $n stored runs were not kept: $(cat "$T/w4.err")"
 integrity_ok "$DB"
 same_rows "$T/ref.sqlite" "$DB" "a killed writer's lock (pid gone on this host) is taken over with a note; the resume is equal"
@@ -198,6 +208,8 @@ rc=0; wait $pid || rc=$?
 grep -q "this writer lost its lock $DB.writer .*it is now held by pid 4242 on host node-elsewhere.*every run committed so far is kept" \
   "$T/stop.err" || fail "a writer whose lock was taken over: message: $(cat "$T/stop.err")"
 [ "$(count_runs "$DB")" -ge "$n" ] || fail "runs lost"
+[ "$(sqlite3 "$DB" "SELECT outcome || '|' || substr(reason, 1, 20) FROM executions ORDER BY id DESC LIMIT 1")" = "interrupted|lost the writer lock" ] ||
+  fail "a writer whose lock was taken over: execution not ended as interrupted: $(sqlite3 "$DB" "SELECT * FROM executions")"
 integrity_ok "$DB"
 runs_kept "$DB" "a writer resumed after its lock was taken over exits 2 before committing more; its runs kept"
 forge_lock "$DB" 120
@@ -232,12 +244,13 @@ says_damaged() {  # says_damaged COMMAND ARGS...: exit 2 and the message names t
   grep -q "hexclimb: error: $T/bad.sqlite: the database file is damaged" "$T/c.err" ||
     fail "corrupted page: hexclimb $1 does not say which file is damaged: $(cat "$T/c.err")"
 }
-says_damaged query --db "$T/bad.sqlite" "SELECT count(*) FROM sweeps"
+says_damaged query --db "$T/bad.sqlite" --check "SELECT count(*) FROM sweeps"
+says_damaged query --db "$T/bad.sqlite" "SELECT sum(length(result_json)) FROM runs"  # no --check: the page read is damaged
 says_damaged verify --db "$T/bad.sqlite" -j 2
 says_damaged report --db "$T/bad.sqlite" --out "$T/badrep"
 [ ! -e "$T/badrep/index.html" ] || fail "report wrote a page from a damaged database"
 [ "$(sqlite3 "$T/bad.sqlite" 'PRAGMA integrity_check' 2>&1)" != ok ] || fail "the corruption was not one"
-pass "a corrupted page: query, verify and report exit 2 saying which file is damaged (page $page)"
+pass "a corrupted page: query (--check, or reading it), verify and report exit 2 saying which file is damaged (page $page)"
 
 # ---------------------------------------------------------------- 7. SIGTERM and SIGINT during a sweep
 for sig in TERM INT; do
@@ -252,7 +265,8 @@ for sig in TERM INT; do
   grep -q "interrupted by SIG$sig: $n of 20 runs are stored; resume with the same command:" "$T/sig.err" ||
     fail "SIG$sig: no resume hint: $(cat "$T/sig.err")"
   grep -qF "  hexclimb sweep $SW --db $DB -j 1 --wall-limit 0" "$T/sig.err" || fail "SIG$sig: no command: $(cat "$T/sig.err")"
-  [ "$(sqlite3 "$DB" "SELECT outcome FROM executions")" = interrupted ] || fail "SIG$sig: execution not marked interrupted"
+  [ "$(sqlite3 "$DB" "SELECT outcome || '|' || reason FROM executions")" = "interrupted|SIG$sig" ] ||
+    fail "SIG$sig: execution not marked interrupted by SIG$sig: $(sqlite3 "$DB" "SELECT * FROM executions")"
   integrity_ok "$DB"
   runs_kept "$DB" "SIG$sig: exit $want, $n runs committed and kept, the resume command printed"
   "$HEX" sweep "$SW" --db "$DB" "${CMD_OPTS[@]}" 2>/dev/null

@@ -40,8 +40,8 @@ sqlite3 "$T/a.sqlite" ".backup '$T/bounds.sqlite'"
 sqlite3 "$T/bounds.sqlite" "UPDATE runs SET static_min_friction = 0.1 + 0.05 * (run_index % 7);
   UPDATE runs SET static_min_friction = NULL, static_reason = 'climb at 1.00 s: leg 3 beta torque'
     WHERE key = (SELECT key FROM runs WHERE p_walk_step_length = 0.25 ORDER BY run_index LIMIT 1);
-  UPDATE stage_statics SET min_friction = 0.01 * stage_index + 0.001 * length(key),
-    binding = 'foot ' || (stage_index % 6 + 1) || ' cone';"
+  UPDATE statics_stages SET min_friction = 0.01 * stage_index + 0.001 * 40,
+    binding = 'foot ' || (stage_index % 6 + 1) || ' cone';"  # stage_statics is a view over statics_stages (per programme)
 "$HEXCLIMB" report --db "$T/bounds.sqlite" --out "$T/bounds" --views 3 >/dev/null 2>"$T/bounds.err"
 python3 tests/report_check.py bound "$T/bounds/index.html" "$T/bounds.sqlite"
 python3 tests/report_check.py stages "$T/bounds/index.html" "$T/bounds.sqlite"
@@ -98,7 +98,7 @@ grep -q "report: 1 view(s) in $T/bounds/views" "$T/bounds.err" || { cat "$T/boun
 # A stored run whose re-simulation differs (its stored result altered): the report marks it
 # and its view says so, as replay --view does.
 sqlite3 "$T/a.sqlite" ".backup '$T/tampered.sqlite'"
-sqlite3 "$T/tampered.sqlite" "UPDATE runs SET result_json = replace(result_json, '\"success\":', '\"success\" :')"
+sqlite3 "$T/tampered.sqlite" "UPDATE runs SET result_json = replace(result_json, '\"steps\":', '\"steps\":1')"  # 1449 -> 11449
 "$HEXCLIMB" report --db "$T/tampered.sqlite" --out "$T/tampered" --views 2 >/dev/null 2>"$T/tampered.err"
 grep -q "2 do NOT reproduce the stored run" "$T/tampered.err" || { cat "$T/tampered.err" >&2; exit 1; }
 [ "$(grep -o 'does NOT reproduce the stored run</span>' "$T/tampered/index.html" | wc -l)" -ge 2 ] ||
@@ -112,7 +112,7 @@ done
 got=$(sqlite3 "$T/a.sqlite" "SELECT key, position, kind, unit, lo, hi, scale FROM sweep_params ORDER BY position")
 want=$'contact.friction|0|grid|-|0.0|10.0|linear\nwalk.step_length|1|grid|m|0.01|1.0|linear'
 [ "$got" = "$want" ] || { echo "FAIL: sweep_params: got"$'\n'"$got"$'\n'"expected"$'\n'"$want" >&2; exit 1; }
-[ "$(sqlite3 "$T/a.sqlite" 'PRAGMA user_version')" = 4 ] || { echo "FAIL: user_version is not 4" >&2; exit 1; }
+[ "$(sqlite3 "$T/a.sqlite" 'PRAGMA user_version')" = 5 ] || { echo "FAIL: user_version is not 5" >&2; exit 1; }
 sqlite3 "$T/a.sqlite" ".backup '$T/moved.sqlite'"
 sqlite3 "$T/moved.sqlite" "UPDATE sweeps SET scenario = 'gone/walk.toml', base_dir = '/nonexistent', sweep_path = '/nonexistent/report_tiny.toml'"
 "$HEXCLIMB" report --db "$T/moved.sqlite" --out "$T/moved" --views 1 >/dev/null 2>"$T/moved.err"
@@ -128,11 +128,11 @@ sqlite3 "$T/moved.sqlite" "DROP TABLE sweep_params; PRAGMA user_version = 1"
 grep -q 'this database (schema version 1) predates table sweep_params' "$T/v1/index.html" ||
   { echo "FAIL: v1 report does not say where its units came from" >&2; exit 1; }
 grep -q 'walk.step_length \[m\]' "$T/v1/index.html" || { echo "FAIL: v1 report: no unit on the step length axis" >&2; exit 1; }
-sqlite3 "$T/moved.sqlite" "PRAGMA user_version = 5"
+sqlite3 "$T/moved.sqlite" "PRAGMA user_version = 6"
 if "$HEXCLIMB" report --db "$T/moved.sqlite" --out "$T/v5" 2>"$T/v5.err"; then
   echo "FAIL: a database of a newer schema version was reported" >&2; exit 1
 fi
-grep -q "schema version 5, newer than this hexclimb reads" "$T/v5.err" || { cat "$T/v5.err" >&2; exit 1; }
+grep -q "schema version 6, newer than this hexclimb reads" "$T/v5.err" || { cat "$T/v5.err" >&2; exit 1; }
 
 # The checker itself rejects a page whose numbers or markup are off.
 sed '0,/data-n="3"/s//data-n="2"/' "$T/report/index.html" >"$T/wrong_n.html"

@@ -98,7 +98,7 @@ using namespace report_detail;
 
 std::vector<StageStaticsRow> load_stage_statics(runner::Db& db, const std::string& key) {
   std::vector<StageStaticsRow> out;
-  if (db.rows("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'stage_statics'").empty()) return out;
+  if (db.rows("SELECT 1 FROM sqlite_master WHERE type IN ('table', 'view') AND name = 'stage_statics'").empty()) return out;
   for (const auto& row : db.rows("SELECT stage_index, stage, min_friction, time_s, binding FROM stage_statics "
                                  "WHERE key = ?1 ORDER BY stage_index",
                                  {key})) {

@@ -174,8 +174,8 @@ void write_views(runner::Db& db, const ViewLinks& links, const std::string& base
 fs::path write_report(const ReportOptions& opt, ReportWritten* written) {
   if (opt.min_runs < 1) throw InputError("report: --min-runs must be at least 1 (got " + std::to_string(opt.min_runs) + ")");
   if (opt.views < 0) throw InputError("report: --views must be 0 or more (got " + std::to_string(opt.views) + ")");
-  runner::Db db = runner::open_store_read_only(opt.db_path);
-  db.require_intact();
+  runner::Db db = runner::open_store_read_only(opt.db_path);  // checks the file's header and size
+  if (opt.check) db.require_intact();
   std::optional<ReadSnapshot> snapshot(std::in_place, db);
   const runner::SweepRow sweep = select_sweep(db, opt.sweep);
   ReportInput in;
@@ -190,9 +190,9 @@ fs::path write_report(const ReportOptions& opt, ReportWritten* written) {
     in.stage_statics = load_stage_statics(db, in.stage_statics_key);
   }
   if (in.stage_statics.empty() &&
-      !db.rows("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'stage_statics'").empty()) {
-    const auto first = db.rows("SELECT s.key FROM stage_statics s JOIN sweep_runs m ON m.key = s.key "
-                               "WHERE m.sweep = ?1 ORDER BY m.run_index LIMIT 1",
+      !db.rows("SELECT 1 FROM sqlite_master WHERE type IN ('table', 'view') AND name = 'stage_statics'").empty()) {
+    const auto first = db.rows("SELECT m.key FROM sweep_runs m WHERE m.sweep = ?1 AND EXISTS (SELECT 1 FROM "
+                               "stage_statics s WHERE s.key = m.key) ORDER BY m.run_index LIMIT 1",
                                {sweep.id});
     in.stage_statics_key = first.empty() ? "" : as_text(first[0][0]);
     if (!first.empty()) in.stage_statics = load_stage_statics(db, in.stage_statics_key);
@@ -215,8 +215,10 @@ fs::path write_compare(const CompareOptions& opt) {
   if (opt.min_runs < 1) throw InputError("report: --min-runs must be at least 1 (got " + std::to_string(opt.min_runs) + ")");
   runner::Db da = runner::open_store_read_only(opt.db_a);
   runner::Db db = runner::open_store_read_only(opt.db_b);
-  da.require_intact();
-  if (opt.db_b != opt.db_a) db.require_intact();
+  if (opt.check) {
+    da.require_intact();
+    if (opt.db_b != opt.db_a) db.require_intact();
+  }
   ReadSnapshot snap_a(da), snap_b(db);
   CompareInput in;
   in.a = load_sweep_data(da, select_sweep(da, opt.sweep_a));

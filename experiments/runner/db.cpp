@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <utility>
 
 #include "core/sim/params.hpp"
@@ -53,6 +54,24 @@ std::string file_damage(const std::string& path) {
     return "truncated in the middle of a page: " + std::to_string(size) + " bytes is not a multiple of the page size " +
            std::to_string(page);
   return "";
+}
+
+// A writer checkpointing its WAL writes page 1 (whose header gives the page count) before the
+// pages after the file's end: while a non-empty WAL is beside the file, a short file may be
+// that moment, and SQLite's full check decides.
+void require_sound_file(const std::string& path) {
+  const std::string d = file_damage(path);
+  if (d.empty()) return;
+  if (d.rfind("truncated", 0) == 0) {
+    std::error_code ec;
+    const auto wal = std::filesystem::file_size(path + "-wal", ec);
+    if (!ec && wal > 0) {
+      Db db(path, Db::Mode::ReadOnly);
+      db.require_intact();
+      return;
+    }
+  }
+  throw InputError(path + ": the database file is damaged (" + d + ")\n  " + damaged_advice(path));
 }
 
 std::string damaged_advice(const std::string& path) {

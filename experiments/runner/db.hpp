@@ -14,6 +14,9 @@ namespace hexclimb::runner {
 /// ("" = nothing seen): empty, not an SQLite file, or truncated (shorter than the page
 /// count its header gives: a job cancelled while writing or copying it).
 std::string file_damage(const std::string& path);
+/// The cheap check on opening a database: its header and its size against the page count the
+/// header gives (file_damage()), without reading the file.  @throws InputError if damaged.
+void require_sound_file(const std::string& path);
 /// Advice printed with every damaged-file error.
 std::string damaged_advice(const std::string& path);
 

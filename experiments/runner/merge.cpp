@@ -88,7 +88,8 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
       throw InputError("merge: " + what.substr(0, what.find("\n  A damaged")) + "\n  " + redo_advice(in, out_path));
     }
     Db db = open_store_read_only(in);
-    require_current_schema(db, "merging it as a shard", "merge it with the hexclimb that wrote it");
+    if (!can_migrate(schema_version(db)))
+      require_current_schema(db, "merging it as a shard", "merge it with the hexclimb that wrote it");
     auto sweeps = load_sweeps(db);
     if (sweeps.size() != 1)
       throw InputError(in + ": expected exactly one sweep (found " + std::to_string(sweeps.size()) +
@@ -115,7 +116,8 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
   std::string command = "hexclimb merge " + out_path;
   for (const auto& in : inputs) command += " " + in;
   WriterLock lock(out_path, command, notes);  // before the output is opened (or created)
-  Db out = open_store_for_writing(out_path);
+  Db out = open_store_for_writing(out_path, &notes);
+  close_stale_executions(out, notes);
   std::int64_t out_id = 0;
   Db::Tx sweep_tx(out);
   if (auto existing = latest_sweep_named(out, ref->name)) {
@@ -135,7 +137,31 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
   sweep_tx.commit();
 
   MergeOutcome res;
-  for (const auto& in : inputs) {
+  for (const auto& shard : inputs) {
+    // A shard of an older schema version is merged from a migrated copy (the shard is left as it is).
+    std::string in = shard;
+    struct Remove {
+      std::string path;
+      ~Remove() {
+        std::error_code ec;
+        if (!path.empty())
+          for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(path + suffix, ec);
+      }
+    } copy;
+    {
+      Db db = open_store_read_only(shard);
+      if (schema_version(db) != kSchemaVersion) {
+        copy.path = out_path + ".shard-v" + std::to_string(schema_version(db)) + ".tmp";
+        std::error_code ec;
+        std::filesystem::remove(copy.path, ec);
+        db.exec("VACUUM INTO " + sql_literal(copy.path));
+        Db migrated(copy.path, Db::Mode::ReadWrite);
+        migrate_store(migrated, "", nullptr);
+        notes << "merge: " << shard << " is of schema version " << schema_version(db) << ": merged from a copy migrated to "
+              << kSchemaVersion << " (the shard is left as it is)\n";
+        in = copy.path;
+      }
+    }
     out.exec("ATTACH DATABASE " + sql_literal(in) + " AS s");
     try {
       const std::int64_t in_id = out.scalar_int("SELECT id FROM s.sweeps");
@@ -177,19 +203,32 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
       out.exec(
           "INSERT INTO main.events (key, t, kind, stage, leg, link, detail) SELECT key, t, kind, stage, leg, link, detail "
           "FROM s.events WHERE key IN (SELECT key FROM temp.take) ORDER BY rowid");
+      // The compact parts: the shared rows by digest (ids are the output's), then each run's.
+      out.exec("INSERT OR IGNORE INTO main.param_bases (digest, params) SELECT digest, params FROM s.param_bases");
+      out.exec("INSERT OR IGNORE INTO main.stage_layouts (digest, skeleton) SELECT digest, skeleton FROM s.stage_layouts");
       out.exec(
-          "INSERT INTO main.stage_metrics (key, stage_index, stage, metric, value) SELECT key, stage_index, stage, metric, "
-          "value FROM s.stage_metrics WHERE key IN (SELECT key FROM temp.take)");
+          "INSERT OR IGNORE INTO main.stage_layout_rows (layout, pos, stage_index, stage, metric) SELECT m.id, r.pos, "
+          "r.stage_index, r.stage, r.metric FROM s.stage_layout_rows r JOIN s.stage_layouts x ON x.id = r.layout "
+          "JOIN main.stage_layouts m ON m.digest = x.digest");
+      out.exec("INSERT OR IGNORE INTO main.programme_statics (digest, per_stage) SELECT digest, per_stage FROM "
+               "s.programme_statics");
       out.exec(
-          "INSERT INTO main.stage_statics (key, stage_index, stage, min_friction, time_s, binding) SELECT key, stage_index, "
-          "stage, min_friction, time_s, binding FROM s.stage_statics WHERE key IN (SELECT key FROM temp.take)");
+          "INSERT OR IGNORE INTO main.statics_stages (digest, stage_index, stage, min_friction, time_s, binding) SELECT "
+          "digest, stage_index, stage, min_friction, time_s, binding FROM s.statics_stages");
+      out.exec(
+          "INSERT INTO main.run_parts (key, params_base, params_patch, statics, stage_layout, stage_values) SELECT p.key, "
+          "(SELECT m.id FROM main.param_bases m JOIN s.param_bases x ON x.digest = m.digest WHERE x.id = p.params_base), "
+          "p.params_patch, p.statics, "
+          "(SELECT m.id FROM main.stage_layouts m JOIN s.stage_layouts x ON x.digest = m.digest WHERE x.id = p.stage_layout), "
+          "p.stage_values FROM s.run_parts p WHERE p.key IN (SELECT key FROM temp.take)");
       out.exec("INSERT OR IGNORE INTO main.sweep_runs (sweep, run_index, key) SELECT " + std::to_string(out_id) +
                ", run_index, key FROM s.sweep_runs WHERE sweep = " + std::to_string(in_id));
       out.exec(
           // An execution merged before (the same shard merged again) is not repeated.
           "INSERT INTO main.executions (sweep, started_at, finished_at, host, threads, shard, max_runs, planned, completed, "
-          "outcome, command) SELECT " + std::to_string(out_id) +
-          ", e.started_at, e.finished_at, e.host, e.threads, e.shard, e.max_runs, e.planned, e.completed, e.outcome, e.command "
+          "outcome, command, reason, pid) SELECT " + std::to_string(out_id) +
+          ", e.started_at, e.finished_at, e.host, e.threads, e.shard, e.max_runs, e.planned, e.completed, e.outcome, e.command, "
+          "e.reason, e.pid "
           "FROM s.executions e WHERE NOT EXISTS (SELECT 1 FROM main.executions x WHERE x.sweep = " + std::to_string(out_id) +
           " AND x.started_at = e.started_at AND x.host = e.host AND x.shard = e.shard AND x.command = e.command)");
       out.exec("DROP TABLE temp.take");

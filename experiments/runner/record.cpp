@@ -155,6 +155,7 @@ void place_metrics(const RunJson& j, const std::string& pointer, const std::stri
 // stage_X: {stage: {y: v}} metric X_y, a primitive array v: X_1 … X_n.  A stage's index
 // is the position of its name's first appearance among the per-stage keys' stages
 // (experiments/run.cpp emits the reached stages in programme order, one entry per name).
+// The rows are in document order: the order of the leaves of the result's per-stage keys.
 void stage_rows(const RunJson& phys, std::vector<StageMetricRow>& rows, std::vector<std::string>& violations) {
   std::vector<std::string> order;
   auto index_of = [&](const std::string& stage) {
@@ -197,9 +198,6 @@ void stage_rows(const RunJson& phys, std::vector<StageMetricRow>& rows, std::vec
       }
     }
   }
-  std::sort(rows.begin(), rows.end(), [](const StageMetricRow& a, const StageMetricRow& b) {
-    return a.stage_index != b.stage_index ? a.stage_index < b.stage_index : a.metric < b.metric;
-  });
 }
 
 void add_metric_columns(std::vector<Column>& cols, std::vector<SqlValue> values) {
@@ -233,10 +231,34 @@ void add_params(std::vector<Column>& cols, const PlannedRun& run) {
 
 }  // namespace
 
+void stage_metric_leaves(const RunJson& phys, std::vector<StageMetricRow>& rows, std::vector<std::string>& violations) {
+  stage_rows(phys, rows, violations);
+}
+
+std::vector<StageMetricRow> sorted_stage_metrics(std::vector<StageMetricRow> rows) {
+  std::sort(rows.begin(), rows.end(), [](const StageMetricRow& a, const StageMetricRow& b) {
+    return a.stage_index != b.stage_index ? a.stage_index < b.stage_index : a.metric < b.metric;
+  });
+  return rows;
+}
+
+std::vector<StageStaticRow> stage_static_rows(const RunJson& phys) {
+  std::vector<StageStaticRow> out;
+  if (phys.contains("statics") && phys["statics"].is_object() && phys["statics"].contains("per_stage") &&
+      phys["statics"]["per_stage"].is_array()) {
+    const RunJson& ps = phys["statics"]["per_stage"];
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      out.push_back({std::int64_t(i), ps[i].value("stage", std::string()), member(ps[i], "min_friction"),
+                     member(ps[i], "time_s"), member(ps[i], "binding")});
+  }
+  return out;
+}
+
 RunRecord record_from_result(const PlannedRun& run, const std::string& scenario, const RunJson& result) {
   RunRecord rec;
   rec.key = run.key;
-  RunJson phys = physical_part(result);
+  auto phys_ptr = std::make_shared<RunJson>(physical_part(result));
+  RunJson& phys = *phys_ptr;
   // The result echoes the scenario path it was given, which depends on the working directory
   // and on where the sweep file was found; store the path as the sweep file writes it.
   if (phys.contains("scenario")) phys["scenario"] = scenario;
@@ -266,14 +288,10 @@ RunRecord record_from_result(const PlannedRun& run, const std::string& scenario,
   place_metrics(phys, "", "", 0, metrics, rec.schema_violations);
   add_metric_columns(rec.columns, std::move(metrics));
   add_params(rec.columns, run);
-  stage_rows(phys, rec.stage_metrics, rec.schema_violations);
-  if (phys.contains("statics") && phys["statics"].is_object() && phys["statics"].contains("per_stage") &&
-      phys["statics"]["per_stage"].is_array()) {
-    const RunJson& ps = phys["statics"]["per_stage"];
-    for (std::size_t i = 0; i < ps.size(); ++i)
-      rec.stage_statics.push_back({std::int64_t(i), ps[i].value("stage", std::string()), member(ps[i], "min_friction"),
-                                   member(ps[i], "time_s"), member(ps[i], "binding")});
-  }
+  rec.result = phys_ptr;
+  stage_rows(phys, rec.stage_leaves, rec.schema_violations);
+  rec.stage_metrics = sorted_stage_metrics(rec.stage_leaves);
+  rec.stage_statics = stage_static_rows(phys);
 
   auto per_joint = [&](const char* group) -> const RunJson* {
     if (!phys.contains(group) || !phys[group].is_object() || !phys[group].contains("per_joint")) return nullptr;

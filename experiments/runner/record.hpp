@@ -5,6 +5,7 @@
 // The same conversion serves the sweep writer and `verify`, so a re-simulated run
 // is compared with exactly what was stored.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <variant>
 #include <vector>
@@ -61,6 +62,8 @@ struct RunRecord {
   std::vector<TorquePeakRow> torque_peaks;
   std::vector<EventRow> events;
   std::vector<StageMetricRow> stage_metrics;  ///< ordered by (stage_index, metric)
+  std::vector<StageMetricRow> stage_leaves;   ///< the same rows in document order (the leaves of the per-stage keys)
+  std::shared_ptr<const RunJson> result;      ///< the stored result (physical part) of a run that completed
   std::vector<StageStaticRow> stage_statics;  ///< ordered by stage_index
   /// Result values the schema has no place for (a metric missing from metric_columns(),
   /// a value of the wrong type, a per-stage value that is not a number): a bug; the
@@ -79,6 +82,14 @@ RunRecord record_from_result(const PlannedRun& run, const std::string& scenario,
 /// Row of a run whose run function threw.
 RunRecord record_from_error(const PlannedRun& run, const std::string& scenario, const std::string& message,
                             double wall_time_s);
+
+/// Rows of table stage_metrics of a result (its physical part), in document order (the
+/// order of the leaves of its per-stage keys); values the schema has no place for go to `violations`.
+void stage_metric_leaves(const RunJson& phys, std::vector<StageMetricRow>& rows, std::vector<std::string>& violations);
+/// The rows ordered by (stage_index, metric), as table stage_metrics is read.
+std::vector<StageMetricRow> sorted_stage_metrics(std::vector<StageMetricRow> rows);
+/// Rows of stage_statics of a result (its statics.per_stage).
+std::vector<StageStaticRow> stage_static_rows(const RunJson& phys);
 
 /// Runs one planned run through the engine, catching exceptions (status error).
 RunRecord execute_run(const Engine& engine, const std::string& scenario_path, const std::string& scenario,

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <csignal>
 #include <deque>
 #include <functional>
 #include <limits>
@@ -184,15 +185,26 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
   // One writer at a time: the lock is taken before the database is opened (or created).
   WriterLock lock(opts.db_path, opts.command_line.empty() ? "hexclimb sweep " + opts.sweep_path : opts.command_line,
                   progress);
-  Db db = open_store_for_writing(opts.db_path);
+  Db db = open_store_for_writing(opts.db_path, &progress);
   SweepOutcome out;
   out.planned = plan.runs.size();
   try {
     sweep_into(opts, engine, code, stop, progress, spec, plan, db, lock, out, next);
-  } catch (const InputError& e) {
-    // A database failure (disk full, I/O error) part-way: say what is safely stored and how to go on.
+  } catch (const std::exception& e) {
     const std::string what = e.what();
-    if (what.find(": SQLite: ") == std::string::npos) throw;
+    // The execution ends as interrupted, with the reason (best effort: the disk may still be
+    // full; a row left 'running' is closed as stale by the next writer).
+    if (out.execution > 0) {
+      const std::string reason = what.find("disk is full") != std::string::npos ? "disk full: " + what.substr(0, 300)
+                                 : what.find("lost its lock") != std::string::npos ? "lost the writer lock: " + what.substr(0, 300)
+                                 : "error: " + what.substr(0, 300);
+      try {
+        end_execution(db, out.execution, utc_now(), std::int64_t(out.executed), "interrupted", reason);
+      } catch (const std::exception&) {
+      }
+    }
+    // A database failure (disk full, I/O error) part-way: say what is safely stored and how to go on.
+    if (!dynamic_cast<const InputError*>(&e) || what.find(": SQLite: ") == std::string::npos) throw;
     const std::uint64_t stored = out.skipped + out.executed - out.aborted;
     std::string msg = what + "\nthe sweep stopped: " + std::to_string(stored) + " of " + std::to_string(out.planned) +
                       " planned runs are safely stored in " + opts.db_path +
@@ -248,7 +260,9 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
   ex.max_runs = opts.max_runs ? std::optional<std::int64_t>(std::int64_t(*opts.max_runs)) : std::nullopt;
   ex.planned = std::int64_t(plan.runs.size());
   ex.command = opts.command_line;
+  close_stale_executions(db, progress);  // rows left 'running' by a killed writer (this one holds the lock)
   const std::int64_t execution = begin_execution(db, ex);
+  out.execution = execution;
   out.planned = 0;
   bool finished = false;
   const auto t0 = Clock::now();
@@ -388,8 +402,13 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
   out.wall_s = seconds_since(t0);
   print_progress(true);
   const bool complete = !out.interrupted && out.aborted == 0 && finished;
+  const int sig = stop.load();
   end_execution(db, execution, utc_now(), std::int64_t(out.executed),
-                out.interrupted ? "interrupted" : out.aborted ? "aborted-runs" : "complete");
+                out.interrupted ? "interrupted" : out.aborted ? "aborted-runs" : "complete",
+                out.interrupted ? (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal " + std::to_string(sig))
+                : out.aborted   ? std::to_string(out.aborted) + " run(s) over the wall-clock limit"
+                                : "");
+  out.execution = 0;
   if (complete) mark_sweep_finished(db, out.sweep_id, utc_now());
 }
 

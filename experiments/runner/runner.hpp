@@ -37,6 +37,7 @@ struct SweepOutcome {
   std::uint64_t successes = 0, errors = 0, aborted = 0;  ///< over all planned runs stored so far
   std::map<std::string, std::uint64_t> failures_by_mode;
   bool interrupted = false;
+  std::int64_t execution = 0;   ///< its `executions` row while it runs (0 once closed)
   double wall_s = 0;            ///< of the run loop
   double db_write_s = 0;        ///< wall time of the writer thread inside write transactions
   /// CPU time of the writer thread inside write transactions.  With as many workers as

@@ -1,5 +1,8 @@
 #include "experiments/runner/store.hpp"
 
+#include "experiments/runner/compact.hpp"
+#include "experiments/runner/hash.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -30,11 +33,64 @@ CREATE TABLE sweep_params (
 ) WITHOUT ROWID;
 )SQL";
 
-// Schema version 3 (analysis/SCHEMA.md).  `runs`: the fixed and metric columns of
+// Added in schema version 5: the compact parts of the results (compact.hpp, analysis/SCHEMA.md
+// "Compact storage"), and the views stage_metrics and stage_statics over them, which have the
+// columns of the tables of versions 3 and 4.
+const char* kCompactSql = R"SQL(
+CREATE TABLE param_bases (
+  id     INTEGER PRIMARY KEY,
+  digest TEXT NOT NULL UNIQUE,
+  params TEXT NOT NULL
+);
+CREATE TABLE stage_layouts (
+  id       INTEGER PRIMARY KEY,
+  digest   TEXT NOT NULL UNIQUE,
+  skeleton TEXT NOT NULL
+);
+CREATE TABLE stage_layout_rows (
+  layout      INTEGER NOT NULL REFERENCES stage_layouts(id),
+  pos         INTEGER NOT NULL,
+  stage_index INTEGER NOT NULL,
+  stage       TEXT NOT NULL,
+  metric      TEXT NOT NULL,
+  PRIMARY KEY (layout, pos)
+) WITHOUT ROWID;
+CREATE TABLE programme_statics (
+  digest    TEXT PRIMARY KEY,
+  per_stage TEXT NOT NULL
+);
+CREATE TABLE statics_stages (
+  digest       TEXT NOT NULL REFERENCES programme_statics(digest),
+  stage_index  INTEGER NOT NULL,
+  stage        TEXT NOT NULL,
+  min_friction REAL,
+  time_s       REAL,
+  binding      TEXT,
+  PRIMARY KEY (digest, stage_index)
+) WITHOUT ROWID;
+CREATE TABLE run_parts (
+  key          TEXT PRIMARY KEY REFERENCES runs(key),
+  params_base  INTEGER REFERENCES param_bases(id),
+  params_patch TEXT,
+  statics      TEXT REFERENCES programme_statics(digest),
+  stage_layout INTEGER REFERENCES stage_layouts(id),
+  stage_values TEXT
+);
+CREATE VIEW stage_metrics (key, stage_index, stage, metric, value) AS
+  SELECT p.key, l.stage_index, l.stage, l.metric, CAST(j.value AS REAL)
+    FROM run_parts p JOIN json_each(p.stage_values) j
+    JOIN stage_layout_rows l ON l.layout = p.stage_layout AND l.pos = j.key
+   WHERE p.stage_values IS NOT NULL;
+CREATE VIEW stage_statics (key, stage_index, stage, min_friction, time_s, binding) AS
+  SELECT p.key, s.stage_index, s.stage, s.min_friction, s.time_s, s.binding
+    FROM run_parts p JOIN statics_stages s ON s.digest = p.statics;
+)SQL";
+
+// Schema version 5 (analysis/SCHEMA.md).  `runs`: the fixed and metric columns of
 // columns.hpp; each sweep adds its p_* columns when it is created (ensure_param_columns).
 // A new table or column goes here, with a bump of kSchemaVersion (store.hpp).
 std::string schema_sql() {
-  return std::string(R"SQL(
+  std::string sql = std::string(R"SQL(
 CREATE TABLE sweeps (
   id               INTEGER PRIMARY KEY,
   name             TEXT NOT NULL,
@@ -70,7 +126,9 @@ CREATE TABLE executions (
   planned      INTEGER NOT NULL,
   completed    INTEGER NOT NULL DEFAULT 0,
   outcome      TEXT NOT NULL DEFAULT 'running',
-  command      TEXT NOT NULL
+  command      TEXT NOT NULL,
+  reason       TEXT,
+  pid          INTEGER
 );
 )SQL"
     + runs_table_sql() + R"SQL(
@@ -104,24 +162,7 @@ CREATE TABLE events (
 );
 CREATE INDEX events_by_key ON events(key);
 CREATE INDEX events_by_kind ON events(kind);
-CREATE TABLE stage_metrics (
-  key         TEXT NOT NULL REFERENCES runs(key),
-  stage_index INTEGER NOT NULL,
-  stage       TEXT NOT NULL,
-  metric      TEXT NOT NULL,
-  value       REAL,
-  PRIMARY KEY (key, stage_index, metric)
-) WITHOUT ROWID;
-CREATE TABLE stage_statics (
-  key          TEXT NOT NULL REFERENCES runs(key),
-  stage_index  INTEGER NOT NULL,
-  stage        TEXT NOT NULL,
-  min_friction REAL,
-  time_s       REAL,
-  binding      TEXT,
-  PRIMARY KEY (key, stage_index)
-) WITHOUT ROWID;
-CREATE TABLE margin_sweeps (
+${COMPACT}CREATE TABLE margin_sweeps (
   sweep        INTEGER PRIMARY KEY REFERENCES sweeps(id),
   kind         TEXT NOT NULL CHECK (kind IN ('friction', 'push', 'umax', 'noise')),
   parent_sweep INTEGER REFERENCES sweeps(id),
@@ -149,6 +190,9 @@ CREATE TABLE margins (
   PRIMARY KEY (margin_sweep, key, stage)
 ) WITHOUT ROWID;
 )SQL");
+  const std::string marker = "${COMPACT}";
+  sql.replace(sql.find(marker), marker.size(), kCompactSql);
+  return sql;
 }
 
 std::string readable_range() { return std::to_string(kOldestReadableSchema) + " to " + std::to_string(kSchemaVersion); }
@@ -179,6 +223,12 @@ void configure_writer(Db& db) {
   db.exec("PRAGMA journal_mode=WAL");
   db.exec("PRAGMA synchronous=NORMAL");
   db.exec("PRAGMA foreign_keys=OFF");
+}
+
+std::string sql_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
 }
 
 std::string quote_ident(const std::string& name) {
@@ -216,9 +266,92 @@ const char* kSweepCols =
     "id, name, sweep_path, base_dir, sweep_text, sweep_hash, scenario, scenario_hash, code_version, git_commit, "
     "git_dirty, source_hash, hexclimb_version, compiler, flags, host, threads, total_runs, created_at, finished_at";
 
+// ---------------------------------------------------------------- migrations
+// One chain: each step takes a database of version `from` to `from + 1`, inside the one
+// transaction of migrate().  Versions below the first step's are not migrated (read as they are).
+
+// 4 → 5: the results in their compact form (compact.hpp).  Every run's parts are written from
+// its stored result (result_json), the views stage_metrics and stage_statics replace the tables,
+// which must hold exactly the rows the views give before they are dropped.
+void migrate_4_to_5(Db& db) {
+  db.exec("ALTER TABLE stage_metrics RENAME TO stage_metrics_v4");
+  db.exec("ALTER TABLE stage_statics RENAME TO stage_statics_v4");
+  db.exec(kCompactSql);
+  db.exec("ALTER TABLE executions ADD COLUMN reason TEXT");
+  db.exec("ALTER TABLE executions ADD COLUMN pid INTEGER");
+  PartsWriter parts(db);
+  Stmt runs = db.prepare("SELECT key, sweep, result_json FROM runs WHERE result_json IS NOT NULL ORDER BY rowid");
+  Stmt update = db.prepare("UPDATE runs SET result_json = ?2 WHERE key = ?1");
+  std::vector<std::tuple<std::string, std::int64_t, std::string>> todo;
+  while (runs.step()) todo.emplace_back(runs.column_str(0), runs.column_int(1), runs.column_str(2));
+  for (const auto& [key, sweep, text] : todo) {
+    const RunJson phys = RunJson::parse(text);
+    std::vector<StageMetricRow> leaves;
+    std::vector<std::string> violations;
+    stage_metric_leaves(phys, leaves, violations);
+    update.bind(1, key).bind(2, parts.write(key, sweep, phys, text, leaves, stage_static_rows(phys))).run();
+  }
+  const char* checks[][2] = {
+      {"SELECT key, stage_index, stage, metric, value FROM stage_metrics_v4",
+       "SELECT key, stage_index, stage, metric, value FROM stage_metrics"},
+      {"SELECT key, stage_index, stage, min_friction, time_s, binding FROM stage_statics_v4",
+       "SELECT key, stage_index, stage, min_friction, time_s, binding FROM stage_statics"}};
+  for (const auto& c : checks)
+    for (int way = 0; way < 2; ++way) {
+      const auto n = db.scalar_int(std::string("SELECT count(*) FROM (") + c[way] + " EXCEPT " + c[1 - way] + ")");
+      if (n != 0)
+        throw InputError(db.path() + ": migrating it from schema version 4 to 5 failed: " + std::to_string(n) +
+                         " row(s) of " + c[0] + " differ from the compact form's; the database was left unchanged");
+    }
+  db.exec("DROP TABLE stage_metrics_v4");
+  db.exec("DROP TABLE stage_statics_v4");
+}
+
+struct Migration {
+  int from;
+  void (*apply)(Db&);
+};
+const std::vector<Migration>& migrations() {
+  static const std::vector<Migration> m{{4, migrate_4_to_5}};
+  return m;
+}
+
 }  // namespace
 
-Db open_store_for_writing(const std::string& path) {
+bool can_migrate(int version) {
+  return version < kSchemaVersion && !migrations().empty() && version >= migrations().front().from;
+}
+
+void migrate_store(Db& db, const std::string& backup, std::ostream* notes) {
+  const int from = schema_version(db);
+  if (!can_migrate(from)) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!backup.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(backup, ec);
+    db.exec("VACUUM INTO " + sql_quote(backup));
+  }
+  {
+    Db::Tx tx(db);
+    for (const auto& m : migrations()) {
+      const int v = schema_version(db);
+      if (m.from != v) continue;
+      m.apply(db);
+      db.exec("PRAGMA user_version=" + std::to_string(v + 1));
+    }
+    if (schema_version(db) != kSchemaVersion)
+      throw std::logic_error(db.path() + ": the migration chain ends at version " + std::to_string(schema_version(db)));
+    tx.commit();
+  }
+  db.exec("VACUUM");  // the file shrinks to the compact form
+  if (notes)
+    *notes << db.path() << ": migrated from schema version " << from << " to " << kSchemaVersion << " in "
+           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s"
+           << (backup.empty() ? std::string() : "; the version " + std::to_string(from) + " file is kept as " + backup)
+           << "\n" << std::flush;
+}
+
+Db open_store_for_writing(const std::string& path, std::ostream* notes) {
   namespace fs = std::filesystem;
   if (!fs::exists(path)) {
     const std::string tmp = path + ".creating-" + std::to_string(::getpid());
@@ -250,6 +383,7 @@ Db open_store_for_writing(const std::string& path) {
     tx.commit();
   }
   check_version(db);
+  migrate_store(db, path + ".v" + std::to_string(schema_version(db)) + ".bak", notes);
   require_current_schema(db, "writing into it", "write into a new database, or use the hexclimb that wrote it");
   return db;
 }
@@ -268,6 +402,7 @@ void require_current_schema(Db& db, const std::string& what, const std::string& 
 
 Db open_store_read_only(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such database file");
+  require_sound_file(path);
   Db db(path, Db::Mode::ReadOnly);
   check_version(db);
   return db;
@@ -404,18 +539,39 @@ void mark_sweep_finished(Db& db, std::int64_t sweep, const std::string& at) {
 
 std::int64_t begin_execution(Db& db, const ExecutionRow& r) {
   Stmt s = db.prepare(
-      "INSERT INTO executions (sweep, started_at, host, threads, shard, max_runs, planned, command) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
+      "INSERT INTO executions (sweep, started_at, host, threads, shard, max_runs, planned, command, pid) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
   s.bind(1, r.sweep).bind(2, r.started_at).bind(3, r.host).bind(4, r.threads).bind(5, r.shard);
   s.bind(6, r.max_runs ? SqlValue(*r.max_runs) : SqlValue{}).bind(7, r.planned).bind(8, r.command);
+  s.bind(9, std::int64_t(::getpid()));
   s.run();
   return db.last_insert_id();
 }
 
 void end_execution(Db& db, std::int64_t id, const std::string& finished_at, std::int64_t completed,
-                   const std::string& outcome) {
-  Stmt s = db.prepare("UPDATE executions SET finished_at = ?2, completed = ?3, outcome = ?4 WHERE id = ?1");
-  s.bind(1, id).bind(2, finished_at).bind(3, completed).bind(4, outcome).run();
+                   const std::string& outcome, const std::string& reason) {
+  Stmt s = db.prepare("UPDATE executions SET finished_at = ?2, completed = ?3, outcome = ?4, reason = ?5 WHERE id = ?1");
+  s.bind(1, id).bind(2, finished_at).bind(3, completed).bind(4, outcome);
+  s.bind(5, reason.empty() ? SqlValue{} : SqlValue(reason)).run();
+}
+
+std::vector<std::string> running_executions(Db& db) {
+  std::vector<std::string> out;
+  if (schema_version(db) < 5) return out;
+  for (const auto& r : db.rows("SELECT id, started_at, pid, host, command FROM executions WHERE outcome = 'running' ORDER BY id"))
+    out.push_back("execution " + sql_text(r[0]) + " (started " + sql_text(r[1]) + ", pid " + sql_text(r[2]) + " on host " +
+                  sql_text(r[3]) + ": " + sql_text(r[4]) + ")");
+  return out;
+}
+
+void close_stale_executions(Db& db, std::ostream& notes) {
+  const auto stale = running_executions(db);
+  if (stale.empty()) return;
+  for (const auto& e : stale)
+    notes << db.path() << ": " << e << " was left 'running': its process ended without closing it (killed, or its "
+          << "machine stopped); marked interrupted (stale)\n";
+  db.exec("UPDATE executions SET outcome = 'interrupted', reason = 'stale: the process ended without closing its "
+          "execution (killed, or its machine stopped); closed by the next writer' WHERE outcome = 'running'");
 }
 
 std::unordered_map<std::string, std::string> stored_statuses(Db& db) {
@@ -441,7 +597,7 @@ std::vector<std::string> run_columns(Db& db) {
 }
 
 const std::vector<std::string>& run_child_tables() {
-  static const std::vector<std::string> t{"torque_peaks", "events", "stage_metrics", "stage_statics"};
+  static const std::vector<std::string> t{"torque_peaks", "events", "run_parts"};
   return t;
 }
 
@@ -454,15 +610,100 @@ void ensure_param_columns(Db& db, const SweepSpec& spec) {
   }
 }
 
+PartsWriter::PartsWriter(Db& db)
+    : db_(db),
+      ins_parts_(db.prepare("INSERT OR REPLACE INTO run_parts (key, params_base, params_patch, statics, stage_layout, "
+                            "stage_values) VALUES (?1, ?2, ?3, ?4, ?5, ?6)")),
+      del_parts_(db.prepare("DELETE FROM run_parts WHERE key = ?1")) {}
+
+void PartsWriter::erase(const std::string& key) { del_parts_.bind(1, key).run(); }
+
+const std::pair<std::int64_t, RunJson>& PartsWriter::base_for(std::int64_t sweep, const RunJson& params) {
+  if (auto it = bases_.find(sweep); it != bases_.end()) return it->second;
+  // The base of a sweep: the parameters of the first run it stored (resumed: the one it used).
+  auto found = db_.rows("SELECT b.id, b.params FROM run_parts p JOIN runs r ON r.key = p.key JOIN param_bases b ON "
+                        "b.id = p.params_base WHERE r.sweep = ?1 LIMIT 1", {sweep});
+  if (found.empty()) {
+    const std::string text = params.dump();
+    const std::string digest = sha1_hex(text);
+    db_.rows("INSERT OR IGNORE INTO param_bases (digest, params) VALUES (?1, ?2)", {digest, text});
+    found = db_.rows("SELECT id, params FROM param_bases WHERE digest = ?1", {digest});
+  }
+  return bases_[sweep] = {std::get<std::int64_t>(found.at(0)[0]), RunJson::parse(sql_text(found[0][1]))};
+}
+
+std::int64_t PartsWriter::layout_for(const RunJson& skeleton, const std::vector<StageMetricRow>& leaves) {
+  const std::string text = skeleton.dump();
+  const std::string digest = sha1_hex(text);
+  if (auto it = layouts_.find(digest); it != layouts_.end()) return it->second;
+  auto found = db_.rows("SELECT id FROM stage_layouts WHERE digest = ?1", {digest});
+  if (found.empty()) {
+    db_.rows("INSERT INTO stage_layouts (digest, skeleton) VALUES (?1, ?2)", {digest, text});
+    const std::int64_t id = db_.last_insert_id();
+    Stmt s = db_.prepare("INSERT INTO stage_layout_rows (layout, pos, stage_index, stage, metric) VALUES (?1, ?2, ?3, ?4, ?5)");
+    for (std::size_t i = 0; i < leaves.size(); ++i)
+      s.bind(1, id).bind(2, std::int64_t(i)).bind(3, leaves[i].stage_index).bind(4, leaves[i].stage).bind(5, leaves[i].metric).run();
+    return layouts_[digest] = id;
+  }
+  return layouts_[digest] = std::get<std::int64_t>(found[0][0]);
+}
+
+std::string PartsWriter::statics_for(const RunJson& per_stage, const std::vector<StageStaticRow>& rows) {
+  const std::string text = per_stage.dump();
+  const std::string digest = sha1_hex(text);
+  if (statics_.count(digest)) return digest;
+  if (db_.rows("SELECT 1 FROM programme_statics WHERE digest = ?1", {digest}).empty()) {
+    db_.rows("INSERT INTO programme_statics (digest, per_stage) VALUES (?1, ?2)", {digest, text});
+    Stmt s = db_.prepare("INSERT INTO statics_stages (digest, stage_index, stage, min_friction, time_s, binding) "
+                         "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+    for (const auto& st : rows)
+      s.bind(1, digest).bind(2, st.stage_index).bind(3, st.stage).bind(4, st.min_friction).bind(5, st.time_s)
+          .bind(6, st.binding).run();
+  }
+  statics_[digest] = true;
+  return digest;
+}
+
+std::string PartsWriter::write(const std::string& key, std::int64_t sweep, const RunJson& phys, const std::string& full,
+                               const std::vector<StageMetricRow>& leaves, const std::vector<StageStaticRow>& statics) {
+  ResultParts parts = split_result(phys);
+  SqlValue base_v, patch_v, statics_v, layout_v, values_v;
+  RunJson params;
+  if (parts.params) {
+    const auto& base = base_for(sweep, *parts.params);
+    const RunJson patch = RunJson::diff(base.second, *parts.params);
+    params = base.second.patch(patch);
+    if (params == *parts.params) {
+      base_v = base.first;
+      if (!patch.empty()) patch_v = patch.dump();
+    } else {  // not rebuilt exactly (e.g. keys in another order): kept in the result
+      parts.residual["params"] = *parts.params;
+    }
+  }
+  if (parts.stage_skeleton) {
+    if (leaves.size() != parts.stage_values.size())
+      throw std::logic_error(db_.path() + ": run " + key + ": " + std::to_string(parts.stage_values.size()) +
+                             " per-stage values but " + std::to_string(leaves.size()) + " stage_metrics rows");
+    layout_v = layout_for(*parts.stage_skeleton, leaves);
+    values_v = parts.stage_values.dump();
+  }
+  if (parts.statics_per_stage) statics_v = statics_for(*parts.statics_per_stage, statics);
+  ins_parts_.bind(1, key).bind(2, base_v).bind(3, patch_v).bind(4, statics_v).bind(5, layout_v).bind(6, values_v).run();
+  // Stored compactly only if the parts rebuild the result's text exactly; else the whole text
+  // (the parts are kept for the views stage_metrics and stage_statics).
+  const RunJson rebuilt = join_result(parts.residual, parts.params ? &params : nullptr,
+                                      parts.stage_skeleton ? &*parts.stage_skeleton : nullptr, &parts.stage_values,
+                                      parts.statics_per_stage ? &*parts.statics_per_stage : nullptr, "run " + key);
+  if (rebuilt.dump() != full) return full;
+  return parts.residual.dump();
+}
+
 RunWriter::RunWriter(Db& db, std::int64_t sweep)
     : db_(db),
       sweep_(sweep),
       del_tp_(db.prepare("DELETE FROM torque_peaks WHERE key = ?1")),
       del_ev_(db.prepare("DELETE FROM events WHERE key = ?1")),
-      del_sm_(db.prepare("DELETE FROM stage_metrics WHERE key = ?1")),
-      del_ss_(db.prepare("DELETE FROM stage_statics WHERE key = ?1")),
-      ins_ss_(db.prepare("INSERT INTO stage_statics (key, stage_index, stage, min_friction, time_s, binding) "
-                         "VALUES (?1, ?2, ?3, ?4, ?5, ?6)")),
+      parts_(db),
       ins_ev_(db.prepare("INSERT INTO events (key, t, kind, stage, leg, link, detail) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)")),
       ins_member_(db.prepare("INSERT OR IGNORE INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)")) {
   for (auto& c : run_columns(db)) {
@@ -478,6 +719,7 @@ RunWriter::RunWriter(Db& db, std::int64_t sweep)
   sweep_slot_ = fixed("sweep");
   finished_slot_ = fixed("finished_at");
   run_index_slot_ = fixed("run_index");
+  result_slot_ = fixed("result_json");
   std::string sql = "INSERT OR REPLACE INTO runs (";
   for (std::size_t i = 0; i < columns_.size(); ++i) sql += (i ? ", " : "") + quote_ident(columns_[i]);
   sql += ") VALUES (";
@@ -524,13 +766,6 @@ void RunWriter::insert_torque_peaks(const RunRecord& r) {
                  });
 }
 
-void RunWriter::insert_stage_metrics(const RunRecord& r) {
-  insert_chunked(db_, ins_sm_, "INSERT INTO stage_metrics (key, stage_index, stage, metric, value) VALUES ", 64, r.key,
-                 r.stage_metrics, [](Stmt& s, int p, const StageMetricRow& m) {
-                   s.bind(p, m.stage_index).bind(p + 1, m.stage).bind(p + 2, m.metric).bind(p + 3, m.value);
-                 });
-}
-
 void RunWriter::write(const std::vector<RunRecord>& records, const std::string& finished_at) {
   if (records.empty()) return;
   // A result the schema has no place for is refused before anything of the batch is written.
@@ -553,24 +788,72 @@ void RunWriter::write(const std::vector<RunRecord>& records, const std::string& 
     // first, so a name given twice keeps its first value, as in an INSERT naming it twice.
     for (std::size_t i = r.columns.size(); i-- > 0;) insert_run_.bind(slot[i] + 1, r.columns[i].value);
     insert_run_.bind(key_slot_ + 1, r.key).bind(sweep_slot_ + 1, sweep_).bind(finished_slot_ + 1, finished_at);
+    // The result in its compact form (compact.hpp): its parts in run_parts and the shared tables,
+    // the residual in result_json.
+    if (r.result) {
+      std::string full;
+      for (std::size_t i = 0; i < r.columns.size(); ++i)
+        if (slot[i] == result_slot_) full = sql_text(r.columns[i].value);
+      insert_run_.bind(result_slot_ + 1, parts_.write(r.key, sweep_, *r.result, full, r.stage_leaves, r.stage_statics));
+    } else {
+      parts_.erase(r.key);
+    }
     insert_run_.run();
     del_tp_.bind(1, r.key).run();
     del_ev_.bind(1, r.key).run();
-    del_sm_.bind(1, r.key).run();
-    del_ss_.bind(1, r.key).run();
-    for (const auto& st : r.stage_statics)
-      ins_ss_.bind(1, r.key).bind(2, st.stage_index).bind(3, st.stage).bind(4, st.min_friction).bind(5, st.time_s)
-          .bind(6, st.binding).run();
     insert_torque_peaks(r);
     for (const auto& e : r.events)
       ins_ev_.bind(1, r.key).bind(2, e.t).bind(3, e.kind).bind(4, e.stage).bind(5, e.leg).bind(6, e.link).bind(7, e.detail).run();
-    insert_stage_metrics(r);
     std::int64_t run_index = 0;
     for (std::size_t i = 0; i < r.columns.size(); ++i)
       if (slot[i] == run_index_slot_) run_index = std::get<std::int64_t>(r.columns[i].value);
     ins_member_.bind(1, sweep_).bind(2, run_index).bind(3, r.key).run();
   }
   tx.commit();
+}
+
+RunJson full_result(Db& db, const std::string& key, const std::string& result_json) {
+  RunJson residual = RunJson::parse(result_json);
+  // Before version 5 (no table run_parts) result_json is the whole result.
+  if (db.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'run_parts'") == 0) return residual;
+  const std::string what = db.path() + ": run " + key;
+  auto parts = db.rows(
+      "SELECT b.params, p.params_patch, l.skeleton, p.stage_values, s.per_stage FROM run_parts p "
+      "LEFT JOIN param_bases b ON b.id = p.params_base LEFT JOIN stage_layouts l ON l.id = p.stage_layout "
+      "LEFT JOIN programme_statics s ON s.digest = p.statics WHERE p.key = ?1",
+      {key});
+  if (parts.empty()) return join_result(std::move(residual), nullptr, nullptr, nullptr, nullptr, what);
+  const auto& row = parts[0];
+  auto json_of = [](const SqlValue& v) -> std::optional<RunJson> {
+    if (!std::holds_alternative<std::string>(v)) return std::nullopt;
+    return RunJson::parse(std::get<std::string>(v));
+  };
+  std::optional<RunJson> params = json_of(row[0]);
+  if (params)
+    if (auto patch = json_of(row[1])) params = params->patch(*patch);
+  const auto skeleton = json_of(row[2]), values = json_of(row[3]), per_stage = json_of(row[4]);
+  return join_result(std::move(residual), params ? &*params : nullptr, skeleton ? &*skeleton : nullptr,
+                     values ? &*values : nullptr, per_stage ? &*per_stage : nullptr, what);
+}
+
+std::string sim_json_of(Db& db, const std::string& key) {
+  auto rows = db.rows("SELECT result_json, wall_time_s FROM runs WHERE key = ?1", {key});
+  if (rows.empty()) throw InputError(db.path() + ": no run with key " + key);
+  if (!std::holds_alternative<std::string>(rows[0][0]))
+    throw InputError(db.path() + ": run " + key + " has no result (status error: its text is in column error)");
+  const RunJson full = full_result(db, key, std::get<std::string>(rows[0][0]));
+  // `hexclimb sim --json` prints wall_time_s after sim_time_s (experiments/run.cpp).
+  RunJson out = RunJson::object();
+  for (auto it = full.begin(); it != full.end(); ++it) {
+    out[it.key()] = it.value();
+    if (it.key() == "sim_time_s" && !full.contains("wall_time_s")) {
+      const SqlValue& w = rows[0][1];
+      if (auto d = std::get_if<double>(&w)) out["wall_time_s"] = *d;
+      else if (auto i = std::get_if<std::int64_t>(&w)) out["wall_time_s"] = double(*i);
+      else out["wall_time_s"] = nullptr;
+    }
+  }
+  return out.dump();
 }
 
 std::optional<StoredRun> load_run(Db& db, const std::string& key) {
@@ -581,6 +864,8 @@ std::optional<StoredRun> load_run(Db& db, const std::string& key) {
   r.key = key;
   r.schema = schema_version(db);
   for (int i = 0; i < s.columns(); ++i) r.columns[s.column_name(i)] = s.column(i);
+  if (auto rj = r.columns.find("result_json"); rj != r.columns.end() && std::holds_alternative<std::string>(rj->second))
+    rj->second = full_result(db, key, std::get<std::string>(rj->second)).dump();
   Stmt t = db.prepare("SELECT joint, peak_nm, peak_norm, saturation_s FROM torque_peaks WHERE key = ?1 ORDER BY joint");
   t.bind(1, key);
   while (t.step()) r.torque_peaks.push_back({t.column_int(0), t.column(1), t.column(2), t.column(3)});

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -17,7 +18,7 @@ namespace hexclimb::runner {
 /// PRAGMA user_version of the databases this build writes.  Bump it with every change
 /// of the schema (a table, a column of columns.hpp) and say in analysis/SCHEMA.md
 /// "Versions" what the change is and what an older database does.
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 inline constexpr int kOldestReadableSchema = 1;  ///< older versions this build still reads (it writes only kSchemaVersion)
 
 /// Opens a result database for writing, creating it (atomically: written under a
@@ -25,7 +26,15 @@ inline constexpr int kOldestReadableSchema = 1;  ///< older versions this build 
 /// @throws InputError if the file is not a hexclimb database, or is of another schema
 ///         version than kSchemaVersion (older ones are read, not written: see
 ///         require_current_schema()).
-Db open_store_for_writing(const std::string& path);
+///         A database of a version migrate_store() upgrades is migrated first, its old
+///         file kept as PATH.vN.bak, with a line on `notes`.
+Db open_store_for_writing(const std::string& path, std::ostream* notes = nullptr);
+/// Whether migrate_store() upgrades a database of this version to kSchemaVersion (versions from 4 on).
+bool can_migrate(int version);
+/// Upgrades an open database of an older version to kSchemaVersion in place, through the one
+/// chain of steps (store.cpp), in one transaction, after copying it to `backup` (none if "");
+/// a line on `notes`.  A database of another version is left as it is.  @throws InputError
+void migrate_store(Db& db, const std::string& backup, std::ostream* notes);
 /// Opens an existing result database read-only (schema kOldestReadableSchema … kSchemaVersion).
 /// @throws InputError
 Db open_store_read_only(const std::string& path);
@@ -85,7 +94,12 @@ struct ExecutionRow {
 };
 std::int64_t begin_execution(Db& db, const ExecutionRow& row);
 void end_execution(Db& db, std::int64_t id, const std::string& finished_at, std::int64_t completed,
-                   const std::string& outcome);
+                   const std::string& outcome, const std::string& reason = "");
+/// The executions still marked 'running', one line each (id, start, pid, host, command); none before version 5.
+std::vector<std::string> running_executions(Db& db);
+/// Called by a writer holding the lock: every execution still 'running' was left so by a process
+/// that ended without closing it: each is said on `notes` and marked interrupted (reason "stale: …").
+void close_stale_executions(Db& db, std::ostream& notes);
 
 /// Status of every stored run (key → "done" | "error" | "aborted").
 std::unordered_map<std::string, std::string> stored_statuses(Db& db);
@@ -100,6 +114,29 @@ void ensure_param_columns(Db& db, const SweepSpec& spec);
 
 /// Tables with rows per run (column `key`), replaced with the run.
 const std::vector<std::string>& run_child_tables();
+
+/// Writes the compact parts of runs (schema version 5, compact.hpp): the row of run_parts and
+/// the shared rows it refers to (param_bases, stage_layouts, programme_statics), created once.
+class PartsWriter {
+ public:
+  explicit PartsWriter(Db& db);
+  /// Stores the parts of run `key` of `sweep` from its result `phys` (whose text is `full`),
+  /// replacing its row, and returns the text for runs.result_json: the residual with
+  /// placeholders, or `full` if the parts would not rebuild it exactly.
+  std::string write(const std::string& key, std::int64_t sweep, const RunJson& phys, const std::string& full,
+                    const std::vector<StageMetricRow>& leaves, const std::vector<StageStaticRow>& statics);
+  void erase(const std::string& key);  ///< a run without result (error)
+
+ private:
+  Db& db_;
+  Stmt ins_parts_, del_parts_;
+  std::unordered_map<std::int64_t, std::pair<std::int64_t, RunJson>> bases_;  ///< sweep → (param_bases id, params)
+  std::unordered_map<std::string, std::int64_t> layouts_;                     ///< skeleton digest → stage_layouts id
+  std::unordered_map<std::string, bool> statics_;                              ///< digests stored
+  const std::pair<std::int64_t, RunJson>& base_for(std::int64_t sweep, const RunJson& params);
+  std::int64_t layout_for(const RunJson& skeleton, const std::vector<StageMetricRow>& leaves);
+  std::string statics_for(const RunJson& per_stage, const std::vector<StageStaticRow>& rows);
+};
 
 /// Writes run records in one transaction: the `runs` row, its torque peaks, events and
 /// stage metrics, and the sweep membership.  Records of a key already stored replace
@@ -123,14 +160,14 @@ class RunWriter {
   std::int64_t sweep_;
   std::vector<std::string> columns_;                   ///< `runs` columns, table order
   std::unordered_map<std::string, int> column_index_;  ///< name → position in columns_
-  int key_slot_ = -1, sweep_slot_ = -1, finished_slot_ = -1, run_index_slot_ = -1;
+  int key_slot_ = -1, sweep_slot_ = -1, finished_slot_ = -1, run_index_slot_ = -1, result_slot_ = -1;
   Stmt insert_run_;                                    ///< over columns_
-  Stmt del_tp_, del_ev_, del_sm_, del_ss_, ins_ss_, ins_ev_, ins_member_;  ///< del_ss_, ins_ss_: stage_statics rows
-  std::map<std::size_t, Stmt> ins_tp_, ins_sm_;        ///< torque_peaks / stage_metrics rows per statement → statement
+  Stmt del_tp_, del_ev_, ins_ev_, ins_member_;
+  PartsWriter parts_;
+  std::map<std::size_t, Stmt> ins_tp_;                 ///< torque_peaks rows per statement → statement
   std::vector<int> slots_;                             ///< of each record column of a batch: its position in columns_
   int slot_of(const RunRecord& r, const Column& c) const;  ///< @throws std::logic_error if `runs` lacks the column
   void insert_torque_peaks(const RunRecord& r);
-  void insert_stage_metrics(const RunRecord& r);
 };
 
 /// Current columns of `runs` in table order.
@@ -146,6 +183,13 @@ struct StoredRun {
   std::vector<StageMetricRow> stage_metrics;  ///< by (stage_index, metric); none before schema version 3
   std::vector<StageStaticRow> stage_statics;  ///< by stage_index; none before schema version 3
 };
+/// The run's stored result, whole: `result_json` (its text as stored) with the parts of
+/// version 5's compact form put back (compact.hpp).  @throws InputError if a part is missing
+RunJson full_result(Db& db, const std::string& key, const std::string& result_json);
+/// The run's result as `hexclimb sim --json` printed it (one line): full_result() with the
+/// stored wall_time_s.  @throws InputError for an unknown key or a run without result.
+std::string sim_json_of(Db& db, const std::string& key);
+/// The run with its columns; `result_json` is the whole result (full_result()).
 std::optional<StoredRun> load_run(Db& db, const std::string& key);
 /// Keys of stored runs with status 'done' or 'error', optionally of one sweep, in key order.
 std::vector<std::string> verifiable_keys(Db& db, std::optional<std::int64_t> sweep);

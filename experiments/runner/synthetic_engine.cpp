@@ -1,6 +1,11 @@
 #include "experiments/runner/synthetic_engine.hpp"
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <cmath>
 #include <thread>
 
@@ -31,7 +36,7 @@ ParamSet load(const std::string& path, const std::vector<std::string>& overrides
   }
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
-    if (key == "engine") continue;
+    if (key == "engine" || key == "payload") continue;
     if (key != "synthetic" || !v.is_table())
       throw InputError(path + ": key '" + key + "': unknown key of a synthetic scenario (expected engine, [synthetic])");
     for (const auto& [sk, sv] : *v.as_table()) {
@@ -44,6 +49,47 @@ ParamSet load(const std::string& path, const std::vector<std::string>& overrides
   }
   for (const auto& o : overrides) p.set_from_text(o, "--set");
   return p;
+}
+
+// The payload file of a scenario (its key `payload`, relative to the scenario file; "" none).
+std::string payload_path(const std::string& scenario_path) {
+  try {
+    const toml::table root = toml::parse_file(scenario_path);
+    const auto* p = root.get("payload");
+    if (!p || !p->as_string()) return "";
+    std::filesystem::path f(p->as_string()->get());
+    if (f.is_relative()) f = std::filesystem::path(scenario_path).parent_path() / f;
+    return f.string();
+  } catch (...) {
+    return "";
+  }
+}
+
+// Parsed once per file: the runs of a benchmark share it.
+const RunJson& payload_of(const std::string& path) {
+  static std::mutex mu;
+  static std::map<std::string, std::shared_ptr<const RunJson>> cache;
+  std::lock_guard lk(mu);
+  auto& slot = cache[path];
+  if (!slot) {
+    std::ifstream in(path);
+    if (!in) throw InputError(path + ": cannot read the synthetic engine's payload file");
+    slot = std::make_shared<const RunJson>(RunJson::parse(in));
+  }
+  return *slot;
+}
+
+// Every number of `j` (not of `params`) scaled by 1 ± 10 %, drawn from the seed and the number's
+// position; with `variant`, the statics' per-stage values of one of 4 programmes.
+void vary(RunJson& j, std::uint64_t seed, std::uint64_t& n) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key() != "params" && it.key() != "per_stage") vary(it.value(), seed, n);
+  } else if (j.is_array()) {
+    for (auto& e : j) vary(e, seed, n);
+  } else if (j.is_number_float()) {
+    j = j.get<double>() * (0.9 + 0.2 * unit_interval(counter_hash(seed, "payload", {n++})));
+  }
 }
 
 }  // namespace
@@ -69,10 +115,24 @@ RunJson synthetic_run(const RunRequest& req) {
   const double prob = s > 0 ? 1.0 / (1.0 + std::exp(-d / s)) : (d > 0 ? 1.0 : 0.0);
   const bool ok = unit_interval(counter_hash(req.seed, "synthetic", {})) < prob;
   RunJson r;
+  const std::string payload = payload_path(req.scenario_path);
+  if (!payload.empty()) {
+    // A realistic result (a real run's `sim --json`): its parameters, stage metrics, statics and
+    // events, with varied values; the outcome below is the synthetic one.
+    r = payload_of(payload);
+    r.erase("wall_time_s");
+    std::uint64_t n = 0;
+    vary(r, req.seed, n);
+    const int variant = int(std::floor(4 * x)) % 4;  // one of 4 programmes, by x
+    if (r.contains("statics") && r["statics"].is_object() && r["statics"].contains("per_stage"))
+      for (auto& st : r["statics"]["per_stage"])
+        if (st.contains("min_friction") && st["min_friction"].is_number())
+          st["min_friction"] = st["min_friction"].get<double>() * (1 + 0.01 * variant);
+  }
   r["scenario"] = req.scenario_path;
-  r["manoeuvre"] = "synthetic";
+  if (payload.empty()) r["manoeuvre"] = "synthetic";
   r["seed"] = req.seed;
-  RunJson params = RunJson::object();
+  RunJson params = payload.empty() ? RunJson::object() : r["params"];
   for (const auto& decl : p.all()) params[decl.key] = std::get<double>(decl.value);
   r["params"] = params;
   r["status"] = "done";
@@ -80,10 +140,14 @@ RunJson synthetic_run(const RunRequest& req) {
   r["failure_mode"] = ok ? RunJson(nullptr) : RunJson("synthetic");
   r["failure_stage"] = ok ? RunJson(nullptr) : RunJson("synthetic");
   r["failure_time_s"] = ok ? RunJson(nullptr) : RunJson(0.0);
-  r["sim_time_s"] = 0.0;
-  r["wall_time_s"] = delay;
-  r["steps"] = std::int64_t(0);
-  r["events"] = RunJson::array();
+  if (payload.empty()) {
+    r["sim_time_s"] = 0.0;
+    r["wall_time_s"] = delay;
+    r["steps"] = std::int64_t(0);
+    r["events"] = RunJson::array();
+  } else {
+    r["wall_time_s"] = delay;
+  }
   return r;
 }
 

@@ -13,6 +13,12 @@
 //   width = 0.0    # s >= 0: width of the logistic; 0 = noise-free
 //   delay_s = 0.0  # wall-clock sleep per run (to interrupt a sweep in tests); no effect on the result
 //
+// With a top-level key `payload = "FILE.json"` (relative to the scenario file: a real run's
+// `hexclimb sim --json`), a run's result is that payload, every number outside its `params`
+// scaled by a factor in [0.9, 1.1] drawn from the seed, its `params` with the synthetic keys
+// added, its statics per stage those of one of 4 programmes (by x), and the synthetic outcome:
+// a database benchmark's realistic result (bench/db_scale.sh).
+//
 // Success has probability p = logistic((y - f(x, z)) / s) with the stated curve
 //   f(x, z) = 0.5 + 0.2 sin(2 pi x) + 0.1 (z - 0.5)
 // (s = 0: success iff y > f), drawn with u = unit_interval(counter_hash(seed, "synthetic", {}))

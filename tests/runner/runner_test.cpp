@@ -224,7 +224,7 @@ TEST(SweepParams, UnitsRangesAndScalesAreStoredWithTheSweepAndMerged) {
   {
     Db r = open_store_read_only(db);
     EXPECT_EQ(schema_version(r), kSchemaVersion);
-    EXPECT_EQ(kSchemaVersion, 4);
+    EXPECT_EQ(kSchemaVersion, 5);
     auto rows = load_sweep_params(r, out.sweep_id);
     ASSERT_TRUE(rows);
     ASSERT_EQ(rows->size(), 3u);
@@ -278,7 +278,7 @@ TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
     sweep(f, db, 1, test::fake_engine(), 5);
     {  // what hexclimb of that schema version wrote: no stage_metrics (version 2), no sweep_params (1)
       Db w(db, Db::Mode::ReadWrite);
-      w.exec("DROP TABLE stage_metrics");
+      w.exec("DROP VIEW stage_metrics");
       w.exec("ALTER TABLE runs ADD COLUMN stage_stance_slip_max_m_settle REAL");  // per-stage values were columns
       w.exec("UPDATE runs SET stage_stance_slip_max_m_settle = 0.25");
       if (old == 1) w.exec("DROP TABLE sweep_params");

@@ -181,14 +181,19 @@ TEST(Schema, PerStageValuesAreRowsOfStageMetrics) {
   for (const auto& c : column_names(db)) EXPECT_NE(c.rfind("stage_", 0), 0u) << c;
   // Run 0 failed in stage.1: two stages, no final pose; run 1 succeeded: four stages.
   auto rows_of = [&](int run_index) {
+    // Each row's value is the one in the run's whole result (result_json with its parts put back).
+    const std::string key = sql_text(db.rows("SELECT key FROM runs WHERE run_index = ?1", {std::int64_t(run_index)}).at(0)[0]);
+    const RunJson result = RunJson::parse(std::get<std::string>(load_run(db, key)->columns.at("result_json")));
     std::vector<std::string> out;
-    for (const auto& r : db.rows("SELECT m.stage_index, m.stage, m.metric, m.value = CASE m.metric "
-                                 "WHEN 'stance_slip_max_m' THEN json_extract(r.result_json, '$.stage_stance_slip_max_m.\"' || m.stage || '\"') "
-                                 "ELSE json_extract(r.result_json, '$.stage_torque_peak_norm.\"' || m.stage || '\".' || substr(m.metric, 18)) END "
-                                 "FROM stage_metrics m JOIN runs r USING (key) WHERE r.run_index = ?1 "
-                                 "ORDER BY m.stage_index, m.metric",
-                                 {std::int64_t(run_index)}))
-      out.push_back(sql_text(r[0]) + " " + sql_text(r[1]) + " " + sql_text(r[2]) + " " + sql_text(r[3]));
+    for (const auto& r : db.rows("SELECT stage_index, stage, metric, value FROM stage_metrics WHERE key = ?1 "
+                                 "ORDER BY stage_index, metric",
+                                 {key})) {
+      const std::string stage = sql_text(r[1]), metric = sql_text(r[2]);
+      const RunJson& v = metric == "stance_slip_max_m" ? result["stage_stance_slip_max_m"][stage]
+                                                       : result["stage_torque_peak_norm"][stage][metric.substr(17)];
+      out.push_back(sql_text(r[0]) + " " + stage + " " + metric + " " +
+                    (v.is_number() && same_value(r[3], v.get<double>()) ? "1" : "0"));
+    }
     return out;
   };
   auto expected = [](const std::vector<std::string>& stages) {
@@ -212,12 +217,19 @@ TEST(Schema, PerStageValuesAreRowsOfStageMetrics) {
     db.exec("VACUUM INTO '" + copy + "'");
     {
       Db w(copy, Db::Mode::ReadWrite);
-      w.exec("UPDATE stage_metrics SET value = value + 1e-9 WHERE stage = 'stage.2' AND metric = 'torque_peak_norm_beta'");
+      // The value is stored once (run_parts.stage_values, the view's and the result's): its result changes too.
+      w.exec("UPDATE run_parts SET stage_values = json_set(stage_values, '$[' || (SELECT l.pos FROM stage_layout_rows l "
+             "WHERE l.layout = run_parts.stage_layout AND l.stage = 'stage.2' AND l.metric = 'torque_peak_norm_beta') || ']', "
+             "json_extract(stage_values, '$[' || (SELECT l.pos FROM stage_layout_rows l WHERE l.layout = run_parts.stage_layout "
+             "AND l.stage = 'stage.2' AND l.metric = 'torque_peak_norm_beta') || ']') + 1e-9) WHERE stage_layout IN "
+             "(SELECT layout FROM stage_layout_rows WHERE stage = 'stage.2' AND metric = 'torque_peak_norm_beta')");
     }
     Db t = open_store_read_only(copy);
     const auto bad = verify_runs(t, fake_engine(), test_code(), keys, 1, "");
-    ASSERT_EQ(bad.mismatches.size(), 1u);
-    EXPECT_EQ(bad.mismatches[0].what, "stage_metrics[2 stage.2 torque_peak_norm_beta]");
+    std::set<std::string> what;
+    for (const auto& m : bad.mismatches) what.insert(m.what);
+    EXPECT_TRUE(what.count("stage_metrics[2 stage.2 torque_peak_norm_beta]")) << bad.mismatches.size();
+    EXPECT_TRUE(what.count("digest (of stored result_json)")) << bad.mismatches.size();
   }
 }
 
