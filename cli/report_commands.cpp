@@ -5,6 +5,7 @@
 #include "analysis/report.hpp"
 #include "core/sim/params.hpp"
 #include "cli/commands.hpp"
+#include "experiments/runner/store.hpp"
 
 namespace hexclimb::cli {
 
@@ -45,6 +46,10 @@ void register_report_commands(CLI::App& app, int& exit_code) {
     } else {
       if (o->db.empty()) throw InputError("report: --db FILE is required (or --compare A.sqlite B.sqlite)");
       if (!o->sweep_b.empty()) throw InputError("report: --sweep-b only applies with --compare");
+      {
+        runner::Db db = runner::open_store_read_only(o->db);
+        for (const auto& n : runner::stale_executions(db)) std::cerr << "note: " << n << "\n";
+      }
       analysis::ReportOptions opt{o->db, o->sweep, o->x, o->y, o->out, o->min_runs, o->views, o->base_dir};
       opt.check = o->check;
       analysis::ReportWritten w;

@@ -2,7 +2,6 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <chrono>
 #include <csignal>
 #include <iomanip>
 #include <iostream>
@@ -19,7 +18,6 @@
 #include "experiments/runner/runner.hpp"
 #include "experiments/runner/store.hpp"
 #include "experiments/runner/verify.hpp"
-#include "experiments/runner/writer_lock.hpp"
 
 namespace hexclimb::cli {
 
@@ -53,21 +51,6 @@ struct StopSignals {
     sigaction(SIGTERM, &old_term, nullptr);
   }
 };
-
-// A reader's note about executions still marked 'running' while no writer holds the lock:
-// their process was killed (the next writer closes them as stale).
-void note_stale_executions(runner::Db& db, const std::string& path) {
-  const auto running = runner::running_executions(db);
-  if (running.empty()) return;
-  if (auto l = runner::read_lock(path)) {
-    const double now = double(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                  std::chrono::system_clock::now().time_since_epoch()).count()) / 1000;
-    if (runner::stale_reason(*l, now).empty()) return;  // a live writer: running indeed
-  }
-  for (const auto& e : running)
-    std::cerr << "note: " << path << ": " << e << " is marked 'running' but no writer holds the database: stale (its "
-              << "process was killed or its machine stopped; the next sweep or merge into it closes it)\n";
-}
 
 int default_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
 
@@ -186,7 +169,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
       if (modes != 1) throw InputError("query: give exactly one of SQL, --summary, --feasibility X Y, --boundary or --run KEY");
       runner::Db db = runner::open_store_read_only(o->db);  // checks the file's header and size
       if (o->check) db.require_intact();
-      note_stale_executions(db, o->db);
+      for (const auto& n : runner::stale_executions(db)) std::cerr << "note: " << n << "\n";
       if (!o->run.empty()) {
         std::cout << runner::sim_json_of(db, runner::resolve_key(db, o->run)) << "\n";
         exit_code = 0;

@@ -2,6 +2,7 @@
 
 #include "experiments/runner/compact.hpp"
 #include "experiments/runner/hash.hpp"
+#include "experiments/runner/writer_lock.hpp"
 
 #include <unistd.h>
 
@@ -344,11 +345,13 @@ void migrate_store(Db& db, const std::string& backup, std::ostream* notes) {
     tx.commit();
   }
   db.exec("VACUUM");  // the file shrinks to the compact form
-  if (notes)
-    *notes << db.path() << ": migrated from schema version " << from << " to " << kSchemaVersion << " in "
-           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s"
+  if (notes) {
+    char took[32];
+    std::snprintf(took, sizeof took, "%.1f", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    *notes << db.path() << ": migrated from schema version " << from << " to " << kSchemaVersion << " in " << took << " s"
            << (backup.empty() ? std::string() : "; the version " + std::to_string(from) + " file is kept as " + backup)
            << "\n" << std::flush;
+  }
 }
 
 Db open_store_for_writing(const std::string& path, std::ostream* notes) {
@@ -561,6 +564,21 @@ std::vector<std::string> running_executions(Db& db) {
   for (const auto& r : db.rows("SELECT id, started_at, pid, host, command FROM executions WHERE outcome = 'running' ORDER BY id"))
     out.push_back("execution " + sql_text(r[0]) + " (started " + sql_text(r[1]) + ", pid " + sql_text(r[2]) + " on host " +
                   sql_text(r[3]) + ": " + sql_text(r[4]) + ")");
+  return out;
+}
+
+std::vector<std::string> stale_executions(Db& db) {
+  const auto running = running_executions(db);
+  if (running.empty()) return {};
+  if (auto l = read_lock(db.path())) {
+    const double now = double(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                  std::chrono::system_clock::now().time_since_epoch()).count()) / 1000;
+    if (stale_reason(*l, now).empty()) return {};  // a live writer: running indeed
+  }
+  std::vector<std::string> out;
+  for (const auto& e : running)
+    out.push_back(db.path() + ": " + e + " is marked 'running' but no writer holds the database: stale (its process was " +
+                  "killed or its machine stopped; the next sweep or merge into it closes it)");
   return out;
 }
 

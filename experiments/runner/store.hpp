@@ -97,6 +97,9 @@ void end_execution(Db& db, std::int64_t id, const std::string& finished_at, std:
                    const std::string& outcome, const std::string& reason = "");
 /// The executions still marked 'running', one line each (id, start, pid, host, command); none before version 5.
 std::vector<std::string> running_executions(Db& db);
+/// A reader's notes (one per execution) on executions still 'running' while no live writer
+/// holds the database's lock: their process was killed or its machine stopped.
+std::vector<std::string> stale_executions(Db& db);
 /// Called by a writer holding the lock: every execution still 'running' was left so by a process
 /// that ended without closing it: each is said on `notes` and marked interrupted (reason "stale: …").
 void close_stale_executions(Db& db, std::ostream& notes);
