@@ -94,7 +94,7 @@ echo "$r"
 case "$r" in "SELFTEST PASS"*) ;; *) fail "replay view: $r" ;; esac
 
 # 4. A stored run that the re-simulation does not reproduce: said on stderr and in the page.
-sqlite3 "$T/r.sqlite" "UPDATE runs SET result_json = replace(result_json, '\"success\":', '\"success\" :') WHERE key = '$key'"
+sqlite3 "$T/r.sqlite" "UPDATE runs SET result_json = replace(result_json, '\"steps\":', '\"steps\":1') WHERE key = '$key'"
 set +e
 "$HEXCLIMB" replay --db "$T/r.sqlite" --run "$key" --view "$T/mismatch.html" >"$T/mm.out" 2>"$T/mm.err"
 rc=$?

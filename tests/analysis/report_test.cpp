@@ -678,8 +678,10 @@ TEST(ReportStatics, ThePerStageChartShowsTheStagesOfItsRun) {
   const auto id = add_sweep(db, kGridSweep, bounded_grid_runs());
   ReportInput in = input_for(db, id, "contact.friction", "walk.step_length");
   const std::string key = in.data.runs[4].key;
-  db.exec("INSERT INTO stage_statics VALUES ('" + key + "', 0, 'settle', 0.0, 0.0, 'none'), ('" + key +
-          "', 1, 'step.1', 0.25, 0.5, 'foot 1 cone'), ('" + key + "', 2, 'step.2', NULL, 0.9, 'leg 3 beta torque')");
+  // stage_statics is a view: the rows are the programme's (statics_stages), the run names its programme (run_parts).
+  db.exec("INSERT INTO statics_stages VALUES ('p', 0, 'settle', 0.0, 0.0, 'none'), "
+          "('p', 1, 'step.1', 0.25, 0.5, 'foot 1 cone'), ('p', 2, 'step.2', NULL, 0.9, 'leg 3 beta torque')");
+  db.exec("INSERT OR REPLACE INTO run_parts (key, statics) VALUES ('" + key + "', 'p')");
   in.stage_statics_key = key;
   in.stage_statics = load_stage_statics(db, key);
   ASSERT_EQ(in.stage_statics.size(), 3u);
