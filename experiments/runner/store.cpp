@@ -281,29 +281,52 @@ void migrate_4_to_5(Db& db) {
   db.exec("ALTER TABLE executions ADD COLUMN reason TEXT");
   db.exec("ALTER TABLE executions ADD COLUMN pid INTEGER");
   PartsWriter parts(db);
-  Stmt runs = db.prepare("SELECT key, sweep, result_json FROM runs WHERE result_json IS NOT NULL ORDER BY rowid");
+  Stmt runs = db.prepare("SELECT key FROM runs WHERE result_json IS NOT NULL ORDER BY rowid");
+  Stmt run = db.prepare("SELECT sweep, result_json FROM runs WHERE key = ?1");
   Stmt update = db.prepare("UPDATE runs SET result_json = ?2 WHERE key = ?1");
-  std::vector<std::tuple<std::string, std::int64_t, std::string>> todo;
-  while (runs.step()) todo.emplace_back(runs.column_str(0), runs.column_int(1), runs.column_str(2));
-  for (const auto& [key, sweep, text] : todo) {
+  Stmt old_metrics = db.prepare("SELECT stage_index, stage, metric, value FROM stage_metrics_v4 WHERE key = ?1 "
+                                "ORDER BY stage_index, metric");
+  Stmt old_statics = db.prepare("SELECT stage_index, stage, min_friction, time_s, binding FROM stage_statics_v4 WHERE "
+                                "key = ?1 ORDER BY stage_index");
+  std::vector<std::string> todo;  // the keys first: the rows are rewritten one by one
+  while (runs.step()) todo.push_back(runs.column_str(0));
+  auto differ = [&](const std::string& key, const std::string& what) {
+    return InputError(db.path() + ": migrating it from schema version 4 to 5 failed: run " + key + ": its " + what +
+                      " rows differ from those its stored result gives; the database was left unchanged");
+  };
+  for (const auto& key : todo) {
+    run.bind(1, key);
+    if (!run.step()) throw std::logic_error(db.path() + ": run " + key + " vanished while migrating");
+    const std::int64_t sweep = run.column_int(0);
+    const std::string text = run.column_str(1);
+    run.reset();
     const RunJson phys = RunJson::parse(text);
     std::vector<StageMetricRow> leaves;
     std::vector<std::string> violations;
     stage_metric_leaves(phys, leaves, violations);
-    update.bind(1, key).bind(2, parts.write(key, sweep, phys, text, leaves, stage_static_rows(phys))).run();
+    const auto statics = stage_static_rows(phys);
+    // The rows the views give (from the parts, which are the result's) are the tables' rows.
+    const auto sorted = sorted_stage_metrics(leaves);
+    std::size_t i = 0;
+    old_metrics.bind(1, key);
+    for (; old_metrics.step(); ++i)
+      if (i >= sorted.size() || old_metrics.column_int(0) != sorted[i].stage_index ||
+          old_metrics.column_str(1) != sorted[i].stage || old_metrics.column_str(2) != sorted[i].metric ||
+          !same_value(old_metrics.column(3), sorted[i].value))
+        throw differ(key, "stage_metrics");
+    old_metrics.reset();
+    if (i != sorted.size()) throw differ(key, "stage_metrics");
+    i = 0;
+    old_statics.bind(1, key);
+    for (; old_statics.step(); ++i)
+      if (i >= statics.size() || old_statics.column_int(0) != statics[i].stage_index ||
+          old_statics.column_str(1) != statics[i].stage || !same_value(old_statics.column(2), statics[i].min_friction) ||
+          !same_value(old_statics.column(3), statics[i].time_s) || !same_value(old_statics.column(4), statics[i].binding))
+        throw differ(key, "stage_statics");
+    old_statics.reset();
+    if (i != statics.size()) throw differ(key, "stage_statics");
+    update.bind(1, key).bind(2, parts.write(key, sweep, phys, text, leaves, statics)).run();
   }
-  const char* checks[][2] = {
-      {"SELECT key, stage_index, stage, metric, value FROM stage_metrics_v4",
-       "SELECT key, stage_index, stage, metric, value FROM stage_metrics"},
-      {"SELECT key, stage_index, stage, min_friction, time_s, binding FROM stage_statics_v4",
-       "SELECT key, stage_index, stage, min_friction, time_s, binding FROM stage_statics"}};
-  for (const auto& c : checks)
-    for (int way = 0; way < 2; ++way) {
-      const auto n = db.scalar_int(std::string("SELECT count(*) FROM (") + c[way] + " EXCEPT " + c[1 - way] + ")");
-      if (n != 0)
-        throw InputError(db.path() + ": migrating it from schema version 4 to 5 failed: " + std::to_string(n) +
-                         " row(s) of " + c[0] + " differ from the compact form's; the database was left unchanged");
-    }
   db.exec("DROP TABLE stage_metrics_v4");
   db.exec("DROP TABLE stage_statics_v4");
 }
@@ -332,6 +355,10 @@ void migrate_store(Db& db, const std::string& backup, std::ostream* notes) {
     std::filesystem::remove(backup, ec);
     db.exec("VACUUM INTO " + sql_quote(backup));
   }
+  // The migration is one transaction over the whole file: a page cache of SQLite's default
+  // 2 MB would spill it often; 64 MB.
+  const auto cache = db.scalar_int("PRAGMA cache_size");
+  db.exec("PRAGMA cache_size=-65536");
   {
     Db::Tx tx(db);
     for (const auto& m : migrations()) {
@@ -344,6 +371,7 @@ void migrate_store(Db& db, const std::string& backup, std::ostream* notes) {
       throw std::logic_error(db.path() + ": the migration chain ends at version " + std::to_string(schema_version(db)));
     tx.commit();
   }
+  db.exec("PRAGMA cache_size=" + std::to_string(cache));
   db.exec("VACUUM");  // the file shrinks to the compact form
   if (notes) {
     char took[32];
