@@ -3,9 +3,12 @@
 // compact form, with a backup; a sweep resumes into them and merge merges them and their shards,
 // without running or storing a stored run again.  And the compact form's own guarantees: every
 // stored run rebuilds its whole result, and the cheap check on open rejects a truncated file.
+// And the `executions` rows: one left 'running' is shown stale and closed by the next writer, an
+// interrupted sweep's ends with the signal (disk full and a lost lock: tests/faults.test.sh).
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <csignal>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -210,4 +213,55 @@ TEST(CompactStorage, TheCheapCheckOnOpenRejectsATruncatedFile) {
     EXPECT_NE(std::string(e.what()).find(db + ": the database file is damaged (truncated: the file has"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(Executions, ARowLeftRunningIsShownStaleAndClosedByTheNextWriter) {
+  TempDir d;
+  const auto db = copy_fixture(d, "v4.sqlite");
+  {  // migrated, then an execution left 'running' as by a writer killed with kill -9 (no lock left)
+    Db w = open_store_for_writing(db);
+    w.exec("INSERT INTO executions (sweep, started_at, host, threads, shard, planned, command, pid) "
+           "VALUES (1, '2026-01-01T00:00:00.000Z', 'elsewhere', 1, '0/1', 12, 'hexclimb sweep x.toml', 4242)");
+  }
+  {
+    Db r = open_store_read_only(db);
+    const auto stale = stale_executions(r);
+    ASSERT_EQ(stale.size(), 1u);
+    EXPECT_NE(stale[0].find("(started 2026-01-01T00:00:00.000Z, pid 4242 on host elsewhere: hexclimb sweep x.toml) is "
+                            "marked 'running' but no writer holds the database: stale"),
+              std::string::npos)
+        << stale[0];
+  }
+  std::ostringstream progress;
+  resume_fixture_sweep(db, fixture_code(), progress);
+  EXPECT_NE(progress.str().find("pid 4242 on host elsewhere: hexclimb sweep x.toml) was left 'running'"), std::string::npos)
+      << progress.str();
+  Db r = open_store_read_only(db);
+  EXPECT_TRUE(stale_executions(r).empty());
+  const auto rows = r.rows("SELECT outcome, substr(reason, 1, 6) FROM executions WHERE pid = 4242");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(sql_text(rows[0][0]), "interrupted");
+  EXPECT_EQ(sql_text(rows[0][1]), "stale:");
+  // The resumed sweep's own row: complete, without a reason.
+  const auto last = r.rows("SELECT outcome, reason FROM executions ORDER BY id DESC LIMIT 1");
+  EXPECT_EQ(sql_text(last.at(0)[0]), "complete");
+  EXPECT_EQ(sql_text(last.at(0)[1]), "NULL");
+}
+
+TEST(Executions, AnInterruptedSweepEndsItsRowWithTheSignal) {
+  TempDir d;
+  const auto db = copy_fixture(d, "v4.sqlite");
+  SweepOptions o;
+  o.sweep_path = (kFixtures / "fixture_synthetic.toml").string();
+  o.db_path = db;
+  o.threads = 1;
+  o.wall_limit_s = 0;
+  std::atomic<int> stop{SIGTERM};  // received before the first run
+  std::ostringstream progress;
+  const auto out = run_sweep(o, real_engine(), fixture_code(), stop, progress);
+  EXPECT_TRUE(out.interrupted);
+  Db r = open_store_read_only(db);
+  const auto last = r.rows("SELECT outcome, reason FROM executions ORDER BY id DESC LIMIT 1");
+  EXPECT_EQ(sql_text(last.at(0)[0]), "interrupted");
+  EXPECT_EQ(sql_text(last.at(0)[1]), "SIGTERM");
 }
