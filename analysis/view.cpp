@@ -2,14 +2,18 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "core/kinematics/leg.hpp"
 #include "core/sim/params.hpp"
 
 namespace hexclimb::analysis {
@@ -29,52 +33,6 @@ std::string read_text(const fs::path& p) {
   std::ostringstream o;
   o << f.rdbuf();
   return o.str();
-}
-
-/// Shortest fixed text of x to `digits` decimals: 0.5000 → "0.5", -0.0000 → "0".
-void num(std::string& out, double x, int digits) {
-  if (!std::isfinite(x)) {
-    out += "null";
-    return;
-  }
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
-  std::string s = buf;
-  if (s.find('.') != std::string::npos) {
-    while (s.back() == '0') s.pop_back();
-    if (s.back() == '.') s.pop_back();
-  }
-  if (s == "-0") s = "0";
-  out += s;
-}
-
-/// A JSON array of `count` numbers per selected frame, written by `put`.
-template <class Put>
-std::string column(const std::vector<const Frame*>& frames, Put put) {
-  std::string out = "[";
-  bool first = true;
-  for (const Frame* f : frames) put(*f, out, first);
-  return out + "]";
-}
-
-void sep(std::string& out, bool& first) {
-  if (!first) out += ',';
-  first = false;
-}
-
-void vec(std::string& out, bool& first, const Eigen::Vector3d& v, int digits) {
-  for (int k = 0; k < 3; ++k) {
-    sep(out, first);
-    num(out, v[k], digits);
-  }
-}
-
-void quat(std::string& out, bool& first, const Eigen::Quaterniond& q) {
-  const double c[4] = {q.w(), q.x(), q.y(), q.z()};
-  for (double x : c) {
-    sep(out, first);
-    num(out, x, 6);
-  }
 }
 
 nlohmann::json json_vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
@@ -102,6 +60,268 @@ std::vector<const Frame*> resample(const std::vector<Frame>& all, double hz) {
     }
   if (out.back() != &all.back()) out.push_back(&all.back());
   return out;
+}
+
+// ---------------------------------------------------------------- the frames' data
+// Each column is quantised (a fixed scale per column) and written as the integer differences
+// from the previous frame, each as a zigzag varint in URL-safe base64 letters (5 bits a letter,
+// the sixth says another follows: a difference within ±15 is one letter); the page sums them up
+// and multiplies by the scale (viewer.js: decodeFrames), which gives the same doubles as decode()
+// here.
+struct Column {
+  const char* key;
+  int k;         ///< numbers per frame
+  double scale;  ///< one unit of the integers
+};
+constexpr Column kT{"t", 1, 1e-6}, kStage{"stage", 1, 1}, kBp{"bp", 3, 1e-4}, kBq{"bq", 4, 1e-5}, kPp{"pp", 3, 1e-4},
+    kPq{"pq", 4, 1e-5}, kQ{"q", kJoints, 1e-4}, kFc{"fc", kLegs, 1}, kFu{"fu", kLegs, 1e-2},
+    kFf{"ff", 3 * kLegs, 0.5};
+
+/// The integers of one frame, column by column (in kColumns' order).
+struct QFrame {
+  std::vector<std::int64_t> v;
+};
+constexpr std::array<const Column*, 10> kColumns{&kT, &kStage, &kBp, &kBq, &kPp, &kPq, &kQ, &kFc, &kFu, &kFf};
+constexpr int kWidth = 1 + 1 + 3 + 4 + 3 + 4 + kJoints + kLegs + kLegs + 3 * kLegs;
+constexpr char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+
+void put_varint(std::string& out, std::int64_t x) {
+  std::uint64_t z = (std::uint64_t(x) << 1) ^ std::uint64_t(x >> 63);  // zigzag: 0, -1, 1, -2, … → 0, 1, 2, 3, …
+  do {
+    const unsigned low = unsigned(z & 31);
+    z >>= 5;
+    out += kDigits[low | (z ? 32u : 0u)];
+  } while (z);
+}
+
+std::int64_t quantise(double x, double scale) { return std::isfinite(x) ? std::llround(x / scale) : 0; }
+
+std::vector<double> raw_values(const Frame& f) {
+  std::vector<double> v;
+  v.reserve(kWidth);
+  v.push_back(f.t);
+  v.push_back(f.stage);
+  auto vec3 = [&](const Eigen::Vector3d& x) { v.insert(v.end(), {x.x(), x.y(), x.z()}); };
+  auto quat4 = [&](const Eigen::Quaterniond& q) { v.insert(v.end(), {q.w(), q.x(), q.y(), q.z()}); };
+  vec3(f.body_p);
+  quat4(f.body_q);
+  vec3(f.body_p_prog);
+  quat4(f.body_q_prog);
+  v.insert(v.end(), f.q.begin(), f.q.end());
+  for (const auto& ft : f.feet) v.push_back(ft.contact ? (ft.sliding ? 2 : 1) : 0);
+  for (const auto& ft : f.feet) v.push_back(ft.utilization);
+  for (const auto& ft : f.feet) vec3(ft.f);
+  return v;
+}
+
+QFrame quantise_frame(const Frame& f) {
+  const std::vector<double> raw = raw_values(f);
+  QFrame q;
+  q.v.reserve(kWidth);
+  std::size_t at = 0;
+  for (const Column* c : kColumns)
+    for (int i = 0; i < c->k; ++i) q.v.push_back(quantise(raw[at++], c->scale));
+  return q;
+}
+
+double decode(std::int64_t n, double scale) { return double(n) * scale; }
+
+/// Appends frame `q` to `f` decoded, as the page decodes it.
+void append_decoded(ViewFrames& f, const QFrame& q) {
+  std::size_t at = 0;
+  auto take = [&](const Column& c, std::vector<double>& out) {
+    for (int i = 0; i < c.k; ++i) out.push_back(decode(q.v[at++], c.scale));
+  };
+  auto take_int = [&](const Column& c, std::vector<int>& out) {
+    for (int i = 0; i < c.k; ++i) out.push_back(int(q.v[at++]));
+  };
+  take(kT, f.t);
+  take_int(kStage, f.stage);
+  take(kBp, f.bp);
+  take(kBq, f.bq);
+  take(kPp, f.pp);
+  take(kPq, f.pq);
+  take(kQ, f.q);
+  take_int(kFc, f.fc);
+  take(kFu, f.fu);
+  take(kFf, f.ff);
+}
+
+/// {"n":K,"t":{"k":1,"s":1e-06,"d":"AAgB…"},...}: the kept frames' columns.
+std::string frames_json(const std::vector<const QFrame*>& kept) {
+  std::string out = "{\"n\":" + std::to_string(kept.size());
+  std::size_t at = 0;
+  for (const Column* c : kColumns) {
+    char head[96];
+    std::snprintf(head, sizeof head, ",\"%s\":{\"k\":%d,\"s\":%.17g,\"d\":\"", c->key, c->k, c->scale);
+    out += head;
+    std::vector<std::int64_t> prev(std::size_t(c->k), 0);
+    for (const QFrame* q : kept)
+      for (int i = 0; i < c->k; ++i) {
+        const std::int64_t x = q->v[at + std::size_t(i)];
+        put_varint(out, x - prev[std::size_t(i)]);
+        prev[std::size_t(i)] = x;
+      }
+    out += "\"}";
+    at += std::size_t(c->k);
+  }
+  return out + "}";
+}
+
+/// The simulated feet (ball centres, 0.1 mm) at about 50 of the kept frames, for the page's
+/// self-test (the feet it draws by the leg kinematics stand where the simulation put them):
+/// {"i":[frame indices],"p":[x, y, z of each foot, frame after frame]}.
+std::string feet_check_json(const std::vector<const Frame*>& kept_frames) {
+  std::string i = "[", p = "[";
+  const std::size_t n = kept_frames.size(), stride = std::max<std::size_t>(1, n / 50);
+  char buf[48];
+  for (std::size_t k = 0; k < n; k += stride) {
+    if (k) i += ',';
+    i += std::to_string(k);
+    for (const auto& ft : kept_frames[k]->feet)
+      for (int c = 0; c < 3; ++c) {
+        if (p.size() > 1) p += ',';
+        std::snprintf(buf, sizeof buf, "%.4f", ft.p[c]);
+        p += buf;
+      }
+  }
+  return "{\"i\":" + i + "],\"p\":" + p + "]}";
+}
+
+Eigen::Vector3d vec_at(const std::vector<double>& a, std::size_t i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
+Eigen::Quaterniond quat_at(const std::vector<double>& a, std::size_t i) {
+  return Eigen::Quaterniond(a[4 * i], a[4 * i + 1], a[4 * i + 2], a[4 * i + 3]);
+}
+Eigen::Vector3d lerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double u) {
+  Eigen::Vector3d o;
+  for (int c = 0; c < 3; ++c) o[c] = a[c] * (1 - u) + b[c] * u;
+  return o;
+}
+/// viewer.js quatAt: normalised lerp on the shorter arc.
+Eigen::Quaterniond nlerp(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double u) {
+  const double dot = a.w() * b.w() + a.x() * b.x() + a.y() * b.y() + a.z() * b.z(), s = dot < 0 ? -1 : 1;
+  const double w = a.w() * (1 - u) + s * b.w() * u, x = a.x() * (1 - u) + s * b.x() * u,
+               y = a.y() * (1 - u) + s * b.y() * u, z = a.z() * (1 - u) + s * b.z() * u;
+  const double n = std::sqrt(w * w + x * x + y * y + z * z);
+  return Eigen::Quaterniond(w / n, x / n, y / n, z / n);
+}
+
+void legs_of(ViewPose& p, const RobotModel& robot, const std::array<double, kJoints>& q) {
+  const Eigen::Matrix3d R = p.body_q.toRotationMatrix();
+  for (int l = 0; l < kLegs; ++l) {
+    const LegGeometry g{robot.p.l1, robot.p.l2, robot.side[l]};
+    const Eigen::Vector3d ql(q[3 * l], q[3 * l + 1], q[3 * l + 2]);
+    p.knee[l] = p.body_p + R * (robot.body_p_attach[l] + leg_knee(g, ql));
+    p.foot[l] = p.body_p + R * (robot.body_p_attach[l] + leg_fk(g, ql));
+  }
+}
+
+/// The page's pose between kept frames i and j at fraction u (viewer.js fullState and draw).
+ViewPose pose_between(const ViewFrames& f, const RobotModel& robot, std::size_t i, std::size_t j, double u) {
+  ViewPose p;
+  p.body_p = lerp(vec_at(f.bp, i), vec_at(f.bp, j), u);
+  p.body_q = nlerp(quat_at(f.bq, i), quat_at(f.bq, j), u);
+  p.prog_p = lerp(vec_at(f.pp, i), vec_at(f.pp, j), u);
+  p.prog_q = nlerp(quat_at(f.pq, i), quat_at(f.pq, j), u);
+  std::array<double, kJoints> q{};
+  for (int c = 0; c < kJoints; ++c) q[c] = f.q[i * kJoints + c] * (1 - u) + f.q[j * kJoints + c] * u;
+  legs_of(p, robot, q);
+  const std::size_t k = u < 0.5 ? i : j;
+  p.stage = f.stage[k];
+  for (int l = 0; l < kLegs; ++l) {
+    p.contact[l] = f.fc[k * kLegs + l];
+    p.utilization[l] = f.fu[i * kLegs + l] * (1 - u) + f.fu[j * kLegs + l] * u;
+    p.force[l] = lerp(vec_at(f.ff, i * kLegs + l), vec_at(f.ff, j * kLegs + l), u);
+  }
+  return p;
+}
+
+/// Largest distance between the corners of two poses of a box of half-sizes h.
+double box_error(const Eigen::Vector3d& pa, const Eigen::Quaterniond& qa, const Eigen::Vector3d& pb,
+                 const Eigen::Quaterniond& qb, const Eigen::Vector3d& h) {
+  const Eigen::Matrix3d Ra = qa.toRotationMatrix(), Rb = qb.toRotationMatrix();
+  double worst = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d corner(c & 1 ? h.x() : -h.x(), c & 2 ? h.y() : -h.y(), c & 4 ? h.z() : -h.z());
+    worst = std::max(worst, (pa + Ra * corner - pb - Rb * corner).norm());
+  }
+  return worst;
+}
+
+struct PoseError {
+  double pose_m = 0, force_n = 0, util = 0;
+};
+PoseError pose_error(const ViewPose& shown, const ViewPose& truth, const Eigen::Vector3d& half) {
+  PoseError e;
+  e.pose_m = std::max(box_error(shown.body_p, shown.body_q, truth.body_p, truth.body_q, half),
+                      box_error(shown.prog_p, shown.prog_q, truth.prog_p, truth.prog_q, half));
+  for (int l = 0; l < kLegs; ++l) {
+    e.pose_m = std::max({e.pose_m, (shown.knee[l] - truth.knee[l]).norm(), (shown.foot[l] - truth.foot[l]).norm()});
+    e.force_n = std::max(e.force_n, (shown.force[l] - truth.force[l]).norm());
+    e.util = std::max(e.util, std::abs(shown.utilization[l] - truth.utilization[l]));
+  }
+  return e;
+}
+
+/// The kept frames: among the candidates (the run's frames at hz, their data quantised as the page
+/// has it), greedily the farthest next frame such that every step of the run in between, drawn by
+/// interpolating the two, is within the tolerance of its own pose; a span never crosses a change of
+/// stage or of a foot's contact state (those show the nearer frame's).  Always the first and the last.
+std::vector<std::size_t> choose_kept(const std::vector<const Frame*>& cand, const ViewFrames& dec,
+                                     const std::vector<Frame>& all, const std::vector<ViewPose>& truth,
+                                     const RobotModel& robot, const ViewTolerance& tol, double weight_n) {
+  const std::size_t n = cand.size();
+  std::vector<std::size_t> kept{0};
+  if (n <= 1) return kept;
+  // Index in `all` of each candidate.
+  std::vector<std::size_t> at(n);
+  for (std::size_t c = 0; c < n; ++c) at[c] = std::size_t(cand[c] - all.data());
+  // End of the run of candidates with the same stage and contact states as c.
+  std::vector<std::size_t> same_to(n);
+  auto same = [&](std::size_t a, std::size_t b) {
+    if (dec.stage[a] != dec.stage[b]) return false;
+    for (int l = 0; l < kLegs; ++l)
+      if (dec.fc[a * kLegs + l] != dec.fc[b * kLegs + l]) return false;
+    return true;
+  };
+  same_to[n - 1] = n - 1;
+  for (std::size_t c = n - 1; c-- > 0;) same_to[c] = same(c, c + 1) ? same_to[c + 1] : c;
+  const Eigen::Vector3d half(robot.p.a / 2, robot.p.b / 2, robot.p.c / 2);
+  const double force_tol = tol.force_share * weight_n;
+  auto valid = [&](std::size_t a, std::size_t b) {
+    if (b == a + 1) return true;
+    if (b > same_to[a]) return false;
+    const double ta = dec.t[a], tb = dec.t[b];
+    for (std::size_t s = at[a]; s <= at[b]; ++s) {
+      const double u = std::min(1.0, std::max(0.0, (all[s].t - ta) / (tb - ta)));
+      const PoseError e = pose_error(pose_between(dec, robot, a, b, u), truth[s], half);
+      if (e.pose_m > tol.pose_m || e.force_n > force_tol || e.util > tol.utilization) return false;
+    }
+    return true;
+  };
+  std::size_t a = 0;
+  while (a + 1 < n) {
+    std::size_t good = a + 1, bad = n;  // valid(a, good); bad: the first known invalid (n: none)
+    for (std::size_t len = 2; a + len < n; len *= 2) {
+      if (!valid(a, a + len)) {
+        bad = a + len;
+        break;
+      }
+      good = a + len;
+    }
+    if (bad == n && good != n - 1) {
+      if (valid(a, n - 1)) good = n - 1;
+      else bad = n - 1;
+    }
+    while (bad - good > 1) {
+      const std::size_t mid = good + (bad - good) / 2;
+      if (valid(a, mid)) good = mid;
+      else bad = mid;
+    }
+    kept.push_back(good);
+    a = good;
+  }
+  return kept;
 }
 
 void replace_once(std::string& s, const std::string& token, const std::string& with) {
@@ -218,43 +438,44 @@ std::string render_view_html(const ViewInput& in) {
   std::string text = d.dump();
   text.pop_back();  // the closing brace: the frame columns follow
 
-  const std::vector<const Frame*> fr = resample(*in.frames, in.hz);
-  auto add = [&](const char* key, std::string col) {
-    text += ",\"";
-    text += key;
-    text += "\":";
-    text += col;
-  };
-  add("t", column(fr, [](const Frame& f, std::string& o, bool& first) { sep(o, first); num(o, f.t, 6); }));
-  add("stage", column(fr, [](const Frame& f, std::string& o, bool& first) { sep(o, first); o += std::to_string(f.stage); }));
-  add("bp", column(fr, [](const Frame& f, std::string& o, bool& first) { vec(o, first, f.body_p, 5); }));
-  add("bq", column(fr, [](const Frame& f, std::string& o, bool& first) { quat(o, first, f.body_q); }));
-  add("pp", column(fr, [](const Frame& f, std::string& o, bool& first) { vec(o, first, f.body_p_prog, 4); }));
-  add("pq", column(fr, [](const Frame& f, std::string& o, bool& first) { quat(o, first, f.body_q_prog); }));
-  add("q", column(fr, [](const Frame& f, std::string& o, bool& first) {
-        for (double x : f.q) {
-          sep(o, first);
-          num(o, x, 5);
-        }
-      }));
-  add("fc", column(fr, [](const Frame& f, std::string& o, bool& first) {
-        for (const auto& ft : f.feet) {
-          sep(o, first);
-          o += ft.contact ? (ft.sliding ? '2' : '1') : '0';
-        }
-      }));
-  add("fu", column(fr, [](const Frame& f, std::string& o, bool& first) {
-        for (const auto& ft : f.feet) {
-          sep(o, first);
-          num(o, ft.utilization, 3);
-        }
-      }));
-  add("fp", column(fr, [](const Frame& f, std::string& o, bool& first) {
-        for (const auto& ft : f.feet) vec(o, first, ft.p, 4);
-      }));
-  add("ff", column(fr, [](const Frame& f, std::string& o, bool& first) {
-        for (const auto& ft : f.feet) vec(o, first, ft.f, 1);
-      }));
+  const std::vector<const Frame*> cand = resample(*in.frames, in.hz);
+  std::vector<QFrame> qf;
+  qf.reserve(cand.size());
+  ViewFrames dec;
+  for (const Frame* f : cand) {
+    qf.push_back(quantise_frame(*f));
+    append_decoded(dec, qf.back());
+  }
+  std::vector<ViewPose> truth;
+  truth.reserve(in.frames->size());
+  for (const Frame& f : *in.frames) truth.push_back(view_pose_of(f, m.robot));
+  const std::vector<std::size_t> kept_at = choose_kept(cand, dec, *in.frames, truth, m.robot, in.tolerance, m.robot.total_mass * kGravity);
+  std::vector<const QFrame*> kept;
+  std::vector<const Frame*> kept_frames;
+  ViewFrames shown;
+  for (std::size_t c : kept_at) {
+    kept.push_back(&qf[c]);
+    kept_frames.push_back(cand[c]);
+    append_decoded(shown, qf[c]);
+  }
+  if (in.stats) {
+    ViewStats& st = *in.stats;
+    st = ViewStats{};
+    st.candidates = cand.size();
+    st.kept = kept.size();
+    st.steps = in.frames->size();
+    const Eigen::Vector3d half(rp.a / 2, rp.b / 2, rp.c / 2);
+    for (std::size_t s = 0; s < in.frames->size(); ++s) {
+      const PoseError e = pose_error(view_pose_at(shown, m.robot, (*in.frames)[s].t), truth[s], half);
+      st.max_pose_error_m = std::max(st.max_pose_error_m, e.pose_m);
+      st.max_force_error_n = std::max(st.max_force_error_n, e.force_n);
+      st.max_utilization_error = std::max(st.max_utilization_error, e.util);
+    }
+  }
+  text += ",\"frames\":";
+  text += frames_json(kept);
+  text += ",\"feet_check\":";
+  text += feet_check_json(kept_frames);
   text += "}";
   // Inside <script>: "</" only occurs in strings (numbers have none); "<\/" is the same JSON string.
   for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3)) text.replace(at, 2, "<\\/");
@@ -278,6 +499,75 @@ std::string render_view_html(const ViewInput& in) {
   const auto at_three = html.find("@@THREE_JS@@");
   html.replace(at_three, 12, libs.three);
   return html;
+}
+
+ViewFrames view_frames_from_json(const nlohmann::json& j) {
+  ViewFrames f;
+  const std::size_t n = j.at("n").get<std::size_t>();
+  for (const Column* c : kColumns) {
+    const nlohmann::json& col = j.at(c->key);
+    const int k = col.at("k").get<int>();
+    const double s = col.at("s").get<double>();
+    const std::string d = col.at("d").get<std::string>();
+    std::vector<std::int64_t> acc(std::size_t(k), 0);
+    std::size_t i = 0;
+    for (std::size_t at = 0; at < d.size(); ++i) {
+      std::uint64_t z = 0;
+      for (int shift = 0;; shift += 5) {
+        if (at >= d.size()) throw std::runtime_error(std::string("view frames: column ") + c->key + " ends inside a number");
+        const char* p = std::strchr(kDigits, d[at++]);
+        if (!p || !*p) throw std::runtime_error(std::string("view frames: column ") + c->key + " has a bad letter");
+        const unsigned v = unsigned(p - kDigits);
+        z |= std::uint64_t(v & 31) << shift;
+        if (!(v & 32)) break;
+      }
+      const std::int64_t delta = (z & 1) ? -std::int64_t(z >> 1) - 1 : std::int64_t(z >> 1);
+      acc[i % std::size_t(k)] += delta;
+      const double x = decode(acc[i % std::size_t(k)], s);
+      const std::string key = c->key;
+      if (key == "t") f.t.push_back(x);
+      else if (key == "stage") f.stage.push_back(int(x));
+      else if (key == "bp") f.bp.push_back(x);
+      else if (key == "bq") f.bq.push_back(x);
+      else if (key == "pp") f.pp.push_back(x);
+      else if (key == "pq") f.pq.push_back(x);
+      else if (key == "q") f.q.push_back(x);
+      else if (key == "fc") f.fc.push_back(int(x));
+      else if (key == "fu") f.fu.push_back(x);
+      else if (key == "ff") f.ff.push_back(x);
+    }
+    if (i != n * std::size_t(k)) throw std::runtime_error(std::string("view frames: column ") + c->key + " has " + std::to_string(i) + " numbers, not " + std::to_string(n * std::size_t(k)));
+  }
+  return f;
+}
+
+ViewPose view_pose_at(const ViewFrames& f, const RobotModel& robot, double t) {
+  const std::size_t n = f.size();
+  if (!n) throw std::logic_error("view_pose_at: no frames");
+  // viewer.js frameIndex and bracket: the last frame at or before t and the next one.
+  std::size_t i = 0;
+  if (t <= f.t[0]) i = 0;
+  else if (t >= f.t[n - 1]) i = n - 1;
+  else i = std::size_t(std::upper_bound(f.t.begin(), f.t.end(), t) - f.t.begin()) - 1;
+  const std::size_t j = std::min(i + 1, n - 1);
+  const double u = j > i && f.t[j] > f.t[i] ? std::min(1.0, std::max(0.0, (t - f.t[i]) / (f.t[j] - f.t[i]))) : 0;
+  return pose_between(f, robot, i, j, u);
+}
+
+ViewPose view_pose_of(const Frame& f, const RobotModel& robot) {
+  ViewPose p;
+  p.body_p = f.body_p;
+  p.body_q = f.body_q.normalized();
+  p.prog_p = f.body_p_prog;
+  p.prog_q = f.body_q_prog.normalized();
+  legs_of(p, robot, f.q);
+  p.stage = f.stage;
+  for (int l = 0; l < kLegs; ++l) {
+    p.contact[l] = f.feet[l].contact ? (f.feet[l].sliding ? 2 : 1) : 0;
+    p.utilization[l] = f.feet[l].utilization;
+    p.force[l] = f.feet[l].f;
+  }
+  return p;
 }
 
 void check_view_path(const fs::path& file) {

@@ -4,15 +4,39 @@
 // housings, thigh and shank collision capsules, feet, the scenario's obstacles, contact
 // forces coloured by friction utilisation, slipping feet, the programmed body as a ghost.
 // The page's self-test runs with `?selftest` (see analysis/view/viewer.js).
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json_fwd.hpp>
 
 #include "core/sim/simulate.hpp"
 
 namespace hexclimb::analysis {
 
-inline constexpr double kDefaultViewHz = 60;  ///< frames per simulated second in a view (50–100)
+/// The rate of the frames a view chooses its kept frames from: every step of a run at sim.dt_s ≥ 1 ms.
+inline constexpr double kDefaultViewHz = 1000;
+
+/// A view keeps a frame only where interpolating between its neighbours would miss a pose of
+/// the run: every step of the run, drawn from the page's data as the page interpolates it,
+/// lies within these of the step's own pose (quantisation included).
+struct ViewTolerance {
+  double pose_m = 0.5e-3;   ///< body box corners, programmed body (ghost) corners, knees, feet [m]
+  double force_share = 0.02;  ///< contact force, a share of the robot's weight (0.5 m arrow per weight)
+  double utilization = 0.05;  ///< friction utilisation (the arrow's colour) [-]
+};
+
+/// What render_view_html kept.
+struct ViewStats {
+  std::size_t candidates = 0;  ///< frames of the run at `hz` it chose from
+  std::size_t kept = 0;        ///< frames in the page
+  std::size_t steps = 0;       ///< steps of the run checked
+  double max_pose_error_m = 0; ///< largest distance of a drawn body corner, knee or foot from its step's [m]
+  double max_force_error_n = 0;
+  double max_utilization_error = 0;
+};
 
 struct ViewInput {
   std::string title;                 ///< e.g. "pole_climb.toml, seed 0" or "run 3f2a… of sweep s"
@@ -26,7 +50,36 @@ struct ViewInput {
   /// file name, beside the page, of the libraries it shares with the other views of a report folder
   /// (write it once with shared_view_script(); the folder stays the unit to copy).
   std::string shared_script;
+  ViewTolerance tolerance;
+  ViewStats* stats = nullptr;  ///< filled when not null
 };
+
+/// The frames of a page as the page decodes them (its data's "frames": per column a scale and the
+/// integer differences from the previous frame, as base64 varints), for the tests and the keyframe choice.
+struct ViewFrames {
+  std::vector<double> t;          ///< [s]
+  std::vector<int> stage, fc;     ///< stage index; per foot 0 air, 1 contact, 2 sliding
+  std::vector<double> bp, bq, pp, pq, q, fu, ff;  ///< 3, 4, 3, 4, 18, 6, 18 per frame
+  std::size_t size() const { return t.size(); }
+};
+/// Decodes the page's "frames" member.  @throws std::runtime_error on a malformed member
+ViewFrames view_frames_from_json(const nlohmann::json& frames);
+
+/// The pose the page draws at time t (viewer.js: state() and draw(): linear interpolation between
+/// the kept frames around t, the body's and the ghost's quaternions normalised-linearly on the
+/// shorter arc, the knees and feet by the leg kinematics of the interpolated joint angles).
+struct ViewPose {
+  Eigen::Vector3d body_p, prog_p;
+  Eigen::Quaterniond body_q, prog_q;
+  std::array<Eigen::Vector3d, kLegs> knee, foot;  ///< world [m]
+  std::array<Eigen::Vector3d, kLegs> force;       ///< [N]
+  std::array<double, kLegs> utilization{};
+  std::array<int, kLegs> contact{};
+  int stage = 0;
+};
+ViewPose view_pose_at(const ViewFrames& f, const RobotModel& robot, double t);
+/// The same pose of one step of a run (its exact values).
+ViewPose view_pose_of(const Frame& f, const RobotModel& robot);
 
 /// The file name a report's views share their libraries under (its views/ folder).
 inline constexpr const char* kSharedViewScript = "three.js";

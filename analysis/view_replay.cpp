@@ -1,7 +1,6 @@
 #include "analysis/view_replay.hpp"
 
 #include <chrono>
-#include <algorithm>
 #include <cstdio>
 
 #include "experiments/runner/record.hpp"
@@ -69,17 +68,16 @@ ViewWritten write_run_view(const RunWithFrames& run, const std::string& title, s
   in.frames = &run.view.frames;
   in.hz = hz;
   in.shared_script = shared_script;
+  analysis::ViewStats stats;
+  in.stats = &stats;
   const std::string html = analysis::render_view_html(in);
   analysis::write_view(file, html);
   ViewWritten w;
   w.file = file;
   w.bytes = html.size();
-  // Frames in the page: the number of entries of its "t" column.
-  const auto at = html.find("\"t\":[");
-  if (at != std::string::npos) {
-    const auto end = html.find(']', at);
-    w.frames = 1 + std::size_t(std::count(html.begin() + long(at), html.begin() + long(end), ','));
-  }
+  w.frames = stats.kept;
+  w.candidates = stats.candidates;
+  w.max_pose_error_m = stats.max_pose_error_m;
   w.write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return w;
 }

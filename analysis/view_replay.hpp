@@ -37,7 +37,9 @@ std::string sim_command(const std::string& scenario, std::uint64_t seed, const s
 struct ViewWritten {
   std::filesystem::path file;
   std::uintmax_t bytes = 0;
-  std::size_t frames = 0;     ///< frames in the page
+  std::size_t frames = 0;     ///< frames in the page (kept of `candidates`)
+  std::size_t candidates = 0; ///< frames of the run at the view's rate it chose from
+  double max_pose_error_m = 0;  ///< the page's poses against every step of the run (analysis::ViewStats)
   double write_s = 0;         ///< rendering and writing the page (after the simulation) [s]
 };
 /// Writes the page of a frame run.  `warning` is shown at the top of the page when not empty.

@@ -11,8 +11,11 @@ namespace hexclimb::cli {
 
 namespace {
 void report_written(const ViewWritten& w, double sim_wall_s) {
-  std::fprintf(stderr, "view: %s (%.2f MB, %zu frames; simulated in %.1f s, page written in %.2f s)\n",
-               w.file.string().c_str(), double(w.bytes) / 1e6, w.frames, sim_wall_s, w.write_s);
+  std::fprintf(stderr,
+               "view: %s (%.2f MB, %zu of %zu frames kept, every step within %.2f mm; simulated in %.1f s, page written in "
+               "%.2f s)\n",
+               w.file.string().c_str(), double(w.bytes) / 1e6, w.frames, w.candidates, w.max_pose_error_m * 1e3,
+               sim_wall_s, w.write_s);
 }
 }  // namespace
 

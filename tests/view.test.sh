@@ -4,7 +4,9 @@
 # self-test from the DOM (analysis/view/viewer.js: no console error, no network request,
 # canvas not blank, frames differ where the robot moved, event jump sets the scrubber,
 # view.state() at the ends = body_initial / body_final within 1 mm, side-camera projection
-# within 3 px of the drawn body).  A page with a wrong body_final must fail (the check can
+# within 3 px of the drawn body).  The page's poses, as it decodes and interpolates its kept
+# frames, at every row of the run's 100 Hz --trace: body and feet within 1 mm; the whole pole
+# climb's page at most 3 MB.  A page with a wrong body_final must fail (the check can
 # fail); a stored run that does not reproduce says so on stderr and in the page; bad input
 # exits 2.
 # Usage: bash tests/view.test.sh path/to/hexclimb   (from the source root; ctest does this)
@@ -36,11 +38,11 @@ PY
 }
 
 # 1. sim --view of the default pole climb: under 10 MB, self-test passes.
-"$HEXCLIMB" sim configs/scenarios/pole_climb.toml --view "$T/pole.html" >"$T/sim.out" 2>"$T/sim.err" ||
+"$HEXCLIMB" sim configs/scenarios/pole_climb.toml --view "$T/pole.html" --trace "$T/pole.csv" >"$T/sim.out" 2>"$T/sim.err" ||
   { cat "$T/sim.err" >&2; fail "sim --view exited non-zero"; }
 grep -q '^view: ' "$T/sim.err" || fail "sim --view did not report the page it wrote"
 size=$(stat -c %s "$T/pole.html")
-[ "$size" -lt 10000000 ] || fail "pole climb view is $size bytes (limit 10 MB)"
+[ "$size" -le 3000000 ] || fail "pole climb view is $size bytes (limit 3 MB)"
 echo "ok: $(cat "$T/sim.err")"
 r=$(selftest "$T/pole.html")
 echo "$r"
@@ -55,7 +57,57 @@ r=$(selftest "$T/pole.html" "stage=no_such_stage")
 case "$r" in "SELFTEST FAIL"*"names no time or stage"*) ;; *) fail "a view at #stage=no_such_stage passed: $r" ;; esac
 echo "ok: #t= and #stage= open the view at their moment"
 
-# 1b. One simulation gives the result and the view: `sim --json --view` prints the same result,
+# 1b. Every pose the page shows, decoded and interpolated by the page itself in the browser, at each
+# row of the run's 100 Hz trace: the body box's corners and the drawn feet within 1 mm of the trace's.
+python3 - "$T/pole.html" "$T/pole.csv" "$T/probe.html" <<'PY'
+import csv, json, sys
+page, rows = open(sys.argv[1], encoding="utf-8").read(), list(csv.DictReader(open(sys.argv[2])))
+tag = '<script type="application/json" id="run-data">'
+times = json.dumps([float(r["t"]) for r in rows])
+page = page.replace(tag, '<script type="application/json" id="probe-times">%s</script>\n%s' % (times, tag), 1)
+open(sys.argv[3], "w", encoding="utf-8").write(page)
+PY
+rm -rf "$T/profile"
+timeout 300 "$CHROMIUM" --headless --no-sandbox --disable-gpu --use-angle=swiftshader --enable-unsafe-swiftshader \
+  --disable-background-networking --disable-component-update --disable-sync --no-first-run --disable-quic \
+  --disable-extensions --user-data-dir="$T/profile" --force-device-scale-factor=1 --window-size=1280,900 \
+  --virtual-time-budget=30000 --dump-dom "file://$T/probe.html?probe" >"$T/probe.dom" 2>"$T/chromium.log" ||
+  { tail -20 "$T/chromium.log" >&2; fail "chromium exited with an error on the probe page"; }
+python3 - "$T/probe.dom" "$T/pole.csv" "$T/pole.html" <<'PY' || fail "the pole climb view misses its trace by more than 1 mm"
+import csv, html, json, math, re, sys
+dom = open(sys.argv[1], encoding="utf-8").read()
+m = re.search(r'<pre id="probe">(\[.*?)</pre>', dom, re.S)
+if not m: print("FAIL: the page wrote no probe"); sys.exit(1)
+shown, rows = json.loads(html.unescape(m.group(1))), list(csv.DictReader(open(sys.argv[2])))
+page = open(sys.argv[3], encoding="utf-8").read()
+robot = json.loads(re.search(r'"robot":(\{[^{}]*\})', page).group(1))
+h = (robot["a"] / 2, robot["b"] / 2, robot["c"] / 2)
+def rot(q, v):  # q = (w, x, y, z) applied to v
+    w, x, y, z = q
+    n = math.sqrt(w * w + x * x + y * y + z * z); w, x, y, z = w / n, x / n, y / n, z / n
+    tx, ty, tz = 2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])
+    return (v[0] + w * tx + y * tz - z * ty, v[1] + w * ty + z * tx - x * tz, v[2] + w * tz + x * ty - y * tx)
+corners = [(sx * h[0], sy * h[1], sz * h[2]) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+if len(shown) != len(rows): print("FAIL: %d poses for %d trace rows" % (len(shown), len(rows))); sys.exit(1)
+body = feet = 0.0; at_body = at_feet = 0.0
+for s, r in zip(shown, rows):
+    t, p, q = s[0], s[1:4], s[4:8]
+    tp, tq = [float(r[k]) for k in ("x", "y", "z")], [float(r[k]) for k in ("qw", "qx", "qy", "qz")]
+    for c in corners:
+        a, b = rot(q, c), rot(tq, c)
+        e = math.dist([p[i] + a[i] for i in range(3)], [tp[i] + b[i] for i in range(3)])
+        if e > body: body, at_body = e, t
+    for l in range(6):
+        f = s[8 + 3 * l: 11 + 3 * l]
+        e = math.dist(f, [float(r["foot%d_%s" % (l + 1, k)]) for k in "xyz"])
+        if e > feet: feet, at_feet = e, t
+print("the page at the %d rows of the 100 Hz trace: body corners within %.3f mm (worst at %.2f s), feet within %.3f mm (at %.2f s)"
+      % (len(rows), body * 1e3, at_body, feet * 1e3, at_feet))
+sys.exit(0 if body <= 1e-3 and feet <= 1e-3 else 1)
+PY
+echo "ok: the page's poses at the trace's rows are within 1 mm"
+
+# 1c. One simulation gives the result and the view: `sim --json --view` prints the same result,
 # bit for bit (all but the wall time), as `sim --json` without a view.
 "$HEXCLIMB" sim configs/scenarios/walk.toml --seed 3 --set perturb.noise.angle_rad=0.004 --json >"$T/plain.json"
 "$HEXCLIMB" sim configs/scenarios/walk.toml --seed 3 --set perturb.noise.angle_rad=0.004 --json \

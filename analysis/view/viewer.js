@@ -7,6 +7,27 @@
 (function () {
   'use strict';
   var D = JSON.parse(document.getElementById('run-data').textContent);
+  // The kept frames (analysis/view.cpp): per column a scale s, k numbers per frame and the integer
+  // differences from the previous frame in d, each a zigzag varint of URL-safe base64 letters (5 bits
+  // a letter, low bits first; the letter's sixth bit says another follows).  Decoded into D.t,
+  // D.stage, D.bp, …: the running sums times the scale, the same doubles as view_frames_from_json in C++.
+  (function decodeFrames(F) {
+    var digits = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_', val = {};
+    for (var c = 0; c < 64; ++c) val[digits.charAt(c)] = c;
+    Object.keys(F).forEach(function (key) {
+      if (key === 'n') return;
+      var col = F[key], k = col.k, s = col.s, d = col.d, out = new Array(F.n * k), acc = [], at = 0;
+      for (var m = 0; m < k; ++m) acc.push(0);
+      for (var i = 0; i < out.length; ++i) {
+        var z = 0, mult = 1, v;
+        do { v = val[d.charAt(at++)]; z += (v & 31) * mult; mult *= 32; } while (v & 32);
+        acc[i % k] += z % 2 ? -(z + 1) / 2 : z / 2;
+        out[i] = acc[i % k] * s;
+      }
+      if (at !== d.length) throw new Error('frame column ' + key + ': ' + (d.length - at) + ' letters left over');
+      D[key] = out;
+    });
+  })(D.frames);
   var R = D.robot, N = D.t.length, T_END = N ? D.t[N - 1] : 0;
   var $ = function (id) { return document.getElementById(id); };
 
@@ -28,7 +49,7 @@
     for (var c = 0; c < k; ++c) out[c] = a[i * k + c] * (1 - u) + a[j * k + c] * u;
     return out;
   }
-  function quatAt(a, i, j, u) {  // normalised lerp on the shorter arc (frames are 1/hz apart)
+  function quatAt(a, i, j, u) {  // normalised lerp on the shorter arc (the kept frames are close enough)
     var q0 = lerpArr(a, 4, i, i, 0), q1 = lerpArr(a, 4, j, j, 0);
     var dot = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3], s = dot < 0 ? -1 : 1;
     var q = [0, 1, 2, 3].map(function (c) { return q0[c] * (1 - u) + s * q1[c] * u; });
@@ -51,8 +72,8 @@
     s.joints = lerpArr(D.q, 18, i, j, u);
     s.feet = [];
     for (var l = 0; l < 6; ++l)
-      s.feet.push({ state: D.fc[k * 6 + l], util: D.fu[k * 6 + l],
-                    p: lerpArr(D.fp, 3, i * 6 + l, j * 6 + l, u), f: lerpArr(D.ff, 3, i * 6 + l, j * 6 + l, u) });
+      s.feet.push({ state: D.fc[k * 6 + l], util: D.fu[i * 6 + l] * (1 - u) + D.fu[j * 6 + l] * u,
+                    f: lerpArr(D.ff, 3, i * 6 + l, j * 6 + l, u) });
     return s;
   }
 
@@ -309,7 +330,10 @@
   // ------------------------------------------------------------ playback and UI
   var current = 0, playing = false, speed = 1, lastWall = null, renderPending = true;
   var scrub = $('scrubber');
-  scrub.max = String(Math.max(0, N - 1));
+  // The scrubber is the clock itself (seconds); the kept frames are as far apart as the motion allows.
+  scrub.min = '0';
+  scrub.max = String(T_END);
+  scrub.step = 'any';
   function render() {
     draw(current);
     renderer.render(scene, camera);
@@ -322,14 +346,10 @@
   }
   function seek(t, fromScrubber) {
     current = Math.max(0, Math.min(T_END, t));
-    if (!fromScrubber) scrub.value = String(nearestFrame(current));
+    if (!fromScrubber) scrub.value = String(current);
     if (viewMode === 'pole') placeCamera('pole', current);
     showClock();
     render();
-  }
-  function nearestFrame(t) {
-    var i = frameIndex(t);
-    return i + 1 < N && Math.abs(D.t[i + 1] - t) < Math.abs(D.t[i] - t) ? i + 1 : i;
   }
   function setPlaying(p) {
     playing = p;
@@ -341,7 +361,7 @@
     setPlaying(!playing);
   });
   $('speed').addEventListener('change', function () { speed = parseFloat(this.value); });
-  scrub.addEventListener('input', function () { setPlaying(false); seek(D.t[parseInt(this.value, 10)] || 0, true); });
+  scrub.addEventListener('input', function () { setPlaying(false); seek(parseFloat(this.value) || 0, true); });
   ['side', 'top', 'pole', 'free'].forEach(function (m) { $('view-' + m).addEventListener('click', function () { setView(m); }); });
   $('show-ghost').addEventListener('change', function () { showGhost = this.checked; render(); });
   $('show-forces').addEventListener('change', function () { showForces = this.checked; render(); });
@@ -419,7 +439,7 @@
       var want = hashTime();
       if (want === null) fails.push('the URL fragment ' + location.hash + ' names no time or stage of this run');
       else {
-        var at = D.t[parseInt(scrub.value, 10)];
+        var at = parseFloat(scrub.value);
         var stageName = (/^#stage=(.+)$/.exec(decodeURIComponent(location.hash)) || [])[1];
         if (Math.abs(current - want) > 1e-9 || !(Math.abs(at - want) <= 0.5 / D.hz + 1e-9) ||
             $('time').textContent.indexOf(want.toFixed(3) + ' s') !== 0 ||
@@ -502,7 +522,7 @@
     else {
       seek(0);
       btn.click();
-      var te = parseFloat(btn.dataset.t), ts = D.t[parseInt(scrub.value, 10)];
+      var te = parseFloat(btn.dataset.t), ts = parseFloat(scrub.value);
       if (Math.abs(current - te) > 1e-9 || !(Math.abs(ts - te) <= 0.5 / D.hz + 1e-9))
         fails.push('event at ' + te + ' s: scrubber at ' + ts + ' s, view at ' + current + ' s');
       notes.push('event "' + btn.textContent.slice(0, 60) + '" → scrubber ' + ts.toFixed(4) + ' s');
@@ -515,11 +535,13 @@
     if (!(e1 <= 1e-3)) fails.push('state(end) is ' + (e1 * 1000).toFixed(2) + ' mm from body_final');
     notes.push('state vs body_initial ' + (e0 * 1000).toFixed(3) + ' mm, vs body_final ' + (e1 * 1000).toFixed(3) + ' mm');
 
-    // 6. The drawn feet (leg FK of the recorded joint angles) stand where the simulation put them (2 mm).
-    var worst = 0;
-    for (var fi = 0; fi < N; fi += Math.max(1, Math.floor(N / 50))) {
-      var dr = draw(D.t[fi]);
-      for (var l = 0; l < 6; ++l) worst = Math.max(worst, dr.feet[l].distanceTo(new V3().fromArray(D.fp.slice((fi * 6 + l) * 3, (fi * 6 + l) * 3 + 3))));
+    // 6. The drawn feet (leg FK of the recorded joint angles) stand where the simulation put them (2 mm),
+    //    at the frames the page carries the simulated feet of (D.feet_check, about 50).
+    var worst = 0, FC = D.feet_check;
+    if (!FC || !FC.i.length) fails.push('the page carries no simulated feet to check the drawn ones against');
+    for (var ci = 0; FC && ci < FC.i.length; ++ci) {
+      var dr = draw(D.t[FC.i[ci]]);
+      for (var l = 0; l < 6; ++l) worst = Math.max(worst, dr.feet[l].distanceTo(new V3().fromArray(FC.p.slice((ci * 6 + l) * 3, (ci * 6 + l) * 3 + 3))));
     }
     if (!(worst <= 2e-3)) fails.push('drawn feet up to ' + (worst * 1000).toFixed(2) + ' mm from the simulated feet');
     notes.push('drawn feet within ' + (worst * 1000).toFixed(3) + ' mm of the simulated ones');
@@ -565,6 +587,23 @@
     el.dataset.result = fails.length ? 'fail' : 'pass';
   }
 
+  // ?probe: the poses the page draws at the times a test lists in <script type="application/json"
+  // id="probe-times"> (tests/view.test.sh compares them with the run's --trace), written as JSON into
+  // a pre element #probe: per time [t, body x, y, z, qw, qx, qy, qz, then x, y, z of each drawn foot].
+  function probe() {
+    var el = $('probe-times'), rows = [], r7 = function (x) { return Math.round(x * 1e7) / 1e7; };
+    if (!el) return;
+    JSON.parse(el.textContent).forEach(function (t) {
+      var d = draw(t), row = [t].concat(d.state.p.map(r7), d.state.q.map(r7));
+      d.feet.forEach(function (f) { row.push(r7(f.x), r7(f.y), r7(f.z)); });
+      rows.push(row);
+    });
+    var out = document.createElement('pre');
+    out.id = 'probe';
+    out.textContent = JSON.stringify(rows);
+    document.body.appendChild(out);
+  }
+
   window.addEventListener('resize', resize);
   window.addEventListener('hashchange', function () {
     var t = hashTime();
@@ -579,4 +618,5 @@
     try { selftest(); } catch (e) { finish(['self-test threw: ' + e], []); }
     seek(opened !== null ? opened : 0);
   }
+  if (/[?&]probe\b/.test(location.search)) { probe(); seek(opened !== null ? opened : 0); }
 })();
