@@ -73,16 +73,16 @@ struct Column {
   int k;         ///< numbers per frame
   double scale;  ///< one unit of the integers
 };
-constexpr Column kT{"t", 1, 1e-6}, kStage{"stage", 1, 1}, kBp{"bp", 3, 1e-4}, kBq{"bq", 4, 1e-5}, kPp{"pp", 3, 1e-4},
-    kPq{"pq", 4, 1e-5}, kQ{"q", kJoints, 1e-4}, kFc{"fc", kLegs, 1}, kFu{"fu", kLegs, 1e-2},
+constexpr Column kT{"t", 1, 1e-6}, kBp{"bp", 3, 1e-4}, kBq{"bq", 4, 1e-5}, kPp{"pp", 3, 1e-4},
+    kPq{"pq", 4, 1e-5}, kQ{"q", kJoints, 1e-4}, kFu{"fu", kLegs, 1e-2},
     kFf{"ff", 3 * kLegs, 0.5};
 
 /// The integers of one frame, column by column (in kColumns' order).
 struct QFrame {
   std::vector<std::int64_t> v;
 };
-constexpr std::array<const Column*, 10> kColumns{&kT, &kStage, &kBp, &kBq, &kPp, &kPq, &kQ, &kFc, &kFu, &kFf};
-constexpr int kWidth = 1 + 1 + 3 + 4 + 3 + 4 + kJoints + kLegs + kLegs + 3 * kLegs;
+constexpr std::array<const Column*, 8> kColumns{&kT, &kBp, &kBq, &kPp, &kPq, &kQ, &kFu, &kFf};
+constexpr int kWidth = 1 + 3 + 4 + 3 + 4 + kJoints + kLegs + 3 * kLegs;
 constexpr char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
 
 void put_varint(std::string& out, std::int64_t x) {
@@ -100,7 +100,6 @@ std::vector<double> raw_values(const Frame& f) {
   std::vector<double> v;
   v.reserve(kWidth);
   v.push_back(f.t);
-  v.push_back(f.stage);
   auto vec3 = [&](const Eigen::Vector3d& x) { v.insert(v.end(), {x.x(), x.y(), x.z()}); };
   auto quat4 = [&](const Eigen::Quaterniond& q) { v.insert(v.end(), {q.w(), q.x(), q.y(), q.z()}); };
   vec3(f.body_p);
@@ -108,7 +107,6 @@ std::vector<double> raw_values(const Frame& f) {
   vec3(f.body_p_prog);
   quat4(f.body_q_prog);
   v.insert(v.end(), f.q.begin(), f.q.end());
-  for (const auto& ft : f.feet) v.push_back(ft.contact ? (ft.sliding ? 2 : 1) : 0);
   for (const auto& ft : f.feet) v.push_back(ft.utilization);
   for (const auto& ft : f.feet) vec3(ft.f);
   return v;
@@ -132,24 +130,60 @@ void append_decoded(ViewFrames& f, const QFrame& q) {
   auto take = [&](const Column& c, std::vector<double>& out) {
     for (int i = 0; i < c.k; ++i) out.push_back(decode(q.v[at++], c.scale));
   };
-  auto take_int = [&](const Column& c, std::vector<int>& out) {
-    for (int i = 0; i < c.k; ++i) out.push_back(int(q.v[at++]));
-  };
   take(kT, f.t);
-  take_int(kStage, f.stage);
   take(kBp, f.bp);
   take(kBq, f.bq);
   take(kPp, f.pp);
   take(kPq, f.pq);
   take(kQ, f.q);
-  take_int(kFc, f.fc);
   take(kFu, f.fu);
   take(kFf, f.ff);
 }
 
-/// {"n":K,"t":{"k":1,"s":1e-06,"d":"AAgB…"},...}: the kept frames' columns.
-std::string frames_json(const std::vector<const QFrame*>& kept) {
+/// The changes of a state shown as it is (the stage; each foot's contact: leg·3 + 0 air, 1 contact,
+/// 2 sliding), from every step of the run: the page shows a change from its step's time on, in µs
+/// rounded down, so that a step shows its own state.  Written as {"n":N,"t":"…","v":"…"}, the
+/// times' differences and the values as varints.
+struct Changes {
+  std::vector<std::int64_t> t_us;
+  std::vector<int> v;
+};
+std::int64_t change_us(double t) {
+  auto n = std::int64_t(std::floor(t / kT.scale));
+  while (decode(n, kT.scale) > t) --n;
+  return n;
+}
+int contact_state(const Frame::Foot& f) { return f.contact ? (f.sliding ? 2 : 1) : 0; }
+Changes stage_changes(const std::vector<Frame>& all) {
+  Changes c;
+  for (std::size_t s = 0; s < all.size(); ++s)
+    if (s == 0 || all[s].stage != all[s - 1].stage) c.t_us.push_back(change_us(all[s].t)), c.v.push_back(all[s].stage);
+  return c;
+}
+Changes contact_changes(const std::vector<Frame>& all) {
+  Changes c;
+  for (std::size_t s = 0; s < all.size(); ++s)
+    for (int l = 0; l < kLegs; ++l) {
+      const int st = contact_state(all[s].feet[l]);
+      if (s == 0 || st != contact_state(all[s - 1].feet[l])) c.t_us.push_back(change_us(all[s].t)), c.v.push_back(3 * l + st);
+    }
+  return c;
+}
+std::string changes_json(const Changes& c) {
+  std::string t, v;
+  std::int64_t prev = 0;
+  for (std::size_t i = 0; i < c.v.size(); ++i) {
+    put_varint(t, c.t_us[i] - prev);
+    prev = c.t_us[i];
+    put_varint(v, c.v[i]);
+  }
+  return "{\"n\":" + std::to_string(c.v.size()) + ",\"t\":\"" + t + "\",\"v\":\"" + v + "\"}";
+}
+
+/// {"n":K,"changes":{…},"t":{"k":1,"s":1e-06,"d":"AAgB…"},...}: the kept frames' columns.
+std::string frames_json(const std::vector<const QFrame*>& kept, const std::vector<Frame>& all) {
   std::string out = "{\"n\":" + std::to_string(kept.size());
+  out += ",\"changes\":{\"stage\":" + changes_json(stage_changes(all)) + ",\"contact\":" + changes_json(contact_changes(all)) + "}";
   std::size_t at = 0;
   for (const Column* c : kColumns) {
     char head[96];
@@ -226,10 +260,7 @@ ViewPose pose_between(const ViewFrames& f, const RobotModel& robot, std::size_t 
   std::array<double, kJoints> q{};
   for (int c = 0; c < kJoints; ++c) q[c] = f.q[i * kJoints + c] * (1 - u) + f.q[j * kJoints + c] * u;
   legs_of(p, robot, q);
-  const std::size_t k = u < 0.5 ? i : j;
-  p.stage = f.stage[k];
   for (int l = 0; l < kLegs; ++l) {
-    p.contact[l] = f.fc[k * kLegs + l];
     p.utilization[l] = f.fu[i * kLegs + l] * (1 - u) + f.fu[j * kLegs + l] * u;
     p.force[l] = lerp(vec_at(f.ff, i * kLegs + l), vec_at(f.ff, j * kLegs + l), u);
   }
@@ -265,8 +296,8 @@ PoseError pose_error(const ViewPose& shown, const ViewPose& truth, const Eigen::
 
 /// The kept frames: among the candidates (the run's frames at hz, their data quantised as the page
 /// has it), greedily the farthest next frame such that every step of the run in between, drawn by
-/// interpolating the two, is within the tolerance of its own pose; a span never crosses a change of
-/// stage or of a foot's contact state (those show the nearer frame's).  Always the first and the last.
+/// interpolating the two, is within the tolerance of its own pose.  Always the first and the last.
+/// (The stage and the feet's contact states are lists of their changes, exact at every step.)
 std::vector<std::size_t> choose_kept(const std::vector<const Frame*>& cand, const ViewFrames& dec,
                                      const std::vector<Frame>& all, const std::vector<ViewPose>& truth,
                                      const RobotModel& robot, const ViewTolerance& tol, double weight_n) {
@@ -276,21 +307,10 @@ std::vector<std::size_t> choose_kept(const std::vector<const Frame*>& cand, cons
   // Index in `all` of each candidate.
   std::vector<std::size_t> at(n);
   for (std::size_t c = 0; c < n; ++c) at[c] = std::size_t(cand[c] - all.data());
-  // End of the run of candidates with the same stage and contact states as c.
-  std::vector<std::size_t> same_to(n);
-  auto same = [&](std::size_t a, std::size_t b) {
-    if (dec.stage[a] != dec.stage[b]) return false;
-    for (int l = 0; l < kLegs; ++l)
-      if (dec.fc[a * kLegs + l] != dec.fc[b * kLegs + l]) return false;
-    return true;
-  };
-  same_to[n - 1] = n - 1;
-  for (std::size_t c = n - 1; c-- > 0;) same_to[c] = same(c, c + 1) ? same_to[c + 1] : c;
   const Eigen::Vector3d half(robot.p.a / 2, robot.p.b / 2, robot.p.c / 2);
   const double force_tol = tol.force_share * weight_n;
   auto valid = [&](std::size_t a, std::size_t b) {
     if (b == a + 1) return true;
-    if (b > same_to[a]) return false;
     const double ta = dec.t[a], tb = dec.t[b];
     for (std::size_t s = at[a]; s <= at[b]; ++s) {
       const double u = std::min(1.0, std::max(0.0, (all[s].t - ta) / (tb - ta)));
@@ -452,13 +472,13 @@ std::string render_view_html(const ViewInput& in) {
   const std::vector<std::size_t> kept_at = choose_kept(cand, dec, *in.frames, truth, m.robot, in.tolerance, m.robot.total_mass * kGravity);
   std::vector<const QFrame*> kept;
   std::vector<const Frame*> kept_frames;
-  ViewFrames shown;
   for (std::size_t c : kept_at) {
     kept.push_back(&qf[c]);
     kept_frames.push_back(cand[c]);
-    append_decoded(shown, qf[c]);
   }
-  if (in.stats) {
+  const std::string frames_text = frames_json(kept, *in.frames);
+  if (in.stats) {  // the page's data read back as the page reads it, at every step of the run
+    const ViewFrames shown = view_frames_from_json(nlohmann::json::parse(frames_text));
     ViewStats& st = *in.stats;
     st = ViewStats{};
     st.candidates = cand.size();
@@ -466,14 +486,16 @@ std::string render_view_html(const ViewInput& in) {
     st.steps = in.frames->size();
     const Eigen::Vector3d half(rp.a / 2, rp.b / 2, rp.c / 2);
     for (std::size_t s = 0; s < in.frames->size(); ++s) {
-      const PoseError e = pose_error(view_pose_at(shown, m.robot, (*in.frames)[s].t), truth[s], half);
+      const ViewPose at = view_pose_at(shown, m.robot, (*in.frames)[s].t);
+      const PoseError e = pose_error(at, truth[s], half);
+      if (at.stage != truth[s].stage || at.contact != truth[s].contact) ++st.state_mismatches;
       st.max_pose_error_m = std::max(st.max_pose_error_m, e.pose_m);
       st.max_force_error_n = std::max(st.max_force_error_n, e.force_n);
       st.max_utilization_error = std::max(st.max_utilization_error, e.util);
     }
   }
   text += ",\"frames\":";
-  text += frames_json(kept);
+  text += frames_text;
   text += ",\"feet_check\":";
   text += feet_check_json(kept_frames);
   text += "}";
@@ -501,38 +523,67 @@ std::string render_view_html(const ViewInput& in) {
   return html;
 }
 
+namespace {
+std::vector<std::int64_t> varints(const std::string& d, const std::string& what) {
+  std::vector<std::int64_t> out;
+  for (std::size_t at = 0; at < d.size();) {
+    std::uint64_t z = 0;
+    for (int shift = 0;; shift += 5) {
+      if (at >= d.size() || shift > 60) throw std::runtime_error("view frames: " + what + " ends inside a number");
+      const char* p = std::strchr(kDigits, d[at++]);
+      if (!p || !*p) throw std::runtime_error("view frames: " + what + " has a bad letter");
+      const unsigned v = unsigned(p - kDigits);
+      z |= std::uint64_t(v & 31) << shift;
+      if (!(v & 32)) break;
+    }
+    out.push_back((z & 1) ? -std::int64_t(z >> 1) - 1 : std::int64_t(z >> 1));
+  }
+  return out;
+}
+}  // namespace
+
 ViewFrames view_frames_from_json(const nlohmann::json& j) {
   ViewFrames f;
+  const nlohmann::json& ch = j.at("changes");
+  for (const char* what : {"stage", "contact"}) {
+    const std::vector<std::int64_t> t = varints(ch.at(what).at("t").get<std::string>(), what),
+                                    v = varints(ch.at(what).at("v").get<std::string>(), what);
+    if (t.size() != v.size() || t.size() != ch.at(what).at("n").get<std::size_t>())
+      throw std::runtime_error(std::string("view frames: changes of ") + what + " malformed");
+    std::int64_t acc = 0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      acc += t[i];
+      const double ti = decode(acc, kT.scale);
+      if (std::string(what) == "stage") {
+        f.stage_t.push_back(ti);
+        f.stage_v.push_back(int(v[i]));
+      } else {
+        const int leg = int(v[i] / 3);
+        if (leg < 0 || leg >= kLegs) throw std::runtime_error("view frames: a contact change of no leg");
+        f.contact_t[std::size_t(leg)].push_back(ti);
+        f.contact_v[std::size_t(leg)].push_back(int(v[i] % 3));
+      }
+    }
+  }
   const std::size_t n = j.at("n").get<std::size_t>();
   for (const Column* c : kColumns) {
     const nlohmann::json& col = j.at(c->key);
     const int k = col.at("k").get<int>();
     const double s = col.at("s").get<double>();
-    const std::string d = col.at("d").get<std::string>();
+    const std::vector<std::int64_t> ds = varints(col.at("d").get<std::string>(), std::string("column ") + c->key);
     std::vector<std::int64_t> acc(std::size_t(k), 0);
     std::size_t i = 0;
-    for (std::size_t at = 0; at < d.size(); ++i) {
-      std::uint64_t z = 0;
-      for (int shift = 0;; shift += 5) {
-        if (at >= d.size()) throw std::runtime_error(std::string("view frames: column ") + c->key + " ends inside a number");
-        const char* p = std::strchr(kDigits, d[at++]);
-        if (!p || !*p) throw std::runtime_error(std::string("view frames: column ") + c->key + " has a bad letter");
-        const unsigned v = unsigned(p - kDigits);
-        z |= std::uint64_t(v & 31) << shift;
-        if (!(v & 32)) break;
-      }
-      const std::int64_t delta = (z & 1) ? -std::int64_t(z >> 1) - 1 : std::int64_t(z >> 1);
+    for (; i < ds.size(); ++i) {
+      const std::int64_t delta = ds[i];
       acc[i % std::size_t(k)] += delta;
       const double x = decode(acc[i % std::size_t(k)], s);
       const std::string key = c->key;
       if (key == "t") f.t.push_back(x);
-      else if (key == "stage") f.stage.push_back(int(x));
       else if (key == "bp") f.bp.push_back(x);
       else if (key == "bq") f.bq.push_back(x);
       else if (key == "pp") f.pp.push_back(x);
       else if (key == "pq") f.pq.push_back(x);
       else if (key == "q") f.q.push_back(x);
-      else if (key == "fc") f.fc.push_back(int(x));
       else if (key == "fu") f.fu.push_back(x);
       else if (key == "ff") f.ff.push_back(x);
     }
@@ -551,7 +602,16 @@ ViewPose view_pose_at(const ViewFrames& f, const RobotModel& robot, double t) {
   else i = std::size_t(std::upper_bound(f.t.begin(), f.t.end(), t) - f.t.begin()) - 1;
   const std::size_t j = std::min(i + 1, n - 1);
   const double u = j > i && f.t[j] > f.t[i] ? std::min(1.0, std::max(0.0, (t - f.t[i]) / (f.t[j] - f.t[i]))) : 0;
-  return pose_between(f, robot, i, j, u);
+  ViewPose p = pose_between(f, robot, i, j, u);
+  // The last change at or before t (the first one before the first change).
+  auto last = [t](const std::vector<double>& ts) {
+    const auto it = std::upper_bound(ts.begin(), ts.end(), t);
+    return it == ts.begin() ? std::size_t(0) : std::size_t(it - ts.begin()) - 1;
+  };
+  if (!f.stage_t.empty()) p.stage = f.stage_v[last(f.stage_t)];
+  for (int l = 0; l < kLegs; ++l)
+    if (!f.contact_t[l].empty()) p.contact[l] = f.contact_v[l][last(f.contact_t[l])];
+  return p;
 }
 
 ViewPose view_pose_of(const Frame& f, const RobotModel& robot) {

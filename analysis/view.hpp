@@ -36,6 +36,7 @@ struct ViewStats {
   double max_pose_error_m = 0; ///< largest distance of a drawn body corner, knee or foot from its step's [m]
   double max_force_error_n = 0;
   double max_utilization_error = 0;
+  std::size_t state_mismatches = 0;  ///< steps whose stage or a foot's contact state the page shows otherwise
 };
 
 struct ViewInput {
@@ -58,8 +59,13 @@ struct ViewInput {
 /// integer differences from the previous frame, as base64 varints), for the tests and the keyframe choice.
 struct ViewFrames {
   std::vector<double> t;          ///< [s]
-  std::vector<int> stage, fc;     ///< stage index; per foot 0 air, 1 contact, 2 sliding
   std::vector<double> bp, bq, pp, pq, q, fu, ff;  ///< 3, 4, 3, 4, 18, 6, 18 per frame
+  /// The stage's and each foot's changes ("changes": at every step of the run, not only the kept
+  /// frames): from stage_t[i] on the stage is stage_v[i]; a foot's state 0 air, 1 contact, 2 sliding.
+  std::vector<double> stage_t;
+  std::vector<int> stage_v;
+  std::array<std::vector<double>, kLegs> contact_t;
+  std::array<std::vector<int>, kLegs> contact_v;
   std::size_t size() const { return t.size(); }
 };
 /// Decodes the page's "frames" member.  @throws std::runtime_error on a malformed member

@@ -58,7 +58,8 @@ case "$r" in "SELFTEST FAIL"*"names no time or stage"*) ;; *) fail "a view at #s
 echo "ok: #t= and #stage= open the view at their moment"
 
 # 1b. Every pose the page shows, decoded and interpolated by the page itself in the browser, at each
-# row of the run's 100 Hz trace: the body box's corners and the drawn feet within 1 mm of the trace's.
+# row of the run's 100 Hz trace: the body box's corners and the drawn feet within 1 mm of the trace's,
+# and the stage and each foot's contact state (air, contact, sliding) the trace's.
 python3 - "$T/pole.html" "$T/pole.csv" "$T/probe.html" <<'PY'
 import csv, json, sys
 page, rows = open(sys.argv[1], encoding="utf-8").read(), list(csv.DictReader(open(sys.argv[2])))
@@ -73,7 +74,7 @@ timeout 300 "$CHROMIUM" --headless --no-sandbox --disable-gpu --use-angle=swifts
   --disable-extensions --user-data-dir="$T/profile" --force-device-scale-factor=1 --window-size=1280,900 \
   --virtual-time-budget=30000 --dump-dom "file://$T/probe.html?probe" >"$T/probe.dom" 2>"$T/chromium.log" ||
   { tail -20 "$T/chromium.log" >&2; fail "chromium exited with an error on the probe page"; }
-python3 - "$T/probe.dom" "$T/pole.csv" "$T/pole.html" <<'PY' || fail "the pole climb view misses its trace by more than 1 mm"
+cat >"$T/compare.py" <<'PY'
 import csv, html, json, math, re, sys
 dom = open(sys.argv[1], encoding="utf-8").read()
 m = re.search(r'<pre id="probe">(\[.*?)</pre>', dom, re.S)
@@ -89,8 +90,12 @@ def rot(q, v):  # q = (w, x, y, z) applied to v
     return (v[0] + w * tx + y * tz - z * ty, v[1] + w * ty + z * tx - x * tz, v[2] + w * tz + x * ty - y * tx)
 corners = [(sx * h[0], sy * h[1], sz * h[2]) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
 if len(shown) != len(rows): print("FAIL: %d poses for %d trace rows" % (len(shown), len(rows))); sys.exit(1)
-body = feet = 0.0; at_body = at_feet = 0.0
+body = feet = 0.0; at_body = at_feet = 0.0; states = 0
 for s, r in zip(shown, rows):
+    want = [r["stage"]] + [(2 if r["sliding%d" % l] == "1" else 1) if r["contact%d" % l] == "1" else 0 for l in range(1, 7)]
+    if s[26:33] != want:
+        states += 1
+        if states <= 3: print("at %.3f s the page shows stage and feet %s, the trace %s" % (s[0], s[26:33], want))
     t, p, q = s[0], s[1:4], s[4:8]
     tp, tq = [float(r[k]) for k in ("x", "y", "z")], [float(r[k]) for k in ("qw", "qx", "qy", "qz")]
     for c in corners:
@@ -101,11 +106,30 @@ for s, r in zip(shown, rows):
         f = s[8 + 3 * l: 11 + 3 * l]
         e = math.dist(f, [float(r["foot%d_%s" % (l + 1, k)]) for k in "xyz"])
         if e > feet: feet, at_feet = e, t
-print("the page at the %d rows of the 100 Hz trace: body corners within %.3f mm (worst at %.2f s), feet within %.3f mm (at %.2f s)"
-      % (len(rows), body * 1e3, at_body, feet * 1e3, at_feet))
-sys.exit(0 if body <= 1e-3 and feet <= 1e-3 else 1)
+print("the page at the %d rows of the 100 Hz trace: body corners within %.3f mm (worst at %.2f s), feet within %.3f mm (at %.2f s); "
+      "%d rows with another stage or contact state" % (len(rows), body * 1e3, at_body, feet * 1e3, at_feet, states))
+sys.exit(0 if body <= 1e-3 and feet <= 1e-3 and states == 0 else 1)
 PY
+python3 "$T/compare.py" "$T/probe.dom" "$T/pole.csv" "$T/pole.html" || fail "the pole climb view misses its trace by more than 1 mm"
 echo "ok: the page's poses at the trace's rows are within 1 mm"
+# The comparison can fail: one foot of one row 2 mm off, or one foot's state another, fails it.
+python3 - "$T/probe.dom" "$T/bad1.dom" "$T/bad2.dom" <<'PY'
+import html, json, re, sys
+dom = open(sys.argv[1], encoding="utf-8").read()
+m = re.search(r'<pre id="probe">(\[.*?)</pre>', dom, re.S)
+rows = json.loads(html.unescape(m.group(1)))
+def write(path, rows):
+    open(path, "w", encoding="utf-8").write(dom[:m.start(1)] + html.escape(json.dumps(rows), quote=False) + dom[m.end(1):])
+k = len(rows) // 2
+bad = json.loads(json.dumps(rows)); bad[k][10] += 2e-3; write(sys.argv[2], bad)
+bad = json.loads(json.dumps(rows)); bad[k][29] = (bad[k][29] + 1) % 3; write(sys.argv[3], bad)
+PY
+for b in bad1 bad2; do
+  if python3 "$T/compare.py" "$T/$b.dom" "$T/pole.csv" "$T/pole.html" >"$T/$b.out"; then
+    fail "the trace comparison accepted a probe with a foot off ($b): $(cat "$T/$b.out")"
+  fi
+done
+echo "ok: a foot 2 mm off or in another contact state fails the comparison"
 
 # 1c. One simulation gives the result and the view: `sim --json --view` prints the same result,
 # bit for bit (all but the wall time), as `sim --json` without a view.

@@ -9,25 +9,55 @@
   var D = JSON.parse(document.getElementById('run-data').textContent);
   // The kept frames (analysis/view.cpp): per column a scale s, k numbers per frame and the integer
   // differences from the previous frame in d, each a zigzag varint of URL-safe base64 letters (5 bits
-  // a letter, low bits first; the letter's sixth bit says another follows).  Decoded into D.t,
-  // D.stage, D.bp, …: the running sums times the scale, the same doubles as view_frames_from_json in C++.
+  // a letter, low bits first; the letter's sixth bit says another follows).  Decoded into D.t, D.bp,
+  // D.q, …: the running sums times the scale, the same doubles as view_frames_from_json in C++.
+  // The stage and the feet's contact states are lists of their changes at every step of the run
+  // (times in µs as differences, values stage or leg·3 + state), exact between the kept frames.
+  var DIGITS = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_', DIGIT = {};
+  for (var di = 0; di < 64; ++di) DIGIT[DIGITS.charAt(di)] = di;
+  function varints(d, what) {
+    var out = [], at = 0;
+    while (at < d.length) {
+      var z = 0, mult = 1, v;
+      do {
+        v = DIGIT[d.charAt(at++)];
+        if (v === undefined) throw new Error('frame data ' + what + ': a bad letter or a number cut short');
+        z += (v & 31) * mult; mult *= 32;
+      } while (v & 32);
+      out.push(z % 2 ? -(z + 1) / 2 : z / 2);
+    }
+    return out;
+  }
   (function decodeFrames(F) {
-    var digits = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_', val = {};
-    for (var c = 0; c < 64; ++c) val[digits.charAt(c)] = c;
     Object.keys(F).forEach(function (key) {
-      if (key === 'n') return;
-      var col = F[key], k = col.k, s = col.s, d = col.d, out = new Array(F.n * k), acc = [], at = 0;
+      if (key === 'n' || key === 'changes') return;
+      var col = F[key], k = col.k, s = col.s, d = varints(col.d, key), acc = [];
+      if (d.length !== F.n * k) throw new Error('frame column ' + key + ': ' + d.length + ' numbers for ' + F.n + ' frames');
       for (var m = 0; m < k; ++m) acc.push(0);
-      for (var i = 0; i < out.length; ++i) {
-        var z = 0, mult = 1, v;
-        do { v = val[d.charAt(at++)]; z += (v & 31) * mult; mult *= 32; } while (v & 32);
-        acc[i % k] += z % 2 ? -(z + 1) / 2 : z / 2;
-        out[i] = acc[i % k] * s;
-      }
-      if (at !== d.length) throw new Error('frame column ' + key + ': ' + (d.length - at) + ' letters left over');
-      D[key] = out;
+      for (var i = 0; i < d.length; ++i) { acc[i % k] += d[i]; d[i] = acc[i % k] * s; }
+      D[key] = d;
     });
+    function changes(c, what) {
+      var t = varints(c.t, what), v = varints(c.v, what), acc = 0;
+      for (var i = 0; i < t.length; ++i) { acc += t[i]; t[i] = acc * F.t.s; }
+      return { t: t, v: v };
+    }
+    D.stageChanges = changes(F.changes.stage, 'stage');
+    var c = changes(F.changes.contact, 'contact');
+    D.contactChanges = [0, 1, 2, 3, 4, 5].map(function () { return { t: [], v: [] }; });
+    for (var i = 0; i < c.t.length; ++i) {
+      var leg = D.contactChanges[Math.floor(c.v[i] / 3)];
+      leg.t.push(c.t[i]);
+      leg.v.push(c.v[i] % 3);
+    }
   })(D.frames);
+  function changeAt(c, t) {  // the value of the last change at or before t (the first one before it)
+    var lo = 0, hi = c.t.length - 1;
+    if (hi < 0) return 0;
+    if (t < c.t[0]) return c.v[0];
+    while (hi > lo) { var mid = (lo + hi + 1) >> 1; if (c.t[mid] <= t) lo = mid; else hi = mid - 1; }
+    return c.v[lo];
+  }
   var R = D.robot, N = D.t.length, T_END = N ? D.t[N - 1] : 0;
   var $ = function (id) { return document.getElementById(id); };
 
@@ -63,16 +93,16 @@
   }
   function state(t) {
     var b = bracket(t), i = b[0], j = b[1], u = b[2];
-    return { t: t, stage: D.stage[u < 0.5 ? i : j], p: lerpArr(D.bp, 3, i, j, u), q: quatAt(D.bq, i, j, u) };
+    return { t: t, stage: changeAt(D.stageChanges, t), p: lerpArr(D.bp, 3, i, j, u), q: quatAt(D.bq, i, j, u) };
   }
   function fullState(t) {
-    var b = bracket(t), i = b[0], j = b[1], u = b[2], k = u < 0.5 ? i : j, s = state(t);
+    var b = bracket(t), i = b[0], j = b[1], u = b[2], s = state(t);
     s.pp = lerpArr(D.pp, 3, i, j, u);
     s.pq = quatAt(D.pq, i, j, u);
     s.joints = lerpArr(D.q, 18, i, j, u);
     s.feet = [];
     for (var l = 0; l < 6; ++l)
-      s.feet.push({ state: D.fc[k * 6 + l], util: D.fu[i * 6 + l] * (1 - u) + D.fu[j * 6 + l] * u,
+      s.feet.push({ state: changeAt(D.contactChanges[l], t), util: D.fu[i * 6 + l] * (1 - u) + D.fu[j * 6 + l] * u,
                     f: lerpArr(D.ff, 3, i * 6 + l, j * 6 + l, u) });
     return s;
   }
@@ -372,9 +402,10 @@
     return { t: e.t, cls: e.failure ? 'failure' : 'event',
              text: e.t.toFixed(3) + ' s  ' + e.kind + ' in ' + e.stage + where + (e.detail ? ': ' + e.detail : '') };
   });
-  for (var f = 0; f < N; ++f)
-    if (f === 0 || D.stage[f] !== D.stage[f - 1])
-      items.push({ t: D.t[f], cls: 'stage', text: D.t[f].toFixed(3) + ' s  stage ' + (D.stages[D.stage[f]] || D.stage[f]) });
+  D.stageChanges.t.forEach(function (t, c) {
+    var si = D.stageChanges.v[c];
+    items.push({ t: t, cls: 'stage', text: t.toFixed(3) + ' s  stage ' + (D.stages[si] || si) });
+  });
   items.sort(function (a, b) { return a.t - b.t || (a.cls === 'stage' ? -1 : 1); });
   items.forEach(function (it) {
     var li = document.createElement('li'), b = document.createElement('button');
@@ -415,7 +446,7 @@
     }
     if ((m = /^stage=(.+)$/.exec(h))) {
       var si = D.stages.indexOf(m[1]);
-      for (var f = 0; si >= 0 && f < N; ++f) if (D.stage[f] === si) return D.t[f];
+      for (var c = 0; si >= 0 && c < D.stageChanges.t.length; ++c) if (D.stageChanges.v[c] === si) return D.stageChanges.t[c];
     }
     return null;
   }
@@ -589,13 +620,16 @@
 
   // ?probe: the poses the page draws at the times a test lists in <script type="application/json"
   // id="probe-times"> (tests/view.test.sh compares them with the run's --trace), written as JSON into
-  // a pre element #probe: per time [t, body x, y, z, qw, qx, qy, qz, then x, y, z of each drawn foot].
+  // a pre element #probe: per time [t, body x, y, z, qw, qx, qy, qz, then x, y, z of each drawn foot,
+  // the stage's name, each foot's state (0 air, 1 contact, 2 sliding)].
   function probe() {
     var el = $('probe-times'), rows = [], r7 = function (x) { return Math.round(x * 1e7) / 1e7; };
     if (!el) return;
     JSON.parse(el.textContent).forEach(function (t) {
       var d = draw(t), row = [t].concat(d.state.p.map(r7), d.state.q.map(r7));
       d.feet.forEach(function (f) { row.push(r7(f.x), r7(f.y), r7(f.z)); });
+      row.push(D.stages[d.state.stage]);
+      d.state.feet.forEach(function (f) { row.push(f.state); });
       rows.push(row);
     });
     var out = document.createElement('pre');

@@ -153,6 +153,7 @@ TEST(ViewFrames, TheWholePoleClimbIsAt3MBAndEveryPoseWithin1mmOfItsTrace) {
   EXPECT_LE(bytes_200, 3e6);
   EXPECT_LT(st.kept, st.candidates / 2);  // fewer frames where little moves
   EXPECT_LE(st.max_pose_error_m, analysis::ViewTolerance{}.pose_m + 1e-12);
+  EXPECT_EQ(st.state_mismatches, 0u);  // the stage and the feet's contact states are exact at every step
 
   // The page's data decoded, at every row of the trace.
   const analysis::ViewFrames vf = analysis::view_frames_from_json(page_data(html).at("frames"));
