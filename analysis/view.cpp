@@ -96,7 +96,8 @@ void put_varint(std::string& out, std::int64_t x) {
 
 std::int64_t quantise(double x, double scale) { return std::isfinite(x) ? std::llround(x / scale) : 0; }
 
-std::vector<double> raw_values(const Frame& f) {
+/// A step's values for the page; its forces and utilisations those of `shown` (smoothed).
+std::vector<double> raw_values(const Frame& f, const ViewPose& shown) {
   std::vector<double> v;
   v.reserve(kWidth);
   v.push_back(f.t);
@@ -107,13 +108,13 @@ std::vector<double> raw_values(const Frame& f) {
   vec3(f.body_p_prog);
   quat4(f.body_q_prog);
   v.insert(v.end(), f.q.begin(), f.q.end());
-  for (const auto& ft : f.feet) v.push_back(ft.utilization);
-  for (const auto& ft : f.feet) vec3(ft.f);
+  for (int l = 0; l < kLegs; ++l) v.push_back(shown.utilization[l]);
+  for (int l = 0; l < kLegs; ++l) vec3(shown.force[l]);
   return v;
 }
 
-QFrame quantise_frame(const Frame& f) {
-  const std::vector<double> raw = raw_values(f);
+QFrame quantise_frame(const Frame& f, const ViewPose& shown) {
+  const std::vector<double> raw = raw_values(f, shown);
   QFrame q;
   q.v.reserve(kWidth);
   std::size_t at = 0;
@@ -294,6 +295,32 @@ PoseError pose_error(const ViewPose& shown, const ViewPose& truth, const Eigen::
   return e;
 }
 
+/// The contact forces and utilisations of `truth` replaced by their means over the steps within
+/// ±window/2 of each step: what a view follows (a step-to-step chatter of a contact is not shown).
+void smooth_forces(std::vector<ViewPose>& truth, const std::vector<Frame>& all, double window_s) {
+  const std::size_t n = truth.size();
+  if (!(window_s > 0) || n < 2) return;
+  std::vector<std::array<double, 4 * kLegs>> sum(n + 1);
+  sum[0].fill(0);
+  for (std::size_t s = 0; s < n; ++s) {
+    sum[s + 1] = sum[s];
+    for (int l = 0; l < kLegs; ++l) {
+      for (int c = 0; c < 3; ++c) sum[s + 1][4 * l + c] += truth[s].force[l][c];
+      sum[s + 1][4 * l + 3] += truth[s].utilization[l];
+    }
+  }
+  std::size_t lo = 0, hi = 0;  // the window of step s: [lo, hi)
+  for (std::size_t s = 0; s < n; ++s) {
+    while (all[lo].t < all[s].t - window_s / 2 - 1e-12) ++lo;
+    while (hi < n && all[hi].t <= all[s].t + window_s / 2 + 1e-12) ++hi;
+    const double k = double(hi - lo);
+    for (int l = 0; l < kLegs; ++l) {
+      for (int c = 0; c < 3; ++c) truth[s].force[l][c] = (sum[hi][4 * l + c] - sum[lo][4 * l + c]) / k;
+      truth[s].utilization[l] = (sum[hi][4 * l + 3] - sum[lo][4 * l + 3]) / k;
+    }
+  }
+}
+
 /// The kept frames: among the candidates (the run's frames at hz, their data quantised as the page
 /// has it), greedily the farthest next frame such that every step of the run in between, drawn by
 /// interpolating the two, is within the tolerance of its own pose.  Always the first and the last.
@@ -308,14 +335,14 @@ std::vector<std::size_t> choose_kept(const std::vector<const Frame*>& cand, cons
   std::vector<std::size_t> at(n);
   for (std::size_t c = 0; c < n; ++c) at[c] = std::size_t(cand[c] - all.data());
   const Eigen::Vector3d half(robot.p.a / 2, robot.p.b / 2, robot.p.c / 2);
-  const double force_tol = tol.force_share * weight_n;
+  const double force_tol = tol.force_share * weight_n, util_tol = tol.utilization;
   auto valid = [&](std::size_t a, std::size_t b) {
     if (b == a + 1) return true;
     const double ta = dec.t[a], tb = dec.t[b];
     for (std::size_t s = at[a]; s <= at[b]; ++s) {
       const double u = std::min(1.0, std::max(0.0, (all[s].t - ta) / (tb - ta)));
       const PoseError e = pose_error(pose_between(dec, robot, a, b, u), truth[s], half);
-      if (e.pose_m > tol.pose_m || e.force_n > force_tol || e.util > tol.utilization) return false;
+      if (e.pose_m > tol.pose_m || e.force_n > force_tol || e.util > util_tol) return false;
     }
     return true;
   };
@@ -459,16 +486,17 @@ std::string render_view_html(const ViewInput& in) {
   text.pop_back();  // the closing brace: the frame columns follow
 
   const std::vector<const Frame*> cand = resample(*in.frames, in.hz);
+  std::vector<ViewPose> truth;
+  truth.reserve(in.frames->size());
+  for (const Frame& f : *in.frames) truth.push_back(view_pose_of(f, m.robot));
+  smooth_forces(truth, *in.frames, in.tolerance.force_window_s);
   std::vector<QFrame> qf;
   qf.reserve(cand.size());
   ViewFrames dec;
   for (const Frame* f : cand) {
-    qf.push_back(quantise_frame(*f));
+    qf.push_back(quantise_frame(*f, truth[std::size_t(f - in.frames->data())]));
     append_decoded(dec, qf.back());
   }
-  std::vector<ViewPose> truth;
-  truth.reserve(in.frames->size());
-  for (const Frame& f : *in.frames) truth.push_back(view_pose_of(f, m.robot));
   const std::vector<std::size_t> kept_at = choose_kept(cand, dec, *in.frames, truth, m.robot, in.tolerance, m.robot.total_mass * kGravity);
   std::vector<const QFrame*> kept;
   std::vector<const Frame*> kept_frames;

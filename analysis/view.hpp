@@ -26,6 +26,9 @@ struct ViewTolerance {
   double pose_m = 0.5e-3;   ///< body box corners, programmed body (ghost) corners, knees, feet [m]
   double force_share = 0.02;  ///< contact force, a share of the robot's weight (0.5 m arrow per weight)
   double utilization = 0.05;  ///< friction utilisation (the arrow's colour) [-]
+  /// The force and the utilisation are compared with their means over this window about each step
+  /// (a contact's step-to-step chatter is not followed; 0: with each step's own) [s].
+  double force_window_s = 0.02;
 };
 
 /// What render_view_html kept.
@@ -34,8 +37,8 @@ struct ViewStats {
   std::size_t kept = 0;        ///< frames in the page
   std::size_t steps = 0;       ///< steps of the run checked
   double max_pose_error_m = 0; ///< largest distance of a drawn body corner, knee or foot from its step's [m]
-  double max_force_error_n = 0;
-  double max_utilization_error = 0;
+  double max_force_error_n = 0;       ///< against the force averaged over force_window_s [N]
+  double max_utilization_error = 0;   ///< likewise
   std::size_t state_mismatches = 0;  ///< steps whose stage or a foot's contact state the page shows otherwise
 };
 

@@ -154,6 +154,11 @@ TEST(ViewFrames, TheWholePoleClimbIsAt3MBAndEveryPoseWithin1mmOfItsTrace) {
   EXPECT_LT(st.kept, st.candidates / 2);  // fewer frames where little moves
   EXPECT_LE(st.max_pose_error_m, analysis::ViewTolerance{}.pose_m + 1e-12);
   EXPECT_EQ(st.state_mismatches, 0u);  // the stage and the feet's contact states are exact at every step
+  // The force arrows follow each foot's force averaged over 20 ms within 2 % of the weight, their colour
+  // its utilisation within 0.05.
+  const double weight = pc.run.view.scenario.model.robot.total_mass * kGravity;
+  EXPECT_LE(st.max_force_error_n, 0.02 * weight + 1e-9);
+  EXPECT_LE(st.max_utilization_error, 0.05 + 1e-9);
 
   // The page's data decoded, at every row of the trace.
   const analysis::ViewFrames vf = analysis::view_frames_from_json(page_data(html).at("frames"));
