@@ -48,8 +48,8 @@ struct ViewInput {
   std::string warning;               ///< shown prominently when not empty (digest mismatch)
   const Model* model = nullptr;      ///< robot and obstacles
   const SimResult* result = nullptr; ///< events, stage names, body_initial, body_final
-  const std::vector<Frame>* frames = nullptr;  ///< every step (run_scenario with a ViewRun); resampled at `hz`
-  double hz = kDefaultViewHz;
+  const std::vector<Frame>* frames = nullptr;  ///< every step (run_scenario with a ViewRun); the page keeps some of those at `hz`
+  double hz = kDefaultViewHz;        ///< the rate of the steps the page chooses its frames from
   /// Empty: the page is self-contained (three.js inlined, `sim --view`, `replay --view`).  Else the
   /// file name, beside the page, of the libraries it shares with the other views of a report folder
   /// (write it once with shared_view_script(); the folder stays the unit to copy).

@@ -255,7 +255,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     c->add_flag("--json", o->json, "print the full result JSON");
     c->add_option("--base-dir", o->base_dir, "directory the sweep file was in, if the stored one is not valid here");
     c->add_option("--view", o->view, "write a self-contained 3-D replay of the re-simulated run to this HTML file");
-    c->add_option("--view-hz", o->view_hz, "--view: the rate of the frames it keeps a frame from where interpolating would miss a step by 0.5 mm (default 100)");
+    c->add_option("--view-hz", o->view_hz, "--view: the rate of the steps it chooses its frames from (default 1000: every step at sim.dt_s >= 1 ms)");
     c->callback([o, &exit_code] {
       if (!o->view.empty()) analysis::check_view_path(o->view);
       runner::Db db = runner::open_store_read_only(o->db);

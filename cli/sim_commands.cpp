@@ -148,7 +148,7 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
   sim->add_flag("--json", opts->json, "print the full result as one JSON object");
   sim->add_option("--trace", opts->trace, "write time series to this CSV file");
   sim->add_option("--view", opts->view, "write a self-contained 3-D replay of the run to this HTML file");
-  sim->add_option("--view-hz", opts->view_hz, "--view: the rate of the frames it keeps a frame from where interpolating would miss a step by 0.5 mm (default 100)");
+  sim->add_option("--view-hz", opts->view_hz, "--view: the rate of the steps it chooses its frames from (default 1000: every step at sim.dt_s >= 1 ms)");
   sim->callback([opts, &exit_code] {
     RunRequest req{opts->scenario, opts->sets, opts->seed, opts->trace, 0};
     RunJson r = opts->view.empty() ? run_scenario(req) : run_and_write_view(req, opts->view, opts->view_hz);
