@@ -54,7 +54,7 @@ struct TiltDescentParams {
   double step_height = 0.05;   ///< apex of each transfer [m]
   double clear_m = 0.010;      ///< a foothold is chosen where the leg's links clear the obstacles, the body and the other legs by this [m]
   double support_margin_m = 0.03;  ///< a leg is lifted only where the centre of mass stays this far inside the other feet's support [m]
-  double keep_clear_m = 0.005; ///< ... and the foot keeps standing there while they clear by this [m]
+  double keep_clear_m = 0.007; ///< ... and the foot keeps standing there while they clear by this [m]
 };
 
 /// Appends the turn and the descent to `b` (which stands in the top stance), ending in `goal` (on

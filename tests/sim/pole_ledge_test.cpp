@@ -237,7 +237,7 @@ TEST(PoleLedge, LevelVariantReachesALedgeEightHundredthsOfABodyLengthAboveTheTop
 
 // The tilt variant from the top (core/stages/tilt_descent.hpp): the turn on the disc, the nose-down
 // pitch, the wave down onto the ledge.  At delta/a 0.1 and 0.2 every stage is reachable, inside the
-// stops and clear (the law places feet with 10 mm, keeps them while 5 mm remain), every stance is
+// stops and clear by 7 mm (the law places feet with 10 mm, keeps them while 7 mm remain), every stance is
 // statically feasible, and the run succeeds at k_f 1.0 on the ledge top, heading away from the pole,
 // in the tripod stance.
 TEST(PoleLedge, TiltVariantFromTheTopAtShallowLedgesIsCleanAndSucceedsAtFrictionOne) {
@@ -249,7 +249,7 @@ TEST(PoleLedge, TiltVariantFromTheTopAtShallowLedgesIsCleanAndSucceedsAtFriction
       ++stages;
       EXPECT_EQ(row.unreachable, 0) << delta << " " << row.stage;
       EXPECT_EQ(row.joint_limit, 0) << delta << " " << row.stage;
-      EXPECT_GE(row.min_clearance_m, 0.004) << delta << " " << row.stage << " " << row.closest;
+      EXPECT_GE(row.min_clearance_m, 0.007) << delta << " " << row.stage << " " << row.closest;
       EXPECT_LT(row.max_joint_jump_deg, 20.0) << delta << " " << row.stage;
       if (!std::isnan(row.min_friction)) EXPECT_LT(row.min_friction, 0.85) << delta << " " << row.stage;
     }
