@@ -2,13 +2,16 @@
 // variant in the dynamics.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "core/sim/params.hpp"
 #include "experiments/run.hpp"
+#include "experiments/runner/sweep_spec.hpp"
 #include "experiments/scenario.hpp"
 #include "tests/sim/friction_failure.hpp"
 
@@ -280,4 +283,33 @@ TEST(PoleLedge, TiltVariantBeyondItsReachIsUnreachableAtStageTiltNamingTheConstr
   CheckStep step;
   check_scenario(kLedge, {"ledge.delta_a=0.6", "pole.start=\"top\""}, 0.01, "", &step);
   EXPECT_TRUE(contains(step.unbuildable, "tilt")) << step.unbuildable;
+}
+
+// The demo (`make demo`) is the pole -> ledge map: its sweep file covers delta/a from at most -0.2 to
+// at least 1.5 with the rule in force (variant auto), so every variant's region is in it, and at one
+// delta/a inside each region the rule picks that variant: level above the top, tilt below it, side
+// from 1.388.
+TEST(PoleLedge, TheDemoMapCoversEveryVariantsRegionAndTheRulePicksEachInside) {
+  const runner::SweepSpec demo = runner::load_sweep_file("configs/sweeps/demo.toml");
+  EXPECT_NE(demo.scenario.find("pole_ledge.toml"), std::string::npos) << demo.scenario;
+  EXPECT_NE(std::find(demo.fixed_overrides.begin(), demo.fixed_overrides.end(), "ledge.variant=\"auto\""),
+            demo.fixed_overrides.end());
+  double lo = 1e9, hi = -1e9;
+  std::vector<double> deltas;
+  for (const auto& ax : demo.grid)
+    if (ax.key == "ledge.delta_a")
+      for (const auto& v : ax.values) deltas.push_back(std::get<double>(v));
+  ASSERT_FALSE(deltas.empty());
+  for (double d : deltas) lo = std::min(lo, d), hi = std::max(hi, d);
+  EXPECT_LE(lo, -0.2);
+  EXPECT_GE(hi, 1.5);
+  std::map<std::string, int> picked;
+  for (double d : deltas)
+    ++picked[load_scenario(kLedge, {"ledge.delta_a=" + format_double(d)}).model.ledge->variant];
+  EXPECT_GE(picked["level"], 2);
+  EXPECT_GE(picked["tilt"], 2);
+  EXPECT_GE(picked["side"], 2);
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=-0.1"}).model.ledge->variant, "level");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.1"}).model.ledge->variant, "tilt");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.5"}).model.ledge->variant, "side");
 }
