@@ -65,18 +65,8 @@ SHORTENED = {
     "configs/sweeps/pole_adaptive.toml": (2, "long adaptive sweep of pole climbs"),
 }
 
-TINY_SWEEP = """name = "{name}"
-scenario = "configs/scenarios/walk.toml"
-seed = {seed}
-replicates = 1
-[set]
-"walk.distance" = 0.3
-"walk.settle_time" = 0.2
-"walk.hold_time" = 0.3
-[grid]
-"contact.friction" = [0.05, 0.6]
-"walk.step_length" = [0.15, 0.2, 0.25, 0.3]
-"""
+# The small walk sweep the fixtures store twice (as tests/python_recipes.test.sh does).
+TINY_SWEEP = open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "tiny_walk_sweep.toml.in")).read()
 
 
 def commands_of(path):
@@ -229,7 +219,8 @@ def main():
         fixtures = []
         for name, seed in (("old", 5), ("new", 6)):
             with open(os.path.join(tmp, f"{name}.toml"), "w") as f:
-                f.write(TINY_SWEEP.format(name=name, seed=seed))
+                f.write(TINY_SWEEP.replace("@NAME@", name).replace("@SEED@", str(seed))
+                        .replace("@SCENARIO@", "configs/scenarios/walk.toml"))
             fixtures.append(f"hexclimb sweep {name}.toml --db results/x.sqlite -j 2 --progress-interval 600")
         shutil.copy(os.path.join(tmp, "new.toml"), os.path.join(tmp, "SWEEP.toml"))
         fixtures += [f"sqlite3 results/x.sqlite \".backup '{c}'\"" for c in

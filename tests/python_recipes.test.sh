@@ -10,18 +10,8 @@ for cand in python3 /usr/bin/python3; do "$cand" -c "import pandas" 2>/dev/null 
 [ -n "$PY" ] || fail "python3-pandas is needed (scripts/install-deps.sh installs it)"
 mkdir -p "$T/results"
 for s in old:5 new:6; do
-  cat > "$T/${s%:*}.toml" <<TOML
-name = "${s%:*}"
-scenario = "$ROOT/configs/scenarios/walk.toml"
-seed = ${s#*:}
-[set]
-"walk.distance" = 0.3
-"walk.settle_time" = 0.2
-"walk.hold_time" = 0.3
-[grid]
-"contact.friction" = [0.05, 0.6]
-"walk.step_length" = [0.15, 0.2, 0.25, 0.3]
-TOML
+  sed -e "s|@NAME@|${s%:*}|" -e "s|@SEED@|${s#*:}|" -e "s|@SCENARIO@|$ROOT/configs/scenarios/walk.toml|" \
+    tests/data/tiny_walk_sweep.toml.in > "$T/${s%:*}.toml"
   "$HEX" sweep "$T/${s%:*}.toml" --db "$T/results/x.sqlite" -j 2 --wall-limit 0 2>/dev/null
 done
 python3 - "$ROOT/docs/python.md" "$T/recipe" <<'PY'

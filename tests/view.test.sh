@@ -22,13 +22,17 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-selftest() {  # selftest PAGE [FRAGMENT]: prints the #selftest text of PAGE?selftest[#FRAGMENT]
+dump_dom() {  # dump_dom URL BUDGET_MS TIMEOUT_S OUT WHAT: headless Chromium's DOM of URL after BUDGET_MS of virtual time
   rm -rf "$T/profile"
-  timeout 180 "$CHROMIUM" --headless --no-sandbox --disable-gpu --use-angle=swiftshader --enable-unsafe-swiftshader \
+  timeout "$3" "$CHROMIUM" --headless --no-sandbox --disable-gpu --use-angle=swiftshader --enable-unsafe-swiftshader \
     --disable-background-networking --disable-component-update --disable-sync --no-first-run --disable-quic \
     --disable-extensions --user-data-dir="$T/profile" --force-device-scale-factor=1 --window-size=1280,900 \
-    --virtual-time-budget=10000 --dump-dom "file://$1?selftest${2:+#$2}" >"$T/dom.html" 2>"$T/chromium.log" ||
-    { tail -20 "$T/chromium.log" >&2; fail "chromium exited with an error on $1"; }
+    --virtual-time-budget="$2" --dump-dom "$1" >"$4" 2>"$T/chromium.log" ||
+    { tail -20 "$T/chromium.log" >&2; fail "chromium exited with an error on $5"; }
+}
+
+selftest() {  # selftest PAGE [FRAGMENT]: prints the #selftest text of PAGE?selftest[#FRAGMENT]
+  dump_dom "file://$1?selftest${2:+#$2}" 10000 180 "$T/dom.html" "$1"
   python3 - "$T/dom.html" <<'PY'
 import html, re, sys
 dom = open(sys.argv[1], encoding="utf-8").read()
@@ -68,12 +72,7 @@ times = json.dumps([float(r["t"]) for r in rows])
 page = page.replace(tag, '<script type="application/json" id="probe-times">%s</script>\n%s' % (times, tag), 1)
 open(sys.argv[3], "w", encoding="utf-8").write(page)
 PY
-rm -rf "$T/profile"
-timeout 300 "$CHROMIUM" --headless --no-sandbox --disable-gpu --use-angle=swiftshader --enable-unsafe-swiftshader \
-  --disable-background-networking --disable-component-update --disable-sync --no-first-run --disable-quic \
-  --disable-extensions --user-data-dir="$T/profile" --force-device-scale-factor=1 --window-size=1280,900 \
-  --virtual-time-budget=30000 --dump-dom "file://$T/probe.html?probe" >"$T/probe.dom" 2>"$T/chromium.log" ||
-  { tail -20 "$T/chromium.log" >&2; fail "chromium exited with an error on the probe page"; }
+dump_dom "file://$T/probe.html?probe" 30000 300 "$T/probe.dom" "the probe page"
 cat >"$T/compare.py" <<'PY'
 import csv, html, json, math, re, sys
 dom = open(sys.argv[1], encoding="utf-8").read()
