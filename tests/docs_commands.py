@@ -59,7 +59,7 @@ SHORTENED = {
     "configs/sweeps/corner.toml": (2, "long sweep (340 runs, about 2 min on 2 threads)"),
     "configs/sweeps/demo.toml": (2, "long sweep (40 whole pole -> ledge runs, about 2.5 min on 2 threads)"),
     "configs/sweeps/pole_rim.toml": (2, "long sweep (135 runs, about 50 s on 2 threads)"),
-    "configs/sweeps/pole_ledge_map.toml": (2, "long sweep (352 runs, about 14 min on 2 threads)"),
+    "configs/sweeps/pole_ledge_map.toml": (2, "long sweep (352 runs, about 6 min on 2 threads)"),
     "configs/sweeps/pole_ledge_tilt.toml": (2, "long sweep (70 runs, about 100 s on 2 threads)"),
     "configs/sweeps/pole_friction.toml": (2, "long sweep (110 runs)"),
     "configs/sweeps/pole_adaptive.toml": (2, "long adaptive sweep of pole climbs"),
