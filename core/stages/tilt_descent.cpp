@@ -194,6 +194,16 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     held[i].reset();
   };
 
+  // A leg swung through the air, the body still, to points given from its hip (x along the body, y
+  // outboard, z up), each a stage (the first lifts off), then held at the last.
+  auto carry = [&](int leg, const BodyPose& body, const std::vector<Eigen::Vector3d>& via) {
+    const std::size_t i = std::size_t(leg);
+    for (std::size_t k = 0; k < via.size(); ++k) {
+      const Eigen::Vector3d body_t = r.body_p_attach[i] + Eigen::Vector3d(via[k].x(), r.side[i] * via[k].y(), via[k].z());
+      stage("tilt." + std::to_string(++n), p.stage_time, body, {swing(leg, body.p + body.q * body_t, k == 0 ? p.step_height : 0.0, true)});
+      held[i] = body_t;
+    }
+  };
   // A leg lifted off its support and held beside its hip, hold_below_m under it (across its hip's
   // alpha axis first if it stands inboard).
   auto lift = [&](int leg, const BodyPose& body) {
@@ -203,11 +213,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     std::vector<Eigen::Vector3d> via;
     if (r.side[i] * foot_b.y() < 0) via = {Eigen::Vector3d(0, -0.03, -below), Eigen::Vector3d(0, 0.03, -below)};
     via.push_back(Eigen::Vector3d(0, 0.08, -std::min(below, p.hold_below_m + 0.03)));
-    for (std::size_t k = 0; k < via.size(); ++k) {
-      const Eigen::Vector3d body_t = r.body_p_attach[i] + Eigen::Vector3d(via[k].x(), r.side[i] * via[k].y(), via[k].z());
-      stage("tilt." + std::to_string(++n), p.stage_time, body, {swing(leg, body.p + body.q * body_t, k == 0 ? p.step_height : 0.0, true)});
-      held[i] = body_t;
-    }
+    carry(leg, body, via);
   };
   // Whether the feet standing besides `leg` hold the robot: its centre of mass (the body, and each
   // leg at the middle of hip and foot) lies p.support_margin_m inside their support polygon (horizontal).
@@ -293,14 +299,8 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     const Eigen::Vector3d ahead = r.body_p_attach[i] + Eigen::Vector3d(0.15, r.side[i] * 0.05, 0);
     const double hip_z = (p1.p + p1.q * ahead).z();
     const double w = (std::max(hip_z - p.hold_below_m, h_ledge + rho + p.hold_over_m) - hip_z) / std::cos(th);
-    const Eigen::Vector3d via[3] = {Eigen::Vector3d(0, -0.03, -below), Eigen::Vector3d(0, 0.03, -below),
-                                    Eigen::Vector3d(0.15, 0.05, std::clamp(w, -below, 0.05))};
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d body_t = r.body_p_attach[i] + Eigen::Vector3d(via[k].x(), r.side[i] * via[k].y(), via[k].z());
-      stage("tilt." + std::to_string(++n), p.stage_time, faced,
-            {swing(leg, faced.p + faced.q * body_t, k == 0 ? p.step_height : 0.0, true)});
-      held[i] = body_t;
-    }
+    carry(leg, faced, {Eigen::Vector3d(0, -0.03, -below), Eigen::Vector3d(0, 0.03, -below),
+                       Eigen::Vector3d(0.15, 0.05, std::clamp(w, -below, 0.05))});
   }
   stage("tilt.pitch", 2 * p.stage_time, p1, {});
 
