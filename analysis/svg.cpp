@@ -227,12 +227,14 @@ double legend_width(const Legend& lg) {
 // Entries under a map's colour legend that explain the lines drawn over it: the contour, each
 // bound, and the bound's edge markers where the map has them.
 struct LineEntry {
-  enum class Kind { Contour, Bound, Infinite, Off } kind;
+  enum class Kind { Contour, Bound, Infinite, Off, Region } kind;
   const BoundOverlay* bound;
   std::vector<std::string> lines;
+  const RegionOutline* region = nullptr;
 };
 std::vector<LineEntry> line_entries(const MapSpec& spec) {
   std::vector<LineEntry> out;
+  for (const auto& r : spec.regions) out.push_back({LineEntry::Kind::Region, nullptr, {r.name}, &r});
   if (spec.bounds.empty()) return out;  // the colour legend's mark explains a lone contour
   if (!spec.contour.empty()) out.push_back({LineEntry::Kind::Contour, nullptr, {"50 % success", "(simulated)"}});
   for (const auto& b : spec.bounds) {
@@ -350,12 +352,16 @@ std::string render_line_entries(const std::vector<LineEntry>& es, double x, doub
   o << "<g class=\"legend-lines\">";
   for (const auto& e : es) {
     const double yc = y + 6;
-    const std::string col = e.bound ? hex(e.bound->colour) : "#000";
+    const std::string col = e.bound ? hex(e.bound->colour) : e.region ? hex(e.region->colour) : "#000";
     o << "<g class=\"legend-entry\" data-entry=\""
       << (e.kind == LineEntry::Kind::Contour ? "contour" : e.kind == LineEntry::Kind::Bound ? "bound"
-          : e.kind == LineEntry::Kind::Infinite ? "infinite" : "off-axis")
+          : e.kind == LineEntry::Kind::Infinite ? "infinite" : e.kind == LineEntry::Kind::Region ? "region" : "off-axis")
       << "\">";
     switch (e.kind) {
+      case LineEntry::Kind::Region:
+        o << "<rect x=\"" << num(x + 2) << "\" y=\"" << num(yc - 5) << "\" width=\"20\" height=\"10\" fill=\"none\" stroke=\""
+          << col << "\" stroke-width=\"2.5\"/>";
+        break;
       case LineEntry::Kind::Contour:
         o << "<line x1=\"" << num(x) << "\" y1=\"" << num(yc) << "\" x2=\"" << num(x + 24) << "\" y2=\"" << num(yc)
           << "\" stroke=\"#000\" stroke-width=\"2.2\" stroke-dasharray=\"7 3\"/>";
@@ -402,6 +408,21 @@ MapLayout layout_of(const MapSpec& spec) {
   if (!entries.empty())
     L.height = std::max(L.height, std::ceil(L.top + 14 + legend_height(spec.legend, grid_h) + 22 + entries_height(entries)));
   return L;
+}
+
+std::vector<Segment> region_edges(const std::vector<bool>& in, int nx, int ny) {
+  std::vector<Segment> out;
+  auto at = [&](int i, int j) { return i >= 0 && i < nx && j >= 0 && j < ny && in[std::size_t(i * ny + j)]; };
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) {
+      if (!at(i, j)) continue;
+      const double x = i, y = j;
+      if (!at(i - 1, j)) out.push_back({x, y, x, y + 1});
+      if (!at(i + 1, j)) out.push_back({x + 1, y, x + 1, y + 1});
+      if (!at(i, j - 1)) out.push_back({x, y, x + 1, y});
+      if (!at(i, j + 1)) out.push_back({x, y + 1, x + 1, y + 1});
+    }
+  return out;
 }
 
 std::string render_map(const MapSpec& spec) {
@@ -476,6 +497,17 @@ std::string render_map(const MapSpec& spec) {
   // Frame.
   o << "<rect x=\"" << num(L.left) << "\" y=\"" << num(L.top) << "\" width=\"" << num(grid_w) << "\" height=\""
     << num(grid_h) << "\" fill=\"none\" stroke=\"#333\" stroke-width=\"1\" pointer-events=\"none\"/>";
+  // Regions: each outline a coloured line over a white halo, on the cell edges.
+  for (const auto& r : spec.regions) {
+    std::ostringstream d;
+    for (const auto& s : r.edges)
+      d << "M" << num(L.left + s.x0 * L.cell_w) << " " << num(L.top + (ny - s.y0) * L.cell_h) << "L"
+        << num(L.left + s.x1 * L.cell_w) << " " << num(L.top + (ny - s.y1) * L.cell_h);
+    o << "<g class=\"region\" data-region=\"" << escape(r.name) << "\" pointer-events=\"none\"><title>" << escape(r.name)
+      << "</title><path d=\"" << d.str() << "\" fill=\"none\" stroke=\"#fff\" stroke-width=\"5\" stroke-linecap=\"square\"/>"
+      << "<path class=\"region-line\" d=\"" << d.str() << "\" fill=\"none\" stroke=\"" << hex(r.colour)
+      << "\" stroke-width=\"2.5\" stroke-linecap=\"square\"/></g>";
+  }
   // Contour: a white halo under a black line, readable on any fill.
   if (!spec.contour.empty()) {
     std::ostringstream d;

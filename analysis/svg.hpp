@@ -96,6 +96,17 @@ struct BoundOverlay {
   std::vector<std::string> legend_lines;  ///< its legend entry, one text line each
 };
 
+/// A region of cells outlined over a map (for example the cells one pole -> ledge variant ran in):
+/// its boundary as cell edges, in cell-edge coordinates (x 0 … nx, y 0 … ny, y 0 at the bottom).
+struct RegionOutline {
+  std::string name;                   ///< its legend entry and data-region attribute
+  Rgb colour;
+  std::vector<Segment> edges;
+};
+/// The boundary of the cells marked in `in` (index i·ny + j): every edge between a marked cell and an
+/// unmarked one or the map's border.
+std::vector<Segment> region_edges(const std::vector<bool>& in, int nx, int ny);
+
 struct MapSpec {
   std::string id;                     ///< SVG element id (unique in the page)
   std::string css_class = "map";
@@ -106,6 +117,7 @@ struct MapSpec {
   std::vector<Segment> contour;       ///< drawn over the cells (cell-centre coordinates)
   std::string contour_title;
   std::vector<BoundOverlay> bounds;   ///< drawn over the contour; with a bound, the legend also explains the lines
+  std::vector<RegionOutline> regions;  ///< outlined over the cells, under the contour; each in the legend
   Legend legend;
   int target_width_px = 480, target_height_px = 360;  ///< size of the cell area, before clamping
 };

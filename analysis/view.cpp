@@ -424,6 +424,9 @@ std::string shared_view_script() {
 std::string render_view_html(const ViewInput& in) {
   if (!in.model || !in.result || !in.frames) throw std::logic_error("render_view_html: model, result and frames are required");
   if (!(in.hz >= 1 && in.hz <= 1000)) throw InputError("view: frame rate must be within [1, 1000] Hz");
+  if (in.frames->empty())
+    throw InputError("view: the run has no motion to show: it ended at time 0 (" + in.result->failure_mode +
+                     (in.result->failure_stage.empty() ? "" : " at stage " + in.result->failure_stage) + ")");
   ThreeJs libs;
   if (in.shared_script.empty()) libs = read_three_js();
 

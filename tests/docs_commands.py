@@ -19,7 +19,7 @@ What a command needs that the docs leave to the reader comes from fixtures made 
   results/x.sqlite, x.sqlite, A.sqlite, B.sqlite   a tiny walk sweep (friction x step
       length, 8 runs of a 0.3 m walk with a hold stage) as sweeps "old" and "new"
   results/walk_friction.sqlite    the same
-  results/demo.sqlite + results/demo/report   the demo sweep, its first 2 runs, and its report
+  results/demo.sqlite + results/demo/report   the demo sweep, a tenth of its runs (--shard 8/10), and its report
   SWEEP.toml                      the tiny sweep's file
 and these substitutions (documented placeholders and optional parts):
   --run 3f2a9c        the key of a successful run of the command's --db (one of a sweep's own runs)
@@ -225,7 +225,9 @@ def main():
         shutil.copy(os.path.join(tmp, "new.toml"), os.path.join(tmp, "SWEEP.toml"))
         fixtures += [f"sqlite3 results/x.sqlite \".backup '{c}'\"" for c in
                      ("x.sqlite", "A.sqlite", "B.sqlite", "results/walk_friction.sqlite")]
-        fixtures += ["hexclimb sweep configs/sweeps/demo.toml --db results/demo.sqlite -j 2 --max-runs 2 "
+        # A tenth of the demo (runs 8, 18, 28, 38: level, tilt, the gap and side), so that it holds runs that
+        # move and succeed (its first runs lie above level's reach: unreachable at time 0).
+        fixtures += ["hexclimb sweep configs/sweeps/demo.toml --db results/demo.sqlite -j 2 --shard 8/10 "
                      "--progress-interval 600",
                      "hexclimb report --db results/demo.sqlite --out results/demo/report --views 1"]
         for c in fixtures:

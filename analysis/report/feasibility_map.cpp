@@ -122,6 +122,7 @@ std::string feasibility_map(const SweepData& d, const FeasibilityTable& t, const
   m.contour = contour_50(t);
   m.contour_title = "50 % success contour (marching squares over cell centres)";
   m.legend = rate_legend();
+  if (d.has_variants) m.regions = variant_regions(t, agg);
   return svg::render_map(m);
 }
 

@@ -163,6 +163,10 @@ std::string failures_section(const ReportInput& in, const std::optional<std::vec
 std::string variants_section(const ReportInput& in, const std::optional<std::vector<CellAgg>>& agg);
 /// The variant most of a cell's runs ran ("" where none names one); ties: alphabetical.
 std::string cell_variant(const CellAgg& a);
+/// A pole -> ledge variant's colour in the report (level, tilt, side; grey for none).
+svg::Rgb variant_colour(const std::string& v);
+/// Each variant's cells (the variant most of a cell's runs ran) as an outline for the feasibility map.
+std::vector<svg::RegionOutline> variant_regions(const FeasibilityTable& t, const std::vector<CellAgg>& agg);
 
 // ------------------------------------------------------------------ costs.cpp
 

@@ -3,6 +3,7 @@
 // its runs, its successes and the lowest y with a success: the figures `report --compare` of two
 // versions shows side by side, so that a change that moves a variant's region shows.
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "analysis/report/internal.hpp"
@@ -20,8 +21,6 @@ std::string cell_variant(const CellAgg& a) {
   return best;
 }
 
-namespace {
-
 svg::Rgb variant_colour(const std::string& v) {
   if (v == "level") return svg::Rgb{0x56, 0xB4, 0xE9};
   if (v == "tilt") return svg::Rgb{0xE6, 0x9F, 0x00};
@@ -29,7 +28,21 @@ svg::Rgb variant_colour(const std::string& v) {
   return svg::Rgb{0x99, 0x99, 0x99};
 }
 
-}  // namespace
+std::vector<svg::RegionOutline> variant_regions(const FeasibilityTable& t, const std::vector<CellAgg>& agg) {
+  const int nx = t.x.bin_count(), ny = t.y.bin_count();
+  std::map<std::string, std::vector<bool>> cells;
+  for (const auto& c : t.cells) {
+    const std::string v = cell_variant(agg[std::size_t(c.x_bin * ny + c.y_bin)]);
+    if (v.empty()) continue;
+    auto& in = cells[v];
+    in.resize(std::size_t(nx * ny), false);
+    in[std::size_t(c.x_bin * ny + c.y_bin)] = true;
+  }
+  std::vector<svg::RegionOutline> out;
+  for (const auto& [v, in] : cells)
+    out.push_back({v == "none" ? "no variant serves" : "variant " + v, variant_colour(v), svg::region_edges(in, nx, ny)});
+  return out;
+}
 
 std::string variants_section(const ReportInput& in, const std::optional<std::vector<CellAgg>>& agg) {
   const SweepData& d = in.data;

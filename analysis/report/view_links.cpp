@@ -205,7 +205,13 @@ ViewLinks choose_view_links(const SweepData& d, const std::optional<FeasibilityT
     add(out.cells[c].success);
   }
   out.linked = all.size();
-  out.render.assign(all.begin(), all.begin() + long(std::min<std::size_t>(all.size(), std::size_t(out.limit))));
+  // A run that ended at time 0 (its programme could not be built: `unreachable`) has no motion to show.
+  for (int i : all) {
+    if (out.render.size() >= std::size_t(std::max(out.limit, 0))) break;
+    const ReportRun& r = d.runs[std::size_t(i)];
+    if (r.outcome == "unreachable" && r.failure_time_s <= 0) continue;
+    out.render.push_back(i);
+  }
   return out;
 }
 

@@ -1,5 +1,6 @@
 #include "core/sim/programme_check.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/kinematics/robot_points.hpp"
@@ -8,7 +9,7 @@
 
 namespace hexclimb {
 
-std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::ostream* trace) {
+std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::ostream* trace, double kinematics_from_s) {
   const Programme& prog = m.programme;
   std::vector<StageCheck> out;
   for (const Stage& s : prog.stages) {
@@ -30,7 +31,7 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
     for (int leg = 1; leg <= kLegs; ++leg) *trace << ",axis" << leg << "_m";  // standing feet only (else empty)
     *trace << "\n";
   }
-  for (double t = 0; t <= prog.end_time() + 1e-12; t += sample_s) {
+  for (double t = std::max(kinematics_from_s, 0.0); t <= prog.end_time() + 1e-12; t += sample_s) {
     const ProgrammedState ps = prog.eval(t);
     StageCheck& c = out[ps.stage];
     ++c.samples;
@@ -117,6 +118,7 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
       *trace << "\n";
     }
   }
+  if (kinematics_from_s >= 0) return out;
   ProgrammeStaticsOptions so;
   so.sample_s = sample_s;
   const ProgrammeStatics statics = programme_statics(m, so);

@@ -1,5 +1,7 @@
 #include "core/stages/tilt_descent.hpp"
 
+#include "core/motion/step_cycle.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -90,7 +92,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     at.push_back(at.back() + std::max(d.head<2>().norm(), std::fabs(d.z())));
   }
   const double total = at.back();
-  const int cycles = std::max(1, int(std::ceil(total / p.step_m - 1e-9)));
+  const int cycles = std::max(1, int(std::ceil(total / p.step_m - 1e-9)) + p.extra_cycles);
   auto body_at = [&](double lam) {
     BodyPose q = p1;
     const double s = std::clamp(lam, 0.0, 1.0) * total;
@@ -164,34 +166,53 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     return true;
   };
   // A transfer: across the hip's alpha axis in the air first if the foot changes sides of it; a
-  // step down moves out over its foothold first, then straight down.
-  auto transfer = [&](int leg, const Eigen::Vector3d& to, const BodyPose& body) {
+  // step down moves out over its foothold first, then straight down.  Its swings, each a stage with
+  // the body still: from the foot's place (or where it is held), to `to`.
+  auto transfer_swings = [&](int leg, const Eigen::Vector3d& to, const BodyPose& body) {
     const std::size_t i = std::size_t(leg);
     const Eigen::Vector3d from = b.chord_end(leg);
     const double up = std::max(from.z(), to.z()) + p.step_height;
     const Eigen::Vector3d rel_from = body.q.conjugate() * (from - body.p) - r.body_p_attach[i];
     const Eigen::Vector3d rel_to = body.q.conjugate() * (to - body.p) - r.body_p_attach[i];
     const double s_from = r.side[i] * rel_from.y(), s_to = r.side[i] * rel_to.y();
+    std::vector<ProgrammeBuilder::Swing> out;
     if (s_from * s_to < 0 && !held[i]) {
       const Eigen::Matrix3d Rb = body.q.toRotationMatrix();
       for (double v : {std::copysign(0.03, s_from), std::copysign(0.03, s_to)}) {
         Eigen::Vector3d at_hip = body.p + Rb * (r.body_p_attach[i] + Eigen::Vector3d(0, r.side[i] * v, 0));
         at_hip += Rb.col(2) * ((up - at_hip.z()) / Rb(2, 2));
-        stage("tilt." + std::to_string(++n), p.stage_time, body, {swing(leg, at_hip, v == std::copysign(0.03, s_from) ? p.step_height : 0.0, true)});
+        out.push_back(swing(leg, at_hip, v == std::copysign(0.03, s_from) ? p.step_height : 0.0, true));
       }
     }
-    if (to.z() < b.chord_end(leg).z() - 0.01) {
-      stage("tilt." + std::to_string(++n), p.stage_time, body,
-            {swing(leg, Eigen::Vector3d(to.x(), to.y(), std::max(up, b.chord_end(leg).z())), held[i] ? 0.0 : p.step_height, true)});
-      stage("tilt." + std::to_string(++n), p.stage_time, body, {swing(leg, to, 0.0, false)});
-      held[i].reset();
-      return;
+    const double z_now = out.empty() ? from.z() : out.back().target.z();
+    if (to.z() < z_now - 0.01) {
+      out.push_back(swing(leg, Eigen::Vector3d(to.x(), to.y(), std::max(up, z_now)), held[i] ? 0.0 : p.step_height, true));
+      out.push_back(swing(leg, to, 0.0, false));
+      return out;
     }
-    const double rise = std::max(0.0, to.z() - b.chord_end(leg).z());
+    const double rise = std::max(0.0, to.z() - z_now);
     ProgrammeBuilder::Swing s = swing(leg, to, rise + p.step_height, false);
     s.chord_window = rise > 0 ? 0.15 : 0.0;
-    stage("tilt." + std::to_string(++n), p.stage_time, body, {s});
-    held[i].reset();
+    out.push_back(s);
+    return out;
+  };
+  // Whether the transfer's whole path is clear: each swing's step cycle (core/motion/step_cycle.hpp),
+  // sampled every sixteenth of its time, within the reach and the stops, its links clear by clear_m.
+  auto path_clear = [&](int leg, const Eigen::Vector3d& to, const BodyPose& body) {
+    const std::size_t i = std::size_t(leg);
+    Eigen::Vector3d a = held[i] ? Eigen::Vector3d(body.p + body.q * *held[i]) : b.chord_end(leg);
+    for (const ProgrammeBuilder::Swing& s : transfer_swings(leg, to, body)) {
+      StepCycle c{a, s.target, s.e_n, s.height_m};
+      c.chord_window = s.chord_window;
+      for (int k = 1; k < 16; ++k)
+        if (side_of(leg, step_cycle(c, k / 16.0, 0.0, 1.0).p, body, false) == 0) return false;
+      a = s.target;
+    }
+    return true;
+  };
+  auto transfer = [&](int leg, const Eigen::Vector3d& to, const BodyPose& body) {
+    for (const ProgrammeBuilder::Swing& s : transfer_swings(leg, to, body)) stage("tilt." + std::to_string(++n), p.stage_time, body, {s});
+    held[std::size_t(leg)].reset();
   };
 
   // A leg swung through the air, the body still, to points given from its hip (x along the body, y
@@ -205,7 +226,8 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     }
   };
   // A leg lifted off its support and held beside its hip, hold_below_m under it (across its hip's
-  // alpha axis first if it stands inboard).
+  // alpha axis first if it stands inboard); false (nothing appended) where a point it passes or is
+  // held at is out of reach, past a stop or nearer than clear_m to an obstacle, the body or a leg.
   auto lift = [&](int leg, const BodyPose& body) {
     const std::size_t i = std::size_t(leg);
     const Eigen::Vector3d foot_b = body.q.conjugate() * (b.chord_end(leg) - body.p) - r.body_p_attach[i];
@@ -213,7 +235,12 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     std::vector<Eigen::Vector3d> via;
     if (r.side[i] * foot_b.y() < 0) via = {Eigen::Vector3d(0, -0.03, -below), Eigen::Vector3d(0, 0.03, -below)};
     via.push_back(Eigen::Vector3d(0, 0.08, -std::min(below, p.hold_below_m + 0.03)));
+    for (const Eigen::Vector3d& v : via) {
+      const Eigen::Vector3d at = body.p + body.q * (r.body_p_attach[i] + Eigen::Vector3d(v.x(), r.side[i] * v.y(), v.z()));
+      if (side_of(leg, at, body, false) == 0) return false;
+    }
     carry(leg, body, via);
+    return true;
   };
   // Whether the feet standing besides `leg` hold the robot: its centre of mass (the body, and each
   // leg at the middle of hip and foot) lies p.support_margin_m inside their support polygon (horizontal).
@@ -319,7 +346,8 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       if (s == 0 || side_of(leg, q, until) != s) return false;
       const double up = std::max(cur.z(), q.z()) + p.step_height;
       const Eigen::Vector3d mid((cur.x() + q.x()) / 2, (cur.y() + q.y()) / 2, up);
-      return side_of(leg, mid, from, false) != 0 && side_of(leg, Eigen::Vector3d(q.x(), q.y(), up), from, false) != 0;
+      return side_of(leg, mid, from, false) != 0 && side_of(leg, Eigen::Vector3d(q.x(), q.y(), up), from, false) != 0 &&
+             path_clear(leg, q, from);
     };
     if (const std::optional<Eigen::Vector3d> exact = supported(Eigen::Vector3d(nominal.x(), nominal.y(), 0));
         exact && exact->x() >= ledge_x && clear_of_feet(leg, *exact) && stands(*exact))
@@ -361,7 +389,10 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
                  " cannot stand through the next move, and the other standing feet cannot hold the body while it steps "
                  "(its centre of mass leaves their support polygon)";
         if (const std::optional<Eigen::Vector3d> to = place(other, std::min(1.0, l + 0.5 / cycles), l0)) transfer(other, *to, body_at(l0));
-        else lift(other, body_at(l0));
+        else if (!lift(other, body_at(l0)))
+          return "at " + std::to_string(int(std::lround(100 * l0))) + " % of the descent leg " + std::to_string(other + 1) +
+                 " cannot stand through the next move, finds no foothold it can stand on, and cannot be lifted clear of "
+                 "the obstacles and the other legs";
       }
       const BodyPose body = body_at(l);
       stage("tilt." + std::to_string(++n), p.stage_time, body, {});

@@ -55,6 +55,7 @@ struct TiltDescentParams {
   double clear_m = 0.010;      ///< a foothold is chosen where the leg's links clear the obstacles, the body and the other legs by this [m]
   double support_margin_m = 0.03;  ///< a leg is lifted only where the centre of mass stays this far inside the other feet's support [m]
   double keep_clear_m = 0.007; ///< ... and the foot keeps standing there while they clear by this [m]
+  int extra_cycles = 0;        ///< the descent in this many more wave cycles than step_m gives (the cut; not a key)
 };
 
 /// Appends the turn and the descent to `b` (which stands in the top stance), ending in `goal` (on

@@ -34,6 +34,7 @@
 #include <optional>
 
 #include "core/sim/model.hpp"
+#include "core/sim/programme_check.hpp"
 #include "core/sim/params.hpp"
 #include "core/stages/held_leg.hpp"
 #include "core/stages/onto_top.hpp"
@@ -80,6 +81,9 @@ struct PoleLedgeParams : PoleBaseParams {
   double level_stage_time = 1.0; ///< level: t* of each body move and each leg transfer [s]
   double level_step_m = 0.2;     ///< level: the longest leg transfer [m]
   double level_spacing_m = 0.1;  ///< level: a landing foot keeps this far from every other foot [m]
+  std::string rule = "enforce";  ///< "enforce" the variants' regions, or "bypass" them (to measure a variant's reach)
+  double tilt_reach_a = 0.28;    ///< tilt serves 0 < delta/a <= this (its measured reach) [-]
+  double level_reach_a = 0.08;   ///< level serves -this <= delta/a <= 0 (its measured reach) [-]
   TiltDescentParams tilt;        ///< tilt: the turn on the disc and the descent (core/stages/tilt_descent.hpp)
   // Each variant's step, scheme and presses (resolve_pole_ledge): the side's, and those from the top.
   std::string side_scheme = "explicit", top_scheme = "implicit";
@@ -192,6 +196,15 @@ struct PoleLedgeParams : PoleBaseParams {
     v("ledge.tilt_support_margin_m", tilt.support_margin_m, "m", 0.0, 0.2, "tilt: a leg is lifted only where the centre of mass stays this far inside the other standing feet's support polygon");
     v("ledge.tilt_step_height", tilt.step_height, "m", 0.0, 0.3, "tilt: apex of each leg transfer");
     v("ledge.level_step_m", level_step_m, "m", 0.02, 1.0, "level: the longest leg transfer (a step over the gap to the ledge may be half as long again)");
+    v("ledge.rule", rule,
+      "the variant rule: 'enforce' (auto picks the variant whose region holds delta, a forced variant outside its region is "
+      "`unreachable` at stage `variant`, and so is a delta no variant serves) or 'bypass' (for measuring a variant's reach: a "
+      "forced variant is built at any delta and fails, if it does, on its own constraints; auto picks by the geometric rule alone)",
+      {"enforce", "bypass"});
+    v("ledge.tilt_reach_a", tilt_reach_a, "-", 0, 20,
+      "the rule: tilt serves 0 < delta/a <= this, its reach as measured past the rule (scripts/ledge_reach.py, docs/manoeuvres.md)");
+    v("ledge.level_reach_a", level_reach_a, "-", 0, 20,
+      "the rule: level serves -this <= delta/a <= 0, its reach as measured past the rule (scripts/ledge_reach.py)");
   }
 };
 
@@ -215,8 +228,9 @@ struct PoleLedgeParams : PoleBaseParams {
 /// after that move too.  A swing whose foot rises does so by that rise plus the step
 /// height, lifting straight up first.  Every foothold and body pose is a law of the ledge's height
 /// over the top, the robot and these keys, none tuned for one ledge.
-void append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotModel& r, const BodyPose& goal,
-                           const TripodStance& stance, double h_ledge, const PoleLedgeParams& pp) {
+/// Returns "" or, where a leg finds no foothold, why (the programme is then incomplete and must not be run).
+std::string append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotModel& r, const BodyPose& goal,
+                                  const TripodStance& stance, double h_ledge, const PoleLedgeParams& pp) {
   const double rho = r.p.foot_radius, R = f.p.radius, top = f.p.height;
   const double wall_x = f.D + R, ledge_x = wall_x + pp.level_near_m, disc_r = R - pp.level_rim_m;
   const BodyPose start = b.body();
@@ -303,7 +317,7 @@ void append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotM
     const auto landing = carried;
     for (const auto& [leg, body_t] : landing) {
       const std::optional<Eigen::Vector3d> to = place(leg, lam);
-      if (!to) throw InputError("ledge.variant = level: leg " + std::to_string(leg + 1) + " finds no foothold on the disc after the first move");
+      if (!to) return "leg " + std::to_string(leg + 1) + " finds no foothold on the disc after the first move";
       carried.erase(std::find_if(carried.begin(), carried.end(), [l = leg](const auto& c) { return c.first == l; }));
       step(leg, *to, body_at(lam));
     }
@@ -322,10 +336,11 @@ void append_level_crossing(ProgrammeBuilder& b, const PoleFrame& f, const RobotM
   // The last places: every foot to its tripod foothold for the goal, one at a time.
   for (int leg : order) {
     const std::optional<Eigen::Vector3d> to = place(leg, 1.0);
-    if (!to) throw InputError("ledge.variant = level: leg " + std::to_string(leg + 1) + " finds no tripod foothold on the ledge");
+    if (!to) return "leg " + std::to_string(leg + 1) + " finds no tripod foothold on the ledge";
     if ((*to - b.chord_end(leg)).norm() > 1e-4) step(leg, *to, goal);
   }
   add_stage(goal, {});
+  return "";
 }
 
 constexpr double kDefaultDeltaA = 1.5;
@@ -339,6 +354,7 @@ namespace {
 struct VariantChoice {
   double h_ledge = 0, delta = 0, delta_side = 0;
   std::string variant, rule;
+  std::string misfit;  ///< why the variant cannot apply at this delta (enforced rule), or ""
 };
 VariantChoice choose_variant(const PoleLedgeParams& pp, const RobotModel& r) {
   const double a = r.p.a, h_pole = pp.pole.height, xs = pp.gallop.x_star;
@@ -362,7 +378,28 @@ VariantChoice choose_variant(const PoleLedgeParams& pp, const RobotModel& r) {
            "): the climb that puts the body's lower edge pole.h0 = " + fmt_mm(pp.pole.h0) +
            " m above the ledge top must keep the front feet pole.rim_margin_m below the rim; else tilt (pole higher) "
            "or level (ledge higher or equal)";
-  c.variant = pp.variant != "auto" ? pp.variant : c.delta >= c.delta_side ? "side" : c.delta > 0 ? "tilt" : "level";
+  const double d = c.delta / a;
+  const bool enforce = pp.rule == "enforce";
+  c.rule += enforce ? "; tilt serves 0 < delta/a <= ledge.tilt_reach_a = " + fmt_mm(pp.tilt_reach_a) +
+                          ", level -ledge.level_reach_a = " + fmt_mm(-pp.level_reach_a) +
+                          " <= delta/a <= 0 (their reaches, measured past the rule)"
+                    : "; ledge.rule = bypass: the variants' measured reaches not enforced";
+  const bool side_fits = c.delta >= c.delta_side;
+  const bool tilt_fits = c.delta > 0 && (!enforce || d <= pp.tilt_reach_a + 1e-9);
+  const bool level_fits = c.delta <= 0 && (!enforce || d >= -pp.level_reach_a - 1e-9);
+  if (pp.variant == "auto") {
+    c.variant = side_fits ? "side" : tilt_fits ? "tilt" : level_fits ? "level" : "none";
+    if (c.variant == "none")
+      c.misfit = "no variant serves delta/a = " + fmt_mm(d) + (c.delta > 0 ? ": beyond tilt's reach, short of side's rule" : ": beyond level's reach");
+    return c;
+  }
+  c.variant = pp.variant;
+  if (!enforce) return c;
+  if (c.variant == "side" && !side_fits) c.misfit = "side: delta/a = " + fmt_mm(d) + " is too small";
+  if (c.variant == "level" && c.delta > 0) c.misfit = "level: the ledge top lies " + fmt_mm(c.delta) + " m below the pole's top (level needs it at or above)";
+  else if (c.variant == "level" && !level_fits) c.misfit = "level: delta/a = " + fmt_mm(d) + " lies beyond level's reach";
+  if (c.variant == "tilt" && c.delta <= 0) c.misfit = "tilt: the ledge top lies " + fmt_mm(-c.delta) + " m above the pole's top (tilt needs the pole higher)";
+  else if (c.variant == "tilt" && !tilt_fits) c.misfit = "tilt: delta/a = " + fmt_mm(d) + " lies beyond tilt's reach";
   return c;
 }
 }  // namespace
@@ -394,17 +431,14 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
   pp.resolve(r);
   const double a = r.p.a;
   const VariantChoice choice = choose_variant(pp, r);
-  const double h_ledge = choice.h_ledge, delta = choice.delta, delta_side = choice.delta_side;
+  const double h_ledge = choice.h_ledge, delta = choice.delta;
   const std::string& rule = choice.rule;
   const std::string& variant = choice.variant;
   const PoleFrame f = pp.frame(r);
   const double zc0 = pp.pole.h0 + a / 2;  // the body centre once on the pole
   m->ledge = LedgeFacts{delta / a, variant};
   // A variant outside its region (forced) is the outcome `unreachable` at stage `variant` (SPEC §7).
-  std::string misfit;
-  if (variant == "side" && delta < delta_side) misfit = "side: delta/a = " + fmt_mm(delta / a) + " is too small";
-  if (variant == "level" && delta > 0) misfit = "level: the ledge top lies " + fmt_mm(delta) + " m below the pole's top (level needs it at or above)";
-  if (variant == "tilt" && delta <= 0) misfit = "tilt: the ledge top lies " + fmt_mm(-delta) + " m above the pole's top (tilt needs the pole higher)";
+  const std::string& misfit = choice.misfit;
   if (misfit.empty() && variant == "side" && pp.start == "top")
     throw InputError("ledge.variant = side with pole.start = \"top\": the side variant climbs from the ground and leaves the pole "
                      "from its side (expected pole.start = \"ground\", or ledge.variant = level or tilt)");
@@ -477,15 +511,51 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
     goal.w.setZero();
     if (variant == "tilt") {
       goal.q = Eigen::Quaterniond::Identity();  // heading away from the pole: no turn on the ledge
-      if (const std::string why = append_tilt_descent(b, f, m->obstacles, stance, h_ledge, goal, pp.tilt); !why.empty()) {
-        m->unbuildable = Unbuildable{"tilt", "the tilt law: " + why};
-        m->goal = [](const GoalView&) -> std::string { return "the tilt programme cannot be built"; };
+      // The descent is cut into whole wave cycles, as many as ledge.tilt_step_m gives; the cut decides
+      // where each foot can stand as the body moves on.  The law takes the first cut, of that many
+      // cycles and 1, 2, 3, 4 more or 1, 2 fewer, whose programme it can build and whose dry run
+      // (core/sim/programme_check.hpp) is clean: every pose within reach and the stops, every link
+      // clear by half ledge.tilt_clear_m.  Where no cut's dry run is clean, the first one it can build
+      // (its dry run shows why it fails); where it can build none, the first cut's reason.
+      const ProgrammeBuilder from = b;
+      std::optional<ProgrammeBuilder> first_built;
+      std::string why;
+      bool clean = false;
+      for (int extra : {0, 1, 2, 3, 4, -1, -2}) {
+        b = from;
+        TiltDescentParams t = pp.tilt;
+        t.extra_cycles = extra;
+        const std::string w = append_tilt_descent(b, f, m->obstacles, stance, h_ledge, goal, t);
+        if (!w.empty()) {
+          if (why.empty()) why = w + " (and with each other cut of the descent)";
+          continue;
+        }
+        if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
+        if (!first_built) first_built = b;
+        m->programme = ProgrammeBuilder(b).build();
+        clean = true;
+        for (const StageCheck& c : check_programme(*m, 0.05, nullptr, from.now()))
+          if (c.unreachable > 0 || c.joint_limit > 0 || c.min_clearance_m < pp.tilt.clear_m / 2) clean = false;
+        if (clean) break;
       }
+      if (first_built) {
+        if (!clean) m->programme = std::move(*first_built).build();
+        return;
+      }
+      b = from;
+      m->unbuildable = Unbuildable{"tilt", "the tilt law: " + why};
+      m->goal = [](const GoalView&) -> std::string { return "the tilt programme cannot be built"; };
+      append_tilt_descent(b, f, m->obstacles, stance, h_ledge, goal, pp.tilt);  // the stages before its stop, for `check`
       if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
       m->programme = std::move(b).build();
       return;
     }
-    append_level_crossing(b, f, r, goal, stance, h_ledge, pp);
+    if (const std::string why = append_level_crossing(b, f, r, goal, stance, h_ledge, pp); !why.empty()) {
+      m->unbuildable = Unbuildable{"level", "the level law: " + why};
+      m->goal = [](const GoalView&) -> std::string { return "the level programme cannot be built"; };
+      m->programme = std::move(b).build();
+      return;
+    }
     pp.turn.angle_deg = -heading_yaw(goal.q) * 180 / M_PI;
     pp.turn.swing = pp.walk.swing;
     const BodyPose end = append_turn_in_place(b, stance, pp.turn);

@@ -2,6 +2,7 @@
 // hand-built sweep (no database): a 3 × 2 grid over friction × step length, two runs
 // per cell, the runs at friction 0.2 slipping in stage step.2, every run with a static
 // bound μ* = 0.4.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -324,4 +325,28 @@ TEST(ReportVariants, AMapOfVariantsShowsEachCellsVariantAndItsLowestSucceedingY)
                       "<td class=\"num\">4</td><td class=\"num\">0.1</td></tr>"),
             std::string::npos);
   EXPECT_NE(html.find("data-variant=\"side\" data-x=\"1.0\""), std::string::npos) << html;
+}
+
+// The feasibility map outlines each variant's region (the cells it ran in) on the cell edges, in the
+// variant's colour, and lists each in its legend; a map without variants has none.
+TEST(ReportVariants, TheFeasibilityMapOutlinesEachVariantsRegionAndNamesItInTheLegend) {
+  ReportInput in = input();
+  const std::string plain = feasibility_map(in.data, *in.table, aggregate(in.data, *in.table), in.min_runs, "feasibility-map");
+  EXPECT_EQ(plain.find("class=\"region\""), std::string::npos);
+  EXPECT_EQ(plain.find("data-entry=\"region\""), std::string::npos);
+  for (ReportRun& r : in.data.runs) r.variant = as_real(r.params[0]) < 0.6 ? "tilt" : "side";
+  in.data.has_variants = true;
+  const std::string svg = feasibility_map(in.data, *in.table, aggregate(in.data, *in.table), in.min_runs, "feasibility-map");
+  // tilt ran in the 2 x 2 cells at x 0.2 and 0.5: 8 edges; side in the 1 x 2 at 1.0: 6 edges.
+  for (const auto& [name, edges] : std::vector<std::pair<std::string, std::size_t>>{{"variant tilt", 8}, {"variant side", 6}}) {
+    const std::size_t g = svg.find("<g class=\"region\" data-region=\"" + name + "\"");
+    ASSERT_NE(g, std::string::npos) << name;
+    const std::size_t d0 = svg.find("class=\"region-line\" d=\"", g);
+    ASSERT_NE(d0, std::string::npos) << name;
+    const std::string d = svg.substr(d0, svg.find('"', d0 + 24) - d0);
+    EXPECT_EQ(std::size_t(std::count(d.begin(), d.end(), 'M')), edges) << name << ": " << d;
+  }
+  EXPECT_NE(svg.find("stroke=\"" + svg::hex(variant_colour("tilt")) + "\" stroke-width=\"2.5\""), std::string::npos);
+  EXPECT_EQ(all_matches(svg, "data-entry=\"(region)\"").size(), 2u);
+  EXPECT_NE(svg.find(">variant tilt</text>"), std::string::npos);
 }

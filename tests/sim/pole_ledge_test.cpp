@@ -63,10 +63,16 @@ TEST(PoleLedge, InputErrorsNameTheKeyAndTheLimit) {
   // Both keys.
   e = input_error({"ledge.height=0.9", "ledge.delta_a=1.5"});
   EXPECT_TRUE(contains(e, "ledge.height") && contains(e, "ledge.delta_a") && contains(e, "both")) << e;
-  // The variant rule: below the side limit (1.388) auto chooses tilt (the pole higher).
+  // The variant rule: below the side limit (1.388) auto chooses tilt within its measured reach (0.28),
+  // and no variant between that and 1.388 (not an input error: the outcome `unreachable` at `variant`).
   EXPECT_EQ(input_error({"ledge.delta_a=1.0"}), "");
-  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.0"}).model.ledge->variant, "tilt");
-  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.6", "pole.start=\"top\""}).model.ledge->variant, "tilt");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.2"}).model.ledge->variant, "tilt");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.0"}).model.ledge->variant, "none");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.6", "pole.start=\"top\""}).model.ledge->variant, "none");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.6", "pole.start=\"top\"", "ledge.rule=\"bypass\""}).model.ledge->variant, "tilt");
+  // The thresholds are keys, with their ranges.
+  e = input_error({"ledge.rule=\"loose\""});
+  EXPECT_TRUE(contains(e, "ledge.rule") && contains(e, "bypass")) << e;
   EXPECT_EQ(input_error({"ledge.delta_a=1.39", "ledge.variant=\"side\""}), "");
   // The side variant climbs from the ground: a start on the top is an input error naming both keys.
   e = input_error({"ledge.delta_a=1.5", "pole.start=\"top\""});
@@ -139,8 +145,10 @@ RunJson ledge_run(const std::vector<std::string>& sets) { return run_scenario({k
 }  // namespace
 
 // A variant forced outside its region is the outcome `unreachable` at stage `variant`, at time 0, with
-// the rule in its detail (SPEC §7): side below 1.388, level with the ledge below the top, tilt with it
-// above.  auto picks side at 1.5 and level at or below 0.
+// the rule in its detail (SPEC §7): side below 1.388, level with the ledge below the top or beyond its
+// measured reach (0.08a above it), tilt with it above or beyond its reach (0.28a below).  auto picks
+// side at 1.5, level from 0.08a above the top to level with it, and no variant in the gap between
+// tilt's reach and side's rule, nor above level's reach.
 TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithTheRule) {
   struct Case {
     const char* delta_a;
@@ -148,19 +156,23 @@ TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithThe
     const char* says;
   };
   for (const Case& c : {Case{"1.2", "side", "is too small"}, Case{"0.6", "level", "below the pole's top"},
-                        Case{"-0.3", "tilt", "above the pole's top"}}) {
+                        Case{"-0.3", "tilt", "above the pole's top"}, Case{"0.6", "tilt", "beyond tilt's reach"},
+                        Case{"-0.3", "level", "beyond level's reach"}, Case{"0.8", "auto", "no variant serves"},
+                        Case{"-0.2", "auto", "no variant serves"}}) {
     const RunJson r = ledge_run({std::string("ledge.delta_a=") + c.delta_a, std::string("ledge.variant=\"") + c.variant + "\""});
     EXPECT_FALSE(r["success"].get<bool>()) << c.variant;
     EXPECT_EQ(r["failure_mode"], "unreachable") << c.variant;
     EXPECT_EQ(r["failure_stage"], "variant") << c.variant;
     EXPECT_EQ(r["failure_time_s"].get<double>(), 0.0) << c.variant;
-    EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), c.variant);
+    EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), c.variant == std::string("auto") ? "none" : c.variant);
     const std::string detail = r["events"].back()["detail"].get<std::string>();
-    EXPECT_TRUE(contains(detail, c.says) && contains(detail, "delta/a >= 1.388")) << detail;
+    EXPECT_TRUE(contains(detail, c.says) && contains(detail, "delta/a >= 1.388") && contains(detail, "ledge.tilt_reach_a = 0.28"))
+        << detail;
   }
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.5"}).model.ledge->variant, "side");
-  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=-0.3", "pole.start=\"top\""}).model.ledge->variant, "level");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=-0.08", "pole.start=\"top\""}).model.ledge->variant, "level");
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0", "pole.start=\"top\""}).model.ledge->variant, "level");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.25", "pole.start=\"top\""}).model.ledge->variant, "tilt");
 }
 
 // Each variant runs at its own documented step, scheme and presses where the scenario and --set leave
@@ -230,7 +242,8 @@ TEST(PoleLedge, LevelVariantFromTheGroundAtDeltaZeroClimbsOntoTheTopAndCrossesAt
 TEST(PoleLedge, LevelVariantReachesALedgeEightHundredthsOfABodyLengthAboveTheTopAndNoHigher) {
   const RunJson ok = ledge_run({"ledge.delta_a=-0.08", "pole.start=\"top\"", "contact.friction=1.0"});
   EXPECT_TRUE(ok["success"].get<bool>()) << ok["failure_mode"] << " in " << ok["failure_stage"];
-  const RunJson high = ledge_run({"ledge.delta_a=-0.1", "pole.start=\"top\"", "contact.friction=1.0"});
+  const RunJson high = ledge_run({"ledge.delta_a=-0.1", "pole.start=\"top\"", "contact.friction=1.0", "ledge.variant=\"level\"",
+                                  "ledge.rule=\"bypass\""});
   EXPECT_EQ(high["failure_mode"], "collision");
   EXPECT_EQ(high["failure_stage"], "settle");
   const std::string detail = high["events"].back()["detail"].get<std::string>();
@@ -254,7 +267,9 @@ TEST(PoleLedge, TiltVariantFromTheTopAtShallowLedgesIsCleanAndSucceedsAtFriction
       EXPECT_EQ(row.joint_limit, 0) << delta << " " << row.stage;
       EXPECT_GE(row.min_clearance_m, 0.007) << delta << " " << row.stage << " " << row.closest;
       EXPECT_LT(row.max_joint_jump_deg, 20.0) << delta << " " << row.stage;
-      if (!std::isnan(row.min_friction)) EXPECT_LT(row.min_friction, 0.85) << delta << " " << row.stage;
+      if (!std::isnan(row.min_friction)) {
+        EXPECT_LT(row.min_friction, 0.85) << delta << " " << row.stage;
+      }
     }
     EXPECT_EQ(step.unbuildable, "") << delta;
     EXPECT_GT(stages, 120) << delta;
@@ -272,7 +287,8 @@ TEST(PoleLedge, TiltVariantFromTheTopAtShallowLedgesIsCleanAndSucceedsAtFriction
 // `tilt`, at time 0, naming the constraint: at delta/a 0.6 (the paper's Fig. 8) a leg can stand neither
 // on the disc nor on a ledge foothold it reaches, and the others cannot hold the body without it.
 TEST(PoleLedge, TiltVariantBeyondItsReachIsUnreachableAtStageTiltNamingTheConstraint) {
-  const RunJson r = ledge_run({"ledge.delta_a=0.6", "pole.start=\"top\"", "contact.friction=1.0"});
+  const RunJson r = ledge_run({"ledge.delta_a=0.6", "pole.start=\"top\"", "contact.friction=1.0", "ledge.variant=\"tilt\"",
+                               "ledge.rule=\"bypass\""});
   EXPECT_FALSE(r["success"].get<bool>());
   EXPECT_EQ(r["failure_mode"], "unreachable");
   EXPECT_EQ(r["failure_stage"], "tilt");
@@ -281,8 +297,45 @@ TEST(PoleLedge, TiltVariantBeyondItsReachIsUnreachableAtStageTiltNamingTheConstr
   const std::string detail = r["events"].back()["detail"].get<std::string>();
   EXPECT_TRUE(contains(detail, "centre of mass") || contains(detail, "finds no foothold")) << detail;
   CheckStep step;
-  check_scenario(kLedge, {"ledge.delta_a=0.6", "pole.start=\"top\""}, 0.01, "", &step);
+  check_scenario(kLedge, {"ledge.delta_a=0.6", "pole.start=\"top\"", "ledge.variant=\"tilt\"", "ledge.rule=\"bypass\""}, 0.01, "", &step);
   EXPECT_TRUE(contains(step.unbuildable, "tilt")) << step.unbuildable;
+}
+
+// Each variant's reach is measured past the rule (ledge.rule = "bypass", scripts/ledge_reach.py) and the
+// rule's thresholds are those limits.  Just inside them a run succeeds with the rule bypassed (tilt at
+// 0.28a below the top; level at 0.08a above it: LevelVariantReaches... above); just outside, no friction
+// up to 2.0 succeeds, and the run fails on the robot's own constraints, never by the rule: tilt from
+// 0.29a collides (its dry run clears the pole by 1 mm at 0.29, -1 mm at 0.3) or its law finds no way on
+// (from 0.32a); level from 0.1a above the top collides at once (the top stance's leg 4 shank).
+TEST(PoleLedge, BeyondEachVariantsMeasuredReachNoFrictionUpToTwoSucceedsWithTheRuleBypassed) {
+  const std::vector<std::string> top = {"pole.start=\"top\"", "ledge.rule=\"bypass\""};
+  auto run = [&](const std::string& variant, const std::string& delta, const std::string& kf) {
+    std::vector<std::string> sets = top;
+    sets.push_back("ledge.variant=\"" + variant + "\"");
+    sets.push_back("ledge.delta_a=" + delta);
+    sets.push_back("contact.friction=" + kf);
+    return ledge_run(sets);
+  };
+  const RunJson inside = run("tilt", "0.28", "1.0");
+  EXPECT_TRUE(inside["success"].get<bool>()) << inside["failure_mode"] << " in " << inside["failure_stage"];
+  for (const char* kf : {"0.6", "1.0", "1.5", "2.0"}) {
+    for (const char* delta : {"0.29", "0.3"}) {
+      const RunJson r = run("tilt", delta, kf);
+      EXPECT_FALSE(r["success"].get<bool>()) << "tilt " << delta << " k_f " << kf;
+      EXPECT_NE(r["failure_stage"], "variant") << "tilt " << delta << " k_f " << kf;
+      EXPECT_EQ(r["failure_mode"], "collision") << "tilt " << delta << " k_f " << kf << " in " << r["failure_stage"];
+    }
+    const RunJson level = run("level", "-0.1", kf);
+    EXPECT_FALSE(level["success"].get<bool>()) << "level k_f " << kf;
+    EXPECT_EQ(level["failure_mode"], "collision") << "level k_f " << kf;
+  }
+  for (const char* delta : {"0.4", "0.6", "1.0"})
+    for (const char* kf : {"1.0", "2.0"}) {
+      const RunJson r = run("tilt", delta, kf);
+      EXPECT_FALSE(r["success"].get<bool>()) << "tilt " << delta;
+      EXPECT_EQ(r["failure_mode"], "unreachable") << "tilt " << delta;
+      EXPECT_EQ(r["failure_stage"], "tilt") << "tilt " << delta;
+    }
 }
 
 // The demo (`make demo`) is the pole -> ledge map: its sweep file covers delta/a from at most -0.2 to
@@ -309,7 +362,7 @@ TEST(PoleLedge, TheDemoMapCoversEveryVariantsRegionAndTheRulePicksEachInside) {
   EXPECT_GE(picked["level"], 2);
   EXPECT_GE(picked["tilt"], 2);
   EXPECT_GE(picked["side"], 2);
-  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=-0.1"}).model.ledge->variant, "level");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=-0.05"}).model.ledge->variant, "level");
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.1"}).model.ledge->variant, "tilt");
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.5"}).model.ledge->variant, "side");
 }
