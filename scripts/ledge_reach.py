@@ -30,7 +30,7 @@ import sys
 
 SCENARIO = "configs/scenarios/pole_ledge.toml"
 GRID = {
-    "tilt": [0.02, 0.05, 0.1, 0.15, 0.2, 0.22, 0.24, 0.25, 0.26, 0.27, 0.28, 0.29, 0.3, 0.32, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2, 1.35],
+    "tilt": [0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.28, 0.3, 0.32, 0.33, 0.34, 0.35, 0.36, 0.37, 0.38, 0.39, 0.4, 0.41, 0.42, 0.45, 0.5, 0.6, 0.8, 1.0, 1.2, 1.35],
     "level": [0.0, -0.02, -0.04, -0.06, -0.07, -0.08, -0.09, -0.1, -0.12, -0.15, -0.2, -0.3, -0.4, -0.5, -0.6],
 }
 # The law's geometric keys and the grid scanned over their declared ranges (hexclimb params).
@@ -38,7 +38,7 @@ KEYS = {
     "tilt": {
         "ledge.tilt_pitch_deg": [20, 30, 40],
         "ledge.tilt_shift_m": [-0.1, -0.02, 0.1],
-        "ledge.tilt_rear_h": [0.3, 0.4, 0.5],
+        "ledge.tilt_rear_h": [0.3, 0.5, 0.7],
         "ledge.tilt_rear_beyond_m": [0.05, 0.15, 0.3],
         "ledge.tilt_hold_below_m": [0.06, 0.12, 0.2],
     },

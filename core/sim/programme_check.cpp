@@ -9,7 +9,7 @@
 
 namespace hexclimb {
 
-std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::ostream* trace, double kinematics_from_s) {
+std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::ostream* trace, double from_s) {
   const Programme& prog = m.programme;
   std::vector<StageCheck> out;
   for (const Stage& s : prog.stages) {
@@ -31,7 +31,7 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
     for (int leg = 1; leg <= kLegs; ++leg) *trace << ",axis" << leg << "_m";  // standing feet only (else empty)
     *trace << "\n";
   }
-  for (double t = std::max(kinematics_from_s, 0.0); t <= prog.end_time() + 1e-12; t += sample_s) {
+  for (double t = std::max(from_s, 0.0); t <= prog.end_time() + 1e-12; t += sample_s) {
     const ProgrammedState ps = prog.eval(t);
     StageCheck& c = out[ps.stage];
     ++c.samples;
@@ -118,10 +118,14 @@ std::vector<StageCheck> check_programme(const Model& m, double sample_s, std::os
       *trace << "\n";
     }
   }
-  if (kinematics_from_s >= 0) return out;
   ProgrammeStaticsOptions so;
   so.sample_s = sample_s;
-  const ProgrammeStatics statics = programme_statics(m, so);
+  StaticsInput in = statics_input(m, so);
+  if (from_s > 0) {
+    auto& smp = in.stances.samples;
+    smp.erase(std::remove_if(smp.begin(), smp.end(), [&](const StaticsSample& x) { return x.t_s < from_s - 1e-9; }), smp.end());
+  }
+  const ProgrammeStatics statics = programme_statics(in);
   for (std::size_t k = 0; k < out.size() && k < statics.stages.size(); ++k) {
     out[k].min_friction = statics.stages[k].min_friction;
     out[k].friction_binding = statics.stages[k].binding;

@@ -46,10 +46,9 @@ struct StageCheck {
 /// The statics columns come from programme_statics with the same sampling period.
 /// `trace` (optional): one CSV row per sample — t, stage, each leg's (α, β, γ) in
 /// degrees and reach margin, the closest forbidden pair and its clearance.
-/// `kinematics_from_s` >= 0: the kinematic columns only, sampled from that time on (the stages before
-/// it keep 0 samples, the statics columns stay NaN): for a programme's design, checking the part it
-/// has just appended.
+/// `from_s` > 0: only the samples from that time on (the stages before it keep 0 samples and NaN
+/// statics): for a programme's design, checking the part it has just appended.
 std::vector<StageCheck> check_programme(const Model& model, double sample_s, std::ostream* trace = nullptr,
-                                        double kinematics_from_s = -1);
+                                        double from_s = 0);
 
 }  // namespace hexclimb

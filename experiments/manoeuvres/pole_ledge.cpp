@@ -82,7 +82,7 @@ struct PoleLedgeParams : PoleBaseParams {
   double level_step_m = 0.2;     ///< level: the longest leg transfer [m]
   double level_spacing_m = 0.1;  ///< level: a landing foot keeps this far from every other foot [m]
   std::string rule = "enforce";  ///< "enforce" the variants' regions, or "bypass" them (to measure a variant's reach)
-  double tilt_reach_a = 0.28;    ///< tilt serves 0 < delta/a <= this (its measured reach) [-]
+  double tilt_reach_a = 0.40;    ///< tilt serves 0 < delta/a <= this (its measured reach) [-]
   double level_reach_a = 0.08;   ///< level serves -this <= delta/a <= 0 (its measured reach) [-]
   TiltDescentParams tilt;        ///< tilt: the turn on the disc and the descent (core/stages/tilt_descent.hpp)
   // Each variant's step, scheme and presses (resolve_pole_ledge): the side's, and those from the top.
@@ -187,7 +187,7 @@ struct PoleLedgeParams : PoleBaseParams {
     v("ledge.tilt_reach_m", tilt.reach_m, "m", 0, 0.2, "tilt: every foothold lies at least this far inside its leg's reach (l1 + l2)");
     v("ledge.tilt_near_m", tilt.near_m, "m", 0.02, 1.0, "tilt: footholds on the ledge lie at least this far in from its near wall");
     v("ledge.tilt_rim_m", tilt.rim_m, "m", 0, 0.2, "tilt: footholds on the disc lie at least this far inside its rim");
-    v("ledge.tilt_rear_h", tilt.rear_h, "m", 0.05, 0.5, "tilt: the rear hips' height over the ledge top where the pitched line ends (the rear feet reach it)");
+    v("ledge.tilt_rear_h", tilt.rear_h, "m", 0.05, 0.8, "tilt: the rear hips' height over the ledge top where the pitched line ends (the rear feet reach it)");
     v("ledge.tilt_rear_beyond_m", tilt.rear_beyond_m, "m", 0.0, 0.5, "tilt: ... and this far beyond the rim (their thighs clear it while the rear feet reach back to the disc)");
     v("ledge.tilt_hold_over_m", tilt.hold_over_m, "m", 0.0, 0.4, "tilt: ... and at least this far over the ledge top");
     v("ledge.tilt_hold_below_m", tilt.hold_below_m, "m", 0.0, 0.4, "tilt: the front feet are carried through the pitch this far below their hips");
@@ -511,23 +511,41 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
     goal.w.setZero();
     if (variant == "tilt") {
       goal.q = Eigen::Quaterniond::Identity();  // heading away from the pole: no turn on the ledge
-      // The descent is cut into whole wave cycles, as many as ledge.tilt_step_m gives; the cut decides
-      // where each foot can stand as the body moves on.  The law takes the first cut, of that many
-      // cycles and 1, 2, 3, 4 more or 1, 2 fewer, whose programme it can build and whose dry run
-      // (core/sim/programme_check.hpp) is clean: every pose within reach and the stops, every link
-      // clear by half ledge.tilt_clear_m.  Where no cut's dry run is clean, the first one it can build
-      // (its dry run shows why it fails); where it can build none, the first cut's reason.
+      // The law's free choices, tried in order: the line's end (the rear hips ledge.tilt_rear_h over the
+      // ledge top, then 0.1, 0.2, 0.3 m higher: a deeper ledge needs the rear end higher for the rear
+      // feet to stand on the disc while the body moves on; ledge.tilt_rear_beyond_m beyond the rim,
+      // then 0.05 and 0.1 m) and the cut of the descent into whole wave cycles (as many as
+      // ledge.tilt_step_m gives, then 1, 2, 3, 4 more or 1, 2 fewer at the keys' end; 0, 1, 2 more at
+      // the others): the cut decides where each foot can stand as the body moves on.  It takes the
+      // first whose programme it can build and whose dry run (core/sim/programme_check.hpp, its own
+      // stages) is clean: every pose within reach and the stops, every link clear by half
+      // ledge.tilt_clear_m, and the statics (mu*) below 2.0 in every stage.  Where no dry run is clean, the first it can build (its dry run shows why
+      // it fails); where it can build none, the first one's reason.
+      std::vector<TiltDescentParams> choices;
+      for (double up : {0.0, 0.1, 0.2, 0.3}) {
+        std::vector<double> beyond = {pp.tilt.rear_beyond_m};
+        for (double v : {0.05, 0.1})
+          if (std::fabs(v - pp.tilt.rear_beyond_m) > 1e-9) beyond.push_back(v);
+        for (double rb : beyond) {
+          const bool keys = up == 0.0 && rb == pp.tilt.rear_beyond_m;
+          for (int extra : keys ? std::vector<int>{0, 1, 2, 3, 4, -1, -2} : std::vector<int>{0, 1, 2}) {
+            TiltDescentParams t = pp.tilt;
+            t.rear_h = pp.tilt.rear_h + up;
+            t.rear_beyond_m = rb;
+            t.extra_cycles = extra;
+            choices.push_back(t);
+          }
+        }
+      }
       const ProgrammeBuilder from = b;
       std::optional<ProgrammeBuilder> first_built;
       std::string why;
       bool clean = false;
-      for (int extra : {0, 1, 2, 3, 4, -1, -2}) {
+      for (const TiltDescentParams& t : choices) {
         b = from;
-        TiltDescentParams t = pp.tilt;
-        t.extra_cycles = extra;
         const std::string w = append_tilt_descent(b, f, m->obstacles, stance, h_ledge, goal, t);
         if (!w.empty()) {
-          if (why.empty()) why = w + " (and with each other cut of the descent)";
+          if (why.empty()) why = w + " (and with each other line end and cut of the descent)";
           continue;
         }
         if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
@@ -535,7 +553,8 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
         m->programme = ProgrammeBuilder(b).build();
         clean = true;
         for (const StageCheck& c : check_programme(*m, 0.05, nullptr, from.now()))
-          if (c.unreachable > 0 || c.joint_limit > 0 || c.min_clearance_m < pp.tilt.clear_m / 2) clean = false;
+          if (c.unreachable > 0 || c.joint_limit > 0 || c.min_clearance_m < pp.tilt.clear_m / 2 || c.min_friction >= 2.0)
+            clean = false;
         if (clean) break;
       }
       if (first_built) {

@@ -63,7 +63,7 @@ TEST(PoleLedge, InputErrorsNameTheKeyAndTheLimit) {
   // Both keys.
   e = input_error({"ledge.height=0.9", "ledge.delta_a=1.5"});
   EXPECT_TRUE(contains(e, "ledge.height") && contains(e, "ledge.delta_a") && contains(e, "both")) << e;
-  // The variant rule: below the side limit (1.388) auto chooses tilt within its measured reach (0.28),
+  // The variant rule: below the side limit (1.388) auto chooses tilt within its measured reach (0.40),
   // and no variant between that and 1.388 (not an input error: the outcome `unreachable` at `variant`).
   EXPECT_EQ(input_error({"ledge.delta_a=1.0"}), "");
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.2"}).model.ledge->variant, "tilt");
@@ -146,7 +146,7 @@ RunJson ledge_run(const std::vector<std::string>& sets) { return run_scenario({k
 
 // A variant forced outside its region is the outcome `unreachable` at stage `variant`, at time 0, with
 // the rule in its detail (SPEC §7): side below 1.388, level with the ledge below the top or beyond its
-// measured reach (0.08a above it), tilt with it above or beyond its reach (0.28a below).  auto picks
+// measured reach (0.08a above it), tilt with it above or beyond its reach (0.40a below).  auto picks
 // side at 1.5, level from 0.08a above the top to level with it, and no variant in the gap between
 // tilt's reach and side's rule, nor above level's reach.
 TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithTheRule) {
@@ -166,7 +166,7 @@ TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithThe
     EXPECT_EQ(r["failure_time_s"].get<double>(), 0.0) << c.variant;
     EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), c.variant == std::string("auto") ? "none" : c.variant);
     const std::string detail = r["events"].back()["detail"].get<std::string>();
-    EXPECT_TRUE(contains(detail, c.says) && contains(detail, "delta/a >= 1.388") && contains(detail, "ledge.tilt_reach_a = 0.28"))
+    EXPECT_TRUE(contains(detail, c.says) && contains(detail, "delta/a >= 1.388") && contains(detail, "ledge.tilt_reach_a = 0.4"))
         << detail;
   }
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.5"}).model.ledge->variant, "side");
@@ -303,10 +303,10 @@ TEST(PoleLedge, TiltVariantBeyondItsReachIsUnreachableAtStageTiltNamingTheConstr
 
 // Each variant's reach is measured past the rule (ledge.rule = "bypass", scripts/ledge_reach.py) and the
 // rule's thresholds are those limits.  Just inside them a run succeeds with the rule bypassed (tilt at
-// 0.28a below the top; level at 0.08a above it: LevelVariantReaches... above); just outside, no friction
-// up to 2.0 succeeds, and the run fails on the robot's own constraints, never by the rule: tilt from
-// 0.29a collides (its dry run clears the pole by 1 mm at 0.29, -1 mm at 0.3) or its law finds no way on
-// (from 0.32a); level from 0.1a above the top collides at once (the top stance's leg 4 shank).
+// 0.40a below the top; level at 0.08a above it: LevelVariantReaches... above); just outside, no friction
+// up to 2.0 succeeds, and the run fails on the robot's own constraints, never by the rule: from 0.41a
+// the tilt law finds no way on at any of its line ends and cuts; level from 0.1a above the top collides
+// at once (the top stance's leg 4 shank).
 TEST(PoleLedge, BeyondEachVariantsMeasuredReachNoFrictionUpToTwoSucceedsWithTheRuleBypassed) {
   const std::vector<std::string> top = {"pole.start=\"top\"", "ledge.rule=\"bypass\""};
   auto run = [&](const std::string& variant, const std::string& delta, const std::string& kf) {
@@ -316,20 +316,18 @@ TEST(PoleLedge, BeyondEachVariantsMeasuredReachNoFrictionUpToTwoSucceedsWithTheR
     sets.push_back("contact.friction=" + kf);
     return ledge_run(sets);
   };
-  const RunJson inside = run("tilt", "0.28", "1.0");
+  const RunJson inside = run("tilt", "0.4", "1.0");
   EXPECT_TRUE(inside["success"].get<bool>()) << inside["failure_mode"] << " in " << inside["failure_stage"];
   for (const char* kf : {"0.6", "1.0", "1.5", "2.0"}) {
-    for (const char* delta : {"0.29", "0.3"}) {
-      const RunJson r = run("tilt", delta, kf);
-      EXPECT_FALSE(r["success"].get<bool>()) << "tilt " << delta << " k_f " << kf;
-      EXPECT_NE(r["failure_stage"], "variant") << "tilt " << delta << " k_f " << kf;
-      EXPECT_EQ(r["failure_mode"], "collision") << "tilt " << delta << " k_f " << kf << " in " << r["failure_stage"];
-    }
+    const RunJson r = run("tilt", "0.41", kf);
+    EXPECT_FALSE(r["success"].get<bool>()) << "tilt k_f " << kf;
+    EXPECT_EQ(r["failure_mode"], "unreachable") << "tilt k_f " << kf;
+    EXPECT_EQ(r["failure_stage"], "tilt") << "tilt k_f " << kf;
     const RunJson level = run("level", "-0.1", kf);
     EXPECT_FALSE(level["success"].get<bool>()) << "level k_f " << kf;
     EXPECT_EQ(level["failure_mode"], "collision") << "level k_f " << kf;
   }
-  for (const char* delta : {"0.4", "0.6", "1.0"})
+  for (const char* delta : {"0.5", "1.0"})
     for (const char* kf : {"1.0", "2.0"}) {
       const RunJson r = run("tilt", delta, kf);
       EXPECT_FALSE(r["success"].get<bool>()) << "tilt " << delta;
