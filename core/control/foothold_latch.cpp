@@ -71,7 +71,26 @@ FootLatch latch_footholds(const RobotModel& robot, const std::vector<Obstacle>& 
     if (stood_through && !swings) continue;
     const Eigen::Vector3d phi(sensed.phi[3 * leg], sensed.phi[3 * leg + 1], sensed.phi[3 * leg + 2]);
     const auto at = sensed_foot(robot, obstacles, body_p, sensed.world_q_body, phi, leg, std::max(max_gap_m, search));
-    if (!at) continue;
+    if (!at) {
+      if (stage == 0 || before->mode != LegMode::Swing) continue;  // a swing start off every support: its old stand
+      // A foot that has just landed, sensed farther than the gap from every known surface: the programme
+      // landed it on the support of its foothold B, so the gap is odometry's error, not where the foot is.
+      // It stands where it is sensed (through the same odometry as the feet that stood through: no strain
+      // against them), and the gap along that support's normal re-localises the odometry (shift), as a
+      // search's does.  (Before: it kept its old stand, the point it lifted off from, and its servo strained
+      // the stuck foot towards it.)
+      const Eigen::Vector3d foot = unloaded_foot(robot, BodyPose{body_p, sensed.world_q_body}, phi, leg);
+      out.stand[leg] = foot;
+      const NearestSurface at_b = nearest_surface(obstacles, before->swing.B);
+      if (at_b.index >= 0) {
+        const Eigen::Vector3d n = at_b.q.normal;
+        const Eigen::Vector3d on_b = before->swing.B - (at_b.q.distance - robot.p.foot_radius) * n;
+        correction += n * n.dot(on_b - foot);
+        ++searched;
+      }
+      if (options.ramp_s > 0) out.landed_from[leg] = last_target[leg];
+      continue;
+    }
     if (swings && stage > 0) {
       out.stand[leg] = unloaded_foot(robot, programmed_body, phi, leg);
       out.release_from[leg] = last_target[leg];

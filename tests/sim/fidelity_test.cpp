@@ -175,6 +175,116 @@ TEST(FootholdLatch, ALandedFootsTargetRampsFromItsSwingEndToTheLatchedFoothold) 
   EXPECT_LT(peak, (latched - last[0]).norm() / (0.73 * ramp) * 1.0001);
 }
 
+TEST(FootholdLatch, ALandingSensedOffEverySurfaceThroughDriftedOdometryStrainsNoStandingFoot) {
+  // Issue 34: after a long climb the leg odometry is centimetres off.  The pole climb's onto_top.125
+  // starts with leg 3 just landed on the pole's side (its swing in onto_top.124), the body horizontal
+  // beside the rim, the other feet on the disc and the side.  Every foot truly stands on its programmed
+  // foothold, but the controller's stands of the feet that stood through carry a 2 cm drift along the
+  // landing support's outward normal: their servos hold the true body 2 cm off its programmed pose
+  // (towards the pole), and the encoders read that.  Leg 3's swing, programmed in the map, met the side
+  // 2 cm early, and through the odometry it is sensed 2 cm off every known surface (beyond
+  // control.relatch_max_gap_m).  The latch must strain no standing foot beyond the press a drift-free
+  // controller gives it: once the landing's ramp is done, every foot's servo deflection differs from the
+  // drift-free one by one common offset only (the body's), and the ramp only ever unloads the landing
+  // foot's deflection from its swing end.
+  const LoadedScenario sc = load_scenario(kPole, {});
+  const Model& m = sc.model;
+  const Programme& prog = m.programme;
+  int k = -1;
+  for (int i = 0; i < int(prog.stages.size()); ++i)
+    if (prog.stages[i].name == "onto_top.125") k = i;
+  ASSERT_GT(k, 0);
+  const int landing = 2;  // leg 3
+  const Stage &st = prog.stages[k], &before = prog.stages[k - 1];
+  ASSERT_EQ(before.legs[landing].mode, LegMode::Swing);
+  ASSERT_EQ(st.legs[landing].mode, LegMode::Stance);
+  const BodyPose bk = st.body(st.t0);
+  std::array<Eigen::Vector3d, kLegs> feet, last;
+  const ProgrammedState end_before = prog.eval(st.t0 - 1e-9);
+  int stood_through = 0;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    last[leg] = end_before.legs[leg].world_p;
+    const bool stood = before.legs[leg].mode == LegMode::Stance;
+    feet[leg] = stood ? Eigen::Vector3d(before.legs[leg].foothold - before.legs[leg].press) : before.legs[leg].swing.B;
+    stood_through += stood;
+  }
+  ASSERT_GE(stood_through, 4);
+  const NearestSurface support = nearest_surface(m.obstacles, feet[landing]);
+  ASSERT_GE(support.index, 0);
+  const Eigen::Vector3d drift = 0.02 * support.q.normal;  // the odometry's error
+  // The readings with the true body at `body` (attitude on its programme, as read).
+  auto readings = [&](const Eigen::Vector3d& body) {
+    SensorReadings s;
+    s.world_q_body = bk.q;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const Eigen::Vector3d r = bk.q.conjugate() * (feet[leg] - body) - m.robot.body_p_attach[leg];
+      const IkResult ik = leg_ik(leg_geometry(m.robot, leg), r, 0.0);
+      EXPECT_EQ(ik.status, IkStatus::Ok) << leg;
+      for (int j = 0; j < 3; ++j) s.phi[3 * leg + j] = ik.q[j];
+    }
+    return s;
+  };
+  const Eigen::Vector3d p_true = bk.p - drift;  // 2 cm off its programme
+  const SensorReadings exact_reading = readings(bk.p), drifted_reading = readings(p_true);
+  FootLatch exact, drifted;  // the stage before's: leg 3's stand is where it lifted off
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const Eigen::Vector3d stand = before.legs[leg].mode == LegMode::Stance ? feet[leg] : before.legs[leg].swing.A;
+    exact.stand[leg] = stand;
+    drifted.stand[leg] = stand + drift;
+  }
+  const LatchOptions opt{m.sim.relatch_max_gap_m, m.sim.release_shear_share, m.sim.latch_ramp_s};
+  ASSERT_LT(opt.max_gap_m, 0.015);
+  const FootLatch ref = latch_footholds(m.robot, m.obstacles, prog, k, bk, exact_reading, opt, exact, last);
+  const FootLatch got = latch_footholds(m.robot, m.obstacles, prog, k, bk, drifted_reading, opt, drifted, last);
+  // The odometry puts the body on its programme, 2 cm from the truth; through it, leg 3 is beyond the gap.
+  const Eigen::Vector3d p_hat = estimate_body_position(m.robot, prog, k, bk, drifted_reading, drifted);
+  EXPECT_LT((p_hat - bk.p).norm(), 1e-9);
+  const Eigen::Vector3d phi3(drifted_reading.phi[3 * landing], drifted_reading.phi[3 * landing + 1],
+                             drifted_reading.phi[3 * landing + 2]);
+  EXPECT_FALSE(sensed_foot(m.robot, m.obstacles, p_hat, bk.q, phi3, landing, opt.max_gap_m));
+  // Servo deflection of a standing foot (world frame; attitude as programmed): its target from the
+  // programmed body minus where it truly is from the true body.
+  auto strains = [&](double t) {
+    const ProgrammedState a = prog.eval(t, &ref), b = prog.eval(t, &got);
+    std::array<Eigen::Vector3d, kLegs> d;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int standing = 0;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      if (st.legs[leg].mode != LegMode::Stance) continue;
+      const Eigen::Vector3d with_drift = b.legs[leg].world_p - bk.p - (feet[leg] - p_true);
+      const Eigen::Vector3d drift_free = a.legs[leg].world_p - feet[leg];  // the press
+      d[leg] = with_drift - drift_free;
+      mean += d[leg];
+      ++standing;
+    }
+    mean /= standing;
+    std::array<double, kLegs> out{};
+    for (int leg = 0; leg < kLegs; ++leg)
+      if (st.legs[leg].mode == LegMode::Stance) out[leg] = (d[leg] - mean).norm();
+    return out;
+  };
+  const double ramp_end = st.t0 + opt.ramp_s;
+  ASSERT_LT(ramp_end, st.t1);
+  const std::array<double, kLegs> at0 = strains(st.t0);
+  for (int n = 0; n <= 40; ++n) {
+    const double t = st.t0 + (st.t1 - 1e-9 - st.t0) * n / 40.0;  // within the stage (the next one re-latches)
+    const std::array<double, kLegs> s = strains(t);
+    for (int leg = 0; leg < kLegs; ++leg) {
+      if (st.legs[leg].mode != LegMode::Stance) continue;
+      if (t >= ramp_end) EXPECT_LT(s[leg], 0.001) << "leg " << leg + 1 << " strained at t - t0 = " << t - st.t0;
+      else EXPECT_LE(s[leg], at0[leg] + 1e-9) << "leg " << leg + 1 << " strained more during the ramp";
+    }
+  }
+  // The gap re-localises the odometry: the shift takes the drift out (the next latch carries it into the
+  // stands), and by the stage's end every target is the drift-free one.
+  EXPECT_LT((got.shift + drift).norm(), 1e-9);
+  const ProgrammedState a1 = prog.eval(st.t1 - 1e-9, &ref), b1 = prog.eval(st.t1 - 1e-9, &got);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    if (st.legs[leg].mode != LegMode::Stance) continue;
+    EXPECT_LT((b1.legs[leg].world_p - a1.legs[leg].world_p).norm(), 1e-6) << "leg " << leg + 1;
+  }
+}
+
 TEST(ContactInterval, SlideDuringAPressPhaseCountsAndADipKeepsTheInterval) {
   // The interval knows nothing of the programme's phase: a foot on the surface sliding
   // 1 mm per step for 30 steps (as in a swing's press phase) has slid 3 cm > 2 cm.
