@@ -7,7 +7,14 @@
 //
 // Which legs, at the start of stage k:
 //  - a foot that touched down at the end of stage k−1 (or every foot at t = 0):
-//    latched at its sensed foothold (stance: plus its press);
+//    latched at its sensed foothold (stance: plus its press).  A landed foot sensed
+//    farther than max_gap_m from every known surface stands where it is sensed
+//    (p̃_foot below, unprojected: through the same odometry as the feet that stood
+//    through, so no foot is strained against them), and its gap to the support of
+//    its programmed foothold B, along that support's normal, is the odometry's error
+//    (shift, as a search's; docs/physics.md, "Latching a landing the odometry puts
+//    off every surface").  It kept its lift-off point before, and its servo strained
+//    the stuck foot towards it;
 //  - a foot that starts a swing: its release phase runs from the leg's last
 //    target to the point where the leg's servo error vanishes,
 //        p_body,prog + R_prog (attach + FK(φ̃))

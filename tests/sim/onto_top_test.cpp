@@ -173,6 +173,16 @@ TEST(OntoTop, OverFrictions0_5To3NoSuccessLiesBelowTheStaticBoundTheLowestIs1_25
   EXPECT_NEAR(lowest, 1.25, 1e-9);
 }
 
+TEST(OntoTop, TheShippedClimbSucceedsAtFriction1_3_2_0And3_0) {
+  // Issue 34, "more friction must never fail": the shipped scenario from the ground onto the top,
+  // noise-free, at its success friction + 0.05 and well above it (about 2 s of wall time each).
+  for (double f : {1.3, 2.0, 3.0}) {
+    const RunJson r = default_at(f);
+    EXPECT_TRUE(r["success"].get<bool>()) << "k_f " << f << ": " << r["failure_mode"] << " in " << r["failure_stage"]
+                                          << " at " << r["failure_time_s"];
+  }
+}
+
 TEST(OntoTop, TheDefaultIsReachableAndClearAndKeepsItsStandingFeetOnTheirSupports) {
   // The dry run of the whole manoeuvre: the onto-top stages and the hold.  Its tightest clearance is
   // 3 mm (onto_top.125-128: the thighs of legs 2/4/6 over the disc, with the body beside the rim).
