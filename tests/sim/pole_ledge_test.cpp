@@ -112,26 +112,26 @@ TEST(PoleLedge, SideVariantAtItsStaticBoundLessFiveHundredthsFailsBySlipOrFall) 
   EXPECT_EQ(test::friction_failure_why_not(r), "");
 }
 
-TEST(PoleLedge, WithoutTheTouchDownSearchTheDescentMissesTheLedge) {
+TEST(PoleLedge, WithoutTheTouchDownSearchTheLandingLatchStillPutsEveryFootOnTheLedge) {
   // Leg odometry drifts on the pole (stance feet creep; the body ends some centimetres above
-  // its programme), so the first landings on the ledge search for it; without the search the
-  // rear feet stop short of the ledge top and the descent fails.
-  // Measured: the front pair lands on the ledge, legs 3-6 stay on the pole's side, and a front
-  // foot, carrying what the others should, slides in the hold (descent.hold).  With the search
-  // every foot ends on the ledge top.
-  RunJson r = run_scenario({kLedge, {"ledge.delta_a=1.5", "ledge.search_m=0"}, 0, "", 0});
-  EXPECT_FALSE(r["success"].get<bool>());
-  EXPECT_EQ(r["failure_mode"], "slip") << r["failure_stage"];
-  EXPECT_EQ(r["failure_stage"].get<std::string>().rfind("descent.", 0), 0u) << r["failure_stage"];
+  // its programme), so the first landings on the ledge search for it.  Without the search, a
+  // rear foot landing on the ledge is sensed, through the drifted odometry, farther than
+  // control.relatch_max_gap_m from every surface.  Under the old latch rule it kept its lift-off
+  // point on the pole as its stand: the descent failed (measured: the front pair on the ledge,
+  // legs 3-6 on the pole's side, a front foot sliding in descent.hold).  The landing latch of
+  // issue 34 stands such a foot where it is sensed and takes its gap to the ledge along the
+  // ledge's normal as the odometry's error (FootLatch::shift), as the search does: every foot
+  // ends on the ledge top with the search or without it.
   auto surface_of = [](const RunJson& run, int leg) {
     for (const auto& c : run["final_contacts"])
       if (c["leg"].get<int>() == leg) return c["surface"].get<std::string>();
     return std::string("none");
   };
-  for (int leg : {5, 6}) EXPECT_NE(surface_of(r, leg), "ledge.top") << "rear leg " << leg << " met the ledge without the search";
-  RunJson searched = run_scenario({kLedge, {"ledge.delta_a=1.5"}, 0, "", 0});
-  ASSERT_TRUE(searched["success"].get<bool>()) << searched["failure_mode"] << " in " << searched["failure_stage"];
-  for (int leg = 1; leg <= kLegs; ++leg) EXPECT_EQ(surface_of(searched, leg), "ledge.top") << "leg " << leg;
+  for (const char* search : {"ledge.search_m=0", "ledge.search_m=0.06"}) {
+    RunJson r = run_scenario({kLedge, {"ledge.delta_a=1.5", search}, 0, "", 0});
+    ASSERT_TRUE(r["success"].get<bool>()) << search << ": " << r["failure_mode"] << " in " << r["failure_stage"];
+    for (int leg = 1; leg <= kLegs; ++leg) EXPECT_EQ(surface_of(r, leg), "ledge.top") << search << ", leg " << leg;
+  }
 }
 
 namespace {
