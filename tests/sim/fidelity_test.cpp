@@ -339,7 +339,7 @@ TEST(ContactInterval, TheSimulationJudgesSlideOutsideStancePhases) {
       }
       const double judged = v.result.stage_stance_slip_m[k][std::size_t(leg)];
       const std::string what = prog.stages[k].name + " leg " + std::to_string(leg + 1);
-      if (travel == 0) EXPECT_LT(judged, 1e-5) << what;
+      if (travel == 0) { EXPECT_LT(judged, 1e-5) << what; }
       if (judged < 1e-3) continue;
       // The judged slide is the contact anchor's path; the ball's differs by the change of the
       // contact's elastic offset while the release unloads the foot (measured: -9 % to +14 %).

@@ -167,8 +167,8 @@ TEST(OntoTop, OverFrictions0_5To3NoSuccessLiesBelowTheStaticBoundTheLowestIs1_25
       const std::string mode = r["failure_mode"].get<std::string>();
       EXPECT_TRUE(mode == "slip" || mode == "fall") << f << ": " << mode << " in " << r["failure_stage"];
     }
-    if (f < bound) EXPECT_FALSE(ok) << f;
-    if (f > lowest) EXPECT_TRUE(ok) << f << ": " << r["failure_mode"] << " in " << r["failure_stage"];
+    if (f < bound) { EXPECT_FALSE(ok) << f; }
+    if (f > lowest) { EXPECT_TRUE(ok) << f << ": " << r["failure_mode"] << " in " << r["failure_stage"]; }
   }
   EXPECT_NEAR(lowest, 1.25, 1e-9);
 }
