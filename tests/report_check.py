@@ -27,6 +27,10 @@
       file's own binning; each marker at the position its value has on the
       axis (recomputed), its circle at that pixel; the legend says it is a
       LOWER bound.
+  report_check.py variants INDEX.html DB.sqlite
+      (pole_ledge maps) Every cell of svg#feasibility-map names the variant most
+      of its runs ran (recounted from runs.ledge_variant), and each variant's
+      region is outlined along exactly its cells' boundary edges.
   report_check.py stages INDEX.html DB.sqlite
       The per-stage chart shows the stage_statics rows of its run, in order,
       with their binding constraint; its run is the one nearest the boundary.
@@ -654,6 +658,76 @@ def check_recount(html_path, db_path, map_id="feasibility-map"):
           % (html_path, len(cells), sum(n.values()), db_path))
 
 
+def check_variants(html_path, db_path, map_id="feasibility-map"):
+    """Each cell of the map names the variant most of its runs ran (runs.ledge_variant, recounted here;
+    a tie goes to the first name in order), and each variant's region is outlined: one g.region per
+    variant whose path runs along exactly the cell edges between its cells and the others (or the
+    map's border), in the page's own layout."""
+    text, elements = parse(html_path)
+    db = sqlite3.connect("file:%s?mode=ro" % db_path, uri=True)
+    sweep, spec = sweep_of(db, db_path)
+    hint = re.search(r"--feasibility (\S+) (\S+) --sweep", text)
+    if not hint:
+        fail(html_path + ": no query hint naming the map's axes")
+    xk, yk = hint.group(1), hint.group(2)
+    ax, ay = Axis(xk, spec), Axis(yk, spec)
+    cols = ", ".join('r."%s"' % column(k) for k in (xk, yk))
+    rows = db.execute("SELECT r.ledge_variant, %s FROM runs r JOIN sweep_runs m ON m.key = r.key WHERE m.sweep = ? "
+                      "AND r.status IN ('done', 'error')" % cols, (sweep,)).fetchall()
+    counts = {}
+    for v, x, y in rows:
+        bx, by = ax.bin_of(x), ay.bin_of(y)
+        if bx < 0 or by < 0 or v is None:
+            continue
+        counts.setdefault((bx, by), {}).setdefault(v, 0)
+        counts[(bx, by)][v] += 1
+    want = {c: sorted(vs.items(), key=lambda kv: (-kv[1], kv[0]))[0][0] for c, vs in counts.items()}
+    if not want:
+        fail(db_path + ": no run names a variant")
+    svg, cells = map_cells(elements, map_id, html_path)
+    nx, ny = int(svg["data-nx"]), int(svg["data-ny"])
+    for c in cells:
+        key = (int(c["data-x-bin"]), int(c["data-y-bin"]))
+        if c.get("data-variant", "") != want.get(key, ""):
+            fail("%s: cell %s names variant %r; its runs ran %r" % (html_path, key, c.get("data-variant"), want.get(key, "")))
+    left, top = float(svg["data-grid-left"]), float(svg["data-grid-top"])
+    cw, ch = float(svg["data-cell-w"]), float(svg["data-cell-h"])
+    paths = {}
+    name = ""
+    for tag, a, ids in elements:
+        if map_id not in ids:
+            continue
+        if tag == "g" and "region" in a.get("class", "").split():
+            name = a.get("data-region", "")
+        if tag == "path" and "region-line" in a.get("class", "").split():
+            paths[name] = a.get("d", "")
+    for v in sorted(set(want.values())):
+        name = "no variant serves" if v == "none" else "variant " + v
+        if name not in paths:
+            fail("%s: no outline of %r (its cells: %d)" % (html_path, name, sum(1 for w in want.values() if w == v)))
+        edges = set()
+        for (i, j), w in want.items():
+            if w != v:
+                continue
+            for di, dj, e in ((-1, 0, (i, j, i, j + 1)), (1, 0, (i + 1, j, i + 1, j + 1)), (0, -1, (i, j, i + 1, j)),
+                              (0, 1, (i, j + 1, i + 1, j + 1))):
+                if want.get((i + di, j + dj)) != v:
+                    edges.add(e)
+        got = set()
+        for m in re.finditer(r"M([-0-9.]+) ([-0-9.]+)L([-0-9.]+) ([-0-9.]+)", paths[name]):
+            x0, y0, x1, y1 = (float(g) for g in m.groups())
+            e = (round((x0 - left) / cw), round(ny - (y0 - top) / ch), round((x1 - left) / cw), round(ny - (y1 - top) / ch))
+            got.add(e)
+        if got != edges:
+            fail("%s: the outline of %r runs along %d cell edges, its cells' boundary has %d (%d differ)"
+                 % (html_path, name, len(got), len(edges), len(got ^ edges)))
+        del paths[name]
+    if paths:
+        fail("%s: outlines of variants no cell ran: %s" % (html_path, ", ".join(sorted(paths))))
+    print("report_check: %s: %d cells name the variant their runs ran; %d variant regions outlined on their cells' edges"
+          % (html_path, len(cells), len(set(want.values()))))
+
+
 def main(argv):
     if len(argv) >= 3 and argv[0] == "page":
         check_page(*argv[1:4])
@@ -667,6 +741,8 @@ def main(argv):
         check_bound(*argv[1:])
     elif len(argv) == 3 and argv[0] == "stages":
         check_stages(*argv[1:])
+    elif len(argv) == 3 and argv[0] == "variants":
+        check_variants(*argv[1:])
     elif len(argv) == 4 and argv[0] == "views":
         check_views(*argv[1:])
     else:

@@ -388,9 +388,14 @@ VariantChoice choose_variant(const PoleLedgeParams& pp, const RobotModel& r) {
   const bool tilt_fits = c.delta > 0 && (!enforce || d <= pp.tilt_reach_a + 1e-9);
   const bool level_fits = c.delta <= 0 && (!enforce || d >= -pp.level_reach_a - 1e-9);
   if (pp.variant == "auto") {
-    c.variant = side_fits ? "side" : tilt_fits ? "tilt" : level_fits ? "level" : "none";
+    // From the top (pole.start = "top") only tilt and level can start: side climbs from the ground.
+    const bool side_here = side_fits && pp.start != "top";
+    c.variant = side_here ? "side" : tilt_fits ? "tilt" : level_fits ? "level" : "none";
     if (c.variant == "none")
-      c.misfit = "no variant serves delta/a = " + fmt_mm(d) + (c.delta > 0 ? ": beyond tilt's reach, short of side's rule" : ": beyond level's reach");
+      c.misfit = "no variant serves delta/a = " + fmt_mm(d) +
+                 (side_fits ? " from the top: side climbs from the ground (pole.start = \"ground\"), tilt's reach is shorter"
+                  : c.delta > 0 ? ": beyond tilt's reach, short of side's rule"
+                                : ": beyond level's reach");
     return c;
   }
   c.variant = pp.variant;

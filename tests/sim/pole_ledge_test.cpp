@@ -74,9 +74,12 @@ TEST(PoleLedge, InputErrorsNameTheKeyAndTheLimit) {
   e = input_error({"ledge.rule=\"loose\""});
   EXPECT_TRUE(contains(e, "ledge.rule") && contains(e, "bypass")) << e;
   EXPECT_EQ(input_error({"ledge.delta_a=1.39", "ledge.variant=\"side\""}), "");
-  // The side variant climbs from the ground: a start on the top is an input error naming both keys.
-  e = input_error({"ledge.delta_a=1.5", "pole.start=\"top\""});
+  // The side variant climbs from the ground: forced with a start on the top it is an input error naming
+  // both keys; auto from the top does not pick it (no variant serves 1.5 from there).
+  e = input_error({"ledge.delta_a=1.5", "pole.start=\"top\"", "ledge.variant=\"side\""});
   EXPECT_TRUE(contains(e, "ledge.variant = side") && contains(e, "pole.start = \"top\"")) << e;
+  EXPECT_EQ(input_error({"ledge.delta_a=1.5", "pole.start=\"top\""}), "");
+  EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.5", "pole.start=\"top\""}).model.ledge->variant, "none");
   // No room on the ledge for the turn.
   e = input_error({"ledge.depth=0.8"});
   EXPECT_TRUE(contains(e, "ledge.depth")) << e;
