@@ -39,22 +39,32 @@ double deviation(const RobotModel& robot, const std::array<double, kJoints>& phi
   return n.dot(com - fa);
 }
 
+/// The first two standing legs; returns how many stand.
+int support_pair(const std::array<bool, kLegs>& standing, std::array<int, 2>* pair) {
+  int n = 0;
+  *pair = {-1, -1};
+  for (int leg = 0; leg < kLegs; ++leg)
+    if (standing[leg]) {
+      if (n < 2) (*pair)[std::size_t(n)] = leg;
+      ++n;
+    }
+  return n;
+}
+
+constexpr double kRateStep = 1e-4;  ///< [s, rad]: the central differences of the estimate
+
 }  // namespace
 
 BalanceEstimate estimate_balance(const RobotModel& robot, const SensorReadings& s,
                                  const std::array<Eigen::Vector3d, kLegs>& feet, const std::array<bool, kLegs>& standing) {
   BalanceEstimate out;
-  std::array<int, 2> pair{-1, -1};
-  for (int leg = 0; leg < kLegs; ++leg)
-    if (standing[leg]) {
-      if (out.standing < 2) pair[std::size_t(out.standing)] = leg;
-      ++out.standing;
-    }
+  std::array<int, 2> pair;
+  out.standing = support_pair(standing, &pair);
   if (out.standing < 2) return out;
   const Eigen::Quaterniond R = s.world_q_body.normalized();
   out.xi_c_m = deviation(robot, s.phi, R, feet, pair, &out.com);
   // The rate: the estimate's derivative along the sensed motion (central difference).
-  constexpr double h = 1e-4;  // [s]
+  constexpr double h = kRateStep;  // [s]
   std::array<double, kJoints> plus = s.phi, minus = s.phi;
   for (int j = 0; j < kJoints; ++j) {
     plus[j] += h * s.phi_dot[j];
@@ -69,6 +79,29 @@ BalanceEstimate estimate_balance(const RobotModel& robot, const SensorReadings& 
   return out;
 }
 
+Eigen::Matrix<double, 6 + kJoints, 1> xi_rate_gradient(const RobotModel& robot, const SensorReadings& s,
+                                                        const std::array<Eigen::Vector3d, kLegs>& feet,
+                                                        const std::array<bool, kLegs>& standing) {
+  Eigen::Matrix<double, 6 + kJoints, 1> g = Eigen::Matrix<double, 6 + kJoints, 1>::Zero();
+  std::array<int, 2> pair;
+  if (support_pair(standing, &pair) < 2) return g;
+  const Eigen::Quaterniond R = s.world_q_body.normalized();
+  constexpr double h = kRateStep;
+  for (int k = 0; k < 3; ++k) {  // the body's rate (world): R turned by ±h about axis k
+    const Eigen::Quaterniond turn(Eigen::AngleAxisd(h, Eigen::Vector3d::Unit(k)));
+    const double xp = deviation(robot, s.phi, (turn * R).normalized(), feet, pair, nullptr);
+    const double xm = deviation(robot, s.phi, (turn.conjugate() * R).normalized(), feet, pair, nullptr);
+    g[3 + k] = (xp - xm) / (2 * h);
+  }
+  for (int j = 0; j < kJoints; ++j) {  // each joint's rate
+    std::array<double, kJoints> plus = s.phi, minus = s.phi;
+    plus[j] += h;
+    minus[j] -= h;
+    g[6 + j] = (deviation(robot, plus, R, feet, pair, nullptr) - deviation(robot, minus, R, feet, pair, nullptr)) / (2 * h);
+  }
+  return g;
+}
+
 double straight_leg_gravity_moment(const RobotModel& robot, int leg, const SensorReadings& s) {
   const Eigen::Vector3d q(s.phi[3 * leg], s.phi[3 * leg + 1], 0.0);
   const LegStatics ls = leg_statics(robot, leg, s.world_q_body.normalized(), q, Eigen::Vector3d::Zero(),
@@ -78,7 +111,7 @@ double straight_leg_gravity_moment(const RobotModel& robot, int leg, const Senso
 
 BalanceCommand balance_law(const RobotModel& robot, const BalanceParams& p, const DriveParams& beta, BalanceMode mode,
                            const SensorReadings& s, const std::array<Eigen::Vector3d, kLegs>& feet,
-                           const std::array<bool, kLegs>& standing) {
+                           const std::array<bool, kLegs>& standing, bool rate_row) {
   BalanceCommand out;
   const double b3 = s.phi[kBalanceJoint3], b3d = s.phi_dot[kBalanceJoint3];
   const double b4 = s.phi[kBalanceJoint4], b4d = s.phi_dot[kBalanceJoint4];
@@ -87,6 +120,7 @@ BalanceCommand balance_law(const RobotModel& robot, const BalanceParams& p, cons
     out.est = estimate_balance(robot, s, feet, standing);
     out.u3 = (p.c3 * out.est.xi_c_m + p.c4 * out.est.xi_dot_mps) / 2 - p.c2 * b3d + g3;
     out.slope3 = p.c2;
+    if (rate_row) out.row3 = -(p.c4 / 2) * xi_rate_gradient(robot, s, feet, standing);
   } else {
     out.u3 = -p.c5 * (beta.kp * b3 + beta.kd * b3d) - p.c2 * b3d + g3;
     out.slope3 = p.c5 * beta.kd + p.c2;

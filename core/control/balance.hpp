@@ -35,6 +35,13 @@
 //    towards the body's left;
 //  - ξ̇_c is the derivative of that estimate along the sensed motion (φ̃ + h φ̃̇, R̃ turned
 //    by h ω̃), a central difference of the kinematic estimate, not of its history.
+//
+// Under sim.scheme = "implicit" the law is a drive command over the step like the drive law
+// (core/physics/implicit_step.hpp): its rate terms are taken at the step's end.  c2 β̇3, c2 β̇4
+// and β4's χ2 are each drive's own rate (slope3, slope4); c4 ξ̇_c/2 is linear in the body's
+// rate and every joint's rate (ξ̇_c = g·v, g = ∂ξ_c/∂(ω, φ) by central differences of the same
+// estimate), so U3 carries the whole row −(c4/2) g (row3, a DriveRow).  Left explicit (at the
+// step's start), as every spring: c3 ξ_c, the return's χ1 β3 and β4's χ1 (β4 + β3).
 #include <array>
 #include <string>
 
@@ -80,17 +87,27 @@ struct BalanceEstimate {
 BalanceEstimate estimate_balance(const RobotModel& robot, const SensorReadings& sensed,
                                  const std::array<Eigen::Vector3d, kLegs>& feet, const std::array<bool, kLegs>& standing);
 
+/// ∂ξ̇_c/∂v: ξ̇_c of estimate_balance as g·v over Multibody::velocity()'s coordinates (base ω
+/// from the attitude reading, the joint rates from the encoders; base v: 0) [m/s per unit].
+/// With fewer than two standing feet, zero.
+Eigen::Matrix<double, 6 + kJoints, 1> xi_rate_gradient(const RobotModel& robot, const SensorReadings& sensed,
+                                                        const std::array<Eigen::Vector3d, kLegs>& feet,
+                                                        const std::array<bool, kLegs>& standing);
+
 /// Drive voltages U0 (before saturation) of β3 and β4 [N·m].
 struct BalanceCommand {
   double u3 = 0, u4 = 0;
-  /// −∂U/∂β̇ of each on its own joint's rate (the implicit step's slope; ξ̇_c's share through
-  /// the pole's own motion is left explicit) [N·m·s/rad]
+  /// −∂U/∂β̇ of each on its own joint's rate beyond row3 (the implicit step's slope) [N·m·s/rad]
   double slope3 = 0, slope4 = 0;
+  /// two feet: −∂U3/∂v through ξ̇_c, −(c4/2) ∂ξ̇_c/∂v over the coordinates of
+  /// Multibody::velocity() (base v, base ω world, joint rates; base v does not enter); zero otherwise
+  Eigen::Matrix<double, 6 + kJoints, 1> row3 = Eigen::Matrix<double, 6 + kJoints, 1>::Zero();
   BalanceEstimate est;
 };
+/// `rate_row`: also row3 (the implicit scheme's; the explicit one takes U as it is).
 BalanceCommand balance_law(const RobotModel& robot, const BalanceParams& p, const DriveParams& beta, BalanceMode mode,
                            const SensorReadings& sensed, const std::array<Eigen::Vector3d, kLegs>& feet,
-                           const std::array<bool, kLegs>& standing);
+                           const std::array<bool, kLegs>& standing, bool rate_row = false);
 
 /// The gravity moment of `leg` held straight (γ = 0) at the sensed α, β and attitude, as the
 /// β drive torque that holds it [N·m].

@@ -97,8 +97,8 @@ void foot_contact_linearise(const ContactParams& p, const std::vector<Obstacle>&
   c->world_p_contact = r_C;
 }
 
-void foot_contact_settle(const ContactParams& p, double h, const Eigen::Vector3d& f, FootRegime regime,
-                         const Eigen::Vector3d& v_end, const Eigen::Vector3d& n, FootContact* c) {
+void foot_contact_settle(const ContactParams& p, const Eigen::Vector3d& f, FootRegime regime, const Eigen::Vector3d& n,
+                         FootContact* c) {
   if (!c->active) return;
   if (regime == FootRegime::Released) {
     *c = FootContact{};
@@ -107,9 +107,15 @@ void foot_contact_settle(const ContactParams& p, double h, const Eigen::Vector3d
   const double fn = f.dot(n);
   const Eigen::Vector3d Ft = f - fn * n;
   if (regime == FootRegime::Sliding) {
+    // As foot_contact: the tangential spring alone on the cone at r_C, where the step took the
+    // spring (explicitly, at its start).  Placing it at the predicted r_C + h v_C+ instead made the
+    // spring implicit for a sliding foot only: every one-step slide then carried the anchor along
+    // with the foot's motion over the step and left the spring exactly on the cone, so the next
+    // step's regime sat on the boundary; the feet chattered stick-slip and crept (the beam at
+    // 0.5 ms: 955 slide onsets against 374-399 explicit, 2.5 cm of body drift; see docs/physics.md).
     c->sliding = true;
-    const Eigen::Vector3d r_end = c->world_p_contact + h * v_end;
-    const Eigen::Vector3d new_anchor = r_end + n * (c->world_p_anchor - r_end).dot(n) + Ft / p.stiffness;
+    const Eigen::Vector3d& r_C = c->world_p_contact;
+    const Eigen::Vector3d new_anchor = r_C + n * (c->world_p_anchor - r_C).dot(n) + Ft / p.stiffness;
     c->slip_step_m = (new_anchor - c->world_p_anchor).norm();
     c->world_p_anchor = new_anchor;
   }

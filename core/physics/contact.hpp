@@ -75,9 +75,9 @@ void foot_contact_linearise(const ContactParams& p, const std::vector<Obstacle>&
 
 /// Records the force the implicit step applied (`f`, in `regime`) in the foot's memory: a
 /// released foot forgets its anchor; a sliding one moves its anchor so that the tangential
-/// spring alone sits on the cone at the predicted contact point r_C + h v_C⁺, as foot_contact
-/// does at r_C.
-void foot_contact_settle(const ContactParams& p, double h, const Eigen::Vector3d& f, FootRegime regime,
-                         const Eigen::Vector3d& world_v_foot_end, const Eigen::Vector3d& n, FootContact* c);
+/// spring alone sits on the cone at the step's contact point r_C, as foot_contact does (the
+/// spring is explicit in both schemes: at the step's start).
+void foot_contact_settle(const ContactParams& p, const Eigen::Vector3d& f, FootRegime regime, const Eigen::Vector3d& n,
+                         FootContact* c);
 
 }  // namespace hexclimb

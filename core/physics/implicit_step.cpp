@@ -15,9 +15,9 @@ V9 leg_part(const V24& v, int leg) {
   return x;
 }
 
-/// −1, 0, +1: where U(Δ) lies against ±U_max.
-int saturation(const DriveLinear& d, double delta) {
-  const double u = d.u0 - d.slope * delta;
+/// −1, 0, +1: where U(Δ) lies against ±U_max (`cross`: w·Δ of the drive's DriveRow, or 0).
+int saturation(const DriveLinear& d, double delta, double cross) {
+  const double u = d.u0 - d.slope * delta - cross;
   return u > d.u_max ? 1 : (u < -d.u_max ? -1 : 0);
 }
 
@@ -38,8 +38,21 @@ FootRegime regime_of(const ContactLinear& c, const Eigen::Vector3d& fp, Eigen::V
 }  // namespace
 
 void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinear, kJoints>& drives,
-                            const std::array<ContactLinear, kLegs>& feet, ImplicitOutcome* out) {
+                            const std::array<ContactLinear, kLegs>& feet, ImplicitOutcome* out,
+                            const DriveRows* rows) {
   const V24 v0 = mb.velocity();
+  // The drives whose law reads other velocities (DriveRow), and w·Δ of each joint's row.
+  std::array<const DriveRow*, kMaxDriveRows> row{};
+  int nrows = 0;
+  if (rows)
+    for (const DriveRow& r : *rows)
+      if (r.joint >= 0) row[std::size_t(nrows++)] = &r;
+  const auto cross = [&](int j, const V24& delta) {
+    double c = 0;
+    for (int r = 0; r < nrows; ++r)
+      if (row[std::size_t(r)]->joint == j) c += row[std::size_t(r)]->w.dot(delta);
+    return c;
+  };
   const Multibody::MassBlocks M = mb.mass_blocks();
   mb.free_velocity_update(h);
   const V24 dfree = mb.velocity() - v0;
@@ -53,7 +66,7 @@ void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinea
 
   // Regimes at the step's start velocity (Δ = 0).
   std::array<int, kJoints> sat{};
-  for (int j = 0; j < kJoints; ++j) sat[j] = saturation(drives[j], 0.0);
+  for (int j = 0; j < kJoints; ++j) sat[j] = saturation(drives[j], 0.0, 0.0);
   std::array<FootRegime, kLegs> reg{};
   std::array<Eigen::Vector3d, kLegs> tdir{};
   for (int leg = 0; leg < kLegs; ++leg)
@@ -78,6 +91,15 @@ void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinea
       const double fe = (sat[j] == 0 ? d.u0 : sat[j] * d.u_max) - d.c_e * qd;
       All[j / 3](j % 3, j % 3) += h * B;
       rhs[6 + j] += h * (fe - B * dfree[6 + j]);
+    }
+    // The rows of unsaturated drives: h e_j wᵀ on the left, −h w·Δ_free on the right.
+    std::array<int, kMaxDriveRows> live{};
+    int nlive = 0;
+    for (int r = 0; r < nrows; ++r) {
+      const DriveRow& dr = *row[std::size_t(r)];
+      if (sat[dr.joint] != 0) continue;
+      rhs[6 + dr.joint] -= h * dr.w.dot(dfree);
+      live[std::size_t(nlive++)] = r;
     }
     for (int leg = 0; leg < kLegs; ++leg) {
       if (reg[leg] == FootRegime::Released) continue;
@@ -104,19 +126,45 @@ void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinea
     }
     // Solve by the Schur complement on the base.
     Eigen::Matrix<double, 6, 6> S = Abb;
-    Eigen::Matrix<double, 6, 1> rb = rhs.head<6>();
     std::array<Eigen::Matrix3d, kLegs> Ainv;
+    std::array<Eigen::Matrix<double, 6, 3>, kLegs> AbA;
     for (int leg = 0; leg < kLegs; ++leg) {
       Ainv[leg] = All[leg].inverse();
-      const Eigen::Matrix<double, 6, 3> AbA = Abl[leg] * Ainv[leg];
-      S -= AbA * Alb[leg];
-      rb -= AbA * rhs.segment<3>(6 + 3 * leg);
+      AbA[leg] = Abl[leg] * Ainv[leg];
+      S -= AbA[leg] * Alb[leg];
     }
-    V24 x;
-    if (M.fixed_base) x.head<6>().setZero();
-    else x.head<6>() = S.partialPivLu().solve(rb);
-    for (int leg = 0; leg < kLegs; ++leg)
-      x.segment<3>(6 + 3 * leg) = Ainv[leg] * (rhs.segment<3>(6 + 3 * leg) - Alb[leg] * x.head<6>());
+    const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> Slu(S);
+    const auto arrow_solve = [&](const V24& b) {
+      Eigen::Matrix<double, 6, 1> rb = b.head<6>();
+      for (int leg = 0; leg < kLegs; ++leg) rb -= AbA[leg] * b.segment<3>(6 + 3 * leg);
+      V24 y;
+      if (M.fixed_base) y.head<6>().setZero();
+      else y.head<6>() = Slu.solve(rb);
+      for (int leg = 0; leg < kLegs; ++leg)
+        y.segment<3>(6 + 3 * leg) = Ainv[leg] * (b.segment<3>(6 + 3 * leg) - Alb[leg] * y.head<6>());
+      return y;
+    };
+    V24 x = arrow_solve(rhs);
+    if (nlive > 0) {
+      // (A + U Vᵀ)⁻¹ b = y − Z (I + Vᵀ Z)⁻¹ Vᵀ y,  A y = b, A Z = U; U's columns e_j, V's h w.
+      Eigen::Matrix<double, 6 + kJoints, kMaxDriveRows> Z;
+      Eigen::Matrix<double, kMaxDriveRows, kMaxDriveRows> C = Eigen::Matrix<double, kMaxDriveRows, kMaxDriveRows>::Identity();
+      Eigen::Matrix<double, kMaxDriveRows, 1> vy = Eigen::Matrix<double, kMaxDriveRows, 1>::Zero();
+      Z.setZero();
+      for (int a = 0; a < nlive; ++a) {
+        V24 e = V24::Zero();
+        e[6 + row[std::size_t(live[std::size_t(a)])]->joint] = 1;
+        Z.col(a) = arrow_solve(e);
+      }
+      for (int a = 0; a < nlive; ++a) {
+        const V24& w = row[std::size_t(live[std::size_t(a)])]->w;
+        vy[a] = h * w.dot(x);
+        for (int b = 0; b < nlive; ++b) C(a, b) += h * w.dot(Z.col(b));
+      }
+      const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDriveRows, 1> c =
+          C.topLeftCorner(nlive, nlive).partialPivLu().solve(vy.head(nlive));
+      for (int a = 0; a < nlive; ++a) x -= c[a] * Z.col(a);
+    }
     delta = dfree + x;
 
     // Re-evaluate the regimes at the solution.  From pass kImplicitFreePasses on, a regime may
@@ -125,7 +173,7 @@ void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinea
     const bool monotone = it >= kImplicitFreePasses;
     bool same = true, forced = false;
     for (int j = 0; j < kJoints; ++j) {
-      const int n = saturation(drives[j], delta[6 + j]);
+      const int n = saturation(drives[j], delta[6 + j], cross(j, delta));
       if (n == sat[j]) continue;
       if (monotone && sat[j] != 0) {
         forced = true;
@@ -160,7 +208,7 @@ void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinea
   for (int j = 0; j < kJoints; ++j) {
     const DriveLinear& d = drives[j];
     out->saturated[j] = sat[j] != 0;
-    out->u[j] = sat[j] == 0 ? d.u0 - d.slope * delta[6 + j] : sat[j] * d.u_max;
+    out->u[j] = sat[j] == 0 ? d.u0 - d.slope * delta[6 + j] - cross(j, delta) : sat[j] * d.u_max;
     out->torque[j] = out->u[j] - d.c_e * v1[6 + j];
   }
   for (int leg = 0; leg < kLegs; ++leg) {

@@ -17,9 +17,11 @@
 // algorithm gives v_free = v + h M⁻¹ f_o).  f_d, F_c: the drives and the foot contacts,
 // linear in the end-of-step velocity within their current regime:
 //
-//   drive      U(v⁺) = U0 − s (φ̇⁺ − φ̇),  M = clamp(U, ±U_max) − c_e φ̇⁺
+//   drive      U(v⁺) = U0 − s (φ̇⁺ − φ̇) − w·(v⁺ − v),  M = clamp(U, ±U_max) − c_e φ̇⁺
 //              U0 = the law at the step's start, s = χ2 (the balance law: its own rate gains);
-//              a saturated U contributes no derivative: only the back-EMF c_e stays implicit
+//              w = a law's dependence on other velocities (DriveRow: the beam's balance law on
+//              β3 reads ξ̇_c, which moves with the body's rate and every joint's); a saturated
+//              U contributes no derivative: only the back-EMF c_e stays implicit
 //   contact    F'(v⁺) = c_n (r_T − r_C) − d_n δ v_C⁺  (the paper's law, its damping at the
 //              step's end), then the unilateral release and the Coulomb cone:
 //              sticking F = F', sliding F = N' + k_f |N'| t̂ (|F_τ| on the cone, exactly),
@@ -32,7 +34,10 @@
 // end; a step that needed to hold a regime against its re-evaluation is reported unsettled.  The system matrix
 // M + h B has M's arrow shape (base, six legs, no leg-leg coupling: a foot's Jacobian touches
 // only the base and its own leg), so each solve is a 6 × 6 Schur complement and six 3 × 3
-// blocks: no dense 24 × 24 factorisation.
+// blocks: no dense 24 × 24 factorisation.  A DriveRow (a drive reading velocities outside its
+// joint) adds h e_j wᵀ to it, a rank-one term that breaks the arrow; it is solved by the
+// Sherman–Morrison–Woodbury identity over the arrow's factorisation (one more arrow solve per
+// row and a k × k system, k ≤ kMaxDriveRows).
 #include <array>
 
 #include <Eigen/Core>
@@ -53,6 +58,16 @@ struct DriveLinear {
   double c_e = 0;    ///< [N·m·s/rad]
 };
 
+/// A drive whose law reads velocities beyond its own joint's rate: over the step its U is
+/// DriveLinear's u0 − slope·Δ_j minus w·Δ (Δ = v⁺ − v over all 6 + kJoints coordinates of
+/// Multibody::velocity(): base v, base ω (world), the joint rates).  joint < 0: no row.
+struct DriveRow {
+  int joint = -1;
+  Eigen::Matrix<double, 6 + kJoints, 1> w = Eigen::Matrix<double, 6 + kJoints, 1>::Zero();  ///< −∂U/∂v beyond slope
+};
+constexpr int kMaxDriveRows = 2;
+using DriveRows = std::array<DriveRow, kMaxDriveRows>;
+
 struct ImplicitOutcome {
   std::array<double, kJoints> u{}, torque{};     ///< U and the shaft torque M applied over the step [N·m]
   std::array<bool, kJoints> saturated{};
@@ -65,8 +80,9 @@ struct ImplicitOutcome {
 
 /// Runs the step's velocity half: the free update (forces already added to `mb` — the push —
 /// plus gravity), then the implicit drives and contacts; leaves v⁺ in `mb`.  The caller then
-/// calls mb.advance_positions(h).
+/// calls mb.advance_positions(h).  `rows` (optional): drives whose law reads other velocities.
 void implicit_velocity_step(Multibody& mb, double h, const std::array<DriveLinear, kJoints>& drives,
-                            const std::array<ContactLinear, kLegs>& feet, ImplicitOutcome* out);
+                            const std::array<ContactLinear, kLegs>& feet, ImplicitOutcome* out,
+                            const DriveRows* rows = nullptr);
 
 }  // namespace hexclimb

@@ -84,6 +84,7 @@ struct RunState {
   std::array<bool, kJoints> saturated{};
   std::array<bool, kJoints> past_limit{};
   std::array<DriveLinear, kJoints> drive_lin{};    ///< implicit scheme: each drive over the step
+  DriveRows drive_rows{};                          ///< implicit scheme: drives reading other velocities (the balance law on β3)
   bool balance_on = false;                         ///< the balance law drives β3, β4 this step
   // contact
   std::array<FootContact, kLegs> feet{};
@@ -285,7 +286,10 @@ std::optional<BalanceCommand> balance_command(const Model& m, const RunState& s)
     feet[leg] = s.ps.legs[leg].world_p - st.legs[leg].press;
     standing[leg] = st.legs[leg].mode == LegMode::Stance && !st.non_supporting[leg];
   }
-  return balance_law(m.robot, m.balance, m.drives.cls[1], st.balance, s.sensed, feet, standing);
+  BalanceCommand c = balance_law(m.robot, m.balance, m.drives.cls[1], st.balance, s.sensed, feet, standing, s.implicit);
+  // Without an attitude sensor the law reads the programme's rate: the body's true rate does not enter.
+  if (!m.sim.attitude_sensor) c.row3.segment<3>(3).setZero();
+  return c;
 }
 
 void drives(const Model& m, RunState& s) {
@@ -293,6 +297,8 @@ void drives(const Model& m, RunState& s) {
   const std::optional<BalanceCommand> bal = balance_command(m, s);
   SimResult::StageBalance* sb = bal ? &s.r.stage_balance[std::size_t(s.ps.stage)] : nullptr;
   s.balance_on = bal.has_value();
+  s.drive_rows = {};
+  if (bal && s.implicit && !bal->row3.isZero()) s.drive_rows[0] = {kBalanceJoint3, bal->row3};
   if (sb) {
     sb->law_s += m.sim.dt_s;
     if (m.programme.stages[s.ps.stage].balance == BalanceMode::TwoFeet)
@@ -350,7 +356,7 @@ void contact(const Model& m, RunState& s) {
 void solve(const Model& m, RunState& s) {
   if (!s.implicit) return;
   ImplicitOutcome out;
-  implicit_velocity_step(s.mb, m.sim.dt_s, s.drive_lin, s.foot_lin, &out);
+  implicit_velocity_step(s.mb, m.sim.dt_s, s.drive_lin, s.foot_lin, &out, &s.drive_rows);
   for (int j = 0; j < kJoints; ++j) {
     s.torque[j] = out.torque[j];
     s.u[j] = out.u[j];
@@ -360,8 +366,7 @@ void solve(const Model& m, RunState& s) {
     else if (out.u[j] != 0) s.r.max_abs_u_over_umax = INFINITY;
   }
   for (int leg = 0; leg < kLegs; ++leg)
-    foot_contact_settle(m.contact, m.sim.dt_s, out.force[leg], out.regime[leg], out.v_foot_end[leg],
-                        s.foot_lin[leg].n, &s.feet[leg]);
+    foot_contact_settle(m.contact, out.force[leg], out.regime[leg], s.foot_lin[leg].n, &s.feet[leg]);
   if (s.balance_on) {
     double& peak = s.r.stage_balance[std::size_t(s.ps.stage)].torque_peak_nm;
     peak = std::max(peak, std::fabs(out.torque[kBalanceJoint3]));

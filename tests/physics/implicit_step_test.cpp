@@ -214,7 +214,7 @@ Drop drop(bool implicit, double h, double contact_damping = ContactParams{}.damp
       ImplicitOutcome o;
       implicit_velocity_step(mb, h, d, lin, &o);
       for (int leg = 0; leg < kLegs; ++leg)
-        foot_contact_settle(cp, h, o.force[leg], o.regime[leg], o.v_foot_end[leg], lin[leg].n, &fc[leg]);
+        foot_contact_settle(cp, o.force[leg], o.regime[leg], lin[leg].n, &fc[leg]);
       mb.advance_positions(h);
     } else {
       mb.step(h);
@@ -285,7 +285,7 @@ TEST(ImplicitStep, AFootDraggedAcrossTheGroundSlidesOnTheConeItself) {
     foot_contact_linearise(cp, ground, lp.world_p_foot, lp.world_v_foot, model.p.foot_radius, &fc, &lin[0]);
     ImplicitOutcome o;
     implicit_velocity_step(mb, h, d, lin, &o);
-    foot_contact_settle(cp, h, o.force[0], o.regime[0], o.v_foot_end[0], lin[0].n, &fc);
+    foot_contact_settle(cp, o.force[0], o.regime[0], lin[0].n, &fc);
     mb.advance_positions(h);
     if (o.regime[0] == FootRegime::Released) continue;
     ++touching;
@@ -301,4 +301,61 @@ TEST(ImplicitStep, AFootDraggedAcrossTheGroundSlidesOnTheConeItself) {
   EXPECT_GT(touching, 150);
   EXPECT_GT(sliding, 20);
   EXPECT_GT(slid, 0.01);  // the foot really went across the ground
+}
+
+TEST(ImplicitStep, ADriveReadingOtherVelocitiesIsSolvedExactlyAsTheDenseSystem) {
+  // A drive whose law reads the body's rate and other joints' rates (DriveRow: the beam's balance
+  // law on β3 through ξ̇_c) breaks the arrow shape; the step solves it by Sherman–Morrison–Woodbury.
+  // Its end velocity must satisfy the dense 24 × 24 step equation M (v⁺ − v − Δ_free) = h τ(v⁺)
+  // with τ_j = U_j − c_e φ̇⁺_j, U_j = u0 − slope Δ_j − w·Δ, and the row must matter (a solve
+  // without it misses the equation by far more than the tolerance).
+  RobotModel model{RobotParams{}};
+  Multibody mb(model);
+  posed(mb);
+  Eigen::Matrix<double, 6 + kJoints, 1> v0;
+  for (int i = 0; i < v0.size(); ++i) v0[i] = 0.3 * std::sin(0.7 * i + 0.4);
+  mb.set_velocity(v0);
+  const double h = 0.002;
+  const DriveParams dp;
+  std::array<DriveLinear, kJoints> d{};
+  for (int j = 0; j < kJoints; ++j) d[j] = {2.0 * std::cos(1.1 * j), dp.kd, 1e6, dp.c_e};
+  DriveRows rows{};
+  rows[0].joint = 7;   // leg 3's β, as the balance law
+  rows[1].joint = 10;  // a second row (leg 4's β)
+  for (int i = 0; i < 6 + kJoints; ++i) {
+    rows[0].w[i] = 8.0 * std::sin(0.9 * i + 0.1);
+    rows[1].w[i] = 5.0 * std::cos(0.5 * i + 0.3);
+  }
+  const std::array<ContactLinear, kLegs> feet{};
+  Multibody ref(model);  // the free update alone, from the same state
+  posed(ref);
+  ref.set_velocity(v0);
+  const Eigen::MatrixXd M = ref.mass_blocks().dense();
+  ref.free_velocity_update(h);
+  const Eigen::Matrix<double, 6 + kJoints, 1> dfree = ref.velocity() - v0;
+
+  auto residual = [&](const DriveRows* r, Eigen::Matrix<double, 6 + kJoints, 1>* v_out) {
+    Multibody m2(model);
+    posed(m2);
+    m2.set_velocity(v0);
+    ImplicitOutcome out;
+    implicit_velocity_step(m2, h, d, feet, &out, r);
+    EXPECT_TRUE(out.converged);
+    const Eigen::Matrix<double, 6 + kJoints, 1> v1 = m2.velocity(), delta = v1 - v0;
+    Eigen::Matrix<double, 6 + kJoints, 1> tau = Eigen::Matrix<double, 6 + kJoints, 1>::Zero();
+    for (int j = 0; j < kJoints; ++j) {
+      double u = d[j].u0 - d[j].slope * delta[6 + j];
+      for (const DriveRow& row : rows)
+        if (row.joint == j) u -= row.w.dot(delta);
+      tau[6 + j] = u - d[j].c_e * v1[6 + j];
+      if (r) EXPECT_NEAR(out.u[j], u, 1e-9 * (1 + std::fabs(u))) << j;
+    }
+    if (v_out) *v_out = v1;
+    return (M * (delta - dfree) - h * tau).cwiseAbs().maxCoeff();
+  };
+  Eigen::Matrix<double, 6 + kJoints, 1> with, without;
+  const double r_with = residual(&rows, &with), r_without = residual(nullptr, &without);
+  EXPECT_LT(r_with, 1e-10);
+  EXPECT_GT(r_without, 1e-4) << "the rows should change the step";
+  EXPECT_GT((with - without).cwiseAbs().maxCoeff(), 1e-4);
 }
