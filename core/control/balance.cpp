@@ -85,19 +85,19 @@ Eigen::Matrix<double, 6 + kJoints, 1> xi_rate_gradient(const RobotModel& robot, 
   Eigen::Matrix<double, 6 + kJoints, 1> g = Eigen::Matrix<double, 6 + kJoints, 1>::Zero();
   std::array<int, 2> pair;
   if (support_pair(standing, &pair) < 2) return g;
+  // Forward differences from the estimate itself (22 evaluations of it, not 42: the row only
+  // linearises the law over one step; its error, O(h) = 1e-4 relative, is far below the step's).
   const Eigen::Quaterniond R = s.world_q_body.normalized();
   constexpr double h = kRateStep;
-  for (int k = 0; k < 3; ++k) {  // the body's rate (world): R turned by ±h about axis k
+  const double x0 = deviation(robot, s.phi, R, feet, pair, nullptr);
+  for (int k = 0; k < 3; ++k) {  // the body's rate (world): R turned by h about axis k
     const Eigen::Quaterniond turn(Eigen::AngleAxisd(h, Eigen::Vector3d::Unit(k)));
-    const double xp = deviation(robot, s.phi, (turn * R).normalized(), feet, pair, nullptr);
-    const double xm = deviation(robot, s.phi, (turn.conjugate() * R).normalized(), feet, pair, nullptr);
-    g[3 + k] = (xp - xm) / (2 * h);
+    g[3 + k] = (deviation(robot, s.phi, (turn * R).normalized(), feet, pair, nullptr) - x0) / h;
   }
   for (int j = 0; j < kJoints; ++j) {  // each joint's rate
-    std::array<double, kJoints> plus = s.phi, minus = s.phi;
+    std::array<double, kJoints> plus = s.phi;
     plus[j] += h;
-    minus[j] -= h;
-    g[6 + j] = (deviation(robot, plus, R, feet, pair, nullptr) - deviation(robot, minus, R, feet, pair, nullptr)) / (2 * h);
+    g[6 + j] = (deviation(robot, plus, R, feet, pair, nullptr) - x0) / h;
   }
   return g;
 }

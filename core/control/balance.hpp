@@ -39,7 +39,7 @@
 // Under sim.scheme = "implicit" the law is a drive command over the step like the drive law
 // (core/physics/implicit_step.hpp): its rate terms are taken at the step's end.  c2 β̇3, c2 β̇4
 // and β4's χ2 are each drive's own rate (slope3, slope4); c4 ξ̇_c/2 is linear in the body's
-// rate and every joint's rate (ξ̇_c = g·v, g = ∂ξ_c/∂(ω, φ) by central differences of the same
+// rate and every joint's rate (ξ̇_c = g·v, g = ∂ξ_c/∂(ω, φ) by forward differences of the same
 // estimate), so U3 carries the whole row −(c4/2) g (row3, a DriveRow).  Left explicit (at the
 // step's start), as every spring: c3 ξ_c, the return's χ1 β3 and β4's χ1 (β4 + β3).
 #include <array>

@@ -82,8 +82,8 @@ struct PoleLedgeParams : PoleBaseParams {
   double level_spacing_m = 0.1;  ///< level: a landing foot keeps this far from every other foot [m]
   TiltDescentParams tilt;        ///< tilt: the turn on the disc and the descent (core/stages/tilt_descent.hpp)
   // Each variant's step, scheme and presses (resolve_pole_ledge): the side's, and those from the top.
-  std::string side_scheme = "explicit", top_scheme = "implicit";
-  double side_dt_s = 0.001, top_dt_s = 0.002;
+  std::string side_scheme = "implicit", top_scheme = "implicit";
+  double side_dt_s = 0.002, top_dt_s = 0.002;
   double side_press_share = 0.7, top_press_share = 1.0;
   double side_press_min_n = 0, top_press_min_n = 15;
   double side_press_mu_margin = 0.1, top_press_mu_margin = 0.2;

@@ -348,7 +348,9 @@ TEST(ImplicitStep, ADriveReadingOtherVelocitiesIsSolvedExactlyAsTheDenseSystem) 
       for (const DriveRow& row : rows)
         if (row.joint == j) u -= row.w.dot(delta);
       tau[6 + j] = u - d[j].c_e * v1[6 + j];
-      if (r) EXPECT_NEAR(out.u[j], u, 1e-9 * (1 + std::fabs(u))) << j;
+      if (r) {
+        EXPECT_NEAR(out.u[j], u, 1e-9 * (1 + std::fabs(u))) << j;
+      }
     }
     if (v_out) *v_out = v1;
     return (M * (delta - dfree) - h * tau).cwiseAbs().maxCoeff();

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/control/balance.hpp"
 #include "core/sim/params.hpp"
 #include "core/statics/least_friction.hpp"
 #include "core/statics/programme_statics.hpp"
@@ -177,4 +178,60 @@ TEST(Beam, StaticsTwoFeetNeedTheCentreOfMassExactlyOverTheSupportLineFourFeetDoN
   ASSERT_EQ(n, 4);
   for (double d : {-0.02, 0.0, 0.02}) EXPECT_LE(mu_star(m, shifted(four, Eigen::Vector3d(0, d, 0))), 1.0) << d;
   EXPECT_FALSE(std::isfinite(mu_star(m, shifted(four, Eigen::Vector3d(0, 0.09, 0)))));  // beyond the track: none
+}
+
+TEST(Beam, TheBalancePoleIsStableAtTheDefaultImplicitStepWhereTheExplicitOneChatters) {
+  // The default (implicit, 2 ms: the drives', the feet's and the balance law's rate terms at the
+  // step's end) against the explicit scheme at 0.25 ms (the reference) and at 0.9 ms, above the
+  // explicit bound over the programme (0.66 ms): there the torque-driven pole chatters (measured:
+  // β3 torque peak 41.7 N·m where the reference has 19.7; the pole legs' knees γ3, γ4 saturated
+  // 12.8 s each, 25.8 s in all against 0.14 s; |ξ_c| to 38 mm against 13) and the crossing fails
+  // (collision in cross.10.a).  At 2 ms implicit the pole swings as in the reference.
+  const auto sb = [](const RunJson& r, const char* key) { return balance_peak(r, key); };
+  const Model def = load_scenario(kBeam, {}).model;
+  ASSERT_EQ(def.sim.scheme, "implicit");
+  ASSERT_DOUBLE_EQ(def.sim.dt_s, 0.002);
+  RunJson imp = run_scenario({kBeam, {}, 0, "", 0});
+  RunJson ref = run_scenario({kBeam, {"sim.scheme=\"explicit\"", "sim.dt_s=0.00025"}, 0, "", 0});
+  RunJson coarse = run_scenario({kBeam, {"sim.scheme=\"explicit\"", "sim.dt_s=0.0009", "sim.dt_guard=false"}, 0, "", 0});
+  ASSERT_TRUE(ref["success"].get<bool>()) << outcome(ref);
+  ASSERT_TRUE(imp["success"].get<bool>()) << outcome(imp);
+  EXPECT_FALSE(coarse["success"].get<bool>());
+  const double sat_ref = ref["saturation_s"]["total"].get<double>(), sat_imp = imp["saturation_s"]["total"].get<double>();
+  EXPECT_GT(coarse["saturation_s"]["total"].get<double>(), 20 * sat_ref + 1.0);
+  EXPECT_LT(sat_imp, 2 * sat_ref + 0.1);
+  EXPECT_GT(sb(coarse, "torque_peak_nm"), 1.8 * sb(ref, "torque_peak_nm"));
+  EXPECT_LT(sb(imp, "torque_peak_nm"), 1.2 * sb(ref, "torque_peak_nm"));
+  // The pole's swing and the centre of mass's deviation within 10 % of the reference's.
+  EXPECT_NEAR(sb(imp, "beta_peak_rad"), sb(ref, "beta_peak_rad"), 0.1 * sb(ref, "beta_peak_rad"));
+  EXPECT_NEAR(sb(imp, "xi_peak_m"), sb(ref, "xi_peak_m"), 0.1 * sb(ref, "xi_peak_m"));
+  EXPECT_GT(sb(coarse, "xi_peak_m"), 2 * sb(ref, "xi_peak_m"));
+}
+
+TEST(Beam, TheBalanceLawsRateRowIsTheEstimatesDerivativeAlongTheSensedRates) {
+  // The implicit scheme takes U3's c4 ξ̇_c/2 at the step's end through ξ̇_c = g·v
+  // (xi_rate_gradient, the row of a DriveRow): g·v must be the estimate's own ξ̇_c for any sensed
+  // joint and body rates, and the body's roll rate must enter (the centre of mass stands above
+  // the support line: ∂ξ̇_c/∂ω_x is about its height, some 0.05-0.5 m).
+  const Model m = load_scenario(kBeam, {}).model;
+  const Stance two = stance_of(m, "cross.2.a");
+  SensorReadings s;
+  for (int leg = 0; leg < kLegs; ++leg)
+    for (int k = 0; k < 3; ++k) s.phi[std::size_t(3 * leg + k)] = two.q[std::size_t(leg)][k];
+  s.world_q_body = two.world_q_body;
+  std::array<Eigen::Vector3d, kLegs> feet = two.world_p_contact;
+  const Eigen::Matrix<double, 6 + kJoints, 1> g = xi_rate_gradient(m.robot, s, feet, two.standing);
+  EXPECT_DOUBLE_EQ(g.head<3>().norm(), 0.0);  // the body's position is leg odometry: its velocity does not enter
+  EXPECT_GT(std::fabs(g[3]), 0.05);
+  EXPECT_LT(std::fabs(g[3]), 0.5);
+  for (int trial = 0; trial < 3; ++trial) {
+    Eigen::Matrix<double, 6 + kJoints, 1> v = Eigen::Matrix<double, 6 + kJoints, 1>::Zero();
+    for (int i = 3; i < 6 + kJoints; ++i) v[i] = 0.4 * std::sin(1.7 * i + 0.9 * trial);
+    s.world_w_body = v.segment<3>(3);
+    for (int j = 0; j < kJoints; ++j) s.phi_dot[std::size_t(j)] = v[6 + j];
+    const BalanceEstimate e = estimate_balance(m.robot, s, feet, two.standing);
+    ASSERT_EQ(e.standing, 2);
+    EXPECT_NEAR(g.dot(v), e.xi_dot_mps, 1e-3 * std::fabs(e.xi_dot_mps) + 1e-6) << trial;  // forward differences
+    EXPECT_GT(std::fabs(e.xi_dot_mps), 1e-3) << trial;
+  }
 }

@@ -207,38 +207,44 @@ TEST(ContactInterval, SlideDuringAPressPhaseCountsAndADipKeepsTheInterval) {
 
 TEST(ContactInterval, TheSimulationJudgesSlideOutsideStancePhases) {
   // The default pole climb's swings have release and press phases on the surface; their
-  // slide is in the per-stage figures (stage ground_to_pole.4: the rear pair's release).  Under the
-  // explicit scheme at 0.5 ms and k_f 1.0, where it was measured: under the implicit one at 2 ms (the scenario's
-  // default) the judged anchor path is 1.33-1.42x the ball's travel in frames (1.1-4.0 mm), an open
-  // question of how the sliding anchor is placed at the step's predicted contact point.
-  ViewRun v;
-  RunJson r = run_scenario_with_frames({kPole, {"pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=0.5",
-                                               "sim.scheme=\"explicit\"", "sim.dt_s=0.0005",
-                                               "contact.friction=1.0"}, 0, "", 0}, v);
-  const Programme& prog = v.scenario.model.programme;
-  int slid = 0;
-  for (std::size_t k = 0; k < prog.stages.size(); ++k)
-    for (int leg = 0; leg < kLegs; ++leg) {
-      if (prog.stages[k].legs[leg].mode != LegMode::Swing) continue;
-      // The foot's own travel along its support while it slides in this stage, from every step's frame.
-      double travel = 0;
-      for (std::size_t f = 1; f < v.frames.size(); ++f) {
-        const Frame::Foot &a = v.frames[f - 1].feet[leg], &b = v.frames[f].feet[leg];
-        if (v.frames[f].stage != int(k) || !b.contact || !b.sliding) continue;
-        travel += (b.p - a.p).norm();
+  // slide is in the per-stage figures (stage ground_to_pole.4: the rear pair's release).  At k_f
+  // 1.0, under the explicit scheme at 0.5 ms and under the implicit one at 2 ms (the scenario's
+  // default).  While the implicit step placed a sliding foot's anchor at its predicted contact
+  // point r_C + h v_C+ (its spring implicit), the judged anchor path was 1.33-1.42x the ball's
+  // travel there: every slid step carried the anchor along with the foot's motion over the step.
+  for (const char* scheme : {"explicit", "implicit"}) {
+    SCOPED_TRACE(scheme);
+    const bool expl = std::string(scheme) == "explicit";
+    ViewRun v;
+    RunJson r = run_scenario_with_frames({kPole, {"pole.until=\"cycles\"", "pole.cycles=0", "pole.hold_time=0.5",
+                                                 std::string("sim.scheme=\"") + scheme + "\"",
+                                                 expl ? "sim.dt_s=0.0005" : "sim.dt_s=0.002",
+                                                 "contact.friction=1.0"}, 0, "", 0}, v);
+    const Programme& prog = v.scenario.model.programme;
+    int slid = 0;
+    for (std::size_t k = 0; k < prog.stages.size(); ++k)
+      for (int leg = 0; leg < kLegs; ++leg) {
+        if (prog.stages[k].legs[leg].mode != LegMode::Swing) continue;
+        // The foot's own travel along its support while it slides in this stage, from every step's frame.
+        double travel = 0;
+        for (std::size_t f = 1; f < v.frames.size(); ++f) {
+          const Frame::Foot &a = v.frames[f - 1].feet[leg], &b = v.frames[f].feet[leg];
+          if (v.frames[f].stage != int(k) || !b.contact || !b.sliding) continue;
+          travel += (b.p - a.p).norm();
+        }
+        const double judged = v.result.stage_stance_slip_m[k][std::size_t(leg)];
+        const std::string what = prog.stages[k].name + " leg " + std::to_string(leg + 1);
+        if (travel == 0) EXPECT_LT(judged, 1e-5) << what;
+        if (judged < 1e-3) continue;
+        // The judged slide is the contact anchor's path; the ball's differs by the change of the
+        // contact's elastic offset while the release unloads the foot (measured: -9 % to +14 %).
+        EXPECT_NEAR(judged, travel, 0.2 * travel) << what;
+        ++slid;
       }
-      const double judged = v.result.stage_stance_slip_m[k][std::size_t(leg)];
-      const std::string what = prog.stages[k].name + " leg " + std::to_string(leg + 1);
-      if (travel == 0) EXPECT_LT(judged, 1e-5) << what;
-      if (judged < 1e-3) continue;
-      // The judged slide is the contact anchor's path; the ball's differs by the change of the
-      // contact's elastic offset while the release unloads the foot (measured: -9 % to +14 %).
-      EXPECT_NEAR(judged, travel, 0.2 * travel) << what;
-      ++slid;
-    }
-  // Measured: 1.3-3.6 mm in the swings of ground_to_pole.1 (legs 5, 6) and .3 (legs 3, 4), on the surface.
-  EXPECT_GE(slid, 3);
-  EXPECT_GT(r["stage_stance_slip_max_m"]["ground_to_pole.3"].get<double>(), 0.003);
+    // Measured: 1.3-3.6 mm in the swings of ground_to_pole.1 (legs 5, 6) and .3 (legs 3, 4), on the surface.
+    EXPECT_GE(slid, 3);
+    EXPECT_GT(r["stage_stance_slip_max_m"]["ground_to_pole.3"].get<double>(), 0.003);
+  }
 }
 
 TEST(CollisionWatch, FindsATwoMillisecondThighContactThatAFiveMillisecondCheckMisses) {
@@ -325,18 +331,23 @@ TEST(StepGuard, AcceptsTheStableRangeAndRefusesTenMilliseconds) {
 
 TEST(StepGuard, TheImplicitBoundSitsBelowTheWalksOnset) {
   // sim.scheme = implicit (the default): 2 / omega_max = 2.42 ms for the default walk.  At 2 and
-  // 3 ms the walk matches the explicit reference at 0.25 ms (slip +5.4 % and +10.0 %, torque
-  // peaks within 0.5 %); at 4 ms a foot slips.
+  // 3 ms the walk matches the explicit reference at 0.25 ms (slip -3.8 % and -1.3 %, torque
+  // peaks within 0.5 %; the feet's slide onsets 325 and 302 against 279); at 4 ms a foot slips.
+  // While the implicit step put a sliding foot's anchor at its predicted contact point (its
+  // spring implicit for sliding feet only) the feet chattered stick-slip: 767 onsets at 2 ms
+  // (1885 at 0.5 ms), slip +5.4 % and +10.0 %.
   const StepBound b = step_bound(load_scenario(kWalk, {}).model);
   EXPECT_TRUE(b.implicit);
   EXPECT_GT(b.allowed_s, 0.002);  // the walk's default step
   EXPECT_LT(b.allowed_s, 0.003);
   const RunJson ref = run_scenario({kWalk, {"sim.scheme=\"explicit\"", "sim.dt_s=0.00025"}, 0, "", 0});
-  for (const auto& [dt, slip_tol] : {std::pair{"sim.dt_s=0.002", 0.07}, std::pair{"sim.dt_s=0.003", 0.12}}) {
+  for (const char* dt : {"sim.dt_s=0.002", "sim.dt_s=0.003"}) {
     const RunJson r = run_scenario({kWalk, {dt, "sim.dt_guard=false"}, 0, "", 0});
     ASSERT_TRUE(r["success"].get<bool>()) << dt;
     EXPECT_NEAR(r["slip"]["total_m"].get<double>(), ref["slip"]["total_m"].get<double>(),
-                slip_tol * ref["slip"]["total_m"].get<double>()) << dt;
+                0.05 * ref["slip"]["total_m"].get<double>()) << dt;
+    EXPECT_NEAR(r["slip"]["events"].get<double>(), ref["slip"]["events"].get<double>(),
+                0.3 * ref["slip"]["events"].get<double>()) << dt;
     EXPECT_NEAR(r["torque_peak_nm"]["beta"].get<double>(), ref["torque_peak_nm"]["beta"].get<double>(),
                 0.01 * ref["torque_peak_nm"]["beta"].get<double>()) << dt;
   }

@@ -167,10 +167,13 @@ TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithThe
 // them unset, and the run's parameters hold the values it ran with; a --set still wins.
 TEST(PoleLedge, EachVariantRunsAtItsOwnDefaultsAndTheRunStoresThem) {
   const LoadedScenario side = load_scenario(kLedge, {"ledge.delta_a=1.5"});
-  EXPECT_EQ(side.params.string("sim.scheme"), "explicit");
-  EXPECT_EQ(side.params.real("sim.dt_s"), 0.001);
+  EXPECT_EQ(side.params.string("sim.scheme"), "implicit");
+  EXPECT_EQ(side.params.real("sim.dt_s"), 0.002);
   EXPECT_EQ(side.params.real("control.stance_press_share"), 0.7);
-  EXPECT_EQ(side.model.sim.dt_s, 0.001);
+  EXPECT_EQ(side.model.sim.dt_s, 0.002);
+  const LoadedScenario side_given = load_scenario(kLedge, {"ledge.delta_a=1.5", "sim.scheme=\"explicit\"", "sim.dt_s=0.001"});
+  EXPECT_EQ(side_given.params.string("sim.scheme"), "explicit");
+  EXPECT_EQ(side_given.model.sim.dt_s, 0.001);
   const LoadedScenario level = load_scenario(kLedge, {"ledge.delta_a=0", "pole.start=\"top\""});
   EXPECT_EQ(level.params.string("sim.scheme"), "implicit");
   EXPECT_EQ(level.params.real("sim.dt_s"), 0.002);
@@ -208,16 +211,19 @@ TEST(PoleLedge, LevelVariantFromTheTopAtDeltaZeroIsCleanAndSucceedsAtFrictionOne
 
 // The level variant from the ground: the whole climb onto the top of the 3a pole (pole_climb's plan,
 // from its file), then the crossing, at the climb's threshold + 0.1.  The 3a climb reaches the top from
-// k_f 1.25 as the 2a one does because its first step onto the top searches for the top
-// (pole.top_search_m): after the longer climb the body stands 12 mm below its programme at the rim
-// (3 mm on 2a), and without the search a foot slipped in onto_top.17-25 up to k_f 1.7.
+// k_f 1.25 as the 2a one does; its first step onto the top searches for the top (pole.top_search_m):
+// before the implicit step's sliding anchor was corrected the body stood 12 mm below its programme
+// at the rim after the longer climb (3 mm on 2a), and without the search a foot slipped in
+// onto_top.17-25 up to k_f 1.7.
 TEST(PoleLedge, LevelVariantFromTheGroundAtDeltaZeroClimbsOntoTheTopAndCrossesAtFriction1_35) {
   const RunJson r = ledge_run({"ledge.delta_a=0", "contact.friction=1.35"});
   ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " in " << r["failure_stage"] << " at " << r["failure_time_s"];
-  // Without the search the 3a climb slips onto the top (the drift it corrects).
+  // Without the search the 3a climb slipped onto the top while the implicit step's sliding anchor
+  // followed the foot (docs/physics.md): most of the odometry's drift was that numerical creep.  Now
+  // it reaches the ledge without the search too, as the explicit scheme at 0.25 ms does (measured
+  // 2026-12-25, 301.24 s simulated); the search stays for the drift that remains.
   const RunJson without = ledge_run({"ledge.delta_a=0", "contact.friction=1.35", "pole.top_search_m=0"});
-  EXPECT_EQ(without["failure_mode"], "slip");
-  EXPECT_EQ(without["failure_stage"].get<std::string>().rfind("onto_top.", 0), 0u) << without["failure_stage"];
+  EXPECT_TRUE(without["success"].get<bool>()) << without["failure_mode"] << " in " << without["failure_stage"];
   EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), "level");
   EXPECT_TRUE(r["stage_torque_peak_norm"].contains("onto_top.145"));
   EXPECT_TRUE(r["stage_torque_peak_norm"].contains("level.1"));

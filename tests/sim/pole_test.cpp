@@ -102,14 +102,16 @@ TEST(Pole, FromTheGroundAtLowFrictionFailsBySlipOrFallAfterTheFirstStage) {
   // Measured (stance presses designed at both ends of each stage): one climbing cycle from the ground
   // holds from friction 0.75; at 0.5-0.7 the feet on the pole slide together in the first cycle and the
   // body meets the pole (tests/sim/friction_failure.hpp); at 0.4 (implicit 2 ms) a foot on the
-  // ground slides in ground_to_pole.3.  That stage's static bound is 0.27: a dynamic failure above
-  // the bound (the bound is a lower one), on the ground, not the pole.
+  // ground slides in ground_to_pole.4 (3.84 s, as the explicit scheme at 0.25 ms; ground_to_pole.3
+  // at 3.78 s while the implicit step's sliding anchor followed the foot, docs/physics.md).  That
+  // stage's static bound is 0.28: a dynamic failure above the bound (the bound is a lower one), on
+  // the ground, not the pole.
   RunJson r = run_scenario({kPole, rim_climb({"pole.start=\"ground\"", "pole.until=\"cycles\"", "pole.cycles=1", "contact.friction=0.4"}), 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   EXPECT_EQ(r["failure_mode"], "slip");
-  EXPECT_EQ(r["failure_stage"], "ground_to_pole.3");
+  EXPECT_EQ(r["failure_stage"], "ground_to_pole.4");
   EXPECT_EQ(test::slip_surface(r), "ground") << r["events"].dump();
-  const double bound = test::stage_static_bound(r, "ground_to_pole.3");
+  const double bound = test::stage_static_bound(r, "ground_to_pole.4");
   EXPECT_GT(bound, 0.2);
   EXPECT_LT(bound, 0.4);
 }
@@ -124,14 +126,15 @@ TEST(Pole, TheRimClimbGoesFromTheGroundToTheRimAtFrictionOne) {
 }
 
 TEST(Pole, TheRimClimbAtFrictionPointFourFailsBySlipOrFall) {
-  // As from the ground with one cycle: a foot on the ground slides in ground_to_pole.3, above
-  // that stage's static bound (0.27) and below the climb's (0.44) it never reaches.
+  // As from the ground with one cycle: a foot on the ground slides in ground_to_pole.4 (as the
+  // explicit scheme at 0.25 ms), above that stage's static bound (0.28) and below the climb's (0.44)
+  // it never reaches.
   RunJson r = run_scenario({kPole, rim_climb({"contact.friction=0.4"}), 0, "", 0});
   EXPECT_FALSE(r["success"].get<bool>());
   EXPECT_EQ(r["failure_mode"], "slip");
-  EXPECT_EQ(r["failure_stage"], "ground_to_pole.3");
+  EXPECT_EQ(r["failure_stage"], "ground_to_pole.4");
   EXPECT_EQ(test::slip_surface(r), "ground") << r["events"].dump();
-  EXPECT_LT(test::stage_static_bound(r, "ground_to_pole.3"), 0.4);
+  EXPECT_LT(test::stage_static_bound(r, "ground_to_pole.4"), 0.4);
   EXPECT_GT(test::stage_static_bound(r, "climb"), 0.4);
 }
 
