@@ -620,7 +620,8 @@ def wilson(k, n, z=1.959963984540054):
     return (0.0 if k == 0 else max(0.0, centre - half)), (1.0 if k >= n else min(1.0, centre + half))
 
 
-def check_recount(html_path, db_path, map_id="feasibility-map"):
+def open_map(html_path, db_path):
+    """The page, the database, its sweep, and the map's axes as the page's query hint names them."""
     text, elements = parse(html_path)
     db = sqlite3.connect("file:%s?mode=ro" % db_path, uri=True)
     sweep, spec = sweep_of(db, db_path)
@@ -628,7 +629,11 @@ def check_recount(html_path, db_path, map_id="feasibility-map"):
     if not hint:
         fail(html_path + ": no query hint naming the map's axes")
     xk, yk = hint.group(1), hint.group(2)
-    ax, ay = Axis(xk, spec), Axis(yk, spec)
+    return text, elements, db, sweep, xk, yk, Axis(xk, spec), Axis(yk, spec)
+
+
+def check_recount(html_path, db_path, map_id="feasibility-map"):
+    text, elements, db, sweep, xk, yk, ax, ay = open_map(html_path, db_path)
     n, k = {}, {}
     for row in counted_runs(db, sweep, [xk, yk]):
         bx, by = ax.bin_of(row[6]), ay.bin_of(row[7])
@@ -663,14 +668,7 @@ def check_variants(html_path, db_path, map_id="feasibility-map"):
     a tie goes to the first name in order), and each variant's region is outlined: one g.region per
     variant whose path runs along exactly the cell edges between its cells and the others (or the
     map's border), in the page's own layout."""
-    text, elements = parse(html_path)
-    db = sqlite3.connect("file:%s?mode=ro" % db_path, uri=True)
-    sweep, spec = sweep_of(db, db_path)
-    hint = re.search(r"--feasibility (\S+) (\S+) --sweep", text)
-    if not hint:
-        fail(html_path + ": no query hint naming the map's axes")
-    xk, yk = hint.group(1), hint.group(2)
-    ax, ay = Axis(xk, spec), Axis(yk, spec)
+    text, elements, db, sweep, xk, yk, ax, ay = open_map(html_path, db_path)
     cols = ", ".join('r."%s"' % column(k) for k in (xk, yk))
     rows = db.execute("SELECT r.ledge_variant, %s FROM runs r JOIN sweep_runs m ON m.key = r.key WHERE m.sweep = ? "
                       "AND r.status IN ('done', 'error')" % cols, (sweep,)).fetchall()

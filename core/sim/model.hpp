@@ -43,8 +43,9 @@ struct SimParams {
   void fields(V& v) {
     v("sim.dt_s", dt_s, "s", 1e-5, 0.01, "integration step");
     v("sim.scheme", scheme,
-      "discretisation: 'implicit' takes the drives' and the feet's damping and springs at the step's end "
-      "(core/physics/implicit_step.hpp); 'explicit' takes every force at the step's start (the reference)",
+      "discretisation: 'implicit' takes the drives' and the feet's damping at the step's end, the springs and the "
+      "contact anchor at its start (core/physics/implicit_step.hpp); 'explicit' takes every force at the step's start "
+      "(the reference)",
       {"explicit", "implicit"});
     v("sim.max_steps", max_steps, "-", 1, 1e12, "step budget; a run that exceeds it is a timeout");
     v("sim.trace_hz", trace_hz, "Hz", 1, 1e5, "sampling rate of --trace");

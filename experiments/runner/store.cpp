@@ -749,9 +749,9 @@ RunWriter::RunWriter(Db& db, std::int64_t sweep)
       sweep_(sweep),
       del_tp_(db.prepare("DELETE FROM torque_peaks WHERE key = ?1")),
       del_ev_(db.prepare("DELETE FROM events WHERE key = ?1")),
-      parts_(db),
       ins_ev_(db.prepare("INSERT INTO events (key, t, kind, stage, leg, link, detail) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)")),
-      ins_member_(db.prepare("INSERT OR IGNORE INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)")) {
+      ins_member_(db.prepare("INSERT OR IGNORE INTO sweep_runs (sweep, run_index, key) VALUES (?1, ?2, ?3)")),
+      parts_(db) {
   for (auto& c : run_columns(db)) {
     column_index_.emplace(c, int(columns_.size()));
     columns_.push_back(std::move(c));

@@ -82,7 +82,7 @@ TEST(Beam, TheDefaultCrossesAtFrictionOneWithTheMiddleLegsInsideTheirStops) {
   EXPECT_LT(balance_peak(r, "torque_peak_nm"), 80.0);  // the beta drive's U_max
   EXPECT_LT(balance_peak(r, "beta_peak_rad"), 1.8);
   for (const auto& ev : r["events"])
-    if (ev["kind"] == "joint_limit") EXPECT_TRUE(ev["leg"] != 3 && ev["leg"] != 4) << ev.dump();
+    if (ev["kind"] == "joint_limit") { EXPECT_TRUE(ev["leg"] != 3 && ev["leg"] != 4) << ev.dump(); }
 }
 
 TEST(Beam, AnOffsetStartCrossesWithTheLawAndWithoutItTheCrossingFailsOffsetOrNot) {

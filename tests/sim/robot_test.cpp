@@ -126,7 +126,7 @@ TEST(Robot, DrivesNeverExceedUmaxAndPeaksAreFinite) {
     // (the trace's decimal digits: 1e-9 relative)
     EXPECT_LE(r.torque_peak_nm[j], (dp.u_max + dp.c_e * max_rate[j]) * (1 + 1e-9)) << "joint " << j;
     back_driven += r.torque_peak_nm[j] > dp.u_max;
-    if (r.saturation_s[j] > 0) EXPECT_GE(r.torque_peak_nm[j], dp.u_max - dp.c_e * max_rate[j]) << "joint " << j;
+    if (r.saturation_s[j] > 0) { EXPECT_GE(r.torque_peak_nm[j], dp.u_max - dp.c_e * max_rate[j]) << "joint " << j; }
   }
   EXPECT_GT(back_driven, 0);
 }
