@@ -190,6 +190,13 @@ RunJson statics_json(const ProgrammeStatics& s) {
   return j;
 }
 
+ProgrammeStatics unbuilt_statics(const Unbuildable& u) {
+  ProgrammeStatics s;
+  s.min_friction = NAN;
+  s.reason = "no stances: the programme cannot be built (unreachable at stage " + u.stage + ")";
+  return s;
+}
+
 std::shared_ptr<const ProgrammeStatics> programme_statics_cached(const Model& model) {
   if (!statics_cache_enabled()) return std::make_shared<const ProgrammeStatics>(programme_statics(statics_input(model)));
   const std::string key = statics_key(model);
@@ -248,7 +255,10 @@ RunJson run_and_record(const RunRequest& req, ViewRun* view) {
     opts.frame_hz = 1e12;  // every step: simulate() samples when t >= the next sample time
   }
   const SimResult r = simulate(sc.model, opts);
-  const std::shared_ptr<const ProgrammeStatics> statics = programme_statics_cached(sc.model);
+  // A programme that could not be built has no statics to bound it (only the stages before its stop).
+  const std::shared_ptr<const ProgrammeStatics> statics =
+      sc.model.unbuildable ? std::make_shared<const ProgrammeStatics>(unbuilt_statics(*sc.model.unbuildable))
+                           : programme_statics_cached(sc.model);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   RunJson j = to_json(sc, req.seed, r, wall, *statics);
   if (view) {
