@@ -214,9 +214,10 @@ for c in "${all_cols[@]}"; do
   fi
 done
 for need in key seed status success failure_mode; do
-  printf '%s\n' "${cmp_cols[@]}" | grep -qx "$need" || fail "column '$need' missing from the compared columns (${cmp_cols[*]})"
+  # (a test on the array itself: `printf | grep -q` under pipefail fails when grep exits before printf is done)
+  [[ " ${cmp_cols[*]} " == *" $need "* ]] || fail "column '$need' missing from the compared columns (${cmp_cols[*]})"
 done
-printf '%s\n' "${skip_cols[@]}" | grep -qx wall_time_s || fail "wall_time_s not among the skipped columns (${skip_cols[*]})"
+[[ " ${skip_cols[*]} " == *" wall_time_s "* ]] || fail "wall_time_s not among the skipped columns (${skip_cols[*]})"
 log "comparing ${#cmp_cols[@]} runs columns; skipping: ${skip_cols[*]}"
 select_list=$(printf 'quote("%s"),' "${cmp_cols[@]}"); select_list=${select_list%,}
 dump() {  # dump DB > rows of the comparable runs columns, in key order, then
