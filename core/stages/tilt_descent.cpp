@@ -215,12 +215,17 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     held[std::size_t(leg)].reset();
   };
 
-  // A leg swung through the air, the body still, to points given from its hip (x along the body, y
-  // outboard, z up), each a stage (the first lifts off), then held at the last.
+  // A point given from a leg's hip (x along the body, y outboard, z up), in the body frame.
+  auto from_hip = [&](int leg, const Eigen::Vector3d& v) {
+    const std::size_t i = std::size_t(leg);
+    return Eigen::Vector3d(r.body_p_attach[i] + Eigen::Vector3d(v.x(), r.side[i] * v.y(), v.z()));
+  };
+  // A leg swung through the air, the body still, to points given from its hip, each a stage (the
+  // first lifts off), then held at the last.
   auto carry = [&](int leg, const BodyPose& body, const std::vector<Eigen::Vector3d>& via) {
     const std::size_t i = std::size_t(leg);
     for (std::size_t k = 0; k < via.size(); ++k) {
-      const Eigen::Vector3d body_t = r.body_p_attach[i] + Eigen::Vector3d(via[k].x(), r.side[i] * via[k].y(), via[k].z());
+      const Eigen::Vector3d body_t = from_hip(leg, via[k]);
       stage("tilt." + std::to_string(++n), p.stage_time, body, {swing(leg, body.p + body.q * body_t, k == 0 ? p.step_height : 0.0, true)});
       held[i] = body_t;
     }
@@ -236,7 +241,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     if (r.side[i] * foot_b.y() < 0) via = {Eigen::Vector3d(0, -0.03, -below), Eigen::Vector3d(0, 0.03, -below)};
     via.push_back(Eigen::Vector3d(0, 0.08, -std::min(below, p.hold_below_m + 0.03)));
     for (const Eigen::Vector3d& v : via) {
-      const Eigen::Vector3d at = body.p + body.q * (r.body_p_attach[i] + Eigen::Vector3d(v.x(), r.side[i] * v.y(), v.z()));
+      const Eigen::Vector3d at = body.p + body.q * from_hip(leg, v);
       if (side_of(leg, at, body, false) == 0) return false;
     }
     carry(leg, body, via);

@@ -543,14 +543,17 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
         }
       }
       const ProgrammeBuilder from = b;
-      std::optional<ProgrammeBuilder> first_built;
+      std::optional<ProgrammeBuilder> first_built, first_stop;  // the first it builds; the first that stops
       std::string why;
       bool clean = false;
       for (const TiltDescentParams& t : choices) {
         b = from;
         const std::string w = append_tilt_descent(b, f, m->obstacles, stance, h_ledge, goal, t);
         if (!w.empty()) {
-          if (why.empty()) why = w + " (and with each other line end and cut of the descent)";
+          if (!first_stop) {
+            first_stop = b;
+            why = w + " (and with each other line end and cut of the descent)";
+          }
           continue;
         }
         if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
@@ -566,10 +569,9 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
         if (!clean) m->programme = std::move(*first_built).build();
         return;
       }
-      b = from;
+      b = std::move(*first_stop);  // the keys' own choice, up to its stop: the stages `check` lists
       m->unbuildable = Unbuildable{"tilt", "the tilt law: " + why};
       m->goal = [](const GoalView&) -> std::string { return "the tilt programme cannot be built"; };
-      append_tilt_descent(b, f, m->obstacles, stance, h_ledge, goal, pp.tilt);  // the stages before its stop, for `check`
       if (pp.hold_time > 0) b.stage_path("hold", pp.hold_time, hold_pose(b.body()), b.body(), {});
       m->programme = std::move(b).build();
       return;
