@@ -5,6 +5,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/view_commands.hpp"
+#include "experiments/design/design.hpp"
 #include "experiments/manoeuvres/pole_top_stance.hpp"
 #include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
@@ -130,6 +131,34 @@ void print_params_table(const std::vector<ParamRow>& rows) {
 }
 }  // namespace
 
+// The overrides of a run of `scenario`: with `design`, the stored design's overlay first (designed
+// now if none is stored).  Without it the keys are used as given, and a manoeuvre with a design
+// space says on stderr whether its geometry has a stored design.
+static std::vector<std::string> with_design(const std::string& scenario, const std::vector<std::string>& sets, bool design) {
+  const ScenarioKeys keys = load_params(scenario, sets);
+  const DesignSpace* space = design_space(keys.manoeuvre);
+  if (!space || (space->not_applicable && !space->not_applicable(keys.params).empty())) {
+    if (design) throw InputError("--design: " + scenario + " has no design that applies (manoeuvre " + keys.manoeuvre + ")");
+    return sets;
+  }
+  if (!design) {
+    std::string path;
+    const std::string digest = design_digest(scenario, sets);
+    const bool stored = find_design(scenario, digest, &path).has_value();
+    std::cerr << "note: the keys are used as given; " << (stored ? "this geometry's stored design " + path + " is used with --design"
+                                                              : "no design of this geometry is stored (digest " + digest +
+                                                                    "): --design designs it first")
+              << "\n";
+    return sets;
+  }
+  DesignOptions o;
+  o.progress = true;
+  std::string note;
+  const auto ov = designed_overrides(scenario, sets, true, o, &note);
+  std::cerr << "design: " << note << "\n";
+  return *ov;
+}
+
 void register_sim_commands(CLI::App& app, int& exit_code) {
   struct Opts {
     std::string scenario;
@@ -139,6 +168,7 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
     std::string trace;
     std::string view;                         // --view FILE.html (cli/view_commands.cpp)
     double view_hz = analysis::kDefaultViewHz;
+    bool design = false;
   };
   auto opts = std::make_shared<Opts>();
   auto* sim = app.add_subcommand("sim", "run one manoeuvre; exits 0 whenever the simulation ran, whatever its outcome");
@@ -149,8 +179,10 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
   sim->add_option("--trace", opts->trace, "write time series to this CSV file");
   sim->add_option("--view", opts->view, "write a self-contained 3-D replay of the run to this HTML file");
   sim->add_option("--view-hz", opts->view_hz, "--view: the rate of the steps it chooses its frames from (default 1000: every step at sim.dt_s >= 1 ms)");
+  sim->add_flag("--design", opts->design,
+                "use the stored design of the scenario's geometry (hexclimb design), designing it first if none is stored");
   sim->callback([opts, &exit_code] {
-    RunRequest req{opts->scenario, opts->sets, opts->seed, opts->trace, 0};
+    RunRequest req{opts->scenario, with_design(opts->scenario, opts->sets, opts->design), opts->seed, opts->trace, 0};
     RunJson r = opts->view.empty() ? run_scenario(req) : run_and_write_view(req, opts->view, opts->view_hz);
     if (opts->json) {
       std::cout << r.dump() << "\n";
@@ -181,6 +213,7 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
     std::vector<std::string> sets;
     double sample_s = 0.01;
     std::string trace;
+    bool design = false;
   };
   auto copts = std::make_shared<CheckOpts>();
   auto* check = app.add_subcommand(
@@ -189,9 +222,11 @@ void register_sim_commands(CLI::App& app, int& exit_code) {
   check->add_option("--set", copts->sets, "override a parameter: key=value (repeatable)");
   check->add_option("--sample", copts->sample_s, "sampling period [s]");
   check->add_option("--trace", copts->trace, "write every sample (joint angles, reach margins, closest pair) to this CSV");
+  check->add_flag("--design", copts->design, "check the stored design of the scenario's geometry (as sim --design)");
   check->callback([copts, &exit_code] {
     CheckStep step;
-    const auto rows = check_scenario(copts->scenario, copts->sets, copts->sample_s, copts->trace, &step);
+    const auto rows = check_scenario(copts->scenario, with_design(copts->scenario, copts->sets, copts->design),
+                                     copts->sample_s, copts->trace, &step);
     std::cout << std::left << std::setw(18) << "stage" << std::right << std::setw(8) << "samples" << std::setw(12)
               << "unreachable" << std::setw(12) << "past_stop" << std::setw(14) << "reach_margin" << std::setw(12)
               << "max|alpha|" << std::setw(10) << "jump" << std::setw(9) << "mu*" << std::setw(12) << "clearance"

@@ -2,6 +2,7 @@
 #include "experiments/scenario.hpp"
 
 #include "core/sim/step_bound.hpp"
+#include "experiments/design/design_space.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -105,9 +106,14 @@ void add_declared_obstacles(const ParamSet& p, std::vector<Obstacle>* out) {
   }
 }
 
-LoadedScenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  LoadedScenario out;
-  out.path = path;
+namespace {
+struct ScenarioParams {
+  const ManoeuvreDef* def = nullptr;
+  ParamSet params;
+};
+
+ScenarioParams scenario_params(const std::string& path, const std::vector<std::string>& overrides) {
+  ScenarioParams out;
   if (!fs::exists(path)) throw InputError(path + ": scenario file not found");
   toml::table t;
   try {
@@ -126,7 +132,7 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
     for (const auto& m : manoeuvres()) known += (known.empty() ? "" : ", ") + m.name;
     throw InputError(path + ": key 'manoeuvre' = \"" + *man + "\" is not known (expected one of: " + known + ")");
   }
-  out.manoeuvre = def->name;
+  out.def = def;
   std::string robot_file = t["robot_file"].value_or(std::string("../robot.toml"));
   const fs::path robot_path = fs::path(path).parent_path() / robot_file;
 
@@ -140,6 +146,7 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
   declare_fields(p, OutcomeParams{});
   declare_fields(p, PerturbParams{});
   def->declare(p);
+  if (design_space(def->name)) declare_design_keys(p);
   for (const auto& name : obstacle_names(t)) declare_obstacle(p, name);
 
   if (!fs::exists(robot_path))
@@ -161,6 +168,23 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
         keys.push_back(d.key);
     for (const auto& k : keys) p.set(k, kf, "contact.friction");
   }
+  return out;
+}
+}  // namespace
+
+ScenarioKeys load_params(const std::string& path, const std::vector<std::string>& overrides) {
+  ScenarioParams sp = scenario_params(path, overrides);
+  return {sp.def->name, std::move(sp.params)};
+}
+
+LoadedScenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  LoadedScenario out;
+  out.path = path;
+  ScenarioParams sp = scenario_params(path, overrides);
+  const ManoeuvreDef* def = sp.def;
+  out.manoeuvre = def->name;
+  out.params = std::move(sp.params);
+  const ParamSet& p = out.params;
 
   Model& m = out.model;
   m.manoeuvre = def->name;
@@ -171,6 +195,8 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
   m.outcome = read_fields<OutcomeParams>(p);
   m.perturb = read_fields<PerturbParams>(p);
   def->build(p, &m);
+  if (p.has("design.unbuildable") && !p.string("design.unbuildable").empty())
+    m.unbuildable = Unbuildable{"design", p.string("design.unbuildable")};
   if (m.sim.stance_press == "statics") design_stance_presses(m, m.sim.stance_press_share, m.sim.stance_press_blend_s, m.sim.stance_press_at == "ends");
   if (!m.perturb.push_stage.empty()) {
     bool found = false;

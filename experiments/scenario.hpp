@@ -36,6 +36,14 @@ struct LoadedScenario {
 /// @throws InputError naming the file and key for any bad input.
 LoadedScenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
 
+/// The resolved parameters alone (files, overrides, derived defaults), without building the
+/// model: what a run's keys are, cheaply.  @throws InputError as load_scenario.
+struct ScenarioKeys {
+  std::string manoeuvre;
+  ParamSet params;
+};
+ScenarioKeys load_params(const std::string& path, const std::vector<std::string>& overrides);
+
 /// Extra obstacles declared by [obstacles.NAME] tables, appended to the model.
 void add_declared_obstacles(const ParamSet& p, std::vector<Obstacle>* out);
 

@@ -24,6 +24,7 @@ struct PoleGeometry {
   double h0 = 0.15;            ///< height of the body's edges on the ground [m]
   double wrap_front_deg = 0;   ///< front feet this far round to the pole's far side [deg]
   double wrap_rear_deg = 7;    ///< rear feet this far round to its near side [deg]
+  double wrap_middle_deg = 0;  ///< middle feet this far round to its near side [deg]
 };
 
 /// Geometry of the pole manoeuvres in world coordinates.  How the foot steps on the pole
@@ -49,12 +50,12 @@ struct PoleFrame : ClimbSurface {
   }
   /// Polar position of a leg's foothold on the pole, from the lateral generatrix,
   /// positive towards the robot: front feet wrap to the far side, rear feet to the
-  /// near side (pole.wrap_front_deg, pole.wrap_rear_deg; 0 = the paper's opposite
+  /// near side, middle feet as pole.wrap_middle_deg says (pole.wrap_front_deg, pole.wrap_rear_deg; 0 = the paper's opposite
   /// generatrices).  Wrapping turns part of the squeeze into the couple that holds
   /// the hanging body upright: upper normal forces pull it towards the pole, lower
   /// ones push it away.
   double polar(int leg) const {
-    return leg >= 4 ? -p.wrap_front_deg * M_PI / 180 : leg <= 1 ? p.wrap_rear_deg * M_PI / 180 : 0.0;
+    return (leg >= 4 ? -p.wrap_front_deg : leg <= 1 ? p.wrap_rear_deg : p.wrap_middle_deg) * M_PI / 180;
   }
   Eigen::Vector3d normal(int leg) const { return normal_at(leg, polar(leg)); }
   Eigen::Vector3d normal_at(int leg, double polar_rad) const {

@@ -38,6 +38,9 @@ struct PoleBaseParams {
     v("pole.step_height", swing.step_height, "m", 0.0, 0.5, "apex of the step cycle away from the surface");
     v("pole.wrap_front_deg", pole.wrap_front_deg, "deg", -45, 45, "front footholds wrap this far round to the pole's far side");
     v("pole.wrap_rear_deg", pole.wrap_rear_deg, "deg", -45, 45, "rear footholds wrap this far round to the pole's near side");
+    v("pole.wrap_middle_deg", pole.wrap_middle_deg, "deg", -45, 45,
+      "middle footholds wrap this far round to the pole's near side (0: the lateral generatrices); on a thick pole the "
+      "middle shanks clear the pole better with their feet round towards the robot");
     v("pole.chord_window", swing.chord_window, "-", 0.0, 0.45, "fraction of a swing at each end that only lifts off / sets down");
     v("pole.press_fraction", swing.press_fraction, "-", 0.0, 0.3, "fraction of a swing spent releasing, and applying, the press");
     v("pole.middle_gap", gallop.middle_gap, "m", 0.0, 1.0, "middle feet land this far from the feet of the pair that moves next");
