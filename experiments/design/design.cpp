@@ -55,8 +55,11 @@ std::string digest_of(const ParamSet& p, const DesignSpace& s, double share, con
   text << "manoeuvre=" << s.manoeuvre << "\nversion=" << s.version << "\ntorque_share=" << format_double(share) << "\n";
   for (const ParamDecl& d : p.all())
     if (design_depends_on(s, d.key)) text << d.key << "=" << to_text(d.value) << "\n";
-  for (const DesignKey& f : s.free)
+  for (const DesignKey& f : s.free) {
+    // The searched ranges are part of what a design is: a changed range is a new design.
+    text << "free " << f.key << " " << format_double(f.lo) << " " << format_double(f.hi) << "\n";
     if (given_by(overrides, f.key)) text << "pinned " << f.key << "=" << to_text(p.decl(f.key).value) << "\n";
+  }
   return runner::sha1_hex(text.str()).substr(0, 16);
 }
 

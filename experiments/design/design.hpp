@@ -81,8 +81,9 @@ struct DesignOptions {
   const std::atomic<bool>* stop = nullptr;  ///< set: stop after the current generation (Design::status "interrupted")
 };
 
-/// The digest a design is keyed by: the manoeuvre, its design-code version, the torque share and
-/// every key the design depends on (design_space.hpp) as resolved for these overrides.
+/// The digest a design is keyed by: the manoeuvre, its design-code version, the torque share, the
+/// free keys and their searched ranges, and every key the design depends on (design_space.hpp) as
+/// resolved for these overrides.
 /// Free keys the overrides give are pinned: they enter the digest and are not searched.
 /// @throws InputError (bad scenario or override; a manoeuvre with no design space)
 std::string design_digest(const std::string& scenario, const std::vector<std::string>& overrides, double torque_share = 0);

@@ -28,7 +28,10 @@ const DesignSpace kPoleClimb{
     "pole_climb.rim/1",
     "the ground -> pole transition and the climb to the rim (pole.until = \"top\" runs the shipped onto-top plan after it)",
     {
-        {"pole.belly_clearance", 0.03, 0.07},
+        // From 40 mm: the stance feet stand pressed 19 mm (pole.inset_m) into the pole, so a foot that
+        // gives way lets the body that much nearer; at 30 mm the body touched the pole in noisy runs
+        // at r = 0.33 and 0.36 (feet sliding), at 20 mm noise-free at r = 0.36.
+        {"pole.belly_clearance", 0.04, 0.07},
         {"pole.h0", 0.17, 0.27},
         {"pole.wrap_front_deg", -8, 20},
         {"pole.wrap_rear_deg", -8, 20},

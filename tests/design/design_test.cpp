@@ -17,9 +17,9 @@ const std::string kPole = "configs/scenarios/pole_climb.toml";
 
 std::string radius(double r) { return "pole.radius=" + format_double(r); }
 
-// A short pole (one climbing cycle): a candidate's dry run and statics take a fraction of a second.
+// A short pole (h/a 1.6: one climbing cycle): a candidate's dry run and statics take a fraction of a second.
 std::vector<std::string> short_rim(double r, const std::vector<std::string>& sets = {}) {
-  return rim_climb(with({radius(r), "pole.height=0.9"}, sets));
+  return rim_climb(with({radius(r), "pole.height=0.96"}, sets));
 }
 
 RunJson run(const std::vector<std::string>& overrides, std::uint64_t seed = 0) {
@@ -41,14 +41,16 @@ TEST(Design, TheSearchIsTheSameOnOneAndTwoThreadsAndItsFileReadsBack) {
   DesignOptions o;
   o.budget = 17;  // the start and two generations
   o.threads = 1;
-  const Design one = design_programme(kPole, short_rim(0.30), o);
+  const Design one = design_programme(kPole, short_rim(0.24), o);
   o.threads = 2;
-  const Design two = design_programme(kPole, short_rim(0.30), o);
+  const Design two = design_programme(kPole, short_rim(0.24), o);
   EXPECT_EQ(one.canonical(), two.canonical());
   EXPECT_EQ(one.evaluations, 17);
-  EXPECT_TRUE(one.status == "clean" || one.status == "none") << one.status;
-  // The chosen candidate is what the file says: evaluating its overlay gives its figures.
-  const DesignFigures again = evaluate_candidate(kPole, with(short_rim(0.30), one.overlay()), 0, o.sample_s);
+  EXPECT_EQ(one.status, "clean") << one.binding;  // it starts from the keys tuned for r = 0.24
+  // The chosen candidate is what the file says: evaluating its keys gives its figures.
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : one.keys) keys.push_back(k + "=" + format_double(v));
+  const DesignFigures again = evaluate_candidate(kPole, with(short_rim(0.24), keys), 0, o.sample_s);
   EXPECT_EQ(again.cost, one.figures.cost);
   EXPECT_EQ(again.clean, one.figures.clean);
   const Design back = parse_design(one.toml(), "test");
@@ -99,12 +101,15 @@ TEST(Design, AStoredDesignIsFoundByItsDigestAndARunWithoutOneKeepsItsKeys) {
   ASSERT_TRUE(d.has_value()) << "no shipped design of digest " << digest;
   EXPECT_EQ(d->status, "clean");
   EXPECT_NE(path.find("configs/designs/"), std::string::npos) << path;
-  // The overlay comes first: a key the user gives wins over the design's.
-  const auto with_design = designed_overrides(kPole, with(ov, {"pole.step_height=0.05"}), false, DesignOptions{});
+  // The overlay comes before the run's own overrides, and sets the design's digest.
+  const auto with_design = designed_overrides(kPole, with(ov, {"contact.friction=0.8"}), false, DesignOptions{});
   ASSERT_TRUE(with_design.has_value());
+  EXPECT_EQ(with_design->back(), "contact.friction=0.8");
   const ParamSet p = load_params(kPole, *with_design).params;
-  EXPECT_EQ(p.real("pole.step_height"), 0.05);
+  for (const auto& [k, v] : d->keys) EXPECT_EQ(p.real(k), v) << k;
   EXPECT_EQ(p.string("design.digest"), digest);
+  // A free key the run gives pins it: another design (none stored for it).
+  EXPECT_FALSE(designed_overrides(kPole, with(ov, {"pole.step_height=0.05"}), false, DesignOptions{}).has_value());
   // A geometry with no stored design: nullopt, and a note that says so.
   std::string note;
   EXPECT_FALSE(designed_overrides(kPole, rim_climb({radius(0.31)}), false, DesignOptions{}, &note).has_value());
@@ -112,20 +117,41 @@ TEST(Design, AStoredDesignIsFoundByItsDigestAndARunWithoutOneKeepsItsKeys) {
 }
 
 // The rim climb over the pole's radius, each radius from its shipped design: it succeeds at its
-// threshold + 0.1 and fails below its static bound (a slip or a fall, not a collision).
+// noise-free threshold + 0.1 and fails by a slip below its static bound (mu* at the presses' torque
+// share 0.7; configs/designs/README.md gives both figures of each radius).
 struct RadiusCase {
-  double r, threshold, bound;
+  double r;
+  double ok;   ///< the noise-free threshold + 0.1
+  double low;  ///< below the design's static bound
 };
 class DesignedRim : public ::testing::TestWithParam<RadiusCase> {};
 
-TEST_P(DesignedRim, SucceedsAboveItsThresholdAndFailsBelowItsStaticBound) {
+TEST_P(DesignedRim, SucceedsAboveItsThresholdAndSlipsBelowItsStaticBound) {
   const RadiusCase c = GetParam();
-  const RunJson ok = run(designed_rim(c.r, {"contact.friction=" + format_double(c.threshold + 0.1)}));
+  const RunJson ok = run(designed_rim(c.r, {"contact.friction=" + format_double(c.ok)}));
   EXPECT_TRUE(ok["success"].get<bool>()) << "r = " << c.r << ": " << ok["failure_mode"] << " in " << ok["failure_stage"];
-  const RunJson low = run(designed_rim(c.r, {"contact.friction=" + format_double(c.bound - 0.1)}));
+  const RunJson low = run(designed_rim(c.r, {"contact.friction=" + format_double(c.low)}));
   EXPECT_FALSE(low["success"].get<bool>()) << "r = " << c.r;
-  const std::string mode = low["failure_mode"].is_string() ? low["failure_mode"].get<std::string>() : "";
-  EXPECT_TRUE(mode == "slip" || mode == "fall") << "r = " << c.r << ": " << mode << " in " << low["failure_stage"];
+  EXPECT_EQ(low["failure_mode"], "slip") << "r = " << c.r << " in " << low["failure_stage"];
+}
+
+// r/a 0.4 ... 0.6; threshold / bound: 0.24: 0.5 / 0.434, 0.27: 0.6 / 0.494, 0.30: 0.7 / 0.641,
+// 0.33: 1.0 / 0.917, 0.36: 1.0 / 0.924.
+INSTANTIATE_TEST_SUITE_P(Radii, DesignedRim,
+                         ::testing::Values(RadiusCase{0.24, 0.6, 0.4}, RadiusCase{0.27, 0.7, 0.4},
+                                           RadiusCase{0.30, 0.8, 0.6}, RadiusCase{0.33, 1.1, 0.8},
+                                           RadiusCase{0.36, 1.1, 0.9}));
+
+// r/a 0.3 and 0.35: no clean programme (configs/designs/pole_climb-rim-r0.18.toml, -r0.21.toml), so
+// the runs are unreachable at stage design with the constraint that binds every candidate.
+TEST(Design, TheShippedThinPolesAreUnreachableAtStageDesign) {
+  for (double r : {0.18, 0.21}) {
+    const RunJson j = run(designed_rim(r, {"contact.friction=1.5"}));
+    EXPECT_EQ(j["failure_mode"], "unreachable") << "r = " << r;
+    EXPECT_EQ(j["failure_stage"], "design") << "r = " << r;
+    const std::string detail = j["events"][0]["detail"].get<std::string>();
+    EXPECT_NE(detail.find("every candidate has a joint past its stop"), std::string::npos) << "r = " << r << ": " << detail;
+  }
 }
 
 }  // namespace
