@@ -24,6 +24,8 @@ CHANGED = {
         "the corner's cost per run is measured with hexclimb's own commands now (docs/manoeuvres.md)",
     "docs/        design records (onto-top/: pole.top_plan designs with what the dry run says of them)":
         "the layout's docs/ line names the documentation pages too",
+    "docs/        pages of the documentation (above); design records (onto-top/: pole.top_plan designs with what the dry run says of them)":
+        "issue 34: the superseded onto-top design records were removed (the search aids moved to tools/design/onto-top-search/)",
 }
 
 

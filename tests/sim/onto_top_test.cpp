@@ -1,6 +1,6 @@
-// The shipped onto-top plan (configs/scenarios/pole_climb.toml) and the earlier design record
-// docs/onto-top/logroll-v2.plan:
-// what its dry run and its dynamics are known to do, so that a change which breaks them shows.
+// The shipped onto-top plan (configs/plans/onto_top.plan, named by configs/scenarios/pole_climb.toml)
+// and its turn in place on the side (its stages 1-95): what their dry run and their dynamics are known
+// to do, so that a change which breaks them shows.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,8 +20,8 @@ namespace {
 
 const char* kPole = "configs/scenarios/pole_climb.toml";
 
-/// The record's stages (comment lines dropped), the first `n` of them (0: all).
-std::string record_stages(std::size_t n = 0, const char* path = "docs/onto-top/logroll-v2.plan") {
+/// The plan's stages (comment lines dropped), the first `n` of them (0: all).
+std::string plan_stages(std::size_t n = 0, const char* path = "configs/plans/onto_top.plan") {
   std::ifstream in(path);
   std::string line, all;
   while (std::getline(in, line))
@@ -35,7 +35,7 @@ std::string record_stages(std::size_t n = 0, const char* path = "docs/onto-top/l
 
 
 std::vector<std::string> plan_sets(const std::string& plan) {
-  // As the record was designed and measured: the explicit scheme at 0.5 ms, the least-friction presses.
+  // As the turn was designed and measured: the explicit scheme at 0.5 ms, the least-friction presses.
   return {"pole.until=\"top\"", "pole.top_rearrange=false", "pole.top_plan=" + plan, "sim.scheme=\"explicit\"",
           "sim.dt_s=0.0005", "control.stance_press_share=1.0", "control.stance_press_min_n=0"};
 }
@@ -59,10 +59,11 @@ int expect_clean_dry_run(const std::vector<std::string>& sets, double clearance,
   return stages;
 }
 
-TEST(OntoTopDesign, TheRecordIsReachableClearAndKeepsStandingFeetOffTheirAlphaAxesAndOnTheirSupports) {
-  const std::string plan = record_stages();
+TEST(OntoTopDesign, TheTurnInPlaceIsReachableClearAndKeepsStandingFeetOffTheirAlphaAxesAndOnTheirSupports) {
+  // The plan's stages 1-95 alone (then the hold, in the roll's key stance): the dry run as designed.
+  const std::string plan = plan_stages(95);
   ASSERT_FALSE(plan.empty());
-  EXPECT_EQ(expect_clean_dry_run(plan_sets(plan), 0.0095, 0.02, 0.8), 136);  // onto_top.1..135 and the hold
+  EXPECT_EQ(expect_clean_dry_run(plan_sets(plan), 0.0095, 0.02, 0.8), 96);  // onto_top.1..95 and the hold
 }
 
 TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
@@ -73,7 +74,7 @@ TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
   // the body does not fall: the run ends in the hold because the body is not on the top yet (the
   // plan stops there).  At 0.8 leg 4 or 1 slips in onto_top.25, the top 6 step, whose presses the
   // drives' torque limits.
-  auto at1 = with(plan_sets(record_stages(95)), noisy_set("0.001"));
+  auto at1 = with(plan_sets(plan_stages(95)), noisy_set("0.001"));
   at1.push_back("contact.friction=1.0");
   RunJson r = run_scenario({kPole, at1, 1, "", 0});
   EXPECT_EQ(r["failure_mode"], "timeout") << r["failure_stage"] << " " << r["failure_time_s"];
@@ -87,7 +88,7 @@ TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
   EXPECT_LT(slide, 0.02);
   // At 0.8 a foot slips in onto_top.25, whose static bound is 0.74: above its bound, so a dynamic
   // slip where the presses are torque-limited (the stage's binding names drive torques).
-  auto low = plan_sets(record_stages(95));
+  auto low = plan_sets(plan_stages(95));
   low.push_back("contact.friction=0.8");
   RunJson s = run_scenario({kPole, low, 0, "", 0});
   EXPECT_EQ(s["failure_mode"], "slip");

@@ -206,7 +206,7 @@ TEST(ProgrammeCheck, FlagsStandingFeetOnTheirAlphaAxisAndFeetOffTheirSupport) {
       EXPECT_GT(row.min_axis_m, 0.01) << sc << " " << row.stage << " leg " << row.axis_leg;
       EXPECT_LT(row.max_support_gap_m, 0.001) << sc << " " << row.stage << " leg " << row.gap_leg;
     }
-  // The first nine stages of the turn in place on the pole's side (docs/onto-top/logroll-whole.plan):
+  // The first nine stages of an earlier design of the turn in place on the pole's side (a removed record):
   // the body's yaw carries leg 5's hip over its foot, whose pressed target passes within a
   // millimetre of the α axis in onto_top.9; the dynamics then swing α5 round and its thigh
   // hits the pole (measured 2026-12-16).

@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""Design aid for the end of the log roll onto the pole's top (docs/onto-top/logroll-end.plan).
+"""Design aid for stages of the onto-top plan (configs/plans/onto_top.plan): its roll over the rim
+(t_roll4.tmpl: onto_top.110-120) and the move over the disc (t_mid.tmpl: onto_top.121-128) were found with it.
 
 A coordinate-wise local search over the free numbers of a few plan stages, each candidate
 evaluated through tools/design/onto-top-plan.py's evaluate() (hexclimb check + hexclimb statics).
 
-    docs/onto-top/search/search_end.py BASE.plan TAIL.tmpl [--upto N] [--iters N] [--random N] [--hold] [--out BEST]
+    tools/design/onto-top-search/search_end.py BASE.plan TAIL.tmpl [--upto N] [--iters N] [--random N] [--hold] [--out BEST]
 
 BASE.plan: the stages before the ones searched (comment lines '#' ignored); with --upto N only its
 first N stages (so a record can serve as the base of its own later stages).
@@ -22,7 +23,7 @@ Prints the best tail (numbers filled in) and its per-stage evaluation.
 import argparse, importlib.util, math, os, random, re, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(HERE)))  # docs/onto-top/search/ -> the checkout
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(HERE)))  # tools/design/onto-top-search/ -> the checkout
 spec = importlib.util.spec_from_file_location('otp', os.path.join(ROOT, 'tools', 'design', 'onto-top-plan.py'))
 otp = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(otp)
