@@ -48,23 +48,11 @@ LegKinematics leg_kinematics(const LegGeometry& g, const Eigen::Vector3d& q) {
   return k;
 }
 
-IkResult leg_ik(const LegGeometry& g, const Eigen::Vector3d& r, double alpha_hint, bool straighten) {
+namespace {
+
+/// The knee-up solution in the leg plane at `alpha`, for the foot at signed reach `rho` in it and height `z`.
+IkResult in_plane_ik(const LegGeometry& g, double alpha, double rho, double z, bool straighten) {
   IkResult out;
-  const double s = g.side;
-  const double hx = r.x(), hy = s * r.y();  // hy > 0: foot outboard of the attachment
-  const double horiz = std::hypot(hx, hy);
-  double alpha, rho;
-  if (horiz < 1e-3) {
-    alpha = alpha_hint;
-    rho = hx * std::sin(alpha) + hy * std::cos(alpha);  // in-plane projection
-  } else if (hy >= 0) {
-    alpha = std::atan2(hx, hy);
-    rho = horiz;
-  } else {  // foot under the body: same leg plane, negative reach
-    alpha = std::atan2(-hx, -hy);
-    rho = -horiz;
-  }
-  const double z = r.z();
   double d = std::hypot(rho, z);
   out.reach_m = d;
   const double dmax = g.l1 + g.l2, dmin = std::fabs(g.l1 - g.l2);
@@ -82,6 +70,31 @@ IkResult leg_ik(const LegGeometry& g, const Eigen::Vector3d& r, double alpha_hin
   const double beta = std::atan2(z, rho) + psi;
   out.q = {alpha, beta, gamma};
   return out;
+}
+
+}  // namespace
+
+IkResult leg_ik(const LegGeometry& g, const Eigen::Vector3d& r, double alpha_hint, bool straighten) {
+  const double s = g.side;
+  const double hx = r.x(), hy = s * r.y();  // hy > 0: foot outboard of the attachment
+  const double horiz = std::hypot(hx, hy);
+  double alpha, rho;
+  if (horiz < 1e-3) {
+    alpha = alpha_hint;
+    rho = hx * std::sin(alpha) + hy * std::cos(alpha);  // in-plane projection
+  } else if (hy >= 0) {
+    alpha = std::atan2(hx, hy);
+    rho = horiz;
+  } else {  // foot under the body: same leg plane, negative reach
+    alpha = std::atan2(-hx, -hy);
+    rho = -horiz;
+  }
+  return in_plane_ik(g, alpha, rho, r.z(), straighten);
+}
+
+IkResult leg_ik_at_alpha(const LegGeometry& g, const Eigen::Vector3d& r, double alpha, bool straighten) {
+  const double hx = r.x(), hy = g.side * r.y();
+  return in_plane_ik(g, alpha, hx * std::sin(alpha) + hy * std::cos(alpha), r.z(), straighten);
 }
 
 Eigen::Vector3d leg_rates(const LegGeometry& g, const Eigen::Vector3d& q, const Eigen::Vector3d& v) {

@@ -57,6 +57,11 @@ struct IkResult {
 /// pointing at it (γ = 0) instead of Unreachable.
 IkResult leg_ik(const LegGeometry& g, const Eigen::Vector3d& body_r_foot, double alpha_hint, bool straighten = false);
 
+/// The knee-up solution with α given: β and γ place the foot at the target's projection onto the
+/// leg plane of that α (the point of the plane nearest the target; the foot is off the target by
+/// the target's distance from the plane).
+IkResult leg_ik_at_alpha(const LegGeometry& g, const Eigen::Vector3d& body_r_foot, double alpha, bool straighten = false);
+
 /// Joint rates that produce a foot velocity (damped least squares near singular poses).
 Eigen::Vector3d leg_rates(const LegGeometry& g, const Eigen::Vector3d& q, const Eigen::Vector3d& body_v_foot);
 

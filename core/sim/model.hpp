@@ -30,6 +30,8 @@ struct SimParams {
   double relatch_max_gap_m = 0.01;   ///< ... if a known surface lies this close to the sensed foot ball [m]
   double release_shear_share = 0.8;  ///< a release unloads the shear over this first share, the squeeze over the last [-]
   double latch_ramp_s = 0.0;         ///< a just-landed foot's target moves to its latched foothold over this time [s]
+  double target_rate_max_rads = 0;   ///< the programmed joint targets move at most this fast (0: unlimited) [rad/s]
+  double alpha_hold_radius_m = 0;    ///< a foot target this near its hip's α axis keeps α's last target (0: the IK's 1 mm) [m]
   std::string stance_press = "inset";  ///< "inset": the manoeuvre's presses; "statics": core/statics/stance_press.hpp
   double stance_press_share = 0.7;   ///< ... the share of each U_max the designed presses may use [-]
   double stance_press_blend_s = 0.3; ///< ... a designed press changes across a stage boundary over this time [s]
@@ -62,6 +64,13 @@ struct SimParams {
     v("control.latch_ramp_s", latch_ramp_s, "s", 0, 10,
       "a foot latched on landing moves its target from where its swing ended to the latched foothold (plus its press), "
       "lambda-blended over this time from the stage start (0: at once; at most the stage)");
+    v("control.target_rate_max_rads", target_rate_max_rads, "rad/s", 0, 1e4,
+      "every programmed joint target moves at most this fast: alpha first, beta and gamma solved in the leg plane of the "
+      "limited alpha, then limited too (core/control/target_rate.hpp; a foot path near its hip's alpha axis asks alpha "
+      "for more than the drive can follow); 0: unlimited");
+    v("control.alpha_hold_radius_m", alpha_hold_radius_m, "m", 0, 0.1,
+      "a foot target within this horizontal distance of its hip's alpha axis keeps alpha's last target (beta and gamma "
+      "solved in its leg plane; core/control/target_rate.hpp); 0: only within the inverse kinematics' own 1 mm");
     v("control.stance_press", stance_press,
       "stance presses: 'inset' (the manoeuvre's: a fixed inset into the surface) or 'statics' (per squeezing stage, the "
       "press that makes the drives produce the statics' least-friction force distribution; core/statics/stance_press.hpp)",

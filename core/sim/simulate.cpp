@@ -23,6 +23,7 @@
 #include <iomanip>
 
 #include "core/control/foothold_latch.hpp"
+#include "core/control/target_rate.hpp"
 #include "core/control/sensors.hpp"
 #include "core/kinematics/robot_points.hpp"
 #include "core/physics/collision.hpp"
@@ -262,14 +263,27 @@ void programme(const Model& m, RunState& s) {
     const Eigen::Vector3d body_r = Rp.transpose() * rel - m.robot.body_p_attach[leg];
     const Eigen::Vector3d body_v = Rp.transpose() * (pl.world_v - s.ps.body.v - s.ps.body.w.cross(rel));
     const LegGeometry g = leg_geometry(m.robot, leg);
-    const IkResult ik = leg_ik(g, body_r, s.alpha_hint[leg], pl.straighten);
+    IkResult ik = leg_ik(g, body_r, s.alpha_hint[leg], pl.straighten);
     if (ik.status == IkStatus::Unreachable)
       s.fail(4, "unreachable", s.event(m, "unreachable", leg + 1, "", "programmed foot target out of reach"));
+    // control.target_rate_max_rads, control.alpha_hold_radius_m: each target moves at most w_max dt from the
+    // last, and alpha holds near its axis (core/control/target_rate.hpp).
+    // Where the limit acts, the targets' rates are their steps' (a lagging target does not ask for
+    // the programme's rate); elsewhere the programme's, within the limit.
+    const double w_max = s.step > 0 ? m.sim.target_rate_max_rads : 0.0;
+    const TargetLimits limits{w_max * m.sim.dt_s, s.step > 0 ? m.sim.alpha_hold_radius_m : 0.0};
+    const Eigen::Vector3d prev(s.phi0[3 * leg], s.phi0[3 * leg + 1], s.phi0[3 * leg + 2]);
+    bool limited = false;
+    if (limits.max_step > 0 || limits.hold_radius_m > 0) {
+      const IkResult lim = rate_limited_targets(g, body_r, ik, prev, limits, pl.straighten);
+      limited = lim.q != ik.q;
+      ik = lim;
+    }
     s.alpha_hint[leg] = ik.q[0];
-    const Eigen::Vector3d rates = leg_rates(g, ik.q, body_v);
+    const Eigen::Vector3d rates = limited ? Eigen::Vector3d((ik.q - prev) / m.sim.dt_s) : leg_rates(g, ik.q, body_v);
     for (int k = 0; k < 3; ++k) {
       s.phi0[3 * leg + k] = ik.q[k];
-      s.phi0_dot[3 * leg + k] = rates[k];
+      s.phi0_dot[3 * leg + k] = w_max > 0 ? std::clamp(rates[k], -w_max, w_max) : rates[k];
     }
   }
 }

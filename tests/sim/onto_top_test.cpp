@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
@@ -181,6 +184,69 @@ TEST(OntoTop, TheShippedClimbSucceedsAtFriction1_3_2_0And3_0) {
     const RunJson r = default_at(f);
     EXPECT_TRUE(r["success"].get<bool>()) << "k_f " << f << ": " << r["failure_mode"] << " in " << r["failure_stage"]
                                           << " at " << r["failure_time_s"];
+  }
+}
+
+/// The peak rate of the programmed joint targets (the trace's q0_* columns, differenced between
+/// successive rows) per joint class, and where the largest was.
+struct TargetRates {
+  std::array<double, 3> peak{};
+  std::string stage;
+};
+TargetRates target_rates(const std::string& csv) {
+  std::ifstream in(csv);
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  for (std::stringstream ss(line); std::getline(ss, cell, ',');) head.push_back(cell);
+  const std::size_t q00 = std::size_t(std::find(head.begin(), head.end(), "q0_0") - head.begin());
+  TargetRates out;
+  double t_prev = 0;
+  std::vector<double> prev;
+  while (std::getline(in, line)) {
+    std::vector<std::string> row;
+    for (std::stringstream ss(line); std::getline(ss, cell, ',');) row.push_back(cell);
+    if (row.size() < q00 + 18) continue;
+    const double t = std::stod(row[0]);
+    std::vector<double> q0(18);
+    for (int j = 0; j < 18; ++j) q0[j] = std::stod(row[q00 + j]);
+    if (!prev.empty() && t > t_prev)
+      for (int j = 0; j < 18; ++j) {
+        const double w = std::fabs(q0[j] - prev[j]) / (t - t_prev);
+        if (w > out.peak[j % 3]) {
+          out.peak[j % 3] = w;
+          if (w >= *std::max_element(out.peak.begin(), out.peak.end())) out.stage = row[1];
+        }
+      }
+    prev = q0;
+    t_prev = t;
+  }
+  return out;
+}
+
+TEST(OntoTop, NoDriveIsAskedForMoreThan20RadPerSecondNorGivesMoreThan1_1UMaxOfShaftTorque) {
+  // Leg 3's foot passes near its hip's alpha axis in onto_top.109, 129 and 144, where atan2 of the
+  // foot's horizontal offset turned the target alpha at 111-243 rad/s and the drive answered with
+  // up to 61.6 N*m against its 50 N*m U_max.  control.target_rate_max_rads (20) and
+  // control.alpha_hold_radius_m (10 mm) keep every programmed target within 20 rad/s and the
+  // shaft torques within 1.1 U_max of their class, noise-free at k_f 1.3, 2.0 and 3.0.  The
+  // trace at every step (sim.dt_s 2 ms) gives the targets' rates.
+  const std::string csv = ::testing::TempDir() + "onto_top_rates.csv";
+  const std::array<double, 3> u_max = {50.0, 80.0, 50.0};
+  for (double f : {1.3, 2.0, 3.0}) {
+    std::vector<std::string> sets = {"contact.friction=" + std::to_string(f)};
+    if (f == 2.0) sets.push_back("sim.trace_hz=500");
+    const RunJson r = run_scenario({kPole, sets, 0, f == 2.0 ? csv : "", 0});
+    ASSERT_TRUE(r["success"].get<bool>()) << f << ": " << r["failure_mode"] << " in " << r["failure_stage"];
+    int k = 0;
+    for (const char* c : {"alpha", "beta", "gamma"}) {
+      EXPECT_LE(r["torque_peak_nm"][c].get<double>(), 1.1 * u_max[k]) << "k_f " << f << " " << c;
+      ++k;
+    }
+    if (f != 2.0) continue;
+    const TargetRates tr = target_rates(csv);
+    for (int c = 0; c < 3; ++c) EXPECT_LE(tr.peak[c], 20.0 + 1e-6) << "class " << c << " (peak in " << tr.stage << ")";
+    EXPECT_GT(tr.peak[0], 19.0) << tr.stage;  // the limit acts (alpha near its axis)
   }
 }
 
