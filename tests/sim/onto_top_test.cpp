@@ -1,13 +1,16 @@
-// The shipped onto-top plan (configs/scenarios/pole_climb.toml) and the earlier design record
-// docs/onto-top/logroll-v2.plan:
-// what its dry run and its dynamics are known to do, so that a change which breaks them shows.
+// The shipped onto-top plan (configs/plans/onto_top.plan, named by configs/scenarios/pole_climb.toml)
+// and its turn in place on the side (its stages 1-95): what their dry run and their dynamics are known
+// to do, so that a change which breaks them shows.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
@@ -20,8 +23,8 @@ namespace {
 
 const char* kPole = "configs/scenarios/pole_climb.toml";
 
-/// The record's stages (comment lines dropped), the first `n` of them (0: all).
-std::string record_stages(std::size_t n = 0, const char* path = "docs/onto-top/logroll-v2.plan") {
+/// The plan's stages (comment lines dropped), the first `n` of them (0: all).
+std::string plan_stages(std::size_t n = 0, const char* path = "configs/plans/onto_top.plan") {
   std::ifstream in(path);
   std::string line, all;
   while (std::getline(in, line))
@@ -35,7 +38,7 @@ std::string record_stages(std::size_t n = 0, const char* path = "docs/onto-top/l
 
 
 std::vector<std::string> plan_sets(const std::string& plan) {
-  // As the record was designed and measured: the explicit scheme at 0.5 ms, the least-friction presses.
+  // As the turn was designed and measured: the explicit scheme at 0.5 ms, the least-friction presses.
   return {"pole.until=\"top\"", "pole.top_rearrange=false", "pole.top_plan=" + plan, "sim.scheme=\"explicit\"",
           "sim.dt_s=0.0005", "control.stance_press_share=1.0", "control.stance_press_min_n=0"};
 }
@@ -59,10 +62,11 @@ int expect_clean_dry_run(const std::vector<std::string>& sets, double clearance,
   return stages;
 }
 
-TEST(OntoTopDesign, TheRecordIsReachableClearAndKeepsStandingFeetOffTheirAlphaAxesAndOnTheirSupports) {
-  const std::string plan = record_stages();
+TEST(OntoTopDesign, TheTurnInPlaceIsReachableClearAndKeepsStandingFeetOffTheirAlphaAxesAndOnTheirSupports) {
+  // The plan's stages 1-95 alone (then the hold, in the roll's key stance): the dry run as designed.
+  const std::string plan = plan_stages(95);
   ASSERT_FALSE(plan.empty());
-  EXPECT_EQ(expect_clean_dry_run(plan_sets(plan), 0.0095, 0.02, 0.8), 136);  // onto_top.1..135 and the hold
+  EXPECT_EQ(expect_clean_dry_run(plan_sets(plan), 0.0095, 0.02, 0.8), 96);  // onto_top.1..95 and the hold
 }
 
 TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
@@ -73,7 +77,7 @@ TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
   // the body does not fall: the run ends in the hold because the body is not on the top yet (the
   // plan stops there).  At 0.8 leg 4 or 1 slips in onto_top.25, the top 6 step, whose presses the
   // drives' torque limits.
-  auto at1 = with(plan_sets(record_stages(95)), noisy_set("0.001"));
+  auto at1 = with(plan_sets(plan_stages(95)), noisy_set("0.001"));
   at1.push_back("contact.friction=1.0");
   RunJson r = run_scenario({kPole, at1, 1, "", 0});
   EXPECT_EQ(r["failure_mode"], "timeout") << r["failure_stage"] << " " << r["failure_time_s"];
@@ -87,7 +91,7 @@ TEST(OntoTopDesign, TheTurnInPlaceOnTheSideHoldsInTheDynamicsAtFriction1) {
   EXPECT_LT(slide, 0.02);
   // At 0.8 a foot slips in onto_top.25, whose static bound is 0.74: above its bound, so a dynamic
   // slip where the presses are torque-limited (the stage's binding names drive torques).
-  auto low = plan_sets(record_stages(95));
+  auto low = plan_sets(plan_stages(95));
   low.push_back("contact.friction=0.8");
   RunJson s = run_scenario({kPole, low, 0, "", 0});
   EXPECT_EQ(s["failure_mode"], "slip");
@@ -180,6 +184,69 @@ TEST(OntoTop, TheShippedClimbSucceedsAtFriction1_3_2_0And3_0) {
     const RunJson r = default_at(f);
     EXPECT_TRUE(r["success"].get<bool>()) << "k_f " << f << ": " << r["failure_mode"] << " in " << r["failure_stage"]
                                           << " at " << r["failure_time_s"];
+  }
+}
+
+/// The peak rate of the programmed joint targets (the trace's q0_* columns, differenced between
+/// successive rows) per joint class, and where the largest was.
+struct TargetRates {
+  std::array<double, 3> peak{};
+  std::string stage;
+};
+TargetRates target_rates(const std::string& csv) {
+  std::ifstream in(csv);
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  for (std::stringstream ss(line); std::getline(ss, cell, ',');) head.push_back(cell);
+  const std::size_t q00 = std::size_t(std::find(head.begin(), head.end(), "q0_0") - head.begin());
+  TargetRates out;
+  double t_prev = 0;
+  std::vector<double> prev;
+  while (std::getline(in, line)) {
+    std::vector<std::string> row;
+    for (std::stringstream ss(line); std::getline(ss, cell, ',');) row.push_back(cell);
+    if (row.size() < q00 + 18) continue;
+    const double t = std::stod(row[0]);
+    std::vector<double> q0(18);
+    for (int j = 0; j < 18; ++j) q0[j] = std::stod(row[q00 + j]);
+    if (!prev.empty() && t > t_prev)
+      for (int j = 0; j < 18; ++j) {
+        const double w = std::fabs(q0[j] - prev[j]) / (t - t_prev);
+        if (w > out.peak[j % 3]) {
+          out.peak[j % 3] = w;
+          if (w >= *std::max_element(out.peak.begin(), out.peak.end())) out.stage = row[1];
+        }
+      }
+    prev = q0;
+    t_prev = t;
+  }
+  return out;
+}
+
+TEST(OntoTop, NoDriveIsAskedForMoreThan20RadPerSecondNorGivesMoreThan1_1UMaxOfShaftTorque) {
+  // Leg 3's foot passes near its hip's alpha axis in onto_top.109, 129 and 144, where atan2 of the
+  // foot's horizontal offset turned the target alpha at 111-243 rad/s and the drive answered with
+  // up to 61.6 N*m against its 50 N*m U_max.  control.target_rate_max_rads (20) and
+  // control.alpha_hold_radius_m (10 mm) keep every programmed target within 20 rad/s and the
+  // shaft torques within 1.1 U_max of their class, noise-free at k_f 1.3, 2.0 and 3.0.  The
+  // trace at every step (sim.dt_s 2 ms) gives the targets' rates.
+  const std::string csv = ::testing::TempDir() + "onto_top_rates.csv";
+  const std::array<double, 3> u_max = {50.0, 80.0, 50.0};
+  for (double f : {1.3, 2.0, 3.0}) {
+    std::vector<std::string> sets = {"contact.friction=" + std::to_string(f)};
+    if (f == 2.0) sets.push_back("sim.trace_hz=500");
+    const RunJson r = run_scenario({kPole, sets, 0, f == 2.0 ? csv : "", 0});
+    ASSERT_TRUE(r["success"].get<bool>()) << f << ": " << r["failure_mode"] << " in " << r["failure_stage"];
+    int k = 0;
+    for (const char* c : {"alpha", "beta", "gamma"}) {
+      EXPECT_LE(r["torque_peak_nm"][c].get<double>(), 1.1 * u_max[k]) << "k_f " << f << " " << c;
+      ++k;
+    }
+    if (f != 2.0) continue;
+    const TargetRates tr = target_rates(csv);
+    for (int c = 0; c < 3; ++c) EXPECT_LE(tr.peak[c], 20.0 + 1e-6) << "class " << c << " (peak in " << tr.stage << ")";
+    EXPECT_GT(tr.peak[0], 19.0) << tr.stage;  // the limit acts (alpha near its axis)
   }
 }
 
