@@ -10,6 +10,7 @@ void register_runner_commands(CLI::App& app, int& exit_code);  // sweep, query, 
 void register_report_commands(CLI::App& app, int& exit_code);  // report (report_commands.cpp)
 void register_statics_commands(CLI::App& app, int& exit_code); // statics (statics_commands.cpp)
 void register_margin_commands(CLI::App& app, int& exit_code);  // margin (margin_commands.cpp)
+void register_balance_commands(CLI::App& app, int& exit_code); // balance (balance_commands.cpp)
 
 /// μ* as text: 4 decimals, "inf", or "-" (no stance).
 std::string friction_text(double mu);

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   hexclimb::cli::register_report_commands(app, exit_code);
   hexclimb::cli::register_statics_commands(app, exit_code);
   hexclimb::cli::register_margin_commands(app, exit_code);
+  hexclimb::cli::register_balance_commands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

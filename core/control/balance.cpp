@@ -118,8 +118,8 @@ BalanceCommand balance_law(const RobotModel& robot, const BalanceParams& p, cons
   const double g3 = straight_leg_gravity_moment(robot, 2, s), g4 = straight_leg_gravity_moment(robot, 3, s);
   if (mode == BalanceMode::TwoFeet) {
     out.est = estimate_balance(robot, s, feet, standing);
-    out.u3 = (p.c3 * out.est.xi_c_m + p.c4 * out.est.xi_dot_mps) / 2 - p.c2 * b3d + g3;
-    out.slope3 = p.c2;
+    out.u3 = (p.c3 * out.est.xi_c_m + p.c4 * out.est.xi_dot_mps) / 2 - p.c6 * b3 - p.c7 * b3d + g3;
+    out.slope3 = p.c7;
     if (rate_row) out.row3 = -(p.c4 / 2) * xi_rate_gradient(robot, s, feet, standing);
   } else {
     out.u3 = -p.c5 * (beta.kp * b3 + beta.kd * b3d) - p.c2 * b3d + g3;

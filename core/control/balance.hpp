@@ -12,7 +12,8 @@
 // 2τ3 about its long axis.  So, with ξ_c the centre of mass's deviation from the support
 // line towards the body's left (the world ξ = y on the beam):
 //
-//   two feet (BalanceMode::TwoFeet):  U3 = (c3 ξ_c + c4 ξ̇_c)/2 − c2 β̇3 + G3
+//   two feet (BalanceMode::TwoFeet):  U3 = (c3 ξ_c + c4 ξ̇_c)/2 − c6 β3 − c7 β̇3 + G3
+//     (over the middle of a pair's step; over lift_share of it at each end, the return law)
 //   four feet (BalanceMode::Return):  U3 = −c5 (χ1 β3 + χ2 β̇3) − c2 β̇3 + G3
 //   both:                             U4 = −c1 (χ1 (β4 + β3) + χ2 β̇4) − c2 β̇4 + G4
 //
@@ -22,8 +23,12 @@
 // only for m1 = m2).  The paper prints the law with ξ̇_c and ξ̈_c and gains whose signs
 // disagree with its drive law; this is its intent (a PD on the deviation; β4 tracking the
 // mirror of β3 by a damped PD with the drive's own χ1, χ2 scaled by c1; the return a PD
-// towards straight).  U replaces the drive law's U0 for β3 and β4 in those stages; the
-// saturation at U_max and the back-EMF still apply (core/sim/simulate.cpp, drives).
+// towards straight).  The two-foot gains c3, c4, c6, c7 are designed from a model of the
+// two-foot stance by pole placement (core/control/balance_design.hpp: c6 and c7 drive the pole
+// away from straight, which makes the body lean so that gravity brings it back; a damping of
+// the pole there leaves an unstable root).  U replaces the drive law's U0 for β3 and β4 in
+// those stages; the saturation at U_max and the back-EMF still apply (core/sim/simulate.cpp,
+// drives).
 //
 // What the controller knows (SPEC §4): the encoders, the attitude sensor and the programme.
 // ξ_c is estimated from those only:
@@ -37,11 +42,11 @@
 //    by h ω̃), a central difference of the kinematic estimate, not of its history.
 //
 // Under sim.scheme = "implicit" the law is a drive command over the step like the drive law
-// (core/physics/implicit_step.hpp): its rate terms are taken at the step's end.  c2 β̇3, c2 β̇4
+// (core/physics/implicit_step.hpp): its rate terms are taken at the step's end.  c7 β̇3, c2 β̇4
 // and β4's χ2 are each drive's own rate (slope3, slope4); c4 ξ̇_c/2 is linear in the body's
 // rate and every joint's rate (ξ̇_c = g·v, g = ∂ξ_c/∂(ω, φ) by forward differences of the same
 // estimate), so U3 carries the whole row −(c4/2) g (row3, a DriveRow).  Left explicit (at the
-// step's start), as every spring: c3 ξ_c, the return's χ1 β3 and β4's χ1 (β4 + β3).
+// step's start), as every spring: c3 ξ_c, c6 β3, the return's χ1 β3 and β4's χ1 (β4 + β3).
 #include <array>
 #include <string>
 
@@ -57,20 +62,31 @@ namespace hexclimb {
 struct BalanceParams {
   bool enabled = true;  ///< false: the middle legs hold their straight pose with the ordinary drive law
   double c1 = 1.0;      ///< β4's tracking of −β3, in units of the β drive's χ1, χ2 [-]
-  double c2 = 6.0;      ///< extra damping of the pole's legs [N·m·s/rad]
-  double c3 = 600.0;    ///< gain on ξ_c [N]
-  double c4 = 120.0;    ///< gain on ξ̇_c [N·s]
+  double c2 = 6.0;      ///< extra damping of leg 4's β (both laws) and of β3 on four feet [N·m·s/rad]
+  // The two-foot gains, placed at designed_balance_poles() on the shipped beam (balance_design.hpp).
+  double c3 = 589.43;     ///< gain on ξ_c [N]
+  double c4 = 123.82;     ///< gain on ξ̇_c [N·s]
   double c5 = 0.03;     ///< return towards straight on four feet, in units of χ1, χ2 [-]
+  double c6 = -0.729;     ///< two feet: gain on β3 (< 0: drives the pole away from straight) [N·m/rad]
+  double c7 = -1.3346;    ///< two feet: gain on β̇3 (< −c_e: the same for its rate) [N·m·s/rad]
+  /// The two-foot law runs over the middle of a pair's step only: over this share of the stage at
+  /// its start and at its end the swinging feet are still (or again) loaded, the body is held,
+  /// and the pole, driven away from straight by c6, c7, would run away; the return law runs there [-].
+  double lift_share = 0.12;
 
   template <class V>
   void fields(V& v) {
     v("balance.enabled", enabled,
       "the middle legs as a balance pole while two feet stand (false: they hold their straight pose with the ordinary drive law)");
     v("balance.c1", c1, "-", 0, 100, "leg 4 tracks the mirror of leg 3 (one rigid pole) with c1 times the beta drive's chi1, chi2");
-    v("balance.c2", c2, "N*m*s/rad", 0, 1e4, "extra damping of the middle legs' beta in the balance and return laws");
+    v("balance.c2", c2, "N*m*s/rad", 0, 1e4, "extra damping of leg 4's beta (both laws) and of beta3 in the four-foot return");
     v("balance.c3", c3, "N", 0, 1e6, "stabilising law: gain on the centre of mass's deviation from the support line");
     v("balance.c4", c4, "N*s", 0, 1e6, "stabilising law: gain on the deviation's rate");
     v("balance.c5", c5, "-", 0, 100, "on four feet the middle legs return towards straight with c5 times the beta drive's chi1, chi2");
+    v("balance.c6", c6, "N*m/rad", -1e4, 1e4, "stabilising law on two feet: gain on beta3 (negative: the pole is driven away from straight and the body's lean brings it back)");
+    v("balance.c7", c7, "N*m*s/rad", -1e4, 1e4, "stabilising law on two feet: gain on beta3's rate (replaces c2 there; below -c_e: see balance_design.hpp)");
+    v("balance.lift_share", lift_share, "-", 0, 0.45,
+      "the two-foot law runs over the middle of a pair's step only; the return law over this share of the stage at each end (the swinging feet still or again loaded)");
   }
 };
 

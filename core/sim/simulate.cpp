@@ -65,6 +65,7 @@ struct RunState {
   Multibody mb;
   Rng rng;
   double t = 0;  ///< [s]
+  double tp = 0;  ///< the programme's time: t, or SimOptions::freeze_programme_s once frozen [s]
   std::int64_t step = 0;
   // sense: the true state of this step (physics, judging, metrics only) ...
   BaseState body{};
@@ -241,19 +242,26 @@ void stop_searches(const Model& m, RunState& s) {
   }
 }
 
-void programme(const Model& m, RunState& s) {
+void programme(const Model& m, const SimOptions& opts, RunState& s) {
   const Programme& prog = m.programme;
-  const int stage_now = prog.stage_at(s.t);
+  const bool frozen = s.t >= opts.freeze_programme_s;
+  const double tp = s.tp = frozen ? opts.freeze_programme_s : s.t;
+  const int stage_now = prog.stage_at(tp);
   if (m.sim.relatch_footholds && stage_now != s.stage) {
     const Stage& st = prog.stages[stage_now];
-    const BodyPose body_prog = st.body(std::min(s.t, st.t1));
+    const BodyPose body_prog = st.body(std::min(tp, st.t1));
     std::array<Eigen::Vector3d, kLegs> last_target;
     for (int leg = 0; leg < kLegs; ++leg) last_target[leg] = s.ps.legs[leg].world_p;
     s.latch = latch_footholds(m.robot, m.obstacles, prog, stage_now, body_prog, s.sensed,
                               {m.sim.relatch_max_gap_m, m.sim.release_shear_share, m.sim.latch_ramp_s}, s.latch, last_target);
   }
   s.stage = stage_now;
-  s.ps = prog.eval(s.t, m.sim.relatch_footholds ? &s.latch : nullptr);
+  s.ps = prog.eval(tp, m.sim.relatch_footholds ? &s.latch : nullptr);
+  if (frozen) {
+    s.ps.body.v.setZero();
+    s.ps.body.w.setZero();
+    for (ProgrammedLeg& pl : s.ps.legs) pl.world_v.setZero();
+  }
   if (m.sim.relatch_footholds) stop_searches(m, s);
   const Eigen::Matrix3d Rp = s.ps.body.q.toRotationMatrix();
   for (int leg = 0; leg < kLegs; ++leg) {
@@ -277,16 +285,26 @@ void programme(const Model& m, RunState& s) {
 // ---------------------------------------------------------------- drives
 /// The balance pole's law for β3 and β4 in a stage that asks for it (Stage::balance), from
 /// what the controller knows: the sensed state and the programme's standing feet.
+BalanceMode balance_mode(const Model& m, const RunState& s) {
+  const Stage& st = m.programme.stages[s.ps.stage];
+  if (!m.balance.enabled) return BalanceMode::Off;
+  if (st.balance != BalanceMode::TwoFeet) return st.balance;
+  // The two-foot law over the middle of the stage only (BalanceParams::lift_share).
+  const double edge = m.balance.lift_share * (st.t1 - st.t0);
+  return s.tp < st.t0 + edge || s.tp > st.t1 - edge ? BalanceMode::Return : BalanceMode::TwoFeet;
+}
+
 std::optional<BalanceCommand> balance_command(const Model& m, const RunState& s) {
   const Stage& st = m.programme.stages[s.ps.stage];
-  if (st.balance == BalanceMode::Off || !m.balance.enabled) return std::nullopt;
+  const BalanceMode mode = balance_mode(m, s);
+  if (mode == BalanceMode::Off) return std::nullopt;
   std::array<Eigen::Vector3d, kLegs> feet;
   std::array<bool, kLegs> standing{};
   for (int leg = 0; leg < kLegs; ++leg) {
     feet[leg] = s.ps.legs[leg].world_p - st.legs[leg].press;
     standing[leg] = st.legs[leg].mode == LegMode::Stance && !st.non_supporting[leg];
   }
-  BalanceCommand c = balance_law(m.robot, m.balance, m.drives.cls[1], st.balance, s.sensed, feet, standing, s.implicit);
+  BalanceCommand c = balance_law(m.robot, m.balance, m.drives.cls[1], mode, s.sensed, feet, standing, s.implicit);
   // Without an attitude sensor the law reads the programme's rate: the body's true rate does not enter.
   if (!m.sim.attitude_sensor) c.row3.segment<3>(3).setZero();
   return c;
@@ -301,7 +319,7 @@ void drives(const Model& m, RunState& s) {
   if (bal && s.implicit && !bal->row3.isZero()) s.drive_rows[0] = {kBalanceJoint3, bal->row3};
   if (sb) {
     sb->law_s += m.sim.dt_s;
-    if (m.programme.stages[s.ps.stage].balance == BalanceMode::TwoFeet)
+    if (balance_mode(m, s) == BalanceMode::TwoFeet)
       sb->xi_peak_m = std::max(sb->xi_peak_m, std::fabs(bal->est.xi_c_m));
     for (int j : {kBalanceJoint3, kBalanceJoint4}) sb->beta_peak_rad = std::max(sb->beta_peak_rad, std::fabs(s.q[j]));
   }
@@ -604,8 +622,9 @@ SimResult simulate(const Model& m, const SimOptions& opts) {
 
   if (initialise(m, opts, s)) {
     while (true) {
+      if (opts.step_hook && !opts.step_hook(s.t, s.mb)) break;
       if (!sense(m, s)) break;
-      programme(m, s);
+      programme(m, opts, s);
       drives(m, s);
       contact(m, s);
       perturb(m, s);

@@ -2,6 +2,8 @@
 // One run: the step pipeline and the outcome of SPEC §7.
 #include <array>
 #include <cstdint>
+#include <cmath>
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -10,6 +12,8 @@
 #include "core/sim/model.hpp"
 
 namespace hexclimb {
+
+class Multibody;
 
 struct Event {
   double t;            ///< [s]
@@ -97,6 +101,12 @@ struct SimOptions {
   std::vector<Frame>* frames = nullptr;  ///< sampled frames for a viewer, nullptr = none
   double frame_hz = 60;           ///< sampling rate of `frames` [Hz]
   double wall_limit_s = 0;        ///< 0 = none
+  /// From this time on the programme stands still: evaluated at this time with zero rates (the
+  /// stage, its targets and its controller mode held; tests: a linearisation about a stance) [s].
+  double freeze_programme_s = INFINITY;
+  /// Called before each step with the time and the multibody (tests: set a perturbed state, read
+  /// the state); false ends the run there (status "done", outcome as it stands).  Empty: none.
+  std::function<bool(double t_s, Multibody& mb)> step_hook;
 };
 
 SimResult simulate(const Model& model, const SimOptions& opts);
