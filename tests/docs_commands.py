@@ -55,7 +55,7 @@ SKIP = {
 # Shipped sweeps too long for the test: cut to their first runs (--max-runs), and how long in full.
 SHORTENED = {
     "configs/sweeps/pole_ledge_side.toml": (2, "long sweep (156 runs, about 2 min on 2 threads)"),
-    "configs/sweeps/beam.toml": (2, "long sweep (256 runs, about 80 s on 2 threads)"),
+    "configs/sweeps/beam.toml": (2, "long sweep (960 runs, about 8 min on 2 threads)"),
     "configs/sweeps/corner.toml": (2, "long sweep (340 runs, about 2 min on 2 threads)"),
     "configs/sweeps/demo.toml": (2, "long sweep (40 whole pole -> ledge runs, about 2.5 min on 2 threads)"),
     "configs/sweeps/pole_rim.toml": (2, "long sweep (135 runs, about 50 s on 2 threads)"),

@@ -87,7 +87,7 @@ TEST(Beam, TheDefaultCrossesAtFrictionOneWithTheMiddleLegsInsideTheirStops) {
 
 TEST(Beam, AnOffsetStartCrossesWithTheLawAndWithoutItTheCrossingFailsOffsetOrNot) {
   // perturb.init.offset_y_m = 3 mm, carried by the odometry into every foothold: with the law the
-  // robot crosses.  Without it no run crosses (configs/sweeps/beam.toml), so the law-off run shows
+  // robot crosses.  Without it no run crosses (tests/sim/beam_balance_test.cpp), so the law-off run shows
   // nothing about the offset; what it does show: it fails in the crossing exactly as the run
   // without the offset does (same stage, same step), so the law, not the offset, decides.
   RunJson off = run_scenario({kBeam, {"balance.enabled=false", "perturb.init.offset_y_m=0.003"}, 0, "", 0});
