@@ -45,6 +45,19 @@ struct ReportRun {
   std::string variant;                   ///< runs.ledge_variant: the pole_ledge variant that ran ("" for other manoeuvres)
 };
 
+/// A sweep with design = true: one designed geometry (table designs) and its runs.
+struct GeometryDesign {
+  std::string digest;
+  std::string geometry;        ///< "pole.radius = 0.3": the sweep's varied keys the design depends on (else all its geometry keys)
+  std::string status;          ///< "clean" or "none" (no design: its runs are unreachable at stage design)
+  double mu_star = std::numeric_limits<double>::quiet_NaN();  ///< the design's static bound at its torque share (+inf: none)
+  double torque_share = 1;
+  std::string binding;         ///< status none: what bounds the geometry
+  std::uint64_t runs = 0, successes = 0;
+  std::string friction_key;    ///< the sweep's friction axis ("" none)
+  double threshold = std::numeric_limits<double>::quiet_NaN();  ///< lowest friction at which a run of it succeeds (NaN: none)
+};
+
 /// Everything one sweep's report shows, read from the database.
 struct SweepData {
   std::string db_path;
@@ -63,6 +76,7 @@ struct SweepData {
   bool has_slip = false, has_saturation = false, has_torque = false;  ///< which cost data the database holds
   bool has_statics = false;              ///< runs has static_min_friction (schema version 3)
   bool has_variants = false;             ///< some run names a pole_ledge variant (runs.ledge_variant)
+  std::vector<GeometryDesign> designs;   ///< design = true: per designed geometry, in run order (else empty)
 };
 
 /// Picks a sweep: `selector` = a sweep name (its latest sweep of that name) or a numeric id;

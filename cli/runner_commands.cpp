@@ -111,6 +111,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
       if (o->wall_limit_s != 600) cmd += " --wall-limit " + format_double(o->wall_limit_s);
       if (o->retry_errors) cmd += " --retry-errors";
       so.command_line = cmd;
+      so.design_progress = true;
 
       stop_signal() = 0;
       StopSignals guard;
@@ -219,6 +220,7 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
       std::int64_t sample = -1, sweep = -1;
       std::uint64_t sample_seed = 0;
       int threads = default_threads();
+      bool redesign = false;
     };
     auto o = std::make_shared<Opts>();
     auto* c = app.add_subcommand("verify", "re-simulate stored runs and compare every stored metric bit for bit");
@@ -228,16 +230,38 @@ void register_runner_commands(CLI::App& app, int& exit_code) {
     c->add_option("--sweep", o->sweep, "only runs of this sweep id");
     c->add_option("-j,--jobs", o->threads, "runs in parallel (default: all cores)")->check(CLI::PositiveNumber);
     c->add_option("--base-dir", o->base_dir, "directory the sweep file was in, if the stored one is not valid here");
+    c->add_flag("--redesign", o->redesign, "also re-derive every stored design (table designs) from its inputs and compare "
+                                          "it (its search is run again: the time of each is printed)");
     c->callback([o, &exit_code] {
       runner::Db db = runner::open_store_read_only(o->db);
       db.require_intact();  // verify reads every page: a damaged file is named first
+      bool designs_ok = true;
+      if (o->redesign) {
+        const auto rs = runner::redesign_stored(db, o->base_dir, o->threads, std::cerr);
+        analysis::Table t{{"design", "result", "evaluations", "wall_s"}, {}};
+        for (const auto& r : rs) {
+          const bool ok = r.note.empty() && r.same;
+          designs_ok = designs_ok && ok;
+          t.rows.push_back({r.digest, r.note.empty() ? (r.same ? std::string("same") : "DIFFERS") : "not re-derived: " + r.note,
+                            std::int64_t(r.evaluations), r.wall_s});
+        }
+        analysis::print_aligned(t, std::cout);
+        for (const auto& r : rs)
+          if (r.note.empty() && !r.same)
+            std::cout << "design " << r.digest << ":\n  stored     " << r.stored << "\n  recomputed " << r.recomputed << "\n";
+        double total = 0;
+        for (const auto& r : rs) total += r.wall_s;
+        std::cout << "verify --redesign: " << rs.size() << " design(s) re-derived in " << std::fixed << std::setprecision(1)
+                  << total << " s, " << (designs_ok ? "all equal the stored ones" : "NOT all equal the stored ones")
+                  << "\n" << std::defaultfloat;
+      }
       auto keys = runner::verifiable_keys(db, o->sweep >= 0 ? std::optional<std::int64_t>(o->sweep) : std::nullopt);
       if (o->sample > 0) keys = runner::sample_keys(keys, std::size_t(o->sample), o->sample_seed);
       const auto out = runner::verify_runs(db, runner::real_engine(), runner::this_code_version(), keys, o->threads, o->base_dir);
       for (const auto& n : out.notes) std::cout << "note: " << n << "\n";
       if (out.mismatches.empty()) {
         std::cout << "verify: " << out.checked << " run(s) re-simulated, all stored metrics and digests match\n";
-        exit_code = 0;
+        exit_code = designs_ok ? 0 : 1;
         return;
       }
       std::set<std::string> bad;

@@ -147,6 +147,9 @@ RunJson to_json(const LoadedScenario& sc, std::uint64_t seed, const SimResult& r
   j["events"] = ev;
   j["statics"] = statics_json(statics);
   if (sc.model.ledge) j["ledge"] = {{"delta_a", sc.model.ledge->delta_a}, {"variant", sc.model.ledge->variant}};
+  // A run of a designed geometry names its design (a sweep's runs.design, table designs).
+  if (sc.params.has("design.digest") && !sc.params.string("design.digest").empty())
+    j["design"] = {{"digest", sc.params.string("design.digest")}};
   return j;
 }
 
@@ -282,6 +285,13 @@ std::string range_text(const ParamDecl& d) {
   return range;
 }
 }  // namespace
+
+std::vector<ParamRow> list_param_keys(const std::string& path, const std::vector<std::string>& overrides) {
+  const ScenarioKeys k = load_params(path, overrides);
+  std::vector<ParamRow> rows;
+  for (const ParamDecl& d : k.params.all()) rows.push_back({d.key, to_text(d.value), d.unit, range_text(d), d.doc});
+  return rows;
+}
 
 std::vector<ParamRow> list_params(const std::string& path, const std::vector<std::string>& overrides) {
   LoadedScenario sc = load_scenario(path, overrides);

@@ -66,6 +66,9 @@ struct ParamRow {
   std::string key, value, unit, range, doc;
 };
 std::vector<ParamRow> list_params(const std::string& scenario_path, const std::vector<std::string>& overrides);
+/// The same rows from the resolved parameters alone, without building the model (load_params):
+/// what can be checked of a geometry before its design's keys are known.  @throws InputError
+std::vector<ParamRow> list_param_keys(const std::string& scenario_path, const std::vector<std::string>& overrides);
 /// The same listing for `hexclimb params --json`: one member per key, in declaration order,
 /// {value, type, unit, range, description}; the value whole and typed as in `sim --json`'s
 /// "params" (a number, integer, boolean, string or [x, y, z]; null where unset).

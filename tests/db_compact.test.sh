@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The compact result database (schema version 5, analysis/SCHEMA.md "Compact storage"):
+# The compact result database (schema version 5 on, analysis/SCHEMA.md "Compact storage"):
 # `hexclimb query --run KEY --json` rebuilds a stored run's whole result, equal to what
 # `hexclimb sim --json` prints for the same run, field for field but wall_time_s: for a whole
 # pole climb (ground -> pole -> rim -> onto the top: the onto-top plan in its parameters, 145
@@ -29,7 +29,7 @@ DB="$T/c.sqlite"
 "$HEX" sweep "$T/c.toml" --db "$DB" -j 1 --wall-limit 0 2>/dev/null
 "$HEX" sweep "$T/w.toml" --db "$DB" -j 2 --wall-limit 0 2>/dev/null
 [ "$(count_runs "$DB")" = 3 ] || fail "3 runs expected"
-[ "$(sqlite3 "$DB" 'PRAGMA user_version')" = 5 ] || fail "schema version"
+[ "$(sqlite3 "$DB" 'PRAGMA user_version')" = 6 ] || fail "schema version"
 
 strip_wall() { python3 -c 'import json,sys; d=json.loads(sys.stdin.read()); d.pop("wall_time_s"); print(json.dumps(d))'; }
 sqlite3 -separator ' ' "$DB" "SELECT key, seed FROM runs ORDER BY key" > "$T/keys"

@@ -212,6 +212,45 @@ SweepData load_sweep_data(runner::Db& db, const runner::SweepRow& sweep) {
     d.has_saturation = true;
   }
 
+  // design = true: each designed geometry of the sweep's runs (table designs, schema version 6).
+  if (d.spec.design && has("design") && runner::has_designs_table(db)) {
+    std::string friction;
+    for (const auto& key : d.varied)
+      if (friction.empty() && is_friction_key(key)) friction = key;
+    const std::string fcol = friction.empty() ? "NULL" : "r.\"" + runner::param_column(friction) + "\"";
+    for (const auto& row : db.rows(
+             "SELECT x.digest, x.status, x.mu_star, x.binding, x.geometry_json, x.toml, count(r.key), "
+             "sum(CASE WHEN r.success = 1 THEN 1 ELSE 0 END), min(CASE WHEN r.success = 1 THEN " + fcol + " END) "
+             "FROM runs r JOIN sweep_runs m ON m.key = r.key JOIN designs x ON x.digest = r.design "
+             "WHERE m.sweep = ?1 AND r.status IN ('done', 'error') GROUP BY x.digest ORDER BY min(m.run_index)",
+             {sweep.id})) {
+      GeometryDesign g;
+      g.digest = as_text(row[0]);
+      g.status = as_text(row[1]);
+      g.mu_star = std::holds_alternative<std::monostate>(row[2]) ? std::numeric_limits<double>::infinity() : as_real(row[2]);
+      g.binding = as_text(row[3]);
+      try {
+        const auto geo = nlohmann::json::parse(as_text(row[4]));
+        std::string all;
+        for (const auto& [k, v] : geo.items()) {
+          const std::string item = k + " = " + v.get<std::string>();
+          all += (all.empty() ? "" : ", ") + item;
+          if (std::find(d.varied.begin(), d.varied.end(), k) != d.varied.end())
+            g.geometry += (g.geometry.empty() ? "" : ", ") + item;
+        }
+        if (g.geometry.empty()) g.geometry = all;
+        g.torque_share = parse_design(as_text(row[5]), db.path() + ": designs " + g.digest).torque_share;
+      } catch (const std::exception& e) {
+        throw InputError(db.path() + ": table designs, digest " + g.digest + ": " + e.what());
+      }
+      g.runs = std::uint64_t(as_real(row[6], 0));
+      g.successes = std::uint64_t(as_real(row[7], 0));
+      g.friction_key = friction;
+      g.threshold = as_real(row[8]);
+      d.designs.push_back(std::move(g));
+    }
+  }
+
   for (const auto& row : db.rows("SELECT started_at, finished_at, host, threads, shard, max_runs, completed, outcome, "
                                  "command FROM executions WHERE sweep = ?1 ORDER BY id",
                                  {sweep.id})) {

@@ -13,6 +13,7 @@
 //   stage_statics.cpp    the per-stage charts of the static bound of one run
 //   view_links.cpp       which runs get 3-D views, and the section linking them
 //   summary.cpp          sweep facts, reproduce, how to read the page
+//   designs.cpp          design = true: each geometry's design and static bound beside its threshold
 //   page.cpp             the page's frame (HTML skeleton, CSS, header) and its sections' order
 //   compare.cpp          the comparison page of two sweeps
 //   data.cpp             reading a sweep's data from the database
@@ -161,6 +162,8 @@ std::string stage_chart(const SweepData& d);
 std::string failures_section(const ReportInput& in, const std::optional<std::vector<CellAgg>>& agg);
 /// The variant of each cell of a pole_ledge map (analysis/report/variants.cpp): "" for other sweeps.
 std::string variants_section(const ReportInput& in, const std::optional<std::vector<CellAgg>>& agg);
+// designs.cpp: a sweep with design = true, its geometries' designs beside their simulated thresholds
+std::string designs_section(const SweepData& d);
 /// The variant most of a cell's runs ran ("" where none names one); ties: alphabetical.
 std::string cell_variant(const CellAgg& a);
 /// A pole -> ledge variant's colour in the report (level, tilt, side; grey for none).

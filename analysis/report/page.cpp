@@ -76,6 +76,7 @@ std::string render_report_html(const ReportInput& in) {
   o << stage_statics_section(in, links);
   o << "<h2 id=\"summary\">Summary</h2>\n" << sweep_facts_table(d);
 
+  o << designs_section(d);  // sweeps with design = true only
   o << variants_section(in, agg);
   o << failures_section(in, agg);
   o << costs_section(in, agg);

@@ -77,6 +77,8 @@ const std::vector<RunColumn>& metric_columns() {
     // Ledge facts.
     add("ledge_delta_a", "REAL", "/ledge/delta_a");
     add("ledge_variant", "TEXT", "/ledge/variant");
+    // The design of the run's geometry (table designs; schema version 6): NULL when not designed.
+    add("design", "TEXT", "/design/digest");
     return c;
   }();
   return cols;

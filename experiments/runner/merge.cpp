@@ -1,6 +1,7 @@
 #include "experiments/runner/merge.hpp"
 
 #include <chrono>
+#include <map>
 #include <filesystem>
 #include <optional>
 #include <set>
@@ -111,6 +112,23 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
     if (s.scenario_hash != ref->scenario_hash)
       throw InputError(in + ": sweep '" + s.name + "' was run with a different scenario file than in " + ref_from);
   }
+
+  // The designs tables: the same digest must be the same design (canonical()) in every input and
+  // in the output, else nothing is merged.
+  std::map<std::string, std::pair<std::string, std::string>> designs;  // digest → (canonical, database)
+  auto check_designs = [&](const std::string& path) {
+    Db db = open_store_read_only(path);
+    for (const StoredDesign& d : load_designs(db)) {
+      const std::string canon = d.design.canonical();
+      auto [it, fresh] = designs.emplace(d.design.digest, std::make_pair(canon, path));
+      if (!fresh && it->second.first != canon)
+        throw InputError("merge: design " + d.design.digest + " differs between " + it->second.second + " and " + path +
+                         " (the same geometry digest must give the same design; nothing was merged):\n    " +
+                         it->second.first + "\n    " + canon);
+    }
+  };
+  if (fs::exists(out_path)) check_designs(out_path);
+  for (const auto& in : inputs) check_designs(in);
 
   const SweepSpec spec = parse_sweep_text(ref->sweep_text, ref->sweep_path + " (stored in " + ref_from + ")");
   std::string command = "hexclimb merge " + out_path;
@@ -232,6 +250,13 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
           "FROM s.executions e WHERE NOT EXISTS (SELECT 1 FROM main.executions x WHERE x.sweep = " + std::to_string(out_id) +
           " AND x.started_at = e.started_at AND x.host = e.host AND x.shard = e.shard AND x.command = e.command)");
       out.exec("DROP TABLE temp.take");
+      // The designs of the shard's geometries (checked above: a digest stored twice is the same design).
+      if (has_designs_table(out) &&
+          out.scalar_int("SELECT count(*) FROM s.sqlite_schema WHERE type = 'table' AND name = 'designs'") > 0)
+        out.exec("INSERT OR IGNORE INTO main.designs (digest, manoeuvre, version, status, mu_star, min_clearance_m, cost, "
+                 "binding, keys_json, geometry_json, evaluations, wall_s, origin, sweep, overrides, toml) SELECT digest, "
+                 "manoeuvre, version, status, mu_star, min_clearance_m, cost, binding, keys_json, geometry_json, "
+                 "evaluations, wall_s, origin, " + std::to_string(out_id) + ", overrides, toml FROM s.designs ORDER BY digest");
       // Units, ranges and scales of the varied parameters.
       out.exec("INSERT OR IGNORE INTO main.sweep_params (sweep, key, position, kind, unit, lo, hi, scale, doc) SELECT " +
                  std::to_string(out_id) + ", key, position, kind, unit, lo, hi, scale, doc FROM s.sweep_params WHERE sweep = " +

@@ -20,6 +20,18 @@ Engine real_engine() {
   e.resolve = [](const std::string& path, const std::vector<std::string>& overrides) {
     return is_synthetic_scenario(path) ? synthetic_params(path, overrides) : list_params(path, overrides);
   };
+  e.resolve_keys = [](const std::string& path, const std::vector<std::string>& overrides) {
+    return is_synthetic_scenario(path) ? synthetic_params(path, overrides) : list_param_keys(path, overrides);
+  };
+  e.design_digest = [](const std::string& path, const std::vector<std::string>& overrides) {
+    return design_digest(path, overrides);
+  };
+  e.find_design = [](const std::string& path, const std::string& digest, std::string* file) {
+    return hexclimb::find_design(path, digest, file);
+  };
+  e.design = [](const std::string& path, const std::vector<std::string>& overrides, const DesignOptions& o) {
+    return design_programme(path, overrides, o);
+  };
   return e;
 }
 
@@ -110,16 +122,18 @@ std::string read_file(const std::string& path, const std::string& source) {
 }  // namespace
 
 SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, const Engine& engine,
-                    const std::vector<std::uint64_t>& selected, int threads) {
+                    const std::vector<std::uint64_t>& selected, int threads, bool with_keys) {
   SweepPlan plan;
   plan.spec = spec;
   plan.scenario_path = scenario_path_of(spec);
   plan.scenario_sha1 = sha1_hex(read_file(plan.scenario_path, spec.source));
   plan.code_version = code_version;
 
+  // A sweep with design = true: the parameters alone (a geometry may build only with its design).
+  const auto& resolve = spec.design && engine.resolve_keys ? engine.resolve_keys : engine.resolve;
   auto check = [&](const std::string& where, std::vector<std::string> overrides) {
     try {
-      return engine.resolve(plan.scenario_path, overrides);
+      return resolve(plan.scenario_path, overrides);
     } catch (const InputError& e) {
       throw InputError(spec.source + ": key '" + where + "': " + e.what());
     }
@@ -156,7 +170,7 @@ SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, cons
                        std::to_string(i / std::uint64_t(spec.replicates)) + "): " + e.what());
     }
   }
-  key_runs(plan, engine, plan.runs, threads);
+  if (with_keys) key_runs(plan, engine, plan.runs, threads);
   return plan;
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "experiments/design/design.hpp"
 #include "experiments/run.hpp"
 #include "experiments/runner/sweep_spec.hpp"
 
@@ -18,6 +19,19 @@ namespace hexclimb::runner {
 struct Engine {
   std::function<RunJson(const RunRequest&)> run;
   std::function<std::vector<ParamRow>(const std::string& scenario_path, const std::vector<std::string>& overrides)> resolve;
+  /// As `resolve`, from the parameters alone (the model not built): how a sweep with design = true
+  /// checks its keys and values before the designs exist (a geometry may need its design to build).
+  /// Unset: `resolve`.
+  std::function<std::vector<ParamRow>(const std::string& scenario_path, const std::vector<std::string>& overrides)>
+      resolve_keys;
+  /// Sweeps with design = true (docs/design-sweeps.md): the design digest of a run's geometry, the
+  /// designs stored outside the database (shipped, then the cache; `path` names the file), and the
+  /// search.  real_engine() plugs design_digest, find_design and design_programme (design.hpp).
+  std::function<std::string(const std::string& scenario_path, const std::vector<std::string>& overrides)> design_digest;
+  std::function<std::optional<Design>(const std::string& scenario_path, const std::string& digest, std::string* path)>
+      find_design;
+  std::function<Design(const std::string& scenario_path, const std::vector<std::string>& overrides, const DesignOptions&)>
+      design;
 };
 Engine real_engine();
 
@@ -71,10 +85,11 @@ struct SweepPlan {
 
 /// Validates every fixed and varied key and value against the scenario (each
 /// grid value, each range's ends), then plans the selected runs and computes
-/// their keys (in parallel on `threads`).
+/// their keys (in parallel on `threads`).  `with_keys` false: the keys are left empty (a sweep
+/// with design = true keys its runs once their designs are applied: design_runs(), runner.cpp).
 /// @throws InputError naming the sweep file and the key (e.g. "grid.contact.friction").
 SweepPlan make_plan(const SweepSpec& spec, const std::string& code_version, const Engine& engine,
-                    const std::vector<std::uint64_t>& selected, int threads);
+                    const std::vector<std::uint64_t>& selected, int threads, bool with_keys = true);
 
 /// Computes the keys of `runs` (in parallel on `threads`).  @throws InputError naming the sweep file and run
 void key_runs(const SweepPlan& plan, const Engine& engine, std::vector<PlannedRun>& runs, int threads);

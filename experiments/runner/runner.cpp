@@ -15,6 +15,7 @@
 #include <thread>
 #include <time.h>
 
+#include "experiments/design/design.hpp"
 #include "experiments/runner/adaptive.hpp"
 #include "experiments/runner/hash.hpp"
 #include "experiments/runner/store.hpp"
@@ -93,8 +94,138 @@ std::string format_duration(double s) {
 using NextRound = std::function<std::vector<PlannedRun>(Db& db, bool& finished)>;
 
 void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersion& code, const std::atomic<int>& stop,
-                std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, WriterLock& lock,
-                SweepOutcome& out, const NextRound& next_round);
+                std::ostream& progress, const SweepSpec& spec, SweepPlan& plan, const std::vector<std::string>& digests,
+                Db& db, WriterLock& lock, SweepOutcome& out, const NextRound& next_round);
+
+/// design = true: the design digest of each planned run's geometry (before the database is opened:
+/// a scenario without a design space is bad input).  @throws InputError naming the sweep file and run
+std::vector<std::string> design_digests(const SweepPlan& plan, const Engine& engine, int threads) {
+  if (!engine.design_digest || !engine.find_design || !engine.design)
+    throw std::logic_error("the engine has no designer (Engine::design_digest, find_design, design)");
+  std::vector<std::string> digests(plan.runs.size()), errors(plan.runs.size());
+  const long n = long(plan.runs.size());
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 16)
+  for (long i = 0; i < n; ++i) {
+    try {
+      digests[std::size_t(i)] = engine.design_digest(plan.scenario_path, plan.runs[std::size_t(i)].overrides);
+    } catch (const std::exception& e) {
+      errors[std::size_t(i)] = e.what();
+    }
+  }
+  for (std::size_t i = 0; i < errors.size(); ++i)
+    if (!errors[i].empty())
+      throw InputError(plan.spec.source + ": key 'design': run " + std::to_string(plan.runs[i].run_index) + " (point " +
+                       std::to_string(plan.runs[i].point) + ") cannot be designed: " + errors[i]);
+  return digests;
+}
+
+std::string seconds_text(double s) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(1) << s << " s";
+  return os.str();
+}
+
+/// design = true (docs/design-sweeps.md): each distinct geometry of the planned runs, in order of
+/// first appearance, taken from the database's `designs` table, else from the shipped designs or
+/// the cache (and stored in the table), else designed with every thread and stored; then each run
+/// applies its design's overlay before its own overrides, and the runs are keyed.  Returns false
+/// when `stop` ended it: the design in progress is not stored (its journal, DB.design-DIGEST.journal,
+/// lets the same command resume it) and no run is keyed.
+bool design_runs(const SweepOptions& opts, const Engine& engine, const std::atomic<int>& stop, std::ostream& progress,
+                 SweepPlan& plan, const std::vector<std::string>& digests, Db& db, WriterLock& lock,
+                 std::int64_t sweep_id) {
+  const SweepSpec& spec = plan.spec;
+  std::vector<std::string> order;                     // distinct digests, in order of first appearance
+  std::unordered_map<std::string, std::size_t> first;  // digest → first planned run of that geometry
+  for (std::size_t i = 0; i < digests.size(); ++i)
+    if (first.emplace(digests[i], i).second) order.push_back(digests[i]);
+  std::unordered_map<std::string, Design> designs;
+  const std::string shipped = shipped_design_dir(plan.scenario_path);
+  int stored = 0, found = 0, made = 0;
+  double design_s = 0;
+  for (std::size_t g = 0; g < order.size(); ++g) {
+    const std::string& digest = order[g];
+    const PlannedRun& run = plan.runs[first.at(digest)];
+    std::ostringstream head;
+    head << "design " << g + 1 << "/" << order.size() << " " << digest << " (";
+    for (std::size_t k = 0; k < run.varied.size(); ++k)
+      head << (k ? ", " : "") << run.varied[k].first << " = " << to_text(run.varied[k].second);
+    head << ")";
+    if (auto d = load_design(db, digest)) {
+      progress << head.str() << ": stored in the database (" << d->design.status << ")\n" << std::flush;
+      designs.emplace(digest, std::move(d->design));
+      ++stored;
+      continue;
+    }
+    std::string path;
+    std::optional<Design> d = engine.find_design(plan.scenario_path, digest, &path);
+    std::string origin;
+    if (d) {
+      origin = (path.rfind(shipped, 0) == 0 ? "shipped: " : "cache: ") + path;
+      progress << head.str() << ": " << origin << " (" << d->status << ")\n" << std::flush;
+      ++found;
+    } else {
+      if (stop.load() != 0) {
+        progress << head.str() << ": not started (the sweep was stopped by a signal)\n" << std::flush;
+        return false;
+      }
+      progress << head.str() << ": designing (budget " << spec.design_budget << ", seed " << spec.design_seed << ", "
+               << std::max(1, opts.threads) << " threads)\n" << std::flush;
+      DesignOptions o;
+      o.budget = int(spec.design_budget);
+      o.seed = spec.design_seed;
+      o.threads = std::max(1, opts.threads);
+      o.progress = opts.design_progress;
+      o.journal = opts.db_path + ".design-" + digest + ".journal";
+      // The sweep's stop (a signal number) as the design's flag, polled while it searches.
+      std::atomic<bool> stop_design{false}, searching{true};
+      std::thread watch([&] {
+        while (searching.load()) {
+          if (stop.load() != 0) stop_design = true;
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+      });
+      o.stop = &stop_design;
+      try {
+        d = engine.design(plan.scenario_path, run.overrides, o);
+      } catch (...) {
+        searching = false;
+        watch.join();
+        throw;
+      }
+      searching = false;
+      watch.join();
+      if (d->status == "interrupted") {
+        progress << head.str() << ": interrupted after " << d->evaluations << " of " << o.budget
+                 << " candidates (not stored; the same command resumes it from " << o.journal << ")\n" << std::flush;
+        return false;
+      }
+      if (d->digest != digest)
+        throw std::logic_error("design " + digest + ": the search returned a design of digest " + d->digest);
+      origin = "designed";
+      design_s += d->wall_s;
+      ++made;
+      progress << head.str() << ": " << d->status
+               << (d->status == "clean" ? ", mu* " + format_double(d->figures.mu_star) : ": " + d->binding) << ", "
+               << d->evaluations << " candidates in " << seconds_text(d->wall_s) << "\n" << std::flush;
+    }
+    lock.check();  // a writer whose lock was taken over stores nothing more
+    Db::Tx tx(db);
+    insert_design(db, *d, origin, sweep_id, run.overrides);
+    tx.commit();
+    designs.emplace(digest, std::move(*d));
+  }
+  progress << "designs: " << order.size() << " geometr" << (order.size() == 1 ? "y" : "ies") << ", " << stored
+           << " stored in the database, " << found << " from design files, " << made << " designed"
+           << (made ? " in " + seconds_text(design_s) : std::string()) << "\n" << std::flush;
+  for (std::size_t i = 0; i < plan.runs.size(); ++i) {
+    std::vector<std::string> ov = designs.at(digests[i]).overlay();
+    ov.insert(ov.end(), plan.runs[i].overrides.begin(), plan.runs[i].overrides.end());
+    plan.runs[i].overrides = std::move(ov);
+  }
+  key_runs(plan, engine, plan.runs, std::max(1, opts.threads));
+  return true;
+}
 
 /// The rounds of an adaptive sweep: round 0 (the initial design, sliced by --max-runs / --shard),
 /// then, on one machine, each round from the outcomes stored so far, until target or budget.
@@ -172,7 +303,10 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
   const SweepSpec spec = load_sweep_file(opts.sweep_path);
   const bool adaptive = spec.sampler == SamplerKind::Adaptive;
   const auto selected = adaptive ? std::vector<std::uint64_t>{} : select_runs(spec.run_count(), opts.max_runs, opts.shard);
-  const SweepPlan plan = make_plan(spec, code.id(), engine, selected, std::max(1, opts.threads));
+  // design = true: the runs are keyed once their designs are applied (design_runs()).
+  SweepPlan plan = make_plan(spec, code.id(), engine, selected, std::max(1, opts.threads), !spec.design);
+  const std::vector<std::string> digests =
+      spec.design ? design_digests(plan, engine, std::max(1, opts.threads)) : std::vector<std::string>{};
   NextRound next = adaptive ? adaptive_rounds(opts, engine, plan, progress)
                             : NextRound([&plan, once = std::make_shared<bool>(false)](Db&, bool& finished) {
                                 finished = true;
@@ -189,7 +323,7 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
   SweepOutcome out;
   out.planned = plan.runs.size();
   try {
-    sweep_into(opts, engine, code, stop, progress, spec, plan, db, lock, out, next);
+    sweep_into(opts, engine, code, stop, progress, spec, plan, digests, db, lock, out, next);
   } catch (const std::exception& e) {
     const std::string what = e.what();
     // The execution ends as interrupted, with the reason (best effort: the disk may still be
@@ -222,8 +356,8 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
 namespace {
 
 void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersion& code, const std::atomic<int>& stop,
-                std::ostream& progress, const SweepSpec& spec, const SweepPlan& plan, Db& db, WriterLock& lock,
-                SweepOutcome& out, const NextRound& next_round) {
+                std::ostream& progress, const SweepSpec& spec, SweepPlan& plan, const std::vector<std::string>& digests,
+                Db& db, WriterLock& lock, SweepOutcome& out, const NextRound& next_round) {
 
   // 2. Which sweep: resume the latest of this name if nothing differs, else refuse (or --force-new).
   std::optional<SweepRow> stored = latest_sweep_named(db, spec.name);
@@ -263,6 +397,17 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
   close_stale_executions(db, progress);  // rows left 'running' by a killed writer (this one holds the lock)
   const std::int64_t execution = begin_execution(db, ex);
   out.execution = execution;
+  auto signal_name = [&] {
+    const int sig = stop.load();
+    return sig == SIGINT ? std::string("SIGINT") : sig == SIGTERM ? std::string("SIGTERM") : "signal " + std::to_string(sig);
+  };
+  // 2b. design = true: the geometries' designs before the first run (no run is keyed before).
+  if (spec.design && !design_runs(opts, engine, stop, progress, plan, digests, db, lock, out.sweep_id)) {
+    out.interrupted = true;
+    end_execution(db, execution, utc_now(), 0, "interrupted", signal_name() + " while designing");
+    out.execution = 0;
+    return;
+  }
   out.planned = 0;
   bool finished = false;
   const auto t0 = Clock::now();
@@ -402,10 +547,9 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
   out.wall_s = seconds_since(t0);
   print_progress(true);
   const bool complete = !out.interrupted && out.aborted == 0 && finished;
-  const int sig = stop.load();
   end_execution(db, execution, utc_now(), std::int64_t(out.executed),
                 out.interrupted ? "interrupted" : out.aborted ? "aborted-runs" : "complete",
-                out.interrupted ? (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal " + std::to_string(sig))
+                out.interrupted ? signal_name()
                 : out.aborted   ? std::to_string(out.aborted) + " run(s) over the wall-clock limit"
                                 : "");
   out.execution = 0;

@@ -27,6 +27,7 @@ struct SweepOptions {
   std::size_t batch_rows = 64;   ///< commit at least every this many results ...
   double batch_interval_s = 1.0; ///< ... or this often
   std::string command_line;      ///< recorded in `executions`
+  bool design_progress = false;  ///< design = true: the search's own progress lines (with an ETA) on stderr
 };
 
 struct SweepOutcome {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -87,7 +88,29 @@ CREATE VIEW stage_statics (key, stage_index, stage, min_friction, time_s, bindin
     FROM run_parts p JOIN statics_stages s ON s.digest = p.statics;
 )SQL";
 
-// Schema version 5 (analysis/SCHEMA.md).  `runs`: the fixed and metric columns of
+// Added in schema version 6: the designs of a sweep's geometries (`design = true`, docs/design-sweeps.md).
+const char* kDesignsSql = R"SQL(
+CREATE TABLE designs (
+  digest          TEXT PRIMARY KEY,
+  manoeuvre       TEXT NOT NULL,
+  version         TEXT NOT NULL,
+  status          TEXT NOT NULL CHECK (status IN ('clean', 'none')),
+  mu_star         REAL,
+  min_clearance_m REAL,
+  cost            REAL,
+  binding         TEXT,
+  keys_json       TEXT NOT NULL,
+  geometry_json   TEXT NOT NULL,
+  evaluations     INTEGER NOT NULL,
+  wall_s          REAL,
+  origin          TEXT NOT NULL,
+  sweep           INTEGER REFERENCES sweeps(id),
+  overrides       TEXT NOT NULL,
+  toml            TEXT NOT NULL
+);
+)SQL";
+
+// Schema version 6 (analysis/SCHEMA.md).  `runs`: the fixed and metric columns of
 // columns.hpp; each sweep adds its p_* columns when it is created (ensure_param_columns).
 // A new table or column goes here, with a bump of kSchemaVersion (store.hpp).
 std::string schema_sql() {
@@ -193,7 +216,7 @@ CREATE TABLE margins (
 )SQL");
   const std::string marker = "${COMPACT}";
   sql.replace(sql.find(marker), marker.size(), kCompactSql);
-  return sql;
+  return sql + kDesignsSql;
 }
 
 std::string readable_range() { return std::to_string(kOldestReadableSchema) + " to " + std::to_string(kSchemaVersion); }
@@ -331,12 +354,39 @@ void migrate_4_to_5(Db& db) {
   db.exec("DROP TABLE stage_statics_v4");
 }
 
+// 5 → 6: the table `designs`, and the column runs.design (a metric column, after the others).
+// `runs` is rebuilt so that its columns stay the fixed list, then the metric columns, then the
+// sweeps' p_* columns in their order (a column added by ALTER TABLE would follow the p_* ones).
+void migrate_5_to_6(Db& db) {
+  db.exec(kDesignsSql);
+  std::vector<std::string> indexes;
+  for (const auto& r : db.rows("SELECT sql FROM sqlite_schema WHERE type = 'index' AND tbl_name = 'runs' AND sql IS NOT NULL"))
+    indexes.push_back(sql_text(r[0]));
+  std::vector<std::pair<std::string, std::string>> params;  // p_* columns: name, declared type
+  std::vector<std::string> old_cols;
+  for (const auto& r : db.rows("SELECT name, type FROM pragma_table_info('runs') ORDER BY cid")) {
+    old_cols.push_back(sql_text(r[0]));
+    if (old_cols.back().rfind("p_", 0) == 0) params.emplace_back(old_cols.back(), sql_text(r[1]));
+  }
+  std::string create = runs_table_sql();
+  create.replace(create.find("CREATE TABLE runs ("), 19, "CREATE TABLE runs_v6 (");
+  db.exec(create);
+  for (const auto& [name, type] : params)
+    db.exec("ALTER TABLE runs_v6 ADD COLUMN " + quote_ident(name) + (type.empty() ? "" : " " + type));
+  std::string list;
+  for (const auto& c : old_cols) list += (list.empty() ? "" : ", ") + quote_ident(c);
+  db.exec("INSERT INTO runs_v6 (" + list + ") SELECT " + list + " FROM runs ORDER BY rowid");
+  db.exec("DROP TABLE runs");
+  db.exec("ALTER TABLE runs_v6 RENAME TO runs");
+  for (const auto& sql : indexes) db.exec(sql);
+}
+
 struct Migration {
   int from;
   void (*apply)(Db&);
 };
 const std::vector<Migration>& migrations() {
-  static const std::vector<Migration> m{{4, migrate_4_to_5}};
+  static const std::vector<Migration> m{{4, migrate_4_to_5}, {5, migrate_5_to_6}};
   return m;
 }
 
@@ -429,6 +479,66 @@ void require_current_schema(Db& db, const std::string& what, const std::string& 
                    std::to_string(kSchemaVersion) + " (version " + std::to_string(v) +
                    (v < 3 ? " has the columns of table runs in the order runs finished" : " lacks tables or columns") +
                    "), so it refuses " + what + ": " + advice);
+}
+
+bool has_designs_table(Db& db) {
+  return db.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'designs'") > 0;
+}
+
+void insert_design(Db& db, const Design& d, const std::string& origin, std::optional<std::int64_t> sweep,
+                   const std::vector<std::string>& overrides) {
+  if (d.status != "clean" && d.status != "none")
+    throw InputError("design " + d.digest + ": a design of status '" + d.status + "' is not stored");
+  auto real = [](double x) { return std::isfinite(x) ? SqlValue(x) : SqlValue{}; };
+  nlohmann::json keys = nlohmann::json::object(), geometry = nlohmann::json::object();
+  for (const auto& [k, v] : d.keys) keys[k] = v;
+  for (const auto& [k, v] : d.geometry) geometry[k] = v;
+  Stmt s = db.prepare(
+      "INSERT OR IGNORE INTO designs (digest, manoeuvre, version, status, mu_star, min_clearance_m, cost, binding, "
+      "keys_json, geometry_json, evaluations, wall_s, origin, sweep, overrides, toml) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)");
+  s.bind(1, d.digest).bind(2, d.manoeuvre).bind(3, d.version).bind(4, d.status);
+  s.bind(5, real(d.figures.mu_star)).bind(6, real(d.figures.min_clearance_m)).bind(7, real(d.figures.cost));
+  s.bind(8, d.binding.empty() ? SqlValue{} : SqlValue(d.binding)).bind(9, keys.dump()).bind(10, geometry.dump());
+  s.bind(11, std::int64_t(d.evaluations)).bind(12, d.wall_s).bind(13, origin);
+  s.bind(14, sweep ? SqlValue(*sweep) : SqlValue{}).bind(15, nlohmann::json(overrides).dump()).bind(16, d.toml());
+  s.run();
+}
+
+namespace {
+StoredDesign design_from(Db& db, Stmt& s) {
+  StoredDesign d;
+  const std::string digest = s.column_str(0);
+  d.toml = s.column_str(1);
+  d.origin = s.column_str(2);
+  if (const SqlValue v = s.column(3); std::holds_alternative<std::int64_t>(v)) d.sweep = std::get<std::int64_t>(v);
+  const std::string where = db.path() + ": table designs, digest " + digest;
+  try {
+    d.overrides = nlohmann::json::parse(s.column_str(4)).get<std::vector<std::string>>();
+  } catch (const std::exception& e) {
+    throw InputError(where + ": column overrides is not a JSON array of strings (" + e.what() + ")");
+  }
+  d.design = parse_design(d.toml, where + " (column toml)");
+  if (d.design.digest != digest)
+    throw InputError(where + ": its toml names digest " + d.design.digest + " (expected " + digest + ")");
+  return d;
+}
+}  // namespace
+
+std::optional<StoredDesign> load_design(Db& db, const std::string& digest) {
+  if (!has_designs_table(db)) return std::nullopt;
+  Stmt s = db.prepare("SELECT digest, toml, origin, sweep, overrides FROM designs WHERE digest = ?1");
+  s.bind(1, digest);
+  if (!s.step()) return std::nullopt;
+  return design_from(db, s);
+}
+
+std::vector<StoredDesign> load_designs(Db& db) {
+  std::vector<StoredDesign> out;
+  if (!has_designs_table(db)) return out;
+  Stmt s = db.prepare("SELECT digest, toml, origin, sweep, overrides FROM designs ORDER BY digest");
+  while (s.step()) out.push_back(design_from(db, s));
+  return out;
 }
 
 Db open_store_read_only(const std::string& path) {

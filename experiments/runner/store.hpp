@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "experiments/design/design.hpp"
 #include "experiments/runner/code_version.hpp"
 #include "experiments/runner/db.hpp"
 #include "experiments/runner/record.hpp"
@@ -18,7 +19,7 @@ namespace hexclimb::runner {
 /// PRAGMA user_version of the databases this build writes.  Bump it with every change
 /// of the schema (a table, a column of columns.hpp) and say in analysis/SCHEMA.md
 /// "Versions" what the change is and what an older database does.
-inline constexpr int kSchemaVersion = 5;
+inline constexpr int kSchemaVersion = 6;
 inline constexpr int kOldestReadableSchema = 1;  ///< older versions this build still reads (it writes only kSchemaVersion)
 
 /// Opens a result database for writing, creating it (atomically: written under a
@@ -103,6 +104,27 @@ std::vector<std::string> stale_executions(Db& db);
 /// Called by a writer holding the lock: every execution still 'running' was left so by a process
 /// that ended without closing it: each is said on `notes` and marked interrupted (reason "stale: …").
 void close_stale_executions(Db& db, std::ostream& notes);
+
+/// A row of table `designs` (schema version 6): the design of one geometry of a sweep with
+/// `design = true` (docs/design-sweeps.md).
+struct StoredDesign {
+  Design design;                       ///< parse_design(toml)
+  std::string toml;                    ///< the design file, as `hexclimb design` writes it
+  std::string origin;                  ///< "designed" (by the sweep), "shipped: PATH" or "cache: PATH"
+  std::optional<std::int64_t> sweep;   ///< the sweep that stored it
+  std::vector<std::string> overrides;  ///< the scenario overrides it was made from (--redesign re-derives it from them)
+};
+/// Inserts a design (a row of its digest already stored is kept: designs are keyed by their inputs).
+/// @throws InputError for a design of status other than clean or none (an interrupted one)
+void insert_design(Db& db, const Design& d, const std::string& origin, std::optional<std::int64_t> sweep,
+                   const std::vector<std::string>& overrides);
+/// The stored design of `digest`; nullopt if none (or the database predates the table).
+/// @throws InputError naming the database and digest if its toml does not parse
+std::optional<StoredDesign> load_design(Db& db, const std::string& digest);
+/// Every stored design, by digest (empty before schema version 6).
+std::vector<StoredDesign> load_designs(Db& db);
+/// Whether the database has the table `designs` (schema version 6 on).
+bool has_designs_table(Db& db);
 
 /// Status of every stored run (key → "done" | "error" | "aborted").
 std::unordered_map<std::string, std::string> stored_statuses(Db& db);

@@ -365,7 +365,8 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source) {
   }
   Ctx c{source};
   check_keys(c, "", root,
-             {"name", "description", "scenario", "seed", "replicates", "set", "grid", "sample", "sampler", "adaptive"});
+             {"name", "description", "scenario", "seed", "replicates", "set", "grid", "sample", "sampler", "adaptive", "design",
+              "design_budget", "design_seed"});
   SweepSpec s;
   s.source = source;
   s.text = text;
@@ -387,6 +388,20 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source) {
   if (s.scenario.empty()) c.fail("scenario", "expected the path of a scenario TOML file");
   s.seed = std::uint64_t(integer(c, "seed", root.get("seed"), 0));
   if (auto r = root.get("replicates")) s.replicates = integer(c, "replicates", r, 1);
+
+  if (auto n = root.get("design")) {
+    auto b = n->as_boolean();
+    if (!b) c.fail("design", "expected true or false, got " + node_kind(*n));
+    s.design = b->get();
+  }
+  if (auto n = root.get("design_budget")) {
+    if (!s.design) c.fail("design_budget", "applies only with design = true");
+    s.design_budget = integer(c, "design_budget", n, 1);
+  }
+  if (auto n = root.get("design_seed")) {
+    if (!s.design) c.fail("design_seed", "applies only with design = true");
+    s.design_seed = std::uint64_t(integer(c, "design_seed", n, 0));
+  }
 
   if (auto n = root.get("set")) {
     auto t = n->as_table();
@@ -424,6 +439,9 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source) {
                                     "\"lhs\" | \"sobol\"), got ") +
                             (v ? "\"" + v->get() + "\"" : node_kind(*n)));
     parse_adaptive(c, root, s);
+    if (s.design)
+      c.fail("design", "design = true is not supported with sampler = \"adaptive\" (expected a [grid] or [sample] "
+                       "sweep: design the geometries first with a grid sweep, or drop design = true)");
   } else if (root.get("adaptive")) {
     c.fail("adaptive", "an [adaptive] table needs sampler = \"adaptive\" at the top of the file");
   }

@@ -6,6 +6,9 @@
 //   scenario = "../scenarios/walk.toml" # relative to the sweep file's directory
 //   seed = 1                            # sweep seed, non-negative integer
 //   replicates = 1                      # runs per point, each with its own derived seed
+//   design = true                       # optional (default false): design each geometry first (below)
+//   design_budget = 240                 # optional: candidate evaluations per design (integer >= 1)
+//   design_seed = 1                     # optional: seed of each design's search (integer >= 0)
 //   [set]                               # fixed overrides, applied in file order
 //   "walk.distance" = 0.2
 //   [grid]                              # grid axes: explicit list or start/stop/count
@@ -30,6 +33,13 @@
 //   [adaptive.ranges]                   # one to three continuous axes, in physical units
 //   "contact.friction" = { lo = 0.3, hi = 1.3 }
 //   "pole.height_ratio" = { lo = 1.6, hi = 4.0, slices = 5 }  # other axes: slices, ends included
+//
+// design = true (docs/design-sweeps.md): before the first run, every selected run's geometry is
+// keyed by design_digest (experiments/design/design.hpp) and each distinct geometry is designed
+// once (`hexclimb design`, all threads in one design), unless the database's `designs` table, the
+// shipped designs (configs/designs/) or the design cache already hold it; each run then applies
+// its geometry's design overlay before its own overrides.  A geometry with no clean design is an
+// outcome: its runs are `unreachable` at stage `design`.  Not with sampler = "adaptive".
 //
 // Parsing checks structure and types only; whether the keys exist in the scenario
 // is checked when the runs are planned (plan.hpp), before any run starts.
@@ -104,6 +114,9 @@ struct SweepSpec {
   std::int64_t sample_count = 0;
   std::vector<SampledRange> ranges;         ///< [sample.ranges], or [adaptive.ranges] of an adaptive sweep
   AdaptiveSpec adaptive;                    ///< sampler == Adaptive only
+  bool design = false;                      ///< design each distinct geometry before the first run
+  std::int64_t design_budget = 240;         ///< candidate evaluations per design
+  std::uint64_t design_seed = 1;            ///< seed of each design's search
 
   std::uint64_t grid_point_count() const;    ///< product of axis sizes (1 without a grid)
   std::uint64_t samples_per_grid_point() const;  ///< sample_count, or 1 without a sampler

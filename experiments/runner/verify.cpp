@@ -20,6 +20,21 @@ std::int64_t int_col(const StoredRun& s, const char* name) {
 }
 }  // namespace
 
+std::string scenario_of_sweep(Db& db, const SweepRow& sweep, const std::string& base_dir_override) {
+  const SweepSpec spec = parse_sweep_text(sweep.sweep_text, sweep.sweep_path + " (stored in " + db.path() + ")");
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  if (fs::path(spec.scenario).is_absolute()) candidates.push_back(spec.scenario);
+  if (!base_dir_override.empty()) candidates.push_back(fs::path(base_dir_override) / spec.scenario);
+  candidates.push_back(fs::path(sweep.base_dir) / spec.scenario);
+  candidates.push_back(fs::path(sweep.sweep_path).parent_path() / spec.scenario);
+  for (const auto& c : candidates)
+    if (fs::exists(c)) return c.lexically_normal().string();
+  throw InputError(db.path() + ": sweep '" + sweep.name + "': scenario '" + spec.scenario + "' not found under " +
+                   sweep.base_dir + " nor relative to the current directory (pass --base-dir DIR, the directory "
+                   "the sweep file was in)");
+}
+
 Reconstructed reconstruct(Db& db, const std::string& key, const std::string& base_dir_override) {
   Reconstructed r;
   auto stored = load_run(db, key);
@@ -69,22 +84,25 @@ Reconstructed reconstruct(Db& db, const std::string& key, const std::string& bas
     r.run = plan_run(spec, unit_samples_of(spec), std::uint64_t(int_col(r.stored, "run_index")));
   }
   r.run.key = key;
-
-  namespace fs = std::filesystem;
-  std::vector<fs::path> candidates;
-  if (fs::path(spec.scenario).is_absolute()) candidates.push_back(spec.scenario);
-  if (!base_dir_override.empty()) candidates.push_back(fs::path(base_dir_override) / spec.scenario);
-  candidates.push_back(fs::path(r.sweep.base_dir) / spec.scenario);
-  candidates.push_back(fs::path(r.sweep.sweep_path).parent_path() / spec.scenario);
-  for (const auto& c : candidates)
-    if (fs::exists(c)) {
-      r.scenario_path = c.lexically_normal().string();
-      break;
-    }
-  if (r.scenario_path.empty())
-    throw InputError(db.path() + ": sweep '" + r.sweep.name + "': scenario '" + spec.scenario + "' not found under " +
-                     r.sweep.base_dir + " nor relative to the current directory (pass --base-dir DIR, the directory "
-                     "the sweep file was in)");
+  r.scenario_path = scenario_of_sweep(db, r.sweep, base_dir_override);
+  // A sweep with design = true: the run applied its geometry's stored design first.
+  if (spec.design) {
+    const std::string digest = design_digest(r.scenario_path, r.run.overrides);
+    auto col = r.stored.columns.find("design");
+    if (col != r.stored.columns.end() && std::holds_alternative<std::string>(col->second) &&
+        std::get<std::string>(col->second) != digest)
+      throw InputError(db.path() + ": run " + key + " names design " + std::get<std::string>(col->second) +
+                       " but its geometry's design digest is now " + digest +
+                       " (the scenario or the design code changed since the sweep)");
+    const std::optional<StoredDesign> d = load_design(db, digest);
+    if (!d)
+      throw InputError(db.path() + ": run " + key + ": the design " + digest +
+                       " of its geometry is missing from table designs (a run of a sweep with design = true is "
+                       "re-simulated with its stored design)");
+    std::vector<std::string> ov = d->design.overlay();
+    ov.insert(ov.end(), r.run.overrides.begin(), r.run.overrides.end());
+    r.run.overrides = std::move(ov);
+  }
   return r;
 }
 
@@ -221,6 +239,46 @@ VerifyOutcome verify_runs(Db& db, const Engine& engine, const CodeVersion& code,
   }
   for (auto& f : found) out.mismatches.insert(out.mismatches.end(), f.begin(), f.end());
   out.checked = todo.size();
+  return out;
+}
+
+std::vector<Redesigned> redesign_stored(Db& db, const std::string& base_dir_override, int threads,
+                                        std::ostream& progress) {
+  std::vector<Redesigned> out;
+  const std::vector<StoredDesign> stored = load_designs(db);
+  for (std::size_t i = 0; i < stored.size(); ++i) {
+    const StoredDesign& s = stored[i];
+    Redesigned r;
+    r.digest = s.design.digest;
+    r.stored = s.design.canonical();
+    std::optional<SweepRow> sweep = s.sweep ? sweep_by_id(db, *s.sweep) : std::nullopt;
+    if (!sweep) {
+      r.note = "its sweep (" + (s.sweep ? std::to_string(*s.sweep) : std::string("none")) +
+               ") is not stored: the scenario it was designed for is unknown";
+      out.push_back(r);
+      continue;
+    }
+    const std::string scenario = scenario_of_sweep(db, *sweep, base_dir_override);
+    const std::string digest = design_digest(scenario, s.overrides, s.design.torque_share);
+    if (digest != r.digest) {
+      r.note = "its inputs now give digest " + digest + " (the scenario or the design code changed)";
+      out.push_back(r);
+      continue;
+    }
+    progress << "redesign " << i + 1 << "/" << stored.size() << " " << r.digest << ": budget " << s.design.budget
+             << ", seed " << s.design.seed << " (" << s.origin << ")\n" << std::flush;
+    DesignOptions o;
+    o.budget = s.design.budget;
+    o.seed = s.design.seed;
+    o.torque_share = s.design.torque_share;
+    o.threads = std::max(1, threads);
+    const Design d = design_programme(scenario, s.overrides, o);
+    r.recomputed = d.canonical();
+    r.wall_s = d.wall_s;
+    r.evaluations = d.evaluations;
+    r.same = r.recomputed == r.stored;
+    out.push_back(r);
+  }
   return out;
 }
 

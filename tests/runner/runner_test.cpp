@@ -224,7 +224,7 @@ TEST(SweepParams, UnitsRangesAndScalesAreStoredWithTheSweepAndMerged) {
   {
     Db r = open_store_read_only(db);
     EXPECT_EQ(schema_version(r), kSchemaVersion);
-    EXPECT_EQ(kSchemaVersion, 5);
+    EXPECT_EQ(kSchemaVersion, 6);
     auto rows = load_sweep_params(r, out.sweep_id);
     ASSERT_TRUE(rows);
     ASSERT_EQ(rows->size(), 3u);

@@ -338,7 +338,9 @@ TEST(Schema, TheRealResultsFitTheList) {
     EXPECT_TRUE(rec.schema_violations.empty()) << rec.schema_violations[0];
     // Every metric column is filled; the ledge facts only by a ledge manoeuvre.
     const bool ledge = std::string(scenario).find("ledge") != std::string::npos;
-    const std::set<std::string> later = ledge ? std::set<std::string>{} : std::set<std::string>{"ledge_delta_a", "ledge_variant"};
+    // runs.design: only a run of a designed geometry (design.digest set).
+    const std::set<std::string> later = ledge ? std::set<std::string>{"design"}
+                                              : std::set<std::string>{"ledge_delta_a", "ledge_variant", "design"};
     std::set<std::string> filled;
     for (const auto& c : rec.columns)
       if (c.value.index() != 0) filled.insert(c.name);
