@@ -194,9 +194,15 @@ LoadedScenario load_scenario(const std::string& path, const std::vector<std::str
   m.sim = read_fields<SimParams>(p);
   m.outcome = read_fields<OutcomeParams>(p);
   m.perturb = read_fields<PerturbParams>(p);
-  def->build(p, &m);
-  if (p.has("design.unbuildable") && !p.string("design.unbuildable").empty())
-    m.unbuildable = Unbuildable{"design", p.string("design.unbuildable")};
+  const bool no_design = p.has("design.unbuildable") && !p.string("design.unbuildable").empty();
+  try {
+    def->build(p, &m);
+  } catch (const InputError&) {
+    // A geometry with no clean design (its design's overlay sets design.unbuildable): the keys of
+    // the search's closest candidate may not even build; the run is unreachable at stage design.
+    if (!no_design) throw;
+  }
+  if (no_design) m.unbuildable = Unbuildable{"design", p.string("design.unbuildable")};
   if (m.sim.stance_press == "statics") design_stance_presses(m, m.sim.stance_press_share, m.sim.stance_press_blend_s, m.sim.stance_press_at == "ends");
   if (!m.perturb.push_stage.empty()) {
     bool found = false;

@@ -15,12 +15,13 @@ scenario = "$ROOT/configs/scenarios/pole_climb.toml"
 seed = 3
 design = true
 design_budget = 9
+design_seed = 4
 [set]
 "pole.until" = "rim"
 "sim.scheme" = "implicit"
 "sim.dt_s" = 0.002
 "control.stance_press_share" = 0.7
-"pole.height" = 0.9
+"pole.height" = 1.0
 [grid]
 "pole.radius" = [0.12, 0.30]
 "contact.friction" = [1.2]
