@@ -13,6 +13,7 @@
 #include <map>
 #include <sstream>
 
+#include "experiments/runner/columns.hpp"
 #include "experiments/runner/compact.hpp"
 #include "experiments/runner/hash.hpp"
 #include "experiments/runner/merge.hpp"
@@ -112,6 +113,19 @@ TEST(Migration, AVersion4DatabaseIsMigratedInPlaceWithABackupAndReadsTheSame) {
   expect_same_rows(before.stage_statics, after.stage_statics, "stage_statics");
   Db r = open_store_read_only(db);
   EXPECT_EQ(r.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'view' AND name IN ('stage_metrics', 'stage_statics')"), 2);
+  // 4 → 5 → 6: `runs` rebuilt with the fixed list, the metric columns (runs.design among them), then
+  // the sweeps' p_* columns, as a database created by this version; its indexes kept; no designs.
+  std::vector<std::string> want;
+  for (const auto* list : {&fixed_columns(), &metric_columns()})
+    for (const auto& c : *list) want.push_back(c.name);
+  const std::vector<std::string> cols = run_columns(r);
+  ASSERT_GT(cols.size(), want.size());
+  EXPECT_EQ(std::vector<std::string>(cols.begin(), cols.begin() + std::ptrdiff_t(want.size())), want);
+  for (std::size_t i = want.size(); i < cols.size(); ++i) EXPECT_EQ(cols[i].rfind("p_", 0), 0u) << cols[i];
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'index' AND tbl_name = 'runs' AND name IN "
+                         "('runs_by_sweep', 'runs_by_status', 'runs_by_failure_mode', 'runs_by_parent')"), 4);
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM designs"), 0);
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs WHERE design IS NOT NULL"), 0);
   // The walks' parameters are stored once: the runs hold only their difference from the base.
   EXPECT_EQ(r.scalar_int("SELECT count(*) FROM run_parts WHERE params_base IS NOT NULL"), 8);
   EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs WHERE result_json LIKE '%\"params\":\"@params\"%'"), 8);
