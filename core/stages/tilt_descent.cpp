@@ -36,6 +36,12 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
   const double wall_x = D + R, ledge_x = wall_x + p.near_m, disc_r = R - p.rim_m;
   const double half_h = r.p.c / 2 + r.p.body_margin;  // the body's underside below its centre
   int n = 0;
+  // A foothold on the pole's face (p.face) lies between the ledge top and the disc: its support's
+  // normal points out of the face, every other foothold's up.
+  auto on_face = [&](const Eigen::Vector3d& q) { return q.z() < top - 1e-6 && q.z() > h_ledge + rho + 1e-6; };
+  auto normal_of = [&](const Eigen::Vector3d& q) {
+    return on_face(q) ? Eigen::Vector3d(Eigen::Vector3d(q.x() - D, q.y(), 0).normalized()) : Eigen::Vector3d(Eigen::Vector3d::UnitZ());
+  };
   auto swing = [&](int leg, const Eigen::Vector3d& to, double height, bool airborne) {
     ProgrammeBuilder::Swing s{leg, to, Eigen::Vector3d::UnitZ(), height, false, Eigen::Vector3d::Zero(), 0.0};
     s.airborne = airborne;
@@ -130,6 +136,12 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
   for (double rr = 0; rr <= disc_r + 1e-9; rr += 0.03)
     for (double a = 0; a < 360 - 1e-9; a += rr > 0 ? 10 : 360)
       grid.push_back(*supported(Eigen::Vector3d(D + rr * std::cos(a * M_PI / 180), rr * std::sin(a * M_PI / 180), 0)));
+  // The pole's face above the ledge (p.face): points within face_half_deg of the direction to the
+  // ledge, from face_above_m over the ledge top to face_below_m under the rim.
+  if (p.face)
+    for (double z = h_ledge + rho + p.face_above_m; z <= top - p.face_below_m + 1e-9; z += 0.03)
+      for (double a = -p.face_half_deg; a <= p.face_half_deg + 1e-9; a += 5)
+        grid.push_back(Eigen::Vector3d(D + (R + rho) * std::cos(a * M_PI / 180), (R + rho) * std::sin(a * M_PI / 180), z));
   const LegGeometry geo_left{r.p.l1, r.p.l2, +1}, geo_right{r.p.l1, r.p.l2, -1};
   // Which side of its hip's alpha axis a foot at q lies, for the body at `body` (+1 outboard, -1
   // inboard), or 0 where the leg cannot stand on it (reach, stops, too near the axis, a link
@@ -162,7 +174,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
   };
   auto clear_of_feet = [&](int leg, const Eigen::Vector3d& q) {
     for (int other = 0; other < kLegs; ++other)
-      if (other != leg && (b.chord_end(other) - q).head<2>().norm() < p.spacing_m) return false;
+      if (other != leg && (b.chord_end(other) - q).head<2>().norm() < (p.face ? p.face_spacing_m : p.spacing_m)) return false;
     return true;
   };
   // A transfer: across the hip's alpha axis in the air first if the foot changes sides of it; a
@@ -184,9 +196,20 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
         out.push_back(swing(leg, at_hip, v == std::copysign(0.03, s_from) ? p.step_height : 0.0, true));
       }
     }
+    if (on_face(to)) {
+      // Onto the face: out over the point 4 cm off it, down to there, then in along its normal.
+      const Eigen::Vector3d off = to + 0.04 * normal_of(to);
+      out.push_back(swing(leg, Eigen::Vector3d(off.x(), off.y(), std::max(up, off.z())), held[i] || !out.empty() ? 0.0 : p.step_height, true));
+      if (out.size() == 1) out.back().e_n = normal_of(from);
+      out.push_back(swing(leg, off, 0.0, true));
+      out.push_back(swing(leg, to, 0.0, false));
+      out.back().e_n = normal_of(to);
+      return out;
+    }
     const double z_now = out.empty() ? from.z() : out.back().target.z();
     if (to.z() < z_now - 0.01) {
       out.push_back(swing(leg, Eigen::Vector3d(to.x(), to.y(), std::max(up, z_now)), held[i] ? 0.0 : p.step_height, true));
+      if (out.size() == 1) out.back().e_n = normal_of(from);  // off the face: its apex out from the face
       out.push_back(swing(leg, to, 0.0, false));
       return out;
     }
@@ -389,6 +412,22 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       // A standing foot that could not stand through the next move steps first (or is lifted).
       for (int other : order) {
         if (held[std::size_t(other)] || lasts(other, b.chord_end(other), l0, l) >= l - 1e-9) continue;
+        // Where the others cannot hold the body without it, another foot that can step first steps
+        // to its place, if the body is held without this one then.
+        for (int helper : order) {
+          if (!p.face) break;
+          if (supported_without(other, body_at(l0))) break;
+          if (helper == other || held[std::size_t(helper)] || !supported_without(helper, body_at(l0))) continue;
+          const std::optional<Eigen::Vector3d> to = place(helper, std::min(1.0, l + 0.5 / cycles), l0);
+          if (!to || (*to - b.chord_end(helper)).norm() < 1e-4 || lasts(helper, *to, l0, l) < l - 1e-9) continue;
+          const ProgrammeBuilder before = b;
+          const int n_before = n;
+          transfer(helper, *to, body_at(l0));
+          if (!supported_without(other, body_at(l0))) {
+            b = before;
+            n = n_before;
+          }
+        }
         if (!supported_without(other, body_at(l0)))
           return "at " + std::to_string(int(std::lround(100 * l0))) + " % of the descent leg " + std::to_string(other + 1) +
                  " cannot stand through the next move, and the other standing feet cannot hold the body while it steps "

@@ -56,6 +56,13 @@ struct TiltDescentParams {
   double support_margin_m = 0.03;  ///< a leg is lifted only where the centre of mass stays this far inside the other feet's support [m]
   double keep_clear_m = 0.007; ///< ... and the foot keeps standing there while they clear by this [m]
   int extra_cycles = 0;        ///< the descent in this many more wave cycles than step_m gives (the cut; not a key)
+  /// The pole's face above the ledge is a support too, between the disc and the ledge (the paper's
+  /// feet "resting against the pole" in Fig. 8; the law's second set of choices, not a key).
+  bool face = false;
+  double face_half_deg = 70;   ///< face footholds within this angle either side of the direction to the ledge [deg]
+  double face_spacing_m = 0.07;///< with the face: a landing foot keeps this far from every other foot (for spacing_m) [m]
+  double face_above_m = 0.06;  ///< face footholds at least this far above the ledge top ...
+  double face_below_m = 0.05;  ///< ... and this far below the rim [m]
 };
 
 /// Appends the turn and the descent to `b` (which stands in the top stance), ending in `goal` (on

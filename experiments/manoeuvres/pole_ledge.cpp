@@ -82,7 +82,7 @@ struct PoleLedgeParams : PoleBaseParams {
   double level_step_m = 0.2;     ///< level: the longest leg transfer [m]
   double level_spacing_m = 0.1;  ///< level: a landing foot keeps this far from every other foot [m]
   std::string rule = "enforce";  ///< "enforce" the variants' regions, or "bypass" them (to measure a variant's reach)
-  double tilt_reach_a = 0.40;    ///< tilt serves 0 < delta/a <= this (its measured reach) [-]
+  double tilt_reach_a = 0.41;    ///< tilt serves 0 < delta/a <= this (its measured reach) [-]
   double level_reach_a = 0.08;   ///< level serves -this <= delta/a <= 0 (its measured reach) [-]
   TiltDescentParams tilt;        ///< tilt: the turn on the disc and the descent (core/stages/tilt_descent.hpp)
   // Each variant's step, scheme and presses (resolve_pole_ledge): the side's, and those from the top.
@@ -184,6 +184,10 @@ struct PoleLedgeParams : PoleBaseParams {
     v("ledge.tilt_stage_time", tilt.stage_time, "s", 0.1, 100, "tilt: duration of each body move and each leg transfer");
     v("ledge.tilt_step_m", tilt.step_m, "m", 0.02, 1.0, "tilt: the body's advance per wave cycle of the descent");
     v("ledge.tilt_spacing_m", tilt.spacing_m, "m", 0, 0.5, "tilt: a landing foot keeps at least this far from every other foot");
+    v("ledge.tilt_face_spacing_m", tilt.face_spacing_m, "m", 0, 0.5,
+      "tilt, where the law also stands feet on the pole's face (its second set of choices): a landing foot keeps at least this far from every other foot");
+    v("ledge.tilt_face_half_deg", tilt.face_half_deg, "deg", 0, 90,
+      "tilt: footholds on the pole's face lie within this angle either side of the direction to the ledge (those the ledge's wall leaves clear)");
     v("ledge.tilt_reach_m", tilt.reach_m, "m", 0, 0.2, "tilt: every foothold lies at least this far inside its leg's reach (l1 + l2)");
     v("ledge.tilt_near_m", tilt.near_m, "m", 0.02, 1.0, "tilt: footholds on the ledge lie at least this far in from its near wall");
     v("ledge.tilt_rim_m", tilt.rim_m, "m", 0, 0.2, "tilt: footholds on the disc lie at least this far inside its rim");
@@ -524,9 +528,14 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
       // the others): the cut decides where each foot can stand as the body moves on.  It takes the
       // first whose programme it can build and whose dry run (core/sim/programme_check.hpp, its own
       // stages) is clean: every pose within reach and the stops, every link clear by half
-      // ledge.tilt_clear_m, and the statics (mu*) below 2.0 in every stage.  Where no dry run is clean, the first it can build (its dry run shows why
-      // it fails); where it can build none, the first one's reason.
+      // ledge.tilt_clear_m, and the statics (mu*) below 2.0 in every stage.  Then the same choices
+      // again with the pole's face above the ledge as a support too (a foot resting against the
+      // pole, the paper's Fig. 8; footholds ledge.tilt_face_spacing_m apart): a ledge deeper than
+      // about 0.4a leaves a rear foot no room on the disc before the ledge is in its reach.  Where
+      // no dry run is clean, the first it can build (its dry run shows why it fails); where it can
+      // build none, the first one's reason.
       std::vector<TiltDescentParams> choices;
+      for (bool face : {false, true})
       for (double up : {0.0, 0.1, 0.2, 0.3}) {
         std::vector<double> beyond = {pp.tilt.rear_beyond_m};
         for (double v : {0.05, 0.1})
@@ -538,6 +547,7 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
             t.rear_h = pp.tilt.rear_h + up;
             t.rear_beyond_m = rb;
             t.extra_cycles = extra;
+            t.face = face;
             choices.push_back(t);
           }
         }

@@ -63,7 +63,7 @@ TEST(PoleLedge, InputErrorsNameTheKeyAndTheLimit) {
   // Both keys.
   e = input_error({"ledge.height=0.9", "ledge.delta_a=1.5"});
   EXPECT_TRUE(contains(e, "ledge.height") && contains(e, "ledge.delta_a") && contains(e, "both")) << e;
-  // The variant rule: below the side limit (1.388) auto chooses tilt within its measured reach (0.40),
+  // The variant rule: below the side limit (1.388) auto chooses tilt within its measured reach (0.41),
   // and no variant between that and 1.388 (not an input error: the outcome `unreachable` at `variant`).
   EXPECT_EQ(input_error({"ledge.delta_a=1.0"}), "");
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.2"}).model.ledge->variant, "tilt");
@@ -149,7 +149,7 @@ RunJson ledge_run(const std::vector<std::string>& sets) { return run_scenario({k
 
 // A variant forced outside its region is the outcome `unreachable` at stage `variant`, at time 0, with
 // the rule in its detail (SPEC §7): side below 1.388, level with the ledge below the top or beyond its
-// measured reach (0.08a above it), tilt with it above or beyond its reach (0.40a below).  auto picks
+// measured reach (0.08a above it), tilt with it above or beyond its reach (0.41a below).  auto picks
 // side at 1.5, level from 0.08a above the top to level with it, and no variant in the gap between
 // tilt's reach and side's rule, nor above level's reach.
 TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithTheRule) {
@@ -169,7 +169,7 @@ TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithThe
     EXPECT_EQ(r["failure_time_s"].get<double>(), 0.0) << c.variant;
     EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), c.variant == std::string("auto") ? "none" : c.variant);
     const std::string detail = r["events"].back()["detail"].get<std::string>();
-    EXPECT_TRUE(contains(detail, c.says) && contains(detail, "delta/a >= 1.388") && contains(detail, "ledge.tilt_reach_a = 0.4"))
+    EXPECT_TRUE(contains(detail, c.says) && contains(detail, "delta/a >= 1.388") && contains(detail, "ledge.tilt_reach_a = 0.41"))
         << detail;
   }
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.5"}).model.ledge->variant, "side");
@@ -292,11 +292,31 @@ TEST(PoleLedge, TiltVariantFromTheTopAtShallowLedgesIsCleanAndSucceedsAtFriction
   }
 }
 
+// At the paper's Fig. 8 depth (delta/a 0.6) the disc leaves a rear foot no room before the ledge is
+// in its reach; the law's second set of choices stands it on the pole's face above the ledge (the
+// paper's feet "resting against the pole"), and the run succeeds from the top at k_f 1.0.  Without
+// face footholds (none within 0 deg of the ledge's direction: the wall covers the face there) the
+// programme cannot be built.
+TEST(PoleLedge, TiltVariantAtThePapersSixTenthsStandsAFootOnThePolesFaceAndSucceedsAtFrictionOne) {
+  const std::vector<std::string> sets = {"ledge.delta_a=0.6", "pole.start=\"top\"", "ledge.variant=\"tilt\"", "ledge.rule=\"bypass\""};
+  std::vector<std::string> at_one = sets;
+  at_one.push_back("contact.friction=1.0");
+  const RunJson r = ledge_run(at_one);
+  ASSERT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " in " << r["failure_stage"] << " at " << r["failure_time_s"];
+  EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), "tilt");
+  EXPECT_NEAR(r["final_contact_force_z_n"].get<double>(), 21.0 * 9.81, 0.02 * 21.0 * 9.81);
+  std::vector<std::string> no_face = sets;
+  no_face.push_back("ledge.tilt_face_half_deg=0");
+  CheckStep step;
+  check_scenario(kLedge, no_face, 0.01, "", &step);
+  EXPECT_TRUE(contains(step.unbuildable, "tilt")) << step.unbuildable;
+}
+
 // Where the law finds no way on, the programme is not built and the run is `unreachable` at stage
-// `tilt`, at time 0, naming the constraint: at delta/a 0.6 (the paper's Fig. 8) a leg can stand neither
-// on the disc nor on a ledge foothold it reaches, and the others cannot hold the body without it.
+// `tilt`, at time 0, naming the constraint: at delta/a 0.7 a leg can stand neither on the disc, nor
+// on the pole's face, nor on a ledge foothold it reaches, and the others cannot hold the body without it.
 TEST(PoleLedge, TiltVariantBeyondItsReachIsUnreachableAtStageTiltNamingTheConstraint) {
-  const RunJson r = ledge_run({"ledge.delta_a=0.6", "pole.start=\"top\"", "contact.friction=1.0", "ledge.variant=\"tilt\"",
+  const RunJson r = ledge_run({"ledge.delta_a=0.7", "pole.start=\"top\"", "contact.friction=1.0", "ledge.variant=\"tilt\"",
                                "ledge.rule=\"bypass\""});
   EXPECT_FALSE(r["success"].get<bool>());
   EXPECT_EQ(r["failure_mode"], "unreachable");
@@ -306,16 +326,17 @@ TEST(PoleLedge, TiltVariantBeyondItsReachIsUnreachableAtStageTiltNamingTheConstr
   const std::string detail = r["events"].back()["detail"].get<std::string>();
   EXPECT_TRUE(contains(detail, "centre of mass") || contains(detail, "finds no foothold")) << detail;
   CheckStep step;
-  check_scenario(kLedge, {"ledge.delta_a=0.6", "pole.start=\"top\"", "ledge.variant=\"tilt\"", "ledge.rule=\"bypass\""}, 0.01, "", &step);
+  check_scenario(kLedge, {"ledge.delta_a=0.7", "pole.start=\"top\"", "ledge.variant=\"tilt\"", "ledge.rule=\"bypass\""}, 0.01, "", &step);
   EXPECT_TRUE(contains(step.unbuildable, "tilt")) << step.unbuildable;
 }
 
 // Each variant's reach is measured past the rule (ledge.rule = "bypass", scripts/ledge_reach.py) and the
 // rule's thresholds are those limits.  Just inside them a run succeeds with the rule bypassed (tilt at
-// 0.40a below the top; level at 0.08a above it: LevelVariantReaches... above); just outside, no friction
-// up to 2.0 succeeds, and the run fails on the robot's own constraints, never by the rule: from 0.41a
-// the tilt law finds no way on at any of its line ends and cuts; level from 0.1a above the top collides
-// at once (the top stance's leg 4 shank).
+// 0.40a below the top, and 0.41a; level at 0.08a above it: LevelVariantReaches... above); just outside,
+// no friction up to 2.0 succeeds, and the run fails on the robot's own constraints, never by the rule:
+// at 0.42a a foot on the pole's face slides at every friction (the dynamics); from 0.7a the tilt law
+// finds no way on at any of its line ends and cuts, with or without the face; level from 0.1a above
+// the top collides at once (the top stance's leg 4 shank).
 TEST(PoleLedge, BeyondEachVariantsMeasuredReachNoFrictionUpToTwoSucceedsWithTheRuleBypassed) {
   const std::vector<std::string> top = {"pole.start=\"top\"", "ledge.rule=\"bypass\""};
   auto run = [&](const std::string& variant, const std::string& delta, const std::string& kf) {
@@ -327,16 +348,18 @@ TEST(PoleLedge, BeyondEachVariantsMeasuredReachNoFrictionUpToTwoSucceedsWithTheR
   };
   const RunJson inside = run("tilt", "0.4", "1.0");
   EXPECT_TRUE(inside["success"].get<bool>()) << inside["failure_mode"] << " in " << inside["failure_stage"];
+  const RunJson face = run("tilt", "0.41", "1.0");
+  EXPECT_TRUE(face["success"].get<bool>()) << face["failure_mode"] << " in " << face["failure_stage"];
   for (const char* kf : {"0.6", "1.0", "1.5", "2.0"}) {
-    const RunJson r = run("tilt", "0.41", kf);
+    const RunJson r = run("tilt", "0.42", kf);
     EXPECT_FALSE(r["success"].get<bool>()) << "tilt k_f " << kf;
-    EXPECT_EQ(r["failure_mode"], "unreachable") << "tilt k_f " << kf;
-    EXPECT_EQ(r["failure_stage"], "tilt") << "tilt k_f " << kf;
+    EXPECT_EQ(r["failure_mode"], "slip") << "tilt k_f " << kf;
+    EXPECT_TRUE(r["failure_stage"].get<std::string>().rfind("tilt.", 0) == 0) << "tilt k_f " << kf << ": " << r["failure_stage"];
     const RunJson level = run("level", "-0.1", kf);
     EXPECT_FALSE(level["success"].get<bool>()) << "level k_f " << kf;
     EXPECT_EQ(level["failure_mode"], "collision") << "level k_f " << kf;
   }
-  for (const char* delta : {"0.5", "1.0"})
+  for (const char* delta : {"0.7", "1.0"})
     for (const char* kf : {"1.0", "2.0"}) {
       const RunJson r = run("tilt", delta, kf);
       EXPECT_FALSE(r["success"].get<bool>()) << "tilt " << delta;
