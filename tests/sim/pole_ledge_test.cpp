@@ -396,3 +396,21 @@ TEST(PoleLedge, TheDemoMapCoversEveryVariantsRegionAndTheRulePicksEachInside) {
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.1"}).model.ledge->variant, "tilt");
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.5"}).model.ledge->variant, "side");
 }
+
+// A run started on the top (pole.start = "top": the shipped final top stance, settled, its odometry
+// at the programmed pose) is the same manoeuvre as the one climbed to it from the ground: at delta/a
+// 0.2 and k_f 1.3 (the climb onto the 3a pole's top needs 1.3) both succeed by tilt, and their final
+// body positions agree within 5 mm.  Measured 2026-12-26: the climb hands the tilt over 0.1/0.5/0.5 mm
+// (x/y/z) off its programmed top pose, and the final positions differ by 1.1 mm (x), 0.7 mm (y),
+// < 0.1 mm (z).
+TEST(PoleLedge, TiltFromTheTopEndsWhereTheSameTiltClimbedFromTheGroundEnds) {
+  auto run = [](const char* start) {
+    return ledge_run({"ledge.delta_a=0.2", "ledge.variant=\"tilt\"", "contact.friction=1.3", std::string("pole.start=\"") + start + "\""});
+  };
+  const RunJson top = run("top"), ground = run("ground");
+  ASSERT_TRUE(top["success"].get<bool>()) << top["failure_mode"] << " in " << top["failure_stage"];
+  ASSERT_TRUE(ground["success"].get<bool>()) << ground["failure_mode"] << " in " << ground["failure_stage"];
+  EXPECT_GT(ground["sim_time_s"].get<double>(), top["sim_time_s"].get<double>() + 200) << "the ground run climbs first";
+  for (const char* k : {"x", "y", "z"})
+    EXPECT_NEAR(top["body_final"][k].get<double>(), ground["body_final"][k].get<double>(), 0.005) << k;
+}
