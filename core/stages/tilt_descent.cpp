@@ -42,6 +42,12 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
   auto normal_of = [&](const Eigen::Vector3d& q) {
     return on_face(q) ? Eigen::Vector3d(Eigen::Vector3d(q.x() - D, q.y(), 0).normalized()) : Eigen::Vector3d(Eigen::Vector3d::UnitZ());
   };
+  // A foot leaving the pole's face leaves along the face's normal (its first swing's step plane, and
+  // a chord window): a chord that starts along the face would drag the foot over it.
+  auto leave_face = [&](ProgrammeBuilder::Swing& s, const Eigen::Vector3d& from) {
+    s.e_n = normal_of(from);
+    s.chord_window = 0.2;
+  };
   auto swing = [&](int leg, const Eigen::Vector3d& to, double height, bool airborne) {
     ProgrammeBuilder::Swing s{leg, to, Eigen::Vector3d::UnitZ(), height, false, Eigen::Vector3d::Zero(), 0.0};
     s.airborne = airborne;
@@ -180,7 +186,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
   // A transfer: across the hip's alpha axis in the air first if the foot changes sides of it; a
   // step down moves out over its foothold first, then straight down.  Its swings, each a stage with
   // the body still: from the foot's place (or where it is held), to `to`.
-  auto transfer_swings = [&](int leg, const Eigen::Vector3d& to, const BodyPose& body) {
+  auto transfer_path = [&](int leg, const Eigen::Vector3d& to, const BodyPose& body) {
     const std::size_t i = std::size_t(leg);
     const Eigen::Vector3d from = b.chord_end(leg);
     const double up = std::max(from.z(), to.z()) + p.step_height;
@@ -200,7 +206,6 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       // Onto the face: out over the point 4 cm off it, down to there, then in along its normal.
       const Eigen::Vector3d off = to + 0.04 * normal_of(to);
       out.push_back(swing(leg, Eigen::Vector3d(off.x(), off.y(), std::max(up, off.z())), held[i] || !out.empty() ? 0.0 : p.step_height, true));
-      if (out.size() == 1) out.back().e_n = normal_of(from);
       out.push_back(swing(leg, off, 0.0, true));
       out.push_back(swing(leg, to, 0.0, false));
       out.back().e_n = normal_of(to);
@@ -209,7 +214,6 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     const double z_now = out.empty() ? from.z() : out.back().target.z();
     if (to.z() < z_now - 0.01) {
       out.push_back(swing(leg, Eigen::Vector3d(to.x(), to.y(), std::max(up, z_now)), held[i] ? 0.0 : p.step_height, true));
-      if (out.size() == 1) out.back().e_n = normal_of(from);  // off the face: its apex out from the face
       out.push_back(swing(leg, to, 0.0, false));
       return out;
     }
@@ -217,6 +221,12 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     ProgrammeBuilder::Swing s = swing(leg, to, rise + p.step_height, false);
     s.chord_window = rise > 0 ? 0.15 : 0.0;
     out.push_back(s);
+    return out;
+  };
+  // A transfer off the face leaves it along its normal (leave_face).
+  auto transfer_swings = [&](int leg, const Eigen::Vector3d& to, const BodyPose& body) {
+    std::vector<ProgrammeBuilder::Swing> out = transfer_path(leg, to, body);
+    if (on_face(b.chord_end(leg)) && !held[std::size_t(leg)]) leave_face(out.front(), b.chord_end(leg));
     return out;
   };
   // Whether the transfer's whole path is clear: each swing's step cycle (core/motion/step_cycle.hpp),
@@ -249,7 +259,9 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     const std::size_t i = std::size_t(leg);
     for (std::size_t k = 0; k < via.size(); ++k) {
       const Eigen::Vector3d body_t = from_hip(leg, via[k]);
-      stage("tilt." + std::to_string(++n), p.stage_time, body, {swing(leg, body.p + body.q * body_t, k == 0 ? p.step_height : 0.0, true)});
+      ProgrammeBuilder::Swing s = swing(leg, body.p + body.q * body_t, k == 0 ? p.step_height : 0.0, true);
+      if (k == 0 && !held[i] && on_face(b.chord_end(leg))) leave_face(s, b.chord_end(leg));
+      stage("tilt." + std::to_string(++n), p.stage_time, body, {s});
       held[i] = body_t;
     }
   };
@@ -272,6 +284,8 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
   };
   // Whether the feet standing besides `leg` hold the robot: its centre of mass (the body, and each
   // leg at the middle of hip and foot) lies p.support_margin_m inside their support polygon (horizontal).
+  // A foot on the pole's face counts only with p.face_bears: it holds the body by friction alone,
+  // on the press it stands with.
   auto supported_without = [&](int leg, const BodyPose& body) {
     Eigen::Vector2d com = r.p.body_mass * body.p.head<2>();
     double mass = r.p.body_mass;
@@ -283,7 +297,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       const double m_leg = r.p.thigh_mass + r.p.shank_mass;
       com += m_leg * (hip + foot).head<2>() / 2;
       mass += m_leg;
-      if (other != leg && !held[o]) feet.push_back(foot.head<2>());
+      if (other != leg && !held[o] && (p.face_bears || !on_face(foot))) feet.push_back(foot.head<2>());
     }
     com /= mass;
     if (feet.size() < 3) return false;

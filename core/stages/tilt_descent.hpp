@@ -59,6 +59,7 @@ struct TiltDescentParams {
   /// The pole's face above the ledge is a support too, between the disc and the ledge (the paper's
   /// feet "resting against the pole" in Fig. 8; the law's second set of choices, not a key).
   bool face = false;
+  bool face_bears = false;     ///< ... and a foot there counts in the support polygon (the third set of choices)
   double face_half_deg = 70;   ///< face footholds within this angle either side of the direction to the ledge [deg]
   double face_spacing_m = 0.07;///< with the face: a landing foot keeps this far from every other foot (for spacing_m) [m]
   double face_above_m = 0.06;  ///< face footholds at least this far above the ledge top ...

@@ -82,7 +82,7 @@ struct PoleLedgeParams : PoleBaseParams {
   double level_step_m = 0.2;     ///< level: the longest leg transfer [m]
   double level_spacing_m = 0.1;  ///< level: a landing foot keeps this far from every other foot [m]
   std::string rule = "enforce";  ///< "enforce" the variants' regions, or "bypass" them (to measure a variant's reach)
-  double tilt_reach_a = 0.41;    ///< tilt serves 0 < delta/a <= this (its measured reach) [-]
+  double tilt_reach_a = 0.48;    ///< tilt serves 0 < delta/a <= this (its measured reach) [-]
   double level_reach_a = 0.08;   ///< level serves -this <= delta/a <= 0 (its measured reach) [-]
   TiltDescentParams tilt;        ///< tilt: the turn on the disc and the descent (core/stages/tilt_descent.hpp)
   // Each variant's step, scheme and presses (resolve_pole_ledge): the side's, and those from the top.
@@ -531,11 +531,13 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
       // ledge.tilt_clear_m, and the statics (mu*) below 2.0 in every stage.  Then the same choices
       // again with the pole's face above the ledge as a support too (a foot resting against the
       // pole, the paper's Fig. 8; footholds ledge.tilt_face_spacing_m apart): a ledge deeper than
-      // about 0.4a leaves a rear foot no room on the disc before the ledge is in its reach.  Where
+      // about 0.4a leaves a rear foot no room on the disc before the ledge is in its reach.  First
+      // with a foot on the face left out of the support the others must hold the body in (it holds
+      // it by friction alone, on its press), then counted in it.  Where
       // no dry run is clean, the first it can build (its dry run shows why it fails); where it can
       // build none, the first one's reason.
       std::vector<TiltDescentParams> choices;
-      for (bool face : {false, true})
+      for (int face : {0, 1, 2})
       for (double up : {0.0, 0.1, 0.2, 0.3}) {
         std::vector<double> beyond = {pp.tilt.rear_beyond_m};
         for (double v : {0.05, 0.1})
@@ -547,7 +549,8 @@ void build_pole_ledge(const ParamSet& ps, Model* m) {
             t.rear_h = pp.tilt.rear_h + up;
             t.rear_beyond_m = rb;
             t.extra_cycles = extra;
-            t.face = face;
+            t.face = face > 0;
+            t.face_bears = face == 2;
             choices.push_back(t);
           }
         }

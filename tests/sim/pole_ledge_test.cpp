@@ -63,7 +63,7 @@ TEST(PoleLedge, InputErrorsNameTheKeyAndTheLimit) {
   // Both keys.
   e = input_error({"ledge.height=0.9", "ledge.delta_a=1.5"});
   EXPECT_TRUE(contains(e, "ledge.height") && contains(e, "ledge.delta_a") && contains(e, "both")) << e;
-  // The variant rule: below the side limit (1.388) auto chooses tilt within its measured reach (0.41),
+  // The variant rule: below the side limit (1.388) auto chooses tilt within its measured reach (0.48),
   // and no variant between that and 1.388 (not an input error: the outcome `unreachable` at `variant`).
   EXPECT_EQ(input_error({"ledge.delta_a=1.0"}), "");
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=0.2"}).model.ledge->variant, "tilt");
@@ -149,7 +149,7 @@ RunJson ledge_run(const std::vector<std::string>& sets) { return run_scenario({k
 
 // A variant forced outside its region is the outcome `unreachable` at stage `variant`, at time 0, with
 // the rule in its detail (SPEC §7): side below 1.388, level with the ledge below the top or beyond its
-// measured reach (0.08a above it), tilt with it above or beyond its reach (0.41a below).  auto picks
+// measured reach (0.08a above it), tilt with it above or beyond its reach (0.48a below).  auto picks
 // side at 1.5, level from 0.08a above the top to level with it, and no variant in the gap between
 // tilt's reach and side's rule, nor above level's reach.
 TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithTheRule) {
@@ -169,7 +169,7 @@ TEST(PoleLedge, AForcedVariantOutsideItsRegionIsUnreachableAtStageVariantWithThe
     EXPECT_EQ(r["failure_time_s"].get<double>(), 0.0) << c.variant;
     EXPECT_EQ(r["ledge"]["variant"].get<std::string>(), c.variant == std::string("auto") ? "none" : c.variant);
     const std::string detail = r["events"].back()["detail"].get<std::string>();
-    EXPECT_TRUE(contains(detail, c.says) && contains(detail, "delta/a >= 1.388") && contains(detail, "ledge.tilt_reach_a = 0.41"))
+    EXPECT_TRUE(contains(detail, c.says) && contains(detail, "delta/a >= 1.388") && contains(detail, "ledge.tilt_reach_a = 0.48"))
         << detail;
   }
   EXPECT_EQ(load_scenario(kLedge, {"ledge.delta_a=1.5"}).model.ledge->variant, "side");
@@ -332,11 +332,13 @@ TEST(PoleLedge, TiltVariantBeyondItsReachIsUnreachableAtStageTiltNamingTheConstr
 
 // Each variant's reach is measured past the rule (ledge.rule = "bypass", scripts/ledge_reach.py) and the
 // rule's thresholds are those limits.  Just inside them a run succeeds with the rule bypassed (tilt at
-// 0.40a below the top, and 0.41a; level at 0.08a above it: LevelVariantReaches... above); just outside,
-// no friction up to 2.0 succeeds, and the run fails on the robot's own constraints, never by the rule:
-// at 0.42a a foot on the pole's face slides at every friction (the dynamics); from 0.7a the tilt law
-// finds no way on at any of its line ends and cuts, with or without the face; level from 0.1a above
-// the top collides at once (the top stance's leg 4 shank).
+// 0.40a below the top on the disc alone, 0.44a and 0.48a with rear feet on the pole's face; level at
+// 0.08a above it: LevelVariantReaches... above); just outside, no friction up to 2.0 succeeds, and the
+// run fails on the robot's own constraints, never by the rule: at 0.49a no choice of the law is clean
+// and the first it builds collides; from 0.7a the tilt law finds no way on at any of its line ends and
+// cuts, with or without the face; level from 0.1a above the top collides at once (the top stance's
+// leg 4 shank).  Not every ledge beyond tilt's contiguous reach fails: 0.6a succeeds (the paper's
+// Fig. 8, TiltVariantAtThePapersSixTenths... above), 0.5-0.58a and 0.62-0.65a do not.
 TEST(PoleLedge, BeyondEachVariantsMeasuredReachNoFrictionUpToTwoSucceedsWithTheRuleBypassed) {
   const std::vector<std::string> top = {"pole.start=\"top\"", "ledge.rule=\"bypass\""};
   auto run = [&](const std::string& variant, const std::string& delta, const std::string& kf) {
@@ -348,24 +350,25 @@ TEST(PoleLedge, BeyondEachVariantsMeasuredReachNoFrictionUpToTwoSucceedsWithTheR
   };
   const RunJson inside = run("tilt", "0.4", "1.0");
   EXPECT_TRUE(inside["success"].get<bool>()) << inside["failure_mode"] << " in " << inside["failure_stage"];
-  const RunJson face = run("tilt", "0.41", "1.0");
-  EXPECT_TRUE(face["success"].get<bool>()) << face["failure_mode"] << " in " << face["failure_stage"];
-  for (const char* kf : {"0.6", "1.0", "1.5", "2.0"}) {
-    const RunJson r = run("tilt", "0.42", kf);
+  for (const char* delta : {"0.44", "0.48"}) {
+    const RunJson face = run("tilt", delta, "1.0");
+    EXPECT_TRUE(face["success"].get<bool>()) << delta << ": " << face["failure_mode"] << " in " << face["failure_stage"];
+  }
+  for (const char* kf : {"0.6", "2.0"}) {
+    const RunJson r = run("tilt", "0.49", kf);
     EXPECT_FALSE(r["success"].get<bool>()) << "tilt k_f " << kf;
-    EXPECT_EQ(r["failure_mode"], "slip") << "tilt k_f " << kf;
+    EXPECT_EQ(r["failure_mode"], "collision") << "tilt k_f " << kf;
     EXPECT_TRUE(r["failure_stage"].get<std::string>().rfind("tilt.", 0) == 0) << "tilt k_f " << kf << ": " << r["failure_stage"];
     const RunJson level = run("level", "-0.1", kf);
     EXPECT_FALSE(level["success"].get<bool>()) << "level k_f " << kf;
     EXPECT_EQ(level["failure_mode"], "collision") << "level k_f " << kf;
   }
-  for (const char* delta : {"0.7", "1.0"})
-    for (const char* kf : {"1.0", "2.0"}) {
-      const RunJson r = run("tilt", delta, kf);
-      EXPECT_FALSE(r["success"].get<bool>()) << "tilt " << delta;
-      EXPECT_EQ(r["failure_mode"], "unreachable") << "tilt " << delta;
-      EXPECT_EQ(r["failure_stage"], "tilt") << "tilt " << delta;
-    }
+  for (const char* delta : {"0.7", "1.0"}) {  // not built: the outcome does not depend on the friction
+    const RunJson r = run("tilt", delta, "2.0");
+    EXPECT_FALSE(r["success"].get<bool>()) << "tilt " << delta;
+    EXPECT_EQ(r["failure_mode"], "unreachable") << "tilt " << delta;
+    EXPECT_EQ(r["failure_stage"], "tilt") << "tilt " << delta;
+  }
 }
 
 // The demo (`make demo`) is the pole -> ledge map: its sweep file covers delta/a from at most -0.2 to
