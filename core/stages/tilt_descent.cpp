@@ -219,7 +219,7 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
     }
     const double rise = std::max(0.0, to.z() - z_now);
     ProgrammeBuilder::Swing s = swing(leg, to, rise + p.step_height, false);
-    s.chord_window = rise > 0 ? 0.15 : 0.0;
+    s.chord_window = 0.15;  // it meets the support along the normal (a chord motion at touch-down drags the foot)
     out.push_back(s);
     return out;
   };
