@@ -71,8 +71,12 @@ if [ "$REAL" = 1 ]; then
   sqlite3 "$W/real/real.sqlite" "PRAGMA journal_mode=DELETE; VACUUM" > /dev/null
   # Marginal size: the file less an empty database of the same schema (one run of it kept).
   cp "$W/real/real.sqlite" "$W/real/one.sqlite"
-  sqlite3 "$W/real/one.sqlite" "DELETE FROM runs WHERE rowid > (SELECT min(rowid) FROM runs); DELETE FROM run_parts WHERE key NOT IN (SELECT key FROM runs); DELETE FROM torque_peaks WHERE key NOT IN (SELECT key FROM runs); DELETE FROM events WHERE key NOT IN (SELECT key FROM runs); DELETE FROM sweep_runs WHERE key NOT IN (SELECT key FROM runs); VACUUM"
+  sqlite3 "$W/real/one.sqlite" "DELETE FROM runs WHERE rowid > (SELECT min(rowid) FROM runs); DELETE FROM run_parts WHERE key NOT IN (SELECT key FROM runs); DELETE FROM stage_values WHERE key NOT IN (SELECT key FROM runs); DELETE FROM torque_peaks WHERE key NOT IN (SELECT key FROM runs); DELETE FROM events WHERE key NOT IN (SELECT key FROM runs); DELETE FROM sweep_runs WHERE key NOT IN (SELECT key FROM runs); VACUUM"
   printf '%-44s %8s KB  (file %s KB, marginal of 19 runs)\n' "size per run, 20 real whole climbs" \
     "$(echo "scale=2; ($(stat -c %s "$W/real/real.sqlite") - $(stat -c %s "$W/real/one.sqlite")) / 1024 / 19" | bc)" \
     "$(( $(stat -c %s "$W/real/real.sqlite") / 1024 ))"
+  # By table and index (pages of SQLite's dbstat, a table's indexes with it), the same marginal.
+  by_table() { sqlite3 "$1" "SELECT coalesce((SELECT tbl_name FROM sqlite_schema s WHERE s.name = d.name), d.name), sum(pgsize) FROM dbstat d GROUP BY 1"; }
+  join -t '|' -a 1 -e 0 -o 0,1.2,2.2 <(by_table "$W/real/real.sqlite" | sort) <(by_table "$W/real/one.sqlite" | sort) |
+    awk -F'|' '{ kb = ($2 - $3) / 1024 / 19; if (kb >= 0.05) printf "  %-42s %8.2f KB\n", $1, kb }' | sort -k2 -n -r
 fi

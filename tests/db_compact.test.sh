@@ -29,7 +29,7 @@ DB="$T/c.sqlite"
 "$HEX" sweep "$T/c.toml" --db "$DB" -j 1 --wall-limit 0 2>/dev/null
 "$HEX" sweep "$T/w.toml" --db "$DB" -j 2 --wall-limit 0 2>/dev/null
 [ "$(count_runs "$DB")" = 3 ] || fail "3 runs expected"
-[ "$(sqlite3 "$DB" 'PRAGMA user_version')" = 6 ] || fail "schema version"
+[ "$(sqlite3 "$DB" 'PRAGMA user_version')" = 7 ] || fail "schema version"
 
 strip_wall() { python3 -c 'import json,sys; d=json.loads(sys.stdin.read()); d.pop("wall_time_s"); print(json.dumps(d))'; }
 sqlite3 -separator ' ' "$DB" "SELECT key, seed FROM runs ORDER BY key" > "$T/keys"
@@ -54,6 +54,12 @@ n=$(sqlite3 "$DB" "SELECT count(*) FROM stage_statics s JOIN runs r USING (key) 
 [ "$n" -gt 100 ] || fail "stage_statics view: $n rows for the whole climb"
 [ "$(sqlite3 "$DB" "SELECT count(*) FROM stage_metrics WHERE metric = 'stance_slip_max_m' AND typeof(value) NOT IN ('real', 'null')")" = 0 ] ||
   fail "stage_metrics values are not REAL"
+# The per-stage values are REALs in rows of stage_values (version 7), the result keeps placeholders.
+n=$(sqlite3 "$DB" "SELECT count(*) FROM stage_values v JOIN runs r USING (key) WHERE r.manoeuvre = 'pole_climb'")
+m=$(sqlite3 "$DB" "SELECT count(*) FROM stage_metrics m JOIN runs r USING (key) WHERE r.manoeuvre = 'pole_climb'")
+[ "$n" = $(( (m + 31) / 32 )) ] || fail "stage_values: $n rows for the whole climb's $m values (32 a row)"
+[ "$(sqlite3 "$DB" "SELECT count(*) FROM runs WHERE result_json LIKE '%\"@stage\"%'")" = 3 ] ||
+  fail "the runs' per-stage values are not stored apart"
 sqlite3 "$DB" "SELECT m.stage, max(m.value) FROM stage_metrics m JOIN runs r USING (key) WHERE m.metric = 'stance_slip_max_m' GROUP BY m.stage ORDER BY min(m.stage_index)" > "$T/q.out"
 [ "$(wc -l < "$T/q.out")" -gt 100 ] || fail "the README's stage_metrics query: $(wc -l < "$T/q.out") stages"
 pass "parameters once per sweep, statics once per programme; the views stage_metrics and stage_statics answer SCHEMA.md's queries"

@@ -112,7 +112,7 @@ done
 got=$(sqlite3 "$T/a.sqlite" "SELECT key, position, kind, unit, lo, hi, scale FROM sweep_params ORDER BY position")
 want=$'contact.friction|0|grid|-|0.0|10.0|linear\nwalk.step_length|1|grid|m|0.01|1.0|linear'
 [ "$got" = "$want" ] || { echo "FAIL: sweep_params: got"$'\n'"$got"$'\n'"expected"$'\n'"$want" >&2; exit 1; }
-[ "$(sqlite3 "$T/a.sqlite" 'PRAGMA user_version')" = 6 ] || { echo "FAIL: user_version is not 6" >&2; exit 1; }
+[ "$(sqlite3 "$T/a.sqlite" 'PRAGMA user_version')" = 7 ] || { echo "FAIL: user_version is not 7" >&2; exit 1; }
 sqlite3 "$T/a.sqlite" ".backup '$T/moved.sqlite'"
 sqlite3 "$T/moved.sqlite" "UPDATE sweeps SET scenario = 'gone/walk.toml', base_dir = '/nonexistent', sweep_path = '/nonexistent/report_tiny.toml'"
 "$HEXCLIMB" report --db "$T/moved.sqlite" --out "$T/moved" --views 1 >/dev/null 2>"$T/moved.err"
@@ -128,11 +128,11 @@ sqlite3 "$T/moved.sqlite" "DROP TABLE sweep_params; PRAGMA user_version = 1"
 grep -q 'this database (schema version 1) predates table sweep_params' "$T/v1/index.html" ||
   { echo "FAIL: v1 report does not say where its units came from" >&2; exit 1; }
 grep -q 'walk.step_length \[m\]' "$T/v1/index.html" || { echo "FAIL: v1 report: no unit on the step length axis" >&2; exit 1; }
-sqlite3 "$T/moved.sqlite" "PRAGMA user_version = 7"
+sqlite3 "$T/moved.sqlite" "PRAGMA user_version = 8"
 if "$HEXCLIMB" report --db "$T/moved.sqlite" --out "$T/v5" 2>"$T/v5.err"; then
   echo "FAIL: a database of a newer schema version was reported" >&2; exit 1
 fi
-grep -q "schema version 7, newer than this hexclimb reads" "$T/v5.err" || { cat "$T/v5.err" >&2; exit 1; }
+grep -q "schema version 8, newer than this hexclimb reads" "$T/v5.err" || { cat "$T/v5.err" >&2; exit 1; }
 
 # The checker itself rejects a page whose numbers or markup are off.
 sed '0,/data-n="3"/s//data-n="2"/' "$T/report/index.html" >"$T/wrong_n.html"

@@ -80,6 +80,23 @@ ResultParts split_result(const RunJson& phys) {
   return p;
 }
 
+RunJson put_back_stage_values(RunJson r, const RunJson& skeleton, const RunJson& values, const std::string& what) {
+  if (!r.is_object()) return r;
+  std::size_t at = 0;
+  bool holes = false;
+  for (auto it = r.begin(); it != r.end(); ++it)
+    if (is_hole(it.value(), kStageHole)) {
+      holes = true;
+      if (!skeleton.contains(it.key()))
+        throw InputError(what + ": its result refers to stage values (" + it.key() + ") that are missing");
+      it.value() = fill(skeleton.at(it.key()), values, at, what);
+    }
+  if (holes && at != values.size())
+    throw InputError(what + ": its stage values (" + std::to_string(values.size()) +
+                     ") do not fit its stage layout (" + std::to_string(at) + " places)");
+  return r;
+}
+
 RunJson join_result(RunJson r, const RunJson* params, const RunJson* skeleton, const RunJson* values,
                     const RunJson* per_stage, const std::string& what) {
   if (!r.is_object()) return r;
@@ -87,16 +104,13 @@ RunJson join_result(RunJson r, const RunJson* params, const RunJson* skeleton, c
     if (!params) throw InputError(what + ": its result refers to stored parameters (param_bases) that are missing");
     *it = *params;
   }
-  std::size_t at = 0;
-  for (auto it = r.begin(); it != r.end(); ++it)
-    if (is_hole(it.value(), kStageHole)) {
-      if (!skeleton || !values || !skeleton->contains(it.key()))
+  if (skeleton && values) {
+    r = put_back_stage_values(std::move(r), *skeleton, *values, what);
+  } else {
+    for (auto it = r.begin(); it != r.end(); ++it)
+      if (is_hole(it.value(), kStageHole))
         throw InputError(what + ": its result refers to stage values (" + it.key() + ") that are missing");
-      it.value() = fill(skeleton->at(it.key()), *values, at, what);
-    }
-  if (values && at != values->size())
-    throw InputError(what + ": its stage values (" + std::to_string(values->size()) +
-                     ") do not fit its stage layout (" + std::to_string(at) + " places)");
+  }
   if (auto s = r.find("statics"); s != r.end() && s->is_object())
     if (auto ps = s->find("per_stage"); ps != s->end() && is_hole(*ps, kStaticsHole)) {
       if (!per_stage) throw InputError(what + ": its result refers to programme statics that are missing");

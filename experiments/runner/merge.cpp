@@ -234,11 +234,13 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
           "INSERT OR IGNORE INTO main.statics_stages (digest, stage_index, stage, min_friction, time_s, binding) SELECT "
           "digest, stage_index, stage, min_friction, time_s, binding FROM s.statics_stages");
       out.exec(
-          "INSERT INTO main.run_parts (key, params_base, params_patch, statics, stage_layout, stage_values) SELECT p.key, "
+          "INSERT INTO main.run_parts (key, params_base, params_patch, statics, stage_layout) SELECT p.key, "
           "(SELECT m.id FROM main.param_bases m JOIN s.param_bases x ON x.digest = m.digest WHERE x.id = p.params_base), "
           "p.params_patch, p.statics, "
-          "(SELECT m.id FROM main.stage_layouts m JOIN s.stage_layouts x ON x.digest = m.digest WHERE x.id = p.stage_layout), "
-          "p.stage_values FROM s.run_parts p WHERE p.key IN (SELECT key FROM temp.take)");
+          "(SELECT m.id FROM main.stage_layouts m JOIN s.stage_layouts x ON x.digest = m.digest WHERE x.id = p.stage_layout) "
+          "FROM s.run_parts p WHERE p.key IN (SELECT key FROM temp.take)");
+      out.exec("INSERT INTO main.stage_values SELECT * FROM s.stage_values WHERE key IN (SELECT key FROM temp.take) "
+               "ORDER BY key, chunk");
       out.exec("INSERT OR IGNORE INTO main.sweep_runs (sweep, run_index, key) SELECT " + std::to_string(out_id) +
                ", run_index, key FROM s.sweep_runs WHERE sweep = " + std::to_string(in_id));
       out.exec(

@@ -48,8 +48,6 @@ std::string to_string(RunStatus s) {
 
 bool is_execution_column(const std::string& name) { return name == "wall_time_s" || name == "finished_at"; }
 
-namespace {
-
 SqlValue from_json(const RunJson& j) {
   switch (j.type()) {
     case nlohmann::json::value_t::null: return std::monostate{};
@@ -61,6 +59,8 @@ SqlValue from_json(const RunJson& j) {
     default: return j.dump();
   }
 }
+
+namespace {
 
 SqlValue member(const RunJson& j, const char* key) {
   if (!j.is_object() || !j.contains(key)) return std::monostate{};
@@ -240,6 +240,13 @@ std::vector<StageMetricRow> sorted_stage_metrics(std::vector<StageMetricRow> row
     return a.stage_index != b.stage_index ? a.stage_index < b.stage_index : a.metric < b.metric;
   });
   return rows;
+}
+
+std::vector<SqlValue> metric_values(const RunJson& phys) {
+  std::vector<SqlValue> values(metric_columns().size());
+  std::vector<std::string> violations;
+  place_metrics(phys, "", "", 0, values, violations);
+  return values;
 }
 
 std::vector<StageStaticRow> stage_static_rows(const RunJson& phys) {

@@ -21,6 +21,8 @@ using SqlValue = std::variant<std::monostate, std::int64_t, double, std::string>
 std::string sql_text(const SqlValue& v);  ///< for messages and tables; reals in shortest round-trip form
 /// Bit-for-bit equality; an INTEGER equals a REAL holding the same number (column affinity).
 bool same_value(const SqlValue& a, const SqlValue& b);
+/// A JSON scalar as an SQL value (booleans as 0/1; an array or object as its text).
+SqlValue from_json(const RunJson& j);
 
 struct Column {
   std::string name;
@@ -90,6 +92,9 @@ void stage_metric_leaves(const RunJson& phys, std::vector<StageMetricRow>& rows,
 std::vector<StageMetricRow> sorted_stage_metrics(std::vector<StageMetricRow> rows);
 /// Rows of stage_statics of a result (its statics.per_stage).
 std::vector<StageStaticRow> stage_static_rows(const RunJson& phys);
+/// The values of the metric columns (metric_columns(), in its order) of a result, NULL where it has
+/// none; values the schema has no place for are left out.
+std::vector<SqlValue> metric_values(const RunJson& phys);
 
 /// Runs one planned run through the engine, catching exceptions (status error).
 RunRecord execute_run(const Engine& engine, const std::string& scenario_path, const std::string& scenario,

@@ -1,6 +1,9 @@
 #include "experiments/runner/runner.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <deque>
@@ -66,6 +69,100 @@ void check_resume(const SweepRow& stored, const SweepPlan& plan, const CodeVersi
   throw InputError(msg);
 }
 
+/// Whether two override values are the same parameter: the same text, or two numbers within 1e-9
+/// (relative to the larger, or absolute below 1).
+bool same_override_value(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  double x = 0, y = 0;
+  const auto px = std::from_chars(a.data(), a.data() + a.size(), x), py = std::from_chars(b.data(), b.data() + b.size(), y);
+  if (px.ec != std::errc() || px.ptr != a.data() + a.size() || py.ec != std::errc() || py.ptr != b.data() + b.size())
+    return false;
+  return std::fabs(x - y) <= kSameParameterTolerance * std::max({1.0, std::fabs(x), std::fabs(y)});
+}
+
+/// How the stored overrides and seed of a run differ from a planned run's ("" if the same
+/// parameters within kSameParameterTolerance); `changed` gets the values that differ within it.
+std::string parameter_difference(const std::vector<std::string>& stored, std::uint64_t stored_seed,
+                                 const PlannedRun& run, std::string& changed) {
+  if (stored_seed != run.seed)
+    return "seed " + std::to_string(stored_seed) + " stored, " + std::to_string(run.seed) + " now";
+  if (stored.size() != run.overrides.size())
+    return std::to_string(stored.size()) + " overrides stored, " + std::to_string(run.overrides.size()) + " now";
+  for (std::size_t i = 0; i < stored.size(); ++i) {
+    const auto sa = stored[i].find('='), sb = run.overrides[i].find('=');
+    const std::string ka = stored[i].substr(0, sa), kb = run.overrides[i].substr(0, sb);
+    const std::string va = sa == std::string::npos ? "" : stored[i].substr(sa + 1);
+    const std::string vb = sb == std::string::npos ? "" : run.overrides[i].substr(sb + 1);
+    if (ka != kb) return "override " + std::to_string(i + 1) + " is " + ka + " stored, " + kb + " now";
+    if (!same_override_value(va, vb)) return ka + " " + va + " stored, " + vb + " now";
+    if (va != vb && changed.empty()) changed = ka + " " + va + " stored, " + vb + " now";
+  }
+  return "";
+}
+
+/// Run keys computed otherwise (by another hexclimb of the same code version id: grid values rounded
+/// otherwise, another parameter listing): a planned run whose place in the sweep (sweep_runs: sweep,
+/// run_index) holds a stored run of another key, while its own key is not stored.  Each is that
+/// stored run if their parameters (overrides, seed) agree within kSameParameterTolerance: its key
+/// becomes the stored one (the result is of the stored parameters; it is not run again, nor stored
+/// twice), said on `progress`.  Otherwise the resume is refused, naming the runs and what differs.
+void adopt_rekeyed_runs(Db& db, const SweepRow& sweep, std::vector<PlannedRun>& runs, std::ostream& progress) {
+  Stmt member = db.prepare("SELECT r.key, r.overrides, r.seed FROM sweep_runs m JOIN runs r ON r.key = m.key "
+                           "WHERE m.sweep = ?1 AND m.run_index = ?2");
+  Stmt stored = db.prepare("SELECT 1 FROM runs WHERE key = ?1");
+  std::vector<std::string> refused;
+  std::size_t adopted = 0;
+  std::string example;
+  for (auto& run : runs) {
+    member.bind(1, sweep.id).bind(2, std::int64_t(run.run_index));
+    if (!member.step()) {
+      member.reset();
+      continue;
+    }
+    const std::string key = member.column_str(0), overrides_text = member.column_str(1);
+    const auto seed = std::uint64_t(member.column_int(2));
+    member.reset();
+    if (key == run.key) continue;
+    stored.bind(1, run.key);
+    const bool own = stored.step();
+    stored.reset();
+    if (own) continue;
+    std::vector<std::string> overrides;
+    try {
+      overrides = RunJson::parse(overrides_text).get<std::vector<std::string>>();
+    } catch (const std::exception& e) {
+      throw InputError(db.path() + ": run " + key + ": column overrides is not a JSON array of strings (" + e.what() + ")");
+    }
+    std::string changed;
+    const std::string diff = parameter_difference(overrides, seed, run, changed);
+    const std::string which = "run " + std::to_string(run.run_index) + " (point " + std::to_string(run.point) +
+                              ", replicate " + std::to_string(run.replicate) + ") is stored as key " + key.substr(0, 12) +
+                              ", this hexclimb keys it " + run.key.substr(0, 12);
+    if (!diff.empty()) {
+      refused.push_back(which + ": " + diff);
+      continue;
+    }
+    if (example.empty()) example = which + (changed.empty() ? "" : " (" + changed + ")");
+    run.key = key;
+    ++adopted;
+  }
+  if (!refused.empty()) {
+    std::string msg = "refusing to resume sweep '" + sweep.name + "' (id " + std::to_string(sweep.id) + ", created " +
+                      sweep.created_at + "): the run keys changed: " + std::to_string(refused.size()) +
+                      " stored run(s) were keyed otherwise (by a hexclimb that computed the runs' parameters otherwise: "
+                      "grid values rounded otherwise, another parameter listing), and their parameters differ from "
+                      "this sweep's by more than 1e-9:";
+    for (std::size_t i = 0; i < refused.size() && i < 5; ++i) msg += "\n  - " + refused[i];
+    if (refused.size() > 5) msg += "\n  - … " + std::to_string(refused.size() - 5) + " more";
+    msg += "\n  pass --force-new to start a new sweep in the same database, or use another --db";
+    throw InputError(msg);
+  }
+  if (adopted)
+    progress << "sweep " << sweep.name << ": " << adopted << " stored run(s) were keyed otherwise (the run keys changed: "
+             << "their parameters were computed otherwise), with the same parameters within 1e-9: each is taken as "
+             << "stored under its key, not run again; e.g. " << example << "\n" << std::flush;
+}
+
 struct StoredOutcome {
   std::string status, failure_mode;
   bool success = false;
@@ -91,7 +188,10 @@ std::string format_duration(double s) {
 /// The runs of the next round given the database (committed runs so far); empty: the sweep is at its end.
 /// A plain sweep has one round (its planned runs); an adaptive one a round per call (adaptive.hpp).
 /// `finished` is set when the sweep reached its end (rather than a --max-runs / --shard slice).
-using NextRound = std::function<std::vector<PlannedRun>(Db& db, bool& finished)>;
+/// `adopt` maps the keyed runs of a round to the stored runs they are (adopt_rekeyed_runs()) before
+/// the round uses their keys.
+using AdoptKeys = std::function<void(Db& db, std::vector<PlannedRun>& runs)>;
+using NextRound = std::function<std::vector<PlannedRun>(Db& db, bool& finished, const AdoptKeys& adopt)>;
 
 void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersion& code, const std::atomic<int>& stop,
                 std::ostream& progress, const SweepSpec& spec, SweepPlan& plan, const std::vector<std::string>& digests,
@@ -236,7 +336,7 @@ NextRound adaptive_rounds(const SweepOptions& opts, const Engine& engine, const 
     std::int64_t round = -1;
   };
   auto st = std::make_shared<State>();
-  return [st, &opts, &engine, &plan, &progress](Db& db, bool& finished) -> std::vector<PlannedRun> {
+  return [st, &opts, &engine, &plan, &progress](Db& db, bool& finished, const AdoptKeys& adopt) -> std::vector<PlannedRun> {
     const SweepSpec& spec = plan.spec;
     const std::uint64_t limit = opts.max_runs ? *opts.max_runs : std::numeric_limits<std::uint64_t>::max();
     std::vector<DesignRun> fresh;
@@ -283,6 +383,7 @@ NextRound adaptive_rounds(const SweepOptions& opts, const Engine& engine, const 
       runs.push_back(plan_design_run(spec, d));
     }
     key_runs(plan, engine, runs, std::max(1, opts.threads));
+    adopt(db, runs);
     for (const auto& r : runs) st->keys.push_back(r.key);
     // This invocation's slice: --max-runs caps the design's run index; --shard slices round 0.
     std::vector<PlannedRun> mine;
@@ -308,11 +409,14 @@ SweepOutcome run_sweep(const SweepOptions& opts, const Engine& engine, const Cod
   const std::vector<std::string> digests =
       spec.design ? design_digests(plan, engine, std::max(1, opts.threads)) : std::vector<std::string>{};
   NextRound next = adaptive ? adaptive_rounds(opts, engine, plan, progress)
-                            : NextRound([&plan, once = std::make_shared<bool>(false)](Db&, bool& finished) {
+                            : NextRound([&plan, once = std::make_shared<bool>(false)](Db& db, bool& finished,
+                                                                                       const AdoptKeys& adopt) {
                                 finished = true;
                                 if (*once) return std::vector<PlannedRun>{};
                                 *once = true;
-                                return plan.runs;
+                                std::vector<PlannedRun> runs = plan.runs;
+                                adopt(db, runs);
+                                return runs;
                               });
   param_columns(spec);  // two varied keys for one p_* column are refused here
 
@@ -431,10 +535,14 @@ void sweep_into(const SweepOptions& opts, const Engine& engine, const CodeVersio
   };
 
   for (;;) {  // one round per pass (a plain sweep: one)
-  const std::vector<PlannedRun> round_runs = next_round(db, finished);
+  // 3. Resume: the round's runs that are stored (a stored run keyed otherwise taken as the planned
+  // run of the same parameters: adopt_rekeyed_runs()) ...
+  const std::vector<PlannedRun> round_runs = next_round(db, finished, [&](Db& d, std::vector<PlannedRun>& runs) {
+    if (stored && !opts.force_new) adopt_rekeyed_runs(d, *stored, runs, progress);
+  });
   if (round_runs.empty()) break;
   out.planned += round_runs.size();
-  // 3. Resume: runs stored as done (or error, unless --retry-errors) are skipped.
+  // ... as done (or error, unless --retry-errors) are skipped.
   const auto outcomes = stored_outcomes(db);
   std::vector<std::size_t> pending;
   std::vector<std::pair<std::uint64_t, std::string>> kept;

@@ -19,6 +19,41 @@ namespace hexclimb::runner {
 
 namespace {
 
+bool has_table(Db& db, const std::string& name) {
+  return db.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = ?1", {name}) > 0;
+}
+
+// The per-stage values of run `key` as a reader gets them back, a JSON array of `count` values:
+// rows of table stage_values (schema version 7), else the JSON array run_parts.stage_values
+// (versions 5 and 6); nullopt if the run has none (a layout without places takes none: []).
+std::optional<RunJson> read_stage_values(Db& db, const std::string& key, std::size_t count) {
+  if (!has_table(db, "stage_values")) {
+    auto rows = db.rows("SELECT stage_values FROM run_parts WHERE key = ?1", {key});
+    if (rows.empty() || !std::holds_alternative<std::string>(rows[0][0])) return std::nullopt;
+    return RunJson::parse(std::get<std::string>(rows[0][0]));
+  }
+  std::string sql = "SELECT chunk";
+  for (int i = 0; i < kStageChunk; ++i) sql += ", v" + std::to_string(i);
+  Stmt s = db.prepare(sql + " FROM stage_values WHERE key = ?1 ORDER BY chunk");
+  s.bind(1, key);
+  RunJson values = RunJson::array();
+  bool any = false;
+  while (s.step()) {
+    any = true;
+    const std::size_t at = std::size_t(s.column_int(0)) * kStageChunk;
+    for (int i = 0; i < kStageChunk && at + std::size_t(i) < count; ++i) {
+      const SqlValue v = s.column(i + 1);
+      if (values.size() != at + std::size_t(i))
+        throw InputError(db.path() + ": run " + key + ": its rows of stage_values skip chunk " + std::to_string(at / kStageChunk));
+      if (auto d = std::get_if<double>(&v)) values.push_back(*d);
+      else if (auto n = std::get_if<std::int64_t>(&v)) values.push_back(double(*n));
+      else values.push_back(nullptr);
+    }
+  }
+  if (!any && count > 0) return std::nullopt;
+  return values;
+}
+
 // Added in schema version 2.
 const char* kSweepParamsSql = R"SQL(
 CREATE TABLE sweep_params (
@@ -36,9 +71,9 @@ CREATE TABLE sweep_params (
 )SQL";
 
 // Added in schema version 5: the compact parts of the results (compact.hpp, analysis/SCHEMA.md
-// "Compact storage"), and the views stage_metrics and stage_statics over them, which have the
-// columns of the tables of versions 3 and 4.
-const char* kCompactSql = R"SQL(
+// "Compact storage") that every run shares: the parameter bases, the stage layouts, the statics
+// per programme.
+const char* kSharedPartsSql = R"SQL(
 CREATE TABLE param_bases (
   id     INTEGER PRIMARY KEY,
   digest TEXT NOT NULL UNIQUE,
@@ -70,6 +105,18 @@ CREATE TABLE statics_stages (
   binding      TEXT,
   PRIMARY KEY (digest, stage_index)
 ) WITHOUT ROWID;
+)SQL";
+
+// The programme's statics per stage of each run (a view since version 5, unchanged since).
+const char* kStageStaticsViewSql = R"SQL(
+CREATE VIEW stage_statics (key, stage_index, stage, min_friction, time_s, binding) AS
+  SELECT p.key, s.stage_index, s.stage, s.min_friction, s.time_s, s.binding
+    FROM run_parts p JOIN statics_stages s ON s.digest = p.statics;
+)SQL";
+
+// Each run's parts as schema versions 5 and 6 stored them (migrate_4_to_5): its per-stage values
+// as a JSON array (run_parts.stage_values), and the views over them.
+const char* kRunPartsV5Sql = R"SQL(
 CREATE TABLE run_parts (
   key          TEXT PRIMARY KEY REFERENCES runs(key),
   params_base  INTEGER REFERENCES param_bases(id),
@@ -83,10 +130,38 @@ CREATE VIEW stage_metrics (key, stage_index, stage, metric, value) AS
     FROM run_parts p JOIN json_each(p.stage_values) j
     JOIN stage_layout_rows l ON l.layout = p.stage_layout AND l.pos = j.key
    WHERE p.stage_values IS NOT NULL;
-CREATE VIEW stage_statics (key, stage_index, stage, min_friction, time_s, binding) AS
-  SELECT p.key, s.stage_index, s.stage, s.min_friction, s.time_s, s.binding
-    FROM run_parts p JOIN statics_stages s ON s.digest = p.statics;
 )SQL";
+
+// Schema version 7: each run's parts, its per-stage values as REALs in rows of kStageChunk
+// (table stage_values: value `pos` of the layout is column v<pos % kStageChunk> of chunk
+// pos / kStageChunk), and the views over them.
+std::string run_parts_sql() {
+  std::string cols, cases;
+  for (int i = 0; i < kStageChunk; ++i) {
+    cols += "  v" + std::to_string(i) + " REAL,\n";
+    cases += " WHEN " + std::to_string(i) + " THEN v.v" + std::to_string(i);
+  }
+  const std::string w = std::to_string(kStageChunk);
+  return R"SQL(
+CREATE TABLE run_parts (
+  key          TEXT PRIMARY KEY REFERENCES runs(key),
+  params_base  INTEGER REFERENCES param_bases(id),
+  params_patch TEXT,
+  statics      TEXT REFERENCES programme_statics(digest),
+  stage_layout INTEGER REFERENCES stage_layouts(id)
+);
+CREATE TABLE stage_values (
+  key   TEXT NOT NULL REFERENCES runs(key),
+  chunk INTEGER NOT NULL,
+)SQL" + cols + R"SQL(  PRIMARY KEY (key, chunk)
+) WITHOUT ROWID;
+CREATE VIEW stage_metrics (key, stage_index, stage, metric, value) AS
+  SELECT p.key, l.stage_index, l.stage, l.metric, CASE l.pos % )SQL" + w + cases + R"SQL( END
+    FROM run_parts p JOIN stage_values v ON v.key = p.key
+    JOIN stage_layout_rows l ON l.layout = p.stage_layout AND l.pos >= v.chunk * )SQL" + w +
+         " AND l.pos < (v.chunk + 1) * " + w + R"SQL(;
+)SQL" + kStageStaticsViewSql;
+}
 
 // Added in schema version 6: the designs of a sweep's geometries (`design = true`, docs/design-sweeps.md).
 const char* kDesignsSql = R"SQL(
@@ -110,7 +185,62 @@ CREATE TABLE designs (
 );
 )SQL";
 
-// Schema version 6 (analysis/SCHEMA.md).  `runs`: the fixed and metric columns of
+// Added in schema version 4: margins (hexclimb margin).
+const char* kMarginsSql = R"SQL(
+CREATE TABLE margin_sweeps (
+  sweep        INTEGER PRIMARY KEY REFERENCES sweeps(id),
+  kind         TEXT NOT NULL CHECK (kind IN ('friction', 'push', 'umax', 'noise')),
+  parent_sweep INTEGER REFERENCES sweeps(id),
+  options      TEXT NOT NULL
+);
+CREATE TABLE margins (
+  margin_sweep INTEGER NOT NULL REFERENCES sweeps(id),
+  key          TEXT NOT NULL REFERENCES runs(key),
+  position     INTEGER NOT NULL,
+  kind         TEXT NOT NULL,
+  stage        TEXT NOT NULL,
+  status       TEXT NOT NULL CHECK (status IN ('margin', 'non_monotone', 'no_failure', 'budget')),
+  value        REAL,
+  tolerance    REAL,
+  unit         TEXT NOT NULL,
+  ok_value     REAL,
+  fail_value   REAL,
+  ok_key       TEXT,
+  fail_key     TEXT,
+  failure_mode TEXT,
+  failure_stage TEXT,
+  direction_deg REAL,
+  evaluations  INTEGER NOT NULL,
+  sizes        TEXT NOT NULL,
+  PRIMARY KEY (margin_sweep, key, stage)
+) WITHOUT ROWID;
+)SQL";
+
+// Per-stage values and statics as tables of their own, as schema versions 3 and 4 stored them
+// (migrate_2_to_3, migrate_3_to_4; version 5 made them views).
+const char* kStageMetricsV3Sql = R"SQL(
+CREATE TABLE stage_metrics (
+  key         TEXT NOT NULL REFERENCES runs(key),
+  stage_index INTEGER NOT NULL,
+  stage       TEXT NOT NULL,
+  metric      TEXT NOT NULL,
+  value       REAL,
+  PRIMARY KEY (key, stage_index, metric)
+) WITHOUT ROWID;
+)SQL";
+const char* kStageStaticsV4Sql = R"SQL(
+CREATE TABLE stage_statics (
+  key          TEXT NOT NULL REFERENCES runs(key),
+  stage_index  INTEGER NOT NULL,
+  stage        TEXT NOT NULL,
+  min_friction REAL,
+  time_s       REAL,
+  binding      TEXT,
+  PRIMARY KEY (key, stage_index)
+) WITHOUT ROWID;
+)SQL";
+
+// Schema version 7 (analysis/SCHEMA.md).  `runs`: the fixed and metric columns of
 // columns.hpp; each sweep adds its p_* columns when it is created (ensure_param_columns).
 // A new table or column goes here, with a bump of kSchemaVersion (store.hpp).
 std::string schema_sql() {
@@ -186,37 +316,8 @@ CREATE TABLE events (
 );
 CREATE INDEX events_by_key ON events(key);
 CREATE INDEX events_by_kind ON events(kind);
-${COMPACT}CREATE TABLE margin_sweeps (
-  sweep        INTEGER PRIMARY KEY REFERENCES sweeps(id),
-  kind         TEXT NOT NULL CHECK (kind IN ('friction', 'push', 'umax', 'noise')),
-  parent_sweep INTEGER REFERENCES sweeps(id),
-  options      TEXT NOT NULL
-);
-CREATE TABLE margins (
-  margin_sweep INTEGER NOT NULL REFERENCES sweeps(id),
-  key          TEXT NOT NULL REFERENCES runs(key),
-  position     INTEGER NOT NULL,
-  kind         TEXT NOT NULL,
-  stage        TEXT NOT NULL,
-  status       TEXT NOT NULL CHECK (status IN ('margin', 'non_monotone', 'no_failure', 'budget')),
-  value        REAL,
-  tolerance    REAL,
-  unit         TEXT NOT NULL,
-  ok_value     REAL,
-  fail_value   REAL,
-  ok_key       TEXT,
-  fail_key     TEXT,
-  failure_mode TEXT,
-  failure_stage TEXT,
-  direction_deg REAL,
-  evaluations  INTEGER NOT NULL,
-  sizes        TEXT NOT NULL,
-  PRIMARY KEY (margin_sweep, key, stage)
-) WITHOUT ROWID;
 )SQL");
-  const std::string marker = "${COMPACT}";
-  sql.replace(sql.find(marker), marker.size(), kCompactSql);
-  return sql + kDesignsSql;
+  return sql + kSharedPartsSql + run_parts_sql() + kMarginsSql + kDesignsSql;
 }
 
 std::string readable_range() { return std::to_string(kOldestReadableSchema) + " to " + std::to_string(kSchemaVersion); }
@@ -292,7 +393,76 @@ const char* kSweepCols =
 
 // ---------------------------------------------------------------- migrations
 // One chain: each step takes a database of version `from` to `from + 1`, inside the one
-// transaction of migrate().  Versions below the first step's are not migrated (read as they are).
+// transaction of migrate_store(), from version 1 on.  A step makes what its version was; what a
+// later step rebuilds (the order of runs' columns: 5 → 6) it leaves to that step.
+
+// The keys of the runs that have a result, in the order they were stored.
+std::vector<std::string> keys_with_results(Db& db) {
+  std::vector<std::string> keys;
+  Stmt s = db.prepare("SELECT key FROM runs WHERE result_json IS NOT NULL ORDER BY rowid");
+  while (s.step()) keys.push_back(s.column_str(0));
+  return keys;
+}
+
+// Calls f(key, sweep, result_json) for every run with a result, in the order they were stored.
+template <class F>
+void for_each_result(Db& db, F f) {
+  Stmt run = db.prepare("SELECT sweep, result_json FROM runs WHERE key = ?1");
+  for (const auto& key : keys_with_results(db)) {  // the keys first: f may rewrite the rows
+    run.bind(1, key);
+    if (!run.step()) throw std::logic_error(db.path() + ": run " + key + " vanished while migrating");
+    const std::int64_t sweep = run.column_int(0);
+    const std::string text = run.column_str(1);
+    run.reset();
+    f(key, sweep, text);
+  }
+}
+
+// 1 → 2: the table sweep_params, empty: version 1 did not store the units (report takes them
+// from the scenario file, as it does for a version 1 database).
+void migrate_1_to_2(Db& db) { db.exec(kSweepParamsSql); }
+
+// 2 → 3: the per-stage values move from columns of `runs` (stage_stance_slip_max_m_step_1, …: the
+// result's scalars at depth 2) to rows of the table stage_metrics, made from each run's stored
+// result as version 3 made them; `runs` keeps the columns of the fixed and metric lists
+// (columns.hpp) and the p_* ones: the per-stage columns and the other scalars version 2 gave a
+// column of their own (statics_min_friction, …) are dropped.  Their values stay in result_json,
+// from which 5 → 6 fills the metric columns.
+void migrate_2_to_3(Db& db) {
+  db.exec(kStageMetricsV3Sql);
+  Stmt ins = db.prepare("INSERT INTO stage_metrics (key, stage_index, stage, metric, value) VALUES (?1, ?2, ?3, ?4, ?5)");
+  for_each_result(db, [&](const std::string& key, std::int64_t, const std::string& text) {
+    std::vector<StageMetricRow> leaves;
+    std::vector<std::string> violations;  // a value version 3 would have refused stays in result_json only
+    stage_metric_leaves(RunJson::parse(text), leaves, violations);
+    for (const auto& m : sorted_stage_metrics(leaves))
+      ins.bind(1, key).bind(2, m.stage_index).bind(3, m.stage).bind(4, m.metric).bind(5, m.value).run();
+  });
+  std::set<std::string> keep;
+  for (const auto* list : {&fixed_columns(), &metric_columns()})
+    for (const auto& c : *list) keep.insert(c.name);
+  for (const auto& c : run_columns(db))
+    if (!keep.count(c) && c.rfind("p_", 0) != 0) db.exec("ALTER TABLE runs DROP COLUMN " + quote_ident(c));
+}
+
+// 3 → 4: runs.adaptive_round and runs.parent (NULL: a version 3 sweep is not adaptive, its runs
+// have no parent), the tables of margins, and stage_statics (version 3 at first had none) from
+// each run's stored result.
+void migrate_3_to_4(Db& db) {
+  db.exec("ALTER TABLE runs ADD COLUMN adaptive_round INTEGER");
+  db.exec("ALTER TABLE runs ADD COLUMN parent TEXT");
+  db.exec("CREATE INDEX runs_by_parent ON runs(parent)");
+  db.exec(kMarginsSql);
+  if (has_table(db, "stage_statics")) return;
+  db.exec(kStageStaticsV4Sql);
+  Stmt ins = db.prepare("INSERT INTO stage_statics (key, stage_index, stage, min_friction, time_s, binding) "
+                        "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+  for_each_result(db, [&](const std::string& key, std::int64_t, const std::string& text) {
+    for (const auto& st : stage_static_rows(RunJson::parse(text)))
+      ins.bind(1, key).bind(2, st.stage_index).bind(3, st.stage).bind(4, st.min_friction).bind(5, st.time_s)
+          .bind(6, st.binding).run();
+  });
+}
 
 // 4 → 5: the results in their compact form (compact.hpp).  Every run's parts are written from
 // its stored result (result_json), the views stage_metrics and stage_statics replace the tables,
@@ -300,29 +470,22 @@ const char* kSweepCols =
 void migrate_4_to_5(Db& db) {
   db.exec("ALTER TABLE stage_metrics RENAME TO stage_metrics_v4");
   db.exec("ALTER TABLE stage_statics RENAME TO stage_statics_v4");
-  db.exec(kCompactSql);
+  db.exec(kSharedPartsSql);
+  db.exec(kRunPartsV5Sql);
+  db.exec(kStageStaticsViewSql);
   db.exec("ALTER TABLE executions ADD COLUMN reason TEXT");
   db.exec("ALTER TABLE executions ADD COLUMN pid INTEGER");
-  PartsWriter parts(db);
-  Stmt runs = db.prepare("SELECT key FROM runs WHERE result_json IS NOT NULL ORDER BY rowid");
-  Stmt run = db.prepare("SELECT sweep, result_json FROM runs WHERE key = ?1");
+  PartsWriter parts(db);  // the values in run_parts.stage_values, as version 5 stored them
   Stmt update = db.prepare("UPDATE runs SET result_json = ?2 WHERE key = ?1");
   Stmt old_metrics = db.prepare("SELECT stage_index, stage, metric, value FROM stage_metrics_v4 WHERE key = ?1 "
                                 "ORDER BY stage_index, metric");
   Stmt old_statics = db.prepare("SELECT stage_index, stage, min_friction, time_s, binding FROM stage_statics_v4 WHERE "
                                 "key = ?1 ORDER BY stage_index");
-  std::vector<std::string> todo;  // the keys first: the rows are rewritten one by one
-  while (runs.step()) todo.push_back(runs.column_str(0));
   auto differ = [&](const std::string& key, const std::string& what) {
     return InputError(db.path() + ": migrating it from schema version 4 to 5 failed: run " + key + ": its " + what +
                       " rows differ from those its stored result gives; the database was left unchanged");
   };
-  for (const auto& key : todo) {
-    run.bind(1, key);
-    if (!run.step()) throw std::logic_error(db.path() + ": run " + key + " vanished while migrating");
-    const std::int64_t sweep = run.column_int(0);
-    const std::string text = run.column_str(1);
-    run.reset();
+  for_each_result(db, [&](const std::string& key, std::int64_t sweep, const std::string& text) {
     const RunJson phys = RunJson::parse(text);
     std::vector<StageMetricRow> leaves;
     std::vector<std::string> violations;
@@ -349,7 +512,7 @@ void migrate_4_to_5(Db& db) {
     old_statics.reset();
     if (i != statics.size()) throw differ(key, "stage_statics");
     update.bind(1, key).bind(2, parts.write(key, sweep, phys, text, leaves, statics)).run();
-  }
+  });
   db.exec("DROP TABLE stage_metrics_v4");
   db.exec("DROP TABLE stage_statics_v4");
 }
@@ -379,6 +542,57 @@ void migrate_5_to_6(Db& db) {
   db.exec("DROP TABLE runs");
   db.exec("ALTER TABLE runs_v6 RENAME TO runs");
   for (const auto& sql : indexes) db.exec(sql);
+  // The metric columns the old table lacked (runs.design; a database from before version 4 also
+  // collision_checks, static_reason, …) from each run's stored result: its residual holds every
+  // value a metric column reads (none is in the parts stored apart: params, stage_*, statics.per_stage).
+  std::vector<std::size_t> missing;
+  for (std::size_t i = 0; i < metric_columns().size(); ++i)
+    if (std::find(old_cols.begin(), old_cols.end(), metric_columns()[i].name) == old_cols.end()) missing.push_back(i);
+  if (missing.empty()) return;
+  std::string set;
+  for (std::size_t n = 0; n < missing.size(); ++n)
+    set += (n ? ", " : "") + quote_ident(metric_columns()[missing[n]].name) + " = ?" + std::to_string(n + 2);
+  Stmt update = db.prepare("UPDATE runs SET " + set + " WHERE key = ?1");
+  for_each_result(db, [&](const std::string& key, std::int64_t, const std::string& text) {
+    const std::vector<SqlValue> values = metric_values(RunJson::parse(text));
+    update.bind(1, key);
+    for (std::size_t n = 0; n < missing.size(); ++n) update.bind(int(n + 2), values[missing[n]]);
+    update.run();
+  });
+}
+
+// 6 → 7: the per-stage values move from the JSON array run_parts.stage_values to rows of REALs
+// (table stage_values, kStageChunk a row), run_parts loses the column, the views read the rows.
+// A run whose values a REAL does not give back as they were (an integer, -0.0) gets its per-stage
+// keys back into its result_json (the rows serve the view), so that its result stays exact.
+void migrate_6_to_7(Db& db) {
+  db.exec("DROP VIEW stage_metrics");
+  db.exec("DROP VIEW stage_statics");
+  db.exec("ALTER TABLE run_parts RENAME TO run_parts_v6");
+  db.exec(run_parts_sql());
+  db.exec("INSERT INTO run_parts (key, params_base, params_patch, statics, stage_layout) SELECT key, params_base, "
+          "params_patch, statics, stage_layout FROM run_parts_v6 ORDER BY rowid");
+  PartsWriter parts(db);
+  Stmt residual = db.prepare("SELECT result_json FROM runs WHERE key = ?1");
+  Stmt update = db.prepare("UPDATE runs SET result_json = ?2 WHERE key = ?1");
+  for (const auto& r : db.rows("SELECT p.key, p.stage_values, l.skeleton FROM run_parts_v6 p JOIN stage_layouts l ON "
+                               "l.id = p.stage_layout WHERE p.stage_values IS NOT NULL ORDER BY p.rowid")) {
+    const std::string key = sql_text(r[0]);
+    const RunJson values = RunJson::parse(sql_text(r[1]));
+    std::vector<SqlValue> row;
+    for (const auto& v : values) row.push_back(from_json(v));
+    if (parts.write_stage_values(key, row).dump() == values.dump()) continue;
+    residual.bind(1, key);
+    if (!residual.step()) continue;  // parts of a run no longer stored
+    const SqlValue text = residual.column(0);
+    residual.reset();
+    if (!std::holds_alternative<std::string>(text)) continue;
+    const std::string what = db.path() + ": run " + key;
+    const RunJson whole =
+        put_back_stage_values(RunJson::parse(std::get<std::string>(text)), RunJson::parse(sql_text(r[2])), values, what);
+    update.bind(1, key).bind(2, whole.dump()).run();
+  }
+  db.exec("DROP TABLE run_parts_v6");
 }
 
 struct Migration {
@@ -386,7 +600,8 @@ struct Migration {
   void (*apply)(Db&);
 };
 const std::vector<Migration>& migrations() {
-  static const std::vector<Migration> m{{4, migrate_4_to_5}, {5, migrate_5_to_6}};
+  static const std::vector<Migration> m{{1, migrate_1_to_2}, {2, migrate_2_to_3}, {3, migrate_3_to_4},
+                                        {4, migrate_4_to_5}, {5, migrate_5_to_6}, {6, migrate_6_to_7}};
   return m;
 }
 
@@ -481,9 +696,7 @@ void require_current_schema(Db& db, const std::string& what, const std::string& 
                    "), so it refuses " + what + ": " + advice);
 }
 
-bool has_designs_table(Db& db) {
-  return db.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'designs'") > 0;
-}
+bool has_designs_table(Db& db) { return has_table(db, "designs"); }
 
 void insert_design(Db& db, const Design& d, const std::string& origin, std::optional<std::int64_t> sweep,
                    const std::vector<std::string>& overrides) {
@@ -602,8 +815,7 @@ void insert_sweep_params(Db& db, std::int64_t sweep, const std::vector<SweepPara
 }
 
 std::optional<std::vector<SweepParamRow>> load_sweep_params(Db& db, std::int64_t sweep) {
-  if (db.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'sweep_params'") == 0)
-    return std::nullopt;
+  if (!has_table(db, "sweep_params")) return std::nullopt;
   std::vector<SweepParamRow> out;
   Stmt s = db.prepare("SELECT key, position, kind, unit, lo, hi, scale, doc FROM sweep_params WHERE sweep = ?1 "
                       "ORDER BY position");
@@ -753,7 +965,7 @@ std::vector<std::string> run_columns(Db& db) {
 }
 
 const std::vector<std::string>& run_child_tables() {
-  static const std::vector<std::string> t{"torque_peaks", "events", "run_parts"};
+  static const std::vector<std::string> t{"torque_peaks", "events", "run_parts", "stage_values"};
   return t;
 }
 
@@ -768,11 +980,38 @@ void ensure_param_columns(Db& db, const SweepSpec& spec) {
 
 PartsWriter::PartsWriter(Db& db)
     : db_(db),
-      ins_parts_(db.prepare("INSERT OR REPLACE INTO run_parts (key, params_base, params_patch, statics, stage_layout, "
-                            "stage_values) VALUES (?1, ?2, ?3, ?4, ?5, ?6)")),
-      del_parts_(db.prepare("DELETE FROM run_parts WHERE key = ?1")) {}
+      value_rows_(has_table(db, "stage_values")),
+      ins_parts_(db.prepare(value_rows_ ? "INSERT OR REPLACE INTO run_parts (key, params_base, params_patch, statics, "
+                                          "stage_layout) VALUES (?1, ?2, ?3, ?4, ?5)"
+                                        : "INSERT OR REPLACE INTO run_parts (key, params_base, params_patch, statics, "
+                                          "stage_layout, stage_values) VALUES (?1, ?2, ?3, ?4, ?5, ?6)")),
+      del_parts_(db.prepare("DELETE FROM run_parts WHERE key = ?1")) {
+  if (!value_rows_) return;
+  std::string cols, params;
+  for (int i = 0; i < kStageChunk; ++i) {
+    cols += ", v" + std::to_string(i);
+    params += ", ?" + std::to_string(i + 3);
+  }
+  ins_values_ = db.prepare("INSERT INTO stage_values (key, chunk" + cols + ") VALUES (?1, ?2" + params + ")");
+  del_values_ = db.prepare("DELETE FROM stage_values WHERE key = ?1");
+}
 
-void PartsWriter::erase(const std::string& key) { del_parts_.bind(1, key).run(); }
+RunJson PartsWriter::write_stage_values(const std::string& key, const std::vector<SqlValue>& values) {
+  if (!value_rows_) throw std::logic_error(db_.path() + ": write_stage_values() needs table stage_values (schema version 7)");
+  del_values_.bind(1, key).run();
+  for (std::size_t at = 0; at < values.size(); at += kStageChunk) {
+    ins_values_.bind(1, key).bind(2, std::int64_t(at / kStageChunk));
+    for (std::size_t i = at; i < values.size() && i < at + kStageChunk; ++i) ins_values_.bind(int(3 + i - at), values[i]);
+    ins_values_.run();
+  }
+  if (values.empty()) return RunJson::array();
+  return *read_stage_values(db_, key, values.size());
+}
+
+void PartsWriter::erase(const std::string& key) {
+  del_parts_.bind(1, key).run();
+  if (value_rows_) del_values_.bind(1, key).run();
+}
 
 const std::pair<std::int64_t, RunJson>& PartsWriter::base_for(std::int64_t sweep, const RunJson& params) {
   if (auto it = bases_.find(sweep); it != bases_.end()) return it->second;
@@ -841,17 +1080,32 @@ std::string PartsWriter::write(const std::string& key, std::int64_t sweep, const
       throw std::logic_error(db_.path() + ": run " + key + ": " + std::to_string(parts.stage_values.size()) +
                              " per-stage values but " + std::to_string(leaves.size()) + " stage_metrics rows");
     layout_v = layout_for(*parts.stage_skeleton, leaves);
-    values_v = parts.stage_values.dump();
+    if (!value_rows_) values_v = parts.stage_values.dump();
   }
   if (parts.statics_per_stage) statics_v = statics_for(*parts.statics_per_stage, statics);
-  ins_parts_.bind(1, key).bind(2, base_v).bind(3, patch_v).bind(4, statics_v).bind(5, layout_v).bind(6, values_v).run();
-  // Stored compactly only if the parts rebuild the result's text exactly; else the whole text
+  ins_parts_.bind(1, key).bind(2, base_v).bind(3, patch_v).bind(4, statics_v).bind(5, layout_v);
+  if (!value_rows_) ins_parts_.bind(6, values_v);
+  ins_parts_.run();
+  RunJson stored_values = parts.stage_values;  // as a reader gets them back
+  if (value_rows_) {
+    std::vector<SqlValue> values;
+    for (const auto& l : leaves) values.push_back(l.value);
+    stored_values = write_stage_values(key, values);
+  }
+  // Stored compactly only if the parts rebuild the result's text exactly; else the per-stage keys
+  // stay in the residual (a value a REAL does not give back: an integer, -0.0), else the whole text
   // (the parts are kept for the views stage_metrics and stage_statics).
-  const RunJson rebuilt = join_result(parts.residual, parts.params ? &params : nullptr,
-                                      parts.stage_skeleton ? &*parts.stage_skeleton : nullptr, &parts.stage_values,
-                                      parts.statics_per_stage ? &*parts.statics_per_stage : nullptr, "run " + key);
-  if (rebuilt.dump() != full) return full;
-  return parts.residual.dump();
+  const std::string what = "run " + key;
+  const RunJson* params_p = parts.params ? &params : nullptr;
+  const RunJson* statics_p = parts.statics_per_stage ? &*parts.statics_per_stage : nullptr;
+  const RunJson* skeleton_p = parts.stage_skeleton ? &*parts.stage_skeleton : nullptr;
+  if (join_result(parts.residual, params_p, skeleton_p, &stored_values, statics_p, what).dump() == full)
+    return parts.residual.dump();
+  if (skeleton_p) {
+    const RunJson inline_stage = put_back_stage_values(parts.residual, *skeleton_p, parts.stage_values, what);
+    if (join_result(inline_stage, params_p, nullptr, nullptr, statics_p, what).dump() == full) return inline_stage.dump();
+  }
+  return full;
 }
 
 RunWriter::RunWriter(Db& db, std::int64_t sweep)
@@ -971,10 +1225,10 @@ void RunWriter::write(const std::vector<RunRecord>& records, const std::string& 
 RunJson full_result(Db& db, const std::string& key, const std::string& result_json) {
   RunJson residual = RunJson::parse(result_json);
   // Before version 5 (no table run_parts) result_json is the whole result.
-  if (db.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'run_parts'") == 0) return residual;
+  if (!has_table(db, "run_parts")) return residual;
   const std::string what = db.path() + ": run " + key;
   auto parts = db.rows(
-      "SELECT b.params, p.params_patch, l.skeleton, p.stage_values, s.per_stage FROM run_parts p "
+      "SELECT b.params, p.params_patch, l.skeleton, s.per_stage FROM run_parts p "
       "LEFT JOIN param_bases b ON b.id = p.params_base LEFT JOIN stage_layouts l ON l.id = p.stage_layout "
       "LEFT JOIN programme_statics s ON s.digest = p.statics WHERE p.key = ?1",
       {key});
@@ -987,7 +1241,8 @@ RunJson full_result(Db& db, const std::string& key, const std::string& result_js
   std::optional<RunJson> params = json_of(row[0]);
   if (params)
     if (auto patch = json_of(row[1])) params = params->patch(*patch);
-  const auto skeleton = json_of(row[2]), values = json_of(row[3]), per_stage = json_of(row[4]);
+  const auto skeleton = json_of(row[2]), per_stage = json_of(row[3]);
+  const auto values = skeleton ? read_stage_values(db, key, skeleton_leaves(*skeleton)) : std::nullopt;
   return join_result(std::move(residual), params ? &*params : nullptr, skeleton ? &*skeleton : nullptr,
                      values ? &*values : nullptr, per_stage ? &*per_stage : nullptr, what);
 }
@@ -1033,10 +1288,13 @@ std::optional<StoredRun> load_run(Db& db, const std::string& key) {
                         "ORDER BY stage_index, metric");
     m.bind(1, key);
     while (m.step()) r.stage_metrics.push_back({m.column_int(0), m.column_str(1), m.column_str(2), m.column(3)});
-    Stmt ss = db.prepare("SELECT stage_index, stage, min_friction, time_s, binding FROM stage_statics WHERE key = ?1 "
-                         "ORDER BY stage_index");
-    ss.bind(1, key);
-    while (ss.step()) r.stage_statics.push_back({ss.column_int(0), ss.column_str(1), ss.column(2), ss.column(3), ss.column(4)});
+    // stage_statics: a table (version 3 at first had none) or, since version 5, a view
+    if (db.scalar_int("SELECT count(*) FROM sqlite_schema WHERE name = 'stage_statics'") > 0) {
+      Stmt ss = db.prepare("SELECT stage_index, stage, min_friction, time_s, binding FROM stage_statics WHERE key = ?1 "
+                           "ORDER BY stage_index");
+      ss.bind(1, key);
+      while (ss.step()) r.stage_statics.push_back({ss.column_int(0), ss.column_str(1), ss.column(2), ss.column(3), ss.column(4)});
+    }
   }
   return r;
 }

@@ -19,18 +19,18 @@ namespace hexclimb::runner {
 /// PRAGMA user_version of the databases this build writes.  Bump it with every change
 /// of the schema (a table, a column of columns.hpp) and say in analysis/SCHEMA.md
 /// "Versions" what the change is and what an older database does.
-inline constexpr int kSchemaVersion = 6;
-inline constexpr int kOldestReadableSchema = 1;  ///< older versions this build still reads (it writes only kSchemaVersion)
+inline constexpr int kSchemaVersion = 7;
+inline constexpr int kOldestReadableSchema = 1;  ///< older versions this build reads, and migrates when it writes into them
+/// Per-stage values per row of table `stage_values` (schema version 7: analysis/SCHEMA.md "Compact storage").
+inline constexpr int kStageChunk = 32;
 
 /// Opens a result database for writing, creating it (atomically: written under a
 /// temporary name, then renamed) if it does not exist.  WAL mode, busy timeout.
-/// @throws InputError if the file is not a hexclimb database, or is of another schema
-///         version than kSchemaVersion (older ones are read, not written: see
-///         require_current_schema()).
-///         A database of a version migrate_store() upgrades is migrated first, its old
+/// @throws InputError if the file is not a hexclimb database, or is of a newer schema version.
+///         A database of an older version is migrated first (migrate_store()), its old
 ///         file kept as PATH.vN.bak, with a line on `notes`.
 Db open_store_for_writing(const std::string& path, std::ostream* notes = nullptr);
-/// Whether migrate_store() upgrades a database of this version to kSchemaVersion (versions from 4 on).
+/// Whether migrate_store() upgrades a database of this version to kSchemaVersion (every older version from 1 on).
 bool can_migrate(int version);
 /// Upgrades an open database of an older version to kSchemaVersion in place, through the one
 /// chain of steps (store.cpp), in one transaction, after copying it to `backup` (none if "");
@@ -140,21 +140,28 @@ void ensure_param_columns(Db& db, const SweepSpec& spec);
 /// Tables with rows per run (column `key`), replaced with the run.
 const std::vector<std::string>& run_child_tables();
 
-/// Writes the compact parts of runs (schema version 5, compact.hpp): the row of run_parts and
+/// Writes the compact parts of runs (compact.hpp): the row of run_parts, its per-stage values and
 /// the shared rows it refers to (param_bases, stage_layouts, programme_statics), created once.
+/// The values go where the database keeps them: rows of REALs in table stage_values (schema
+/// version 7), else a JSON array in run_parts.stage_values (versions 5 and 6: migrate_4_to_5).
 class PartsWriter {
  public:
   explicit PartsWriter(Db& db);
   /// Stores the parts of run `key` of `sweep` from its result `phys` (whose text is `full`),
-  /// replacing its row, and returns the text for runs.result_json: the residual with
-  /// placeholders, or `full` if the parts would not rebuild it exactly.
+  /// replacing its rows, and returns the text for runs.result_json: the residual with
+  /// placeholders; with the per-stage keys in it if their stored values would not rebuild them
+  /// exactly (an integer, -0.0); `full` if the parts would not rebuild it exactly.
   std::string write(const std::string& key, std::int64_t sweep, const RunJson& phys, const std::string& full,
                     const std::vector<StageMetricRow>& leaves, const std::vector<StageStaticRow>& statics);
   void erase(const std::string& key);  ///< a run without result (error)
+  /// Replaces the rows of stage_values of run `key` (schema version 7) with `values` (document
+  /// order) and returns them as a reader gets them back (REAL or NULL: a JSON array).
+  RunJson write_stage_values(const std::string& key, const std::vector<SqlValue>& values);
 
  private:
   Db& db_;
-  Stmt ins_parts_, del_parts_;
+  bool value_rows_ = false;  ///< the values in table stage_values (version 7), not in run_parts
+  Stmt ins_parts_, del_parts_, ins_values_, del_values_;
   std::unordered_map<std::int64_t, std::pair<std::int64_t, RunJson>> bases_;  ///< sweep → (param_bases id, params)
   std::unordered_map<std::string, std::int64_t> layouts_;                     ///< skeleton digest → stage_layouts id
   std::unordered_map<std::string, bool> statics_;                              ///< digests stored

@@ -1,15 +1,19 @@
-// Schema migration (analysis/SCHEMA.md "Versions"): databases written by the hexclimb of schema
-// version 4 (the fixtures of tests/data/v4, written by that code) are migrated in place to the
-// compact form, with a backup; a sweep resumes into them and merge merges them and their shards,
-// without running or storing a stored run again.  And the compact form's own guarantees: every
-// stored run rebuilds its whole result, and the cheap check on open rejects a truncated file.
-// And the `executions` rows: one left 'running' is shown stale and closed by the next writer, an
-// interrupted sweep's ends with the signal (disk full and a lost lock: tests/faults.test.sh).
+// Schema migration (analysis/SCHEMA.md "Versions"): databases of every earlier schema version — the
+// fixtures of versions 1 to 3 (tests/data/v1-v3: the runs of the version 4 fixtures in the tables
+// those versions had), 4 (tests/data/v4, written by that code) and 6 (tests/data/v6, written by
+// that code) — are migrated in place through the one chain, with a backup; a sweep resumes into
+// them and merge merges them and their shards, without running or storing a stored run again.
+// A resume whose run keys were computed otherwise maps the stored runs of the same parameters or is
+// refused naming the change.  And the compact form's own guarantees: every stored run rebuilds its
+// whole result, and the cheap check on open rejects a truncated file.  And the `executions` rows:
+// one left 'running' is shown stale and closed by the next writer, an interrupted sweep's ends with
+// the signal (disk full and a lost lock: tests/faults.test.sh).
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -27,11 +31,35 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kFixtures = fs::path(HEXCLIMB_SOURCE_DIR) / "tests/data/v4";
+const fs::path kData = fs::path(HEXCLIMB_SOURCE_DIR) / "tests/data";
+const fs::path kFixtures = kData / "v4";
 
-// The code version that wrote the fixtures (their sweeps' code_version), so that their run keys are this build's.
-CodeVersion fixture_code() {
-  Db db = open_store_read_only((kFixtures / "v4.sqlite").string());
+// A fixture of one schema version: a database of two sweeps (6 of the 12 synthetic runs of its
+// sweep file, 2 walks), a shard of the synthetic sweep (its odd runs), and the sweep file.
+struct Fixture {
+  int version;
+  fs::path dir;
+  std::string db, shard;
+  fs::path sweep;  // the synthetic sweep file
+};
+const std::vector<Fixture>& fixtures() {
+  static const std::vector<Fixture> f{
+      {1, kData / "v1-v3", "v1.sqlite", "v1_shard.sqlite", kData / "v4/fixture_synthetic.toml"},
+      {2, kData / "v1-v3", "v2.sqlite", "v2_shard.sqlite", kData / "v4/fixture_synthetic.toml"},
+      {3, kData / "v1-v3", "v3.sqlite", "v3_shard.sqlite", kData / "v4/fixture_synthetic.toml"},
+      {4, kData / "v4", "v4.sqlite", "v4_shard.sqlite", kData / "v4/fixture_synthetic.toml"},
+      {6, kData / "v6", "v6.sqlite", "v6_shard.sqlite", kData / "v6/fixture_synthetic.toml"}};
+  return f;
+}
+const Fixture& fixture(int version) {
+  for (const auto& f : fixtures())
+    if (f.version == version) return f;
+  throw std::logic_error("no fixture of schema version " + std::to_string(version));
+}
+
+// The code version that wrote a fixture (its sweeps' code_version), so that its run keys are this build's.
+CodeVersion fixture_code(const fs::path& db_path = kFixtures / "v4.sqlite") {
+  Db db = open_store_read_only(db_path.string());
   const auto row = db.rows("SELECT hexclimb_version, source_hash, git_commit FROM sweeps LIMIT 1").at(0);
   CodeVersion c{sql_text(row[2]), false, sql_text(row[1]), sql_text(row[0]), "c++", "-O2"};
   EXPECT_EQ(c.id(), sql_text(db.rows("SELECT code_version FROM sweeps LIMIT 1").at(0)[0]));
@@ -52,8 +80,10 @@ Stored stored(const std::string& path) {
     if (auto run = load_run(db, key); run && std::holds_alternative<std::string>(run->columns.at("result_json")))
       s.result[key] = std::get<std::string>(run->columns.at("result_json"));
   }
-  s.stage_metrics = db.rows("SELECT key, stage_index, stage, metric, value FROM stage_metrics ORDER BY key, stage_index, metric");
-  s.stage_statics = db.rows("SELECT key, stage_index, stage, min_friction, time_s, binding FROM stage_statics ORDER BY key, stage_index");
+  if (schema_version(db) >= 3)
+    s.stage_metrics = db.rows("SELECT key, stage_index, stage, metric, value FROM stage_metrics ORDER BY key, stage_index, metric");
+  if (db.scalar_int("SELECT count(*) FROM sqlite_schema WHERE name = 'stage_statics'") > 0)
+    s.stage_statics = db.rows("SELECT key, stage_index, stage, min_friction, time_s, binding FROM stage_statics ORDER BY key, stage_index");
   return s;
 }
 
@@ -66,55 +96,76 @@ void expect_same_rows(const std::vector<std::vector<SqlValue>>& a, const std::ve
                                                  << sql_text(a[i][c]) << " vs " << sql_text(b[i][c]);
 }
 
-std::string copy_fixture(const TempDir& d, const std::string& name) {
-  const auto to = (d.path / name).string();
-  fs::copy_file(kFixtures / name, to);
+std::string copy_fixture(const TempDir& d, const fs::path& from) {
+  const auto to = (d.path / from.filename()).string();
+  fs::copy_file(from, to);
   return to;
 }
+std::string copy_fixture(const TempDir& d, const char* name) { return copy_fixture(d, kFixtures / name); }
 
-SweepOutcome resume_fixture_sweep(const std::string& db, const CodeVersion& code, std::ostream& progress) {
+SweepOutcome resume_sweep(const fs::path& sweep, const std::string& db, const CodeVersion& code, std::ostream& progress) {
   SweepOptions o;
-  o.sweep_path = (kFixtures / "fixture_synthetic.toml").string();
+  o.sweep_path = sweep.string();
   o.db_path = db;
   o.threads = 1;
   o.wall_limit_s = 0;
   std::atomic<int> stop{0};
   return run_sweep(o, real_engine(), code, stop, progress);
 }
+SweepOutcome resume_fixture_sweep(const std::string& db, const CodeVersion& code, std::ostream& progress) {
+  return resume_sweep(kFixtures / "fixture_synthetic.toml", db, code, progress);
+}
+
+// Every column of every run by name (runs rebuilt by a migration have their columns in the fixed order).
+std::map<std::string, std::map<std::string, std::string>> run_rows(const std::string& path) {
+  std::map<std::string, std::map<std::string, std::string>> out;
+  Db db = open_store_read_only(path);
+  Stmt s = db.prepare("SELECT * FROM runs");
+  while (s.step())
+    for (int i = 0; i < s.columns(); ++i) out[s.column_str(0)][s.column_name(i)] = sql_text(s.column(i));
+  return out;
+}
+
+class Migration : public ::testing::TestWithParam<int> {};
 
 }  // namespace
 
-TEST(Migration, AVersion4DatabaseIsMigratedInPlaceWithABackupAndReadsTheSame) {
+TEST_P(Migration, ADatabaseIsMigratedInPlaceWithABackupAndReadsTheSame) {
+  const Fixture& f = fixture(GetParam());
   TempDir d;
-  const auto db = copy_fixture(d, "v4.sqlite");
+  const auto db = copy_fixture(d, f.dir / f.db);
   const Stored before = stored(db);
+  // Versions 1 and 2 have no stage_metrics, version 3 no stage_statics: those of the same runs
+  // in the version 4 fixture, from which the older ones were made.
+  const Stored reference = f.version < 4 ? stored((kFixtures / "v4.sqlite").string()) : before;
   ASSERT_EQ(before.digest.size(), 8u);
   ASSERT_EQ(before.result.size(), 8u);
-  ASSERT_FALSE(before.stage_metrics.empty());
-  ASSERT_FALSE(before.stage_statics.empty());
+  ASSERT_FALSE(reference.stage_metrics.empty());
+  ASSERT_FALSE(reference.stage_statics.empty());
   std::ostringstream notes;
   {
     Db w = open_store_for_writing(db, &notes);
     EXPECT_EQ(schema_version(w), kSchemaVersion);
   }
-  EXPECT_NE(notes.str().find("migrated from schema version 4 to " + std::to_string(kSchemaVersion)), std::string::npos)
+  const std::string v = std::to_string(f.version);
+  EXPECT_NE(notes.str().find("migrated from schema version " + v + " to " + std::to_string(kSchemaVersion)), std::string::npos)
       << notes.str();
-  EXPECT_NE(notes.str().find(db + ".v4.bak"), std::string::npos) << notes.str();
+  EXPECT_NE(notes.str().find(db + ".v" + v + ".bak"), std::string::npos) << notes.str();
   {
-    Db backup = open_store_read_only(db + ".v4.bak");  // the old file, as it was
-    EXPECT_EQ(schema_version(backup), 4);
+    Db backup = open_store_read_only(db + ".v" + v + ".bak");  // the old file, as it was
+    EXPECT_EQ(schema_version(backup), f.version);
     EXPECT_EQ(backup.scalar_int("SELECT count(*) FROM runs"), 8);
   }
   const Stored after = stored(db);
   EXPECT_EQ(after.digest, before.digest);
   EXPECT_EQ(after.result, before.result);  // every run's whole result, rebuilt from the compact form
   for (const auto& [key, text] : after.result) EXPECT_EQ(sha1_hex(text), after.digest.at(key)) << key;
-  expect_same_rows(before.stage_metrics, after.stage_metrics, "stage_metrics");
-  expect_same_rows(before.stage_statics, after.stage_statics, "stage_statics");
+  expect_same_rows(reference.stage_metrics, after.stage_metrics, "stage_metrics");
+  expect_same_rows(reference.stage_statics, after.stage_statics, "stage_statics");
   Db r = open_store_read_only(db);
   EXPECT_EQ(r.scalar_int("SELECT count(*) FROM sqlite_schema WHERE type = 'view' AND name IN ('stage_metrics', 'stage_statics')"), 2);
-  // 4 → 5 → 6: `runs` rebuilt with the fixed list, the metric columns (runs.design among them), then
-  // the sweeps' p_* columns, as a database created by this version; its indexes kept; no designs.
+  // `runs` rebuilt with the fixed list, the metric columns (runs.design among them), then the
+  // sweeps' p_* columns, as a database created by this version; its indexes kept; no designs.
   std::vector<std::string> want;
   for (const auto* list : {&fixed_columns(), &metric_columns()})
     for (const auto& c : *list) want.push_back(c.name);
@@ -129,15 +180,28 @@ TEST(Migration, AVersion4DatabaseIsMigratedInPlaceWithABackupAndReadsTheSame) {
   // The walks' parameters are stored once: the runs hold only their difference from the base.
   EXPECT_EQ(r.scalar_int("SELECT count(*) FROM run_parts WHERE params_base IS NOT NULL"), 8);
   EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs WHERE result_json LIKE '%\"params\":\"@params\"%'"), 8);
+  // The per-stage values are REALs in rows of stage_values; the results keep placeholders for them.
+  EXPECT_GT(r.scalar_int("SELECT count(*) FROM stage_values"), 0);
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs WHERE manoeuvre = 'walk' AND result_json LIKE '%\"@stage\"%'"), 2);
+  if (f.version < 4) {
+    // The same runs, column for column, as the version 4 fixture migrated: the columns versions 1 to
+    // 3 lacked (collision_checks, static_reason, …) filled from the stored results.
+    TempDir d4;
+    const auto v4 = copy_fixture(d4, "v4.sqlite");
+    { Db w = open_store_for_writing(v4); }
+    EXPECT_EQ(run_rows(db), run_rows(v4));
+  }
 }
 
-TEST(Migration, ASweepResumesIntoAMigratedDatabaseRunningOnlyTheMissingRuns) {
+TEST_P(Migration, ASweepResumesIntoAMigratedDatabaseRunningOnlyTheMissingRuns) {
+  const Fixture& f = fixture(GetParam());
   TempDir d;
-  const auto db = copy_fixture(d, "v4.sqlite");
+  const auto db = copy_fixture(d, f.dir / f.db);
   const Stored before = stored(db);
   std::ostringstream progress;
-  const auto out = resume_fixture_sweep(db, fixture_code(), progress);
-  EXPECT_NE(progress.str().find("migrated from schema version 4"), std::string::npos) << progress.str();
+  const auto out = resume_sweep(f.sweep, db, fixture_code(f.dir / f.db), progress);
+  EXPECT_NE(progress.str().find("migrated from schema version " + std::to_string(f.version)), std::string::npos)
+      << progress.str();
   EXPECT_EQ(out.planned, 12u);
   EXPECT_EQ(out.skipped, 6u);   // the 6 stored runs are not run again ...
   EXPECT_EQ(out.executed, 6u);  // ... only the 6 missing ones
@@ -150,12 +214,42 @@ TEST(Migration, ASweepResumesIntoAMigratedDatabaseRunningOnlyTheMissingRuns) {
   for (const auto& [key, text] : before.result) EXPECT_EQ(after.result.at(key), text) << key;
   // The same command again runs nothing.
   std::ostringstream again;
-  const auto out2 = resume_fixture_sweep(db, fixture_code(), again);
+  const auto out2 = resume_sweep(f.sweep, db, fixture_code(f.dir / f.db), again);
   EXPECT_EQ(out2.executed, 0u);
   EXPECT_EQ(out2.skipped, 12u);
 }
 
-TEST(Migration, AResumeWhoseRunKeysChangedIsRefusedNamingTheChange) {
+TEST_P(Migration, MergeMigratesItsOutputAndMergesAShardOfTheVersion) {
+  const Fixture& f = fixture(GetParam());
+  TempDir d;
+  const auto out = copy_fixture(d, f.dir / f.db);
+  const auto shard = copy_fixture(d, f.dir / f.shard);
+  const Stored shard_before = stored(shard);
+  std::ostringstream notes;
+  const auto res = merge_databases(out, {shard}, notes);
+  EXPECT_EQ(res.runs_added, 3u);   // runs 7, 9, 11 (1, 3, 5 are stored)
+  EXPECT_EQ(res.duplicates, 3u);
+  EXPECT_EQ(res.digest_conflicts, 0u);
+  const std::string v = std::to_string(f.version);
+  EXPECT_NE(notes.str().find("is of schema version " + v + ": merged from a copy migrated to"), std::string::npos)
+      << notes.str();
+  {
+    Db s = open_store_read_only(shard);  // the shard is left as it is
+    EXPECT_EQ(schema_version(s), f.version);
+  }
+  const Stored merged = stored(out);
+  EXPECT_EQ(merged.digest.size(), 11u);
+  for (const auto& [key, text] : shard_before.result) {
+    ASSERT_TRUE(merged.result.count(key)) << key;
+    EXPECT_EQ(merged.result.at(key), text) << key;
+  }
+  EXPECT_FALSE(fs::exists(out + ".shard-v" + v + ".tmp"));
+}
+
+INSTANTIATE_TEST_SUITE_P(EverySchemaVersion, Migration, ::testing::Values(1, 2, 3, 4, 6),
+                         [](const ::testing::TestParamInfo<int>& i) { return "v" + std::to_string(i.param); });
+
+TEST(MigrationKeys, AResumeWhoseRunKeysChangedIsRefusedNamingTheChange) {
   TempDir d;
   const auto db = copy_fixture(d, "v4.sqlite");
   std::ostringstream progress;
@@ -171,28 +265,70 @@ TEST(Migration, AResumeWhoseRunKeysChangedIsRefusedNamingTheChange) {
   EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs"), 8);  // nothing run, nothing stored twice
 }
 
-TEST(Migration, MergeMigratesItsOutputAndMergesAVersion4Shard) {
+namespace {
+// A database whose runs an older hexclimb keyed (the same code version id): it computed the points
+// of { start = 0.3, stop = 1.2, count = 4 } as 0.3 + i (1.2 - 0.3) / 3 without rounding them to
+// decimals (0.8999999999999999, not 0.9: before grid_decimal(), experiments/runner/sweep_spec.cpp).
+// Made by sweeping those values as a list, then storing the range's text as the sweep's.
+std::string with_old_grid_keys(const TempDir& d, const std::string& range) {
+  const std::string db = (d.path / "old.sqlite").string();
+  const auto list = test::write_sweep(d.path, "[grid]\n\"fake.a\" = [0.3, 0.6, 0.8999999999999999, 1.2]\n\"fake.b\" = [0.5]\n");
+  EXPECT_EQ(test::sweep(list, db, 1).executed, 4u);
+  const std::string text = "name = \"fake\"\nscenario = \"scenario.toml\"\nseed = 5\n[grid]\n\"fake.a\" = " + range +
+                           "\n\"fake.b\" = [0.5]\n";
+  std::ofstream(d.path / "sweep.toml") << text;
+  Db w(db, Db::Mode::ReadWrite);
+  w.rows("UPDATE sweeps SET sweep_text = ?1, sweep_hash = ?2", {text, sha1_hex(text)});
+  return db;
+}
+}  // namespace
+
+TEST(MigrationKeys, AResumeMapsAStoredRunKeyedOtherwiseToItsPointOfTheSameParameters) {
   TempDir d;
-  const auto out = copy_fixture(d, "v4.sqlite");
-  const auto shard = copy_fixture(d, "v4_shard.sqlite");
-  const Stored shard_before = stored(shard);
-  std::ostringstream notes;
-  const auto res = merge_databases(out, {shard}, notes);
-  EXPECT_EQ(res.runs_added, 3u);   // runs 7, 9, 11 (1, 3, 5 are stored)
-  EXPECT_EQ(res.duplicates, 3u);
-  EXPECT_EQ(res.digest_conflicts, 0u);
-  EXPECT_NE(notes.str().find("is of schema version 4: merged from a copy migrated to"), std::string::npos) << notes.str();
-  {
-    Db s = open_store_read_only(shard);  // the shard is left as it is
-    EXPECT_EQ(schema_version(s), 4);
+  const auto db = with_old_grid_keys(d, "{ start = 0.3, stop = 1.2, count = 4 }");
+  const auto before = stored(db);
+  SweepOptions o;
+  o.sweep_path = (d.path / "sweep.toml").string();
+  o.db_path = db;
+  o.wall_limit_s = 0;
+  std::atomic<int> stop{0};
+  std::ostringstream progress;
+  const auto out = run_sweep(o, test::fake_engine(), test::test_code(), stop, progress);
+  EXPECT_EQ(out.planned, 4u);
+  EXPECT_EQ(out.skipped, 4u);   // the point 0.9 is the stored 0.8999999999999999: not run again ...
+  EXPECT_EQ(out.executed, 0u);
+  EXPECT_NE(progress.str().find("sweep fake: 1 stored run(s) were keyed otherwise (the run keys changed"), std::string::npos)
+      << progress.str();
+  EXPECT_NE(progress.str().find("run 2 (point 2, replicate 0) is stored as key"), std::string::npos) << progress.str();
+  EXPECT_NE(progress.str().find("(fake.a 0.8999999999999999 stored, 0.9 now)"), std::string::npos) << progress.str();
+  Db r = open_store_read_only(db);
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs"), 4);  // ... nor stored twice
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM sweep_runs WHERE sweep = 1"), 4);
+  EXPECT_EQ(stored(db).digest, before.digest);  // under their keys, as they were
+}
+
+TEST(MigrationKeys, AResumeWhoseStoredRunsHaveOtherParametersIsRefusedNamingThem) {
+  TempDir d;
+  const auto db = with_old_grid_keys(d, "{ start = 0.3, stop = 1.5, count = 4 }");  // 0.3, 0.7, 1.1, 1.5
+  SweepOptions o;
+  o.sweep_path = (d.path / "sweep.toml").string();
+  o.db_path = db;
+  o.wall_limit_s = 0;
+  std::atomic<int> stop{0};
+  std::ostringstream progress;
+  try {
+    run_sweep(o, test::fake_engine(), test::test_code(), stop, progress);
+    FAIL() << "a resume whose stored runs have other parameters was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("refusing to resume sweep 'fake' (id 1, created "), std::string::npos) << what;
+    EXPECT_NE(what.find("the run keys changed: 3 stored run(s) were keyed otherwise"), std::string::npos) << what;
+    EXPECT_NE(what.find("run 1 (point 1, replicate 0) is stored as key"), std::string::npos) << what;
+    EXPECT_NE(what.find(": fake.a 0.6 stored, 0.7 now"), std::string::npos) << what;
+    EXPECT_NE(what.find("pass --force-new"), std::string::npos) << what;
   }
-  const Stored merged = stored(out);
-  EXPECT_EQ(merged.digest.size(), 11u);
-  for (const auto& [key, text] : shard_before.result) {
-    ASSERT_TRUE(merged.result.count(key)) << key;
-    EXPECT_EQ(merged.result.at(key), text) << key;
-  }
-  EXPECT_FALSE(fs::exists(out + ".shard-v4.tmp"));
+  Db r = open_store_read_only(db);
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs"), 4);  // nothing run, nothing stored twice
 }
 
 TEST(CompactStorage, ARunsResultIsRebuiltWholeFromItsParts) {

@@ -224,7 +224,7 @@ TEST(SweepParams, UnitsRangesAndScalesAreStoredWithTheSweepAndMerged) {
   {
     Db r = open_store_read_only(db);
     EXPECT_EQ(schema_version(r), kSchemaVersion);
-    EXPECT_EQ(kSchemaVersion, 6);
+    EXPECT_EQ(kSchemaVersion, 7);
     auto rows = load_sweep_params(r, out.sweep_id);
     ASSERT_TRUE(rows);
     ASSERT_EQ(rows->size(), 3u);
@@ -269,7 +269,7 @@ TEST(SweepParams, RangeTextParsing) {
   EXPECT_FALSE(rows[0].hi);
 }
 
-TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
+TEST(SweepParams, OlderDatabasesAreReadAsTheyAreAndANewerOneIsRefused) {
   TempDir d;
   const auto f = write_sweep(d.path, kBody);
   for (int old : {1, 2}) {
@@ -300,26 +300,7 @@ TEST(SweepParams, OlderDatabasesAreReadNotWrittenAndANewerOneIsRefused) {
       ASSERT_FALSE(v.notes.empty());
       EXPECT_NE(v.notes.back().find("schema version " + std::to_string(old)), std::string::npos) << v.notes.back();
     }
-    // ... but not written: resuming the sweep, merging into it or from it is refused, saying why.
-    const std::string want = "result database of schema version " + std::to_string(old) +
-                             ", written by an older hexclimb; this one reads it but writes only version " +
-                             std::to_string(kSchemaVersion);
-    auto refused = [&](const std::function<void()>& f, const std::string& what) {
-      try {
-        f();
-        ADD_FAILURE() << what << " into/from a database of schema version " << old << " was accepted";
-      } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
-      }
-    };
-    refused([&] { sweep(f, db, 1); }, "a sweep");
-    const auto shard = (d.path / "shard.sqlite").string();  // of the current schema version
-    if (old == 1) sweep(f, shard, 1, test::fake_engine(), 2);
-    refused([&] { merge_databases(db, {shard}); }, "merge");
-    refused([&] { merge_databases((d.path / ("out" + std::to_string(old) + ".sqlite")).string(), {db}); }, "merge");
-    Db r = open_store_read_only(db);
-    EXPECT_EQ(schema_version(r), old);  // untouched
-    EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs"), 5);
+    // Writing into one migrates it (tests/runner/migration_test.cpp, with fixtures of every version).
   }
   const auto db = (d.path / "new.sqlite").string();
   sweep(f, db, 1, test::fake_engine(), 1);

@@ -217,12 +217,14 @@ TEST(Schema, PerStageValuesAreRowsOfStageMetrics) {
     db.exec("VACUUM INTO '" + copy + "'");
     {
       Db w(copy, Db::Mode::ReadWrite);
-      // The value is stored once (run_parts.stage_values, the view's and the result's): its result changes too.
-      w.exec("UPDATE run_parts SET stage_values = json_set(stage_values, '$[' || (SELECT l.pos FROM stage_layout_rows l "
-             "WHERE l.layout = run_parts.stage_layout AND l.stage = 'stage.2' AND l.metric = 'torque_peak_norm_beta') || ']', "
-             "json_extract(stage_values, '$[' || (SELECT l.pos FROM stage_layout_rows l WHERE l.layout = run_parts.stage_layout "
-             "AND l.stage = 'stage.2' AND l.metric = 'torque_peak_norm_beta') || ']') + 1e-9) WHERE stage_layout IN "
-             "(SELECT layout FROM stage_layout_rows WHERE stage = 'stage.2' AND metric = 'torque_peak_norm_beta')");
+      // The value is stored once (table stage_values, the view's and the result's): its result changes too.
+      for (const auto& r : w.rows("SELECT layout, pos FROM stage_layout_rows WHERE stage = 'stage.2' AND "
+                                  "metric = 'torque_peak_norm_beta'")) {
+        const auto pos = std::get<std::int64_t>(r[1]);
+        const std::string v = "v" + std::to_string(pos % kStageChunk);
+        w.exec("UPDATE stage_values SET " + v + " = " + v + " + 1e-9 WHERE chunk = " + std::to_string(pos / kStageChunk) +
+               " AND key IN (SELECT key FROM run_parts WHERE stage_layout = " + sql_text(r[0]) + ")");
+      }
     }
     Db t = open_store_read_only(copy);
     const auto bad = verify_runs(t, fake_engine(), test_code(), keys, 1, "");
