@@ -352,6 +352,55 @@ TEST(CompactStorage, ARunsResultIsRebuiltWholeFromItsParts) {
   }
 }
 
+TEST(CompactStorage, PerStageValuesAreRowsOfRealsAndOneARealDoesNotGiveBackStaysInTheResult) {
+  TempDir d;
+  Db db = open_store_for_writing((d.path / "c.sqlite").string());
+  PartsWriter parts(db);
+  auto write = [&](const std::string& key, const RunJson& r) {
+    std::vector<StageMetricRow> leaves;
+    std::vector<std::string> violations;
+    stage_metric_leaves(r, leaves, violations);
+    EXPECT_TRUE(violations.empty());
+    return parts.write(key, 1, r, r.dump(), leaves, stage_static_rows(r));
+  };
+  // 40 stages: two rows of stage_values (32 values, then 8).
+  RunJson reals = RunJson::parse(R"({"params": {"a": 1.5}, "stage_stance_slip_max_m": {}})");
+  for (int i = 0; i < 40; ++i) reals["stage_stance_slip_max_m"]["s" + std::to_string(i)] = i == 3 ? 0.0 : 0.001 * i + 1e-17 * i;
+  const std::string compact = write("k1", reals);
+  EXPECT_EQ(compact.find("0.001"), std::string::npos) << compact;  // the values are in the rows, not the text
+  EXPECT_EQ(full_result(db, "k1", compact).dump(), reals.dump());
+  EXPECT_EQ(db.scalar_int("SELECT count(*) FROM stage_values WHERE key = 'k1'"), 2);
+  EXPECT_EQ(db.scalar_int("SELECT count(*) FROM stage_metrics WHERE key = 'k1' AND typeof(value) = 'real'"), 40);
+  EXPECT_EQ(sql_text(db.rows("SELECT value FROM stage_metrics WHERE key = 'k1' AND stage = 's39'")[0][0]),
+            sql_text(reals["stage_stance_slip_max_m"]["s39"].get<double>()));
+  // An integer and -0.0 do not come back from a REAL as they were: the per-stage keys stay in the
+  // text (its parameters still stored apart), the rows serve the view.
+  RunJson odd = RunJson::parse(R"({"params": {"a": 1.5}, "stage_stance_slip_max_m": {"settle": 2, "hold": -0.0}})");
+  const std::string kept = write("k2", odd);
+  EXPECT_NE(kept.find(R"("stage_stance_slip_max_m":{"settle":2,"hold":-0.0})"), std::string::npos) << kept;
+  EXPECT_NE(kept.find(R"("params":"@params")"), std::string::npos) << kept;
+  EXPECT_EQ(full_result(db, "k2", kept).dump(), odd.dump());
+  EXPECT_EQ(db.scalar_int("SELECT count(*) FROM stage_metrics WHERE key = 'k2'"), 2);
+}
+
+TEST(CompactStorage, Migrating6To7PutsAValueARealDoesNotGiveBackIntoItsResult) {
+  TempDir d;
+  const auto db = copy_fixture(d, fixture(6).dir / fixture(6).db);
+  {  // a walk whose first per-stage value is the integer 2 (version 6 kept it as JSON text)
+    Db w(db, Db::Mode::ReadWrite);
+    w.exec("UPDATE run_parts SET stage_values = json_set(stage_values, '$[0]', 2) WHERE key = (SELECT min(key) FROM "
+           "run_parts WHERE stage_values IS NOT NULL)");
+  }
+  const Stored before = stored(db);
+  { Db w = open_store_for_writing(db); }
+  const Stored after = stored(db);
+  EXPECT_EQ(after.result, before.result);
+  Db r = open_store_read_only(db);
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs WHERE manoeuvre = 'walk' AND result_json LIKE '%\"@stage\"%'"), 1);
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM stage_metrics m JOIN runs r USING (key) WHERE r.manoeuvre = 'walk'"),
+            std::int64_t(before.stage_metrics.size()));
+}
+
 TEST(CompactStorage, TheCheapCheckOnOpenRejectsATruncatedFile) {
   TempDir d;
   const auto db = copy_fixture(d, "v4.sqlite");
