@@ -57,6 +57,10 @@ timed "query --feasibility synthetic.x synthetic.y" "$HEX" query --db "$W/all.sq
 timed "query --summary" "$HEX" query --db "$W/all.sqlite" --summary
 timed "query: stage_metrics max per stage (view)" "$HEX" query --db "$W/all.sqlite" \
   "SELECT stage, max(value) FROM stage_metrics WHERE metric = 'stance_slip_max_m' GROUP BY stage"
+timed "query: the same, the view's rows first (CTE)" "$HEX" query --db "$W/all.sqlite" \
+  "WITH m AS MATERIALIZED (SELECT stage, value FROM stage_metrics WHERE metric = 'stance_slip_max_m') SELECT stage, max(value) FROM m GROUP BY stage"
+timed "query: stage_metrics max (view, no GROUP BY)" "$HEX" query --db "$W/all.sqlite" \
+  "SELECT max(value) FROM stage_metrics WHERE metric = 'stance_slip_max_m'"
 timed "query --run KEY --json" "$HEX" query --db "$W/all.sqlite" --run "$(sqlite3 "$W/all.sqlite" 'SELECT key FROM runs LIMIT 1')" --json
 timed "report --views 0" "$HEX" report --db "$W/all.sqlite" --out "$W/report" --views 0
 timed "verify --sample 100 (full check included)" "$HEX" verify --db "$W/all.sqlite" --sample 100 -j 2
