@@ -6,6 +6,7 @@
 #include <optional>
 #include <set>
 
+#include "experiments/runner/plan.hpp"
 #include "experiments/runner/store.hpp"
 #include "experiments/runner/sweep_spec.hpp"
 #include "experiments/runner/writer_lock.hpp"
@@ -64,6 +65,59 @@ std::string sql_literal(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
   return q + "'";
+}
+
+/// Runs of the shard to take (temp.take) whose place in the sweep (sweep_runs: run_index) the output
+/// holds under another key: keyed otherwise (by a hexclimb that computed their parameters otherwise).
+/// The same parameters within kSameParameterTolerance: the same run, not stored twice (a duplicate,
+/// said on `notes`); else the merge of the shard is refused, naming the runs.
+void drop_rekeyed_runs(Db& out, const std::string& in, const std::string& out_path, std::int64_t out_id,
+                       std::int64_t in_id, MergeOutcome& res, std::ostream& notes) {
+  const auto rows = out.rows(
+      "SELECT t.key, x.key, m.run_index, r.overrides, r.seed, o.overrides, o.seed FROM temp.take t "
+      "JOIN s.sweep_runs m ON m.key = t.key AND m.sweep = ?2 "
+      "JOIN main.sweep_runs x ON x.sweep = ?1 AND x.run_index = m.run_index AND x.key != t.key "
+      "JOIN s.runs r ON r.key = t.key JOIN main.runs o ON o.key = x.key ORDER BY m.run_index",
+      {out_id, in_id});
+  auto overrides = [&](const SqlValue& v, const std::string& key) {
+    try {
+      return RunJson::parse(sql_text(v)).get<std::vector<std::string>>();
+    } catch (const std::exception& e) {
+      throw InputError(in + ": run " + key + ": column overrides is not a JSON array of strings (" + e.what() + ")");
+    }
+  };
+  std::vector<std::string> refused;
+  std::string example;
+  std::size_t same = 0;
+  for (const auto& r : rows) {
+    const std::string key = sql_text(r[0]), stored = sql_text(r[1]);
+    std::string changed;
+    const std::string diff = parameter_difference(overrides(r[5], stored), std::uint64_t(std::get<std::int64_t>(r[6])),
+                                                  overrides(r[3], key), std::uint64_t(std::get<std::int64_t>(r[4])), changed,
+                                                  "in " + out_path, "in the shard");
+    const std::string which = "run " + sql_text(r[2]) + " is key " + key.substr(0, 12) + " in the shard, " +
+                              stored.substr(0, 12) + " in " + out_path;
+    if (!diff.empty()) {
+      refused.push_back(which + ": " + diff);
+      continue;
+    }
+    if (example.empty()) example = which + (changed.empty() ? "" : " (" + changed + ")");
+    out.rows("DELETE FROM temp.take WHERE key = ?1", {key});
+    ++same;
+  }
+  if (!refused.empty()) {
+    std::string msg = "merge: " + in + ": the run keys changed: " + std::to_string(refused.size()) +
+                      " of its runs take places of the sweep that " + out_path +
+                      " holds under other keys, with other parameters (more than 1e-9 apart):";
+    for (std::size_t i = 0; i < refused.size() && i < 5; ++i) msg += "\n  - " + refused[i];
+    if (refused.size() > 5) msg += "\n  - … " + std::to_string(refused.size() - 5) + " more";
+    throw InputError(msg + "\n  nothing of this shard was merged");
+  }
+  if (same == 0) return;
+  res.duplicates += same;
+  notes << "merge: " << in << ": " << same << " run(s) keyed otherwise (the run keys changed: their parameters were "
+        << "computed otherwise) are runs " << out_path << " holds, with the same parameters within 1e-9: not stored "
+        << "twice; e.g. " << example << "\n";
 }
 
 }  // namespace
@@ -199,6 +253,7 @@ MergeOutcome merge_databases(const std::string& out_path, const std::vector<std:
       out.exec(
           "CREATE TEMP TABLE take AS SELECT r.key AS key FROM s.runs r LEFT JOIN main.runs m ON m.key = r.key "
           "WHERE m.key IS NULL OR (m.status = 'aborted' AND r.status != 'aborted')");
+      drop_rekeyed_runs(out, in, out_path, out_id, in_id, res, notes);
       res.runs_added += std::size_t(out.scalar_int("SELECT count(*) FROM temp.take"));
       res.duplicates += std::size_t(out.scalar_int(
           "SELECT count(*) FROM s.runs r JOIN main.runs m ON m.key = r.key WHERE r.key NOT IN (SELECT key FROM temp.take)"));

@@ -1,5 +1,8 @@
 #include "experiments/runner/plan.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <charconv>
 #include <exception>
 #include <filesystem>
@@ -190,6 +193,39 @@ void key_runs(const SweepPlan& plan, const Engine& engine, std::vector<PlannedRu
     if (!errors[i].empty())
       throw InputError(plan.spec.source + ": run " + std::to_string(runs[i].run_index) + " (point " +
                        std::to_string(runs[i].point) + "): " + errors[i]);
+}
+
+namespace {
+
+/// Whether two override values are the same parameter: the same text, or two numbers within 1e-9
+/// (relative to the larger, or absolute below 1).
+bool same_override_value(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  double x = 0, y = 0;
+  const auto px = std::from_chars(a.data(), a.data() + a.size(), x), py = std::from_chars(b.data(), b.data() + b.size(), y);
+  if (px.ec != std::errc() || px.ptr != a.data() + a.size() || py.ec != std::errc() || py.ptr != b.data() + b.size())
+    return false;
+  return std::fabs(x - y) <= kSameParameterTolerance * std::max({1.0, std::fabs(x), std::fabs(y)});
+}
+
+}  // namespace
+
+std::string parameter_difference(const std::vector<std::string>& a, std::uint64_t seed_a, const std::vector<std::string>& b,
+                                 std::uint64_t seed_b, std::string& changed, const std::string& as_a,
+                                 const std::string& as_b) {
+  auto both = [&](const std::string& x, const std::string& y) { return x + " " + as_a + ", " + y + " " + as_b; };
+  if (seed_a != seed_b) return "seed " + both(std::to_string(seed_a), std::to_string(seed_b));
+  if (a.size() != b.size()) return "overrides: " + both(std::to_string(a.size()), std::to_string(b.size()));
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto ea = a[i].find('='), eb = b[i].find('=');
+    const std::string ka = a[i].substr(0, ea), kb = b[i].substr(0, eb);
+    const std::string va = ea == std::string::npos ? "" : a[i].substr(ea + 1);
+    const std::string vb = eb == std::string::npos ? "" : b[i].substr(eb + 1);
+    if (ka != kb) return "override " + std::to_string(i + 1) + ": " + both(ka, kb);
+    if (!same_override_value(va, vb)) return ka + " " + both(va, vb);
+    if (va != vb && changed.empty()) changed = ka + " " + both(va, vb);
+  }
+  return "";
 }
 
 }  // namespace hexclimb::runner

@@ -62,6 +62,18 @@ PlannedRun plan_run(const SweepSpec& spec, const std::vector<std::vector<double>
 std::string run_key(const std::string& code_version, const std::string& scenario_sha1,
                     const std::vector<ParamRow>& resolved, std::uint64_t seed);
 
+/// Stored run keys computed otherwise (by a hexclimb of the same code version id that computed the
+/// runs' parameters otherwise: grid values rounded otherwise, another listing) name the same run
+/// when every override agrees within this (relative to the larger value, absolute below 1) and the
+/// seed is the same (resume: adopt_rekeyed_runs(), runner.cpp; merge).
+inline constexpr double kSameParameterTolerance = 1e-9;
+/// How the overrides and seed `a` differ from `b` ("" if the same parameters within
+/// kSameParameterTolerance), as "KEY A <as_a>, B <as_b>" ("fake.a 0.6 stored, 0.7 now"); `changed`
+/// gets the first value that differs within it, in the same form.
+std::string parameter_difference(const std::vector<std::string>& a, std::uint64_t seed_a, const std::vector<std::string>& b,
+                                 std::uint64_t seed_b, std::string& changed, const std::string& as_a = "stored",
+                                 const std::string& as_b = "now");
+
 struct Shard {
   std::uint64_t index = 0;  ///< K, 0-based
   std::uint64_t count = 1;  ///< N

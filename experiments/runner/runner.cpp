@@ -1,9 +1,6 @@
 #include "experiments/runner/runner.hpp"
 
-#include <algorithm>
-#include <charconv>
 #include <chrono>
-#include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <deque>
@@ -69,37 +66,6 @@ void check_resume(const SweepRow& stored, const SweepPlan& plan, const CodeVersi
   throw InputError(msg);
 }
 
-/// Whether two override values are the same parameter: the same text, or two numbers within 1e-9
-/// (relative to the larger, or absolute below 1).
-bool same_override_value(const std::string& a, const std::string& b) {
-  if (a == b) return true;
-  double x = 0, y = 0;
-  const auto px = std::from_chars(a.data(), a.data() + a.size(), x), py = std::from_chars(b.data(), b.data() + b.size(), y);
-  if (px.ec != std::errc() || px.ptr != a.data() + a.size() || py.ec != std::errc() || py.ptr != b.data() + b.size())
-    return false;
-  return std::fabs(x - y) <= kSameParameterTolerance * std::max({1.0, std::fabs(x), std::fabs(y)});
-}
-
-/// How the stored overrides and seed of a run differ from a planned run's ("" if the same
-/// parameters within kSameParameterTolerance); `changed` gets the values that differ within it.
-std::string parameter_difference(const std::vector<std::string>& stored, std::uint64_t stored_seed,
-                                 const PlannedRun& run, std::string& changed) {
-  if (stored_seed != run.seed)
-    return "seed " + std::to_string(stored_seed) + " stored, " + std::to_string(run.seed) + " now";
-  if (stored.size() != run.overrides.size())
-    return std::to_string(stored.size()) + " overrides stored, " + std::to_string(run.overrides.size()) + " now";
-  for (std::size_t i = 0; i < stored.size(); ++i) {
-    const auto sa = stored[i].find('='), sb = run.overrides[i].find('=');
-    const std::string ka = stored[i].substr(0, sa), kb = run.overrides[i].substr(0, sb);
-    const std::string va = sa == std::string::npos ? "" : stored[i].substr(sa + 1);
-    const std::string vb = sb == std::string::npos ? "" : run.overrides[i].substr(sb + 1);
-    if (ka != kb) return "override " + std::to_string(i + 1) + " is " + ka + " stored, " + kb + " now";
-    if (!same_override_value(va, vb)) return ka + " " + va + " stored, " + vb + " now";
-    if (va != vb && changed.empty()) changed = ka + " " + va + " stored, " + vb + " now";
-  }
-  return "";
-}
-
 /// Run keys computed otherwise (by another hexclimb of the same code version id: grid values rounded
 /// otherwise, another parameter listing): a planned run whose place in the sweep (sweep_runs: sweep,
 /// run_index) holds a stored run of another key, while its own key is not stored.  Each is that
@@ -134,7 +100,7 @@ void adopt_rekeyed_runs(Db& db, const SweepRow& sweep, std::vector<PlannedRun>& 
       throw InputError(db.path() + ": run " + key + ": column overrides is not a JSON array of strings (" + e.what() + ")");
     }
     std::string changed;
-    const std::string diff = parameter_difference(overrides, seed, run, changed);
+    const std::string diff = parameter_difference(overrides, seed, run.overrides, run.seed, changed);
     const std::string which = "run " + std::to_string(run.run_index) + " (point " + std::to_string(run.point) +
                               ", replicate " + std::to_string(run.replicate) + ") is stored as key " + key.substr(0, 12) +
                               ", this hexclimb keys it " + run.key.substr(0, 12);

@@ -13,11 +13,6 @@
 
 namespace hexclimb::runner {
 
-/// A resumed sweep's stored run whose key differs from the one this hexclimb computes for its place
-/// in the sweep (run keys computed otherwise) is that run if every parameter agrees within this
-/// (relative to the larger value, absolute below 1) and the seed is the same; else the resume is refused.
-inline constexpr double kSameParameterTolerance = 1e-9;
-
 struct SweepOptions {
   std::string sweep_path;
   std::string db_path;

@@ -331,6 +331,42 @@ TEST(MigrationKeys, AResumeWhoseStoredRunsHaveOtherParametersIsRefusedNamingThem
   EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs"), 4);  // nothing run, nothing stored twice
 }
 
+TEST(MigrationKeys, MergeTakesAShardsRunKeyedOtherwiseForTheStoredOneOfTheSameParameters) {
+  TempDir d;
+  const auto db = with_old_grid_keys(d, "{ start = 0.3, stop = 1.2, count = 4 }");
+  const auto shard = (d.path / "shard.sqlite").string();
+  EXPECT_EQ(test::sweep((d.path / "sweep.toml").string(), shard, 1).executed, 4u);  // 0.9 keyed as this hexclimb keys it
+  std::ostringstream notes;
+  const auto res = merge_databases(db, {shard}, notes);
+  EXPECT_EQ(res.runs_added, 0u);
+  EXPECT_EQ(res.duplicates, 4u);  // 3 of the same key, and 0.9 the stored 0.8999999999999999
+  EXPECT_NE(notes.str().find(": 1 run(s) keyed otherwise (the run keys changed"), std::string::npos) << notes.str();
+  EXPECT_NE(notes.str().find("(fake.a 0.8999999999999999 in " + db + ", 0.9 in the shard)"), std::string::npos) << notes.str();
+  Db r = open_store_read_only(db);
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs"), 4);  // not stored twice
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM sweep_runs"), 4);
+}
+
+TEST(MigrationKeys, MergeRefusesAShardWhoseRunsKeyedOtherwiseHaveOtherParameters) {
+  TempDir d;
+  const auto db = with_old_grid_keys(d, "{ start = 0.3, stop = 1.5, count = 4 }");
+  const auto shard = (d.path / "shard.sqlite").string();
+  test::sweep((d.path / "sweep.toml").string(), shard, 1);
+  std::ostringstream notes;
+  try {
+    merge_databases(db, {shard}, notes);
+    FAIL() << "a shard whose runs take stored places with other parameters was merged";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("merge: " + shard + ": the run keys changed: 3 of its runs take places of the sweep that " + db),
+              std::string::npos) << what;
+    EXPECT_NE(what.find(": fake.a 0.6 in " + db + ", 0.7 in the shard"), std::string::npos) << what;
+    EXPECT_NE(what.find("nothing of this shard was merged"), std::string::npos) << what;
+  }
+  Db r = open_store_read_only(db);
+  EXPECT_EQ(r.scalar_int("SELECT count(*) FROM runs"), 4);
+}
+
 TEST(CompactStorage, ARunsResultIsRebuiltWholeFromItsParts) {
   RunJson r = RunJson::parse(R"({"scenario": "s.toml", "params": {"a": 1.5, "plan": [[0.1, 0.2], [0.3, 0.4]], "b": "x"},
     "success": true, "stage_stance_slip_max_m": {"settle": 0.001, "step.1": 0.0021},
