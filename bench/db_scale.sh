@@ -57,6 +57,10 @@ timed "query --feasibility synthetic.x synthetic.y" "$HEX" query --db "$W/all.sq
 timed "query --summary" "$HEX" query --db "$W/all.sqlite" --summary
 timed "query: stage_metrics max per stage (view)" "$HEX" query --db "$W/all.sqlite" \
   "SELECT stage, max(value) FROM stage_metrics WHERE metric = 'stance_slip_max_m' GROUP BY stage"
+timed "query: the same, the view's rows first (CTE)" "$HEX" query --db "$W/all.sqlite" \
+  "WITH m AS MATERIALIZED (SELECT stage, value FROM stage_metrics WHERE metric = 'stance_slip_max_m') SELECT stage, max(value) FROM m GROUP BY stage"
+timed "query: stage_metrics max (view, no GROUP BY)" "$HEX" query --db "$W/all.sqlite" \
+  "SELECT max(value) FROM stage_metrics WHERE metric = 'stance_slip_max_m'"
 timed "query --run KEY --json" "$HEX" query --db "$W/all.sqlite" --run "$(sqlite3 "$W/all.sqlite" 'SELECT key FROM runs LIMIT 1')" --json
 timed "report --views 0" "$HEX" report --db "$W/all.sqlite" --out "$W/report" --views 0
 timed "verify --sample 100 (full check included)" "$HEX" verify --db "$W/all.sqlite" --sample 100 -j 2
@@ -71,8 +75,12 @@ if [ "$REAL" = 1 ]; then
   sqlite3 "$W/real/real.sqlite" "PRAGMA journal_mode=DELETE; VACUUM" > /dev/null
   # Marginal size: the file less an empty database of the same schema (one run of it kept).
   cp "$W/real/real.sqlite" "$W/real/one.sqlite"
-  sqlite3 "$W/real/one.sqlite" "DELETE FROM runs WHERE rowid > (SELECT min(rowid) FROM runs); DELETE FROM run_parts WHERE key NOT IN (SELECT key FROM runs); DELETE FROM torque_peaks WHERE key NOT IN (SELECT key FROM runs); DELETE FROM events WHERE key NOT IN (SELECT key FROM runs); DELETE FROM sweep_runs WHERE key NOT IN (SELECT key FROM runs); VACUUM"
+  sqlite3 "$W/real/one.sqlite" "DELETE FROM runs WHERE rowid > (SELECT min(rowid) FROM runs); DELETE FROM run_parts WHERE key NOT IN (SELECT key FROM runs); DELETE FROM stage_values WHERE key NOT IN (SELECT key FROM runs); DELETE FROM torque_peaks WHERE key NOT IN (SELECT key FROM runs); DELETE FROM events WHERE key NOT IN (SELECT key FROM runs); DELETE FROM sweep_runs WHERE key NOT IN (SELECT key FROM runs); VACUUM"
   printf '%-44s %8s KB  (file %s KB, marginal of 19 runs)\n' "size per run, 20 real whole climbs" \
     "$(echo "scale=2; ($(stat -c %s "$W/real/real.sqlite") - $(stat -c %s "$W/real/one.sqlite")) / 1024 / 19" | bc)" \
     "$(( $(stat -c %s "$W/real/real.sqlite") / 1024 ))"
+  # By table and index (pages of SQLite's dbstat, a table's indexes with it), the same marginal.
+  by_table() { sqlite3 "$1" "SELECT coalesce((SELECT tbl_name FROM sqlite_schema s WHERE s.name = d.name), d.name), sum(pgsize) FROM dbstat d GROUP BY 1"; }
+  join -t '|' -a 1 -e 0 -o 0,1.2,2.2 <(by_table "$W/real/real.sqlite" | sort) <(by_table "$W/real/one.sqlite" | sort) |
+    awk -F'|' '{ kb = ($2 - $3) / 1024 / 19; if (kb >= 0.05) printf "  %-42s %8.2f KB\n", $1, kb }' | sort -k2 -n -r
 fi
