@@ -18,6 +18,7 @@
 
 #include "core/sim/programme_check.hpp"
 #include "core/sim/rng.hpp"
+#include "experiments/run.hpp"
 #include "experiments/runner/hash.hpp"
 #include "experiments/scenario.hpp"
 
@@ -36,7 +37,9 @@ constexpr int kLambda = 8;              ///< candidates per generation (fixed: d
 
 const DesignSpace& space_of(const ScenarioKeys& k, const std::string& scenario) {
   if (const DesignSpace* s = design_space(k.manoeuvre)) return *s;
-  throw InputError(scenario + ": manoeuvre '" + k.manoeuvre + "' has no design space (hexclimb design designs: pole_climb)");
+  std::string names;
+  for (const DesignSpace* s : design_spaces()) names += (names.empty() ? "" : ", ") + s->manoeuvre;
+  throw InputError(scenario + ": manoeuvre '" + k.manoeuvre + "' has no design space (hexclimb design designs: " + names + ")");
 }
 
 double share_of(const ParamSet& p, double torque_share) {
@@ -53,6 +56,8 @@ bool given_by(const std::vector<std::string>& overrides, const std::string& key)
 std::string digest_of(const ParamSet& p, const DesignSpace& s, double share, const std::vector<std::string>& overrides) {
   std::ostringstream text;
   text << "manoeuvre=" << s.manoeuvre << "\nversion=" << s.version << "\ntorque_share=" << format_double(share) << "\n";
+  if (s.dynamics_candidates > 0)
+    text << "dynamics " << s.dynamics_candidates << " at mu* + " << format_double(s.dynamics_margin) << "\n";
   for (const ParamDecl& d : p.all())
     if (design_depends_on(s, d.key)) text << d.key << "=" << to_text(d.value) << "\n";
   for (const DesignKey& f : s.free) {
@@ -61,6 +66,18 @@ std::string digest_of(const ParamSet& p, const DesignSpace& s, double share, con
     if (given_by(overrides, f.key)) text << "pinned " << f.key << "=" << to_text(p.decl(f.key).value) << "\n";
   }
   return runner::sha1_hex(text.str()).substr(0, 16);
+}
+
+// The overrides that a design depends on: its dependencies, its free keys and design.* (the run's
+// drives, gains, friction and perturbations are left out: they do not enter the digest).
+std::vector<std::string> design_relevant(const DesignSpace& s, const std::vector<std::string>& overrides) {
+  std::vector<std::string> out;
+  for (const std::string& o : overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    const bool free = std::any_of(s.free.begin(), s.free.end(), [&](const DesignKey& f) { return f.key == key; });
+    if (free || design_depends_on(s, key)) out.push_back(o);
+  }
+  return out;
 }
 
 std::string mm(double m) {
@@ -221,6 +238,113 @@ std::string x_text(const std::vector<double>& x) {
   return s;
 }
 
+// No one constraint is missed by every candidate: the fewest that cover them all, greedily (the
+// constraint most of the candidates left miss first), e.g. "a joint past its stop (465), or else a
+// target out of reach (15)".
+std::string binding_cover(const std::vector<Evaluated>& evs) {
+  std::vector<unsigned> left;
+  for (const Evaluated& e : evs) left.push_back(e.misses);
+  std::string text;
+  while (!left.empty()) {
+    unsigned pick = 0;
+    long most = 0;
+    for (const auto& [bit, name] : kMissNames) {
+      const long n = std::count_if(left.begin(), left.end(), [bit = bit](unsigned m) { return (m & bit) != 0; });
+      if (n > most) most = n, pick = bit;
+    }
+    if (most == 0) break;  // a candidate that misses nothing is clean: not the case here
+    for (const auto& [bit, name] : kMissNames)
+      if (bit == pick) text += (text.empty() ? "" : ", or else ") + std::string(name) + " (" + std::to_string(most) + ")";
+    left.erase(std::remove_if(left.begin(), left.end(), [pick](unsigned m) { return (m & pick) != 0; }), left.end());
+  }
+  return text;
+}
+
+// The judgement in the dynamics (DesignSpace::dynamics_margin): clean candidates along the search's
+// path are run noise-free at k_f = mu* + 0.05, 0.1, ... up to the margin, in parallel; the one of
+// least noise-free threshold is the design (ties: the least mu*), else the least mu* (best).  Each
+// run's outcome goes to the journal.
+template <class Assign>
+int dynamics_check(const std::string& scenario, const DesignSpace& space, const std::vector<Evaluated>& evs,
+                   const std::vector<std::vector<double>>& xs, int best, const Assign& assign,
+                   std::map<std::string, std::string>& journal_dyn, std::ofstream& journal_out, int threads, bool progress,
+                   Design& d) {
+  // The search's path: each parent that improved on the one before, from the start to the best.
+  // Its last candidates are near copies of each other and fail alike; candidates spread along it
+  // (the best, the start, evenly between) fail alike less often.
+  std::vector<int> chain;
+  for (int i = 0; i < int(evs.size()); ++i)
+    if (evs[i].f.clean && (chain.empty() || evs[i].f.cost < evs[chain.back()].f.cost)) chain.push_back(i);
+  if (chain.empty() || chain.back() != best) chain.push_back(best);  // ties: the search's own choice
+  std::vector<int> picked;
+  const int n_chain = int(chain.size()), want = std::min(space.dynamics_candidates, n_chain);
+  for (int k = 0; k < want; ++k) {
+    const int i = chain[n_chain - 1 - (want == 1 ? 0 : int(std::lround(double(k) * (n_chain - 1) / (want - 1))))];
+    if (std::none_of(picked.begin(), picked.end(), [&](int j) { return x_text(xs[j]) == x_text(xs[i]); }))
+      picked.push_back(i);
+  }
+  // Each candidate at k_f = mu* + step, 2 step, ... up to mu* + the margin (a run per pair).
+  constexpr double kStep = 0.05;
+  const int steps = std::max(1, int(std::lround(space.dynamics_margin / kStep)));
+  auto friction = [&](int k, int s) { return quantised(evs[picked[k]].f.mu_star + kStep * (s + 1)); };
+  auto tag = [&](int k, int s) { return x_text(xs[picked[k]]) + "@" + format_double(friction(k, s)); };
+  const int runs = int(picked.size()) * steps;
+  std::vector<std::string> outcome(runs);  // "" = success, else the failure
+  std::vector<char> fresh(runs, 1);
+  for (int r = 0; r < runs; ++r)
+    if (auto it = journal_dyn.find(tag(r / steps, r % steps)); it != journal_dyn.end()) {
+      outcome[r] = it->second;
+      fresh[r] = 0;
+    }
+  if (progress)
+    std::cerr << "design " << d.digest << ": " << picked.size() << " candidates along the search's path in the dynamics at mu* + "
+              << format_double(kStep) << " ... " << format_double(kStep * steps) << "\n";
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (int r = 0; r < runs; ++r) {
+    if (!fresh[r]) continue;
+    const int k = r / steps, st = r % steps;
+    std::vector<std::string> ov = design_relevant(space, assign(xs[picked[k]]));
+    ov.insert(ov.end(), space.eval_overrides.begin(), space.eval_overrides.end());
+    ov.push_back("contact.friction=" + format_double(friction(k, st)));
+    const RunJson j = run_scenario(RunRequest{scenario, ov, 0, "", 0});
+    outcome[r] = j["success"].get<bool>() ? std::string()
+                                          : j["failure_mode"].get<std::string>() + " in " + j["failure_stage"].get<std::string>();
+  }
+  for (int r = 0; r < runs; ++r)
+    if (fresh[r] && journal_out)
+      journal_out << nlohmann::json{{"digest", d.digest}, {"seed", d.seed}, {"x", tag(r / steps, r % steps)}, {"dynamics", outcome[r]}}.dump()
+                  << "\n";
+  journal_out.flush();
+  // A candidate's noise-free threshold: the least k_f tried that succeeds (success need not hold
+  // above it: at 120 deg the keys tuned at 90 deg succeed at 2.5 and 2.6 and slip at 2.7).  The
+  // design: the least threshold, then the most successes, then the least mu*, then the earlier
+  // along the path.
+  int chosen = -1, chosen_ok = 0;
+  double chosen_thr = INFINITY;
+  for (int k = 0; k < int(picked.size()); ++k) {
+    double thr = INFINITY;
+    int ok = 0;
+    for (int st = steps - 1; st >= 0; --st)
+      if (outcome[k * steps + st].empty()) thr = friction(k, st), ++ok;
+    if (thr < chosen_thr || (thr == chosen_thr && ok > chosen_ok)) chosen = k, chosen_thr = thr, chosen_ok = ok;
+  }
+  const std::string n = std::to_string(picked.size());
+  const std::string tried = "k_f mu* + " + format_double(kStep) + " ... " + format_double(kStep * steps) + " in steps of " +
+                            format_double(kStep);
+  if (chosen >= 0) {
+    d.dynamics = "noise-free threshold " + format_double(chosen_thr) + " = mu* + " +
+                 format_double(quantised(chosen_thr - evs[picked[chosen]].f.mu_star)) + " (" + std::to_string(chosen_ok) +
+                 " of " + std::to_string(steps) + " tried succeed), the least of " + n +
+                 " candidates along the search's path (" + tried + "; candidate " + std::to_string(chosen + 1) +
+                 ", least mu* first" + (chosen == 0 ? "" : "; the first at mu* + " + format_double(kStep * steps) + ": " +
+                 (outcome[steps - 1].empty() ? std::string("success") : outcome[steps - 1])) + ")";
+    return picked[chosen];
+  }
+  d.dynamics = "none of " + n + " clean candidates along the search's path succeeds noise-free at " + tried +
+               " (the least mu* at mu* + " + format_double(kStep * steps) + ": " + outcome[steps - 1] + "); the least mu* is kept";
+  return best;
+}
+
 }  // namespace
 
 DesignFigures evaluate_candidate(const std::string& scenario, const std::vector<std::string>& overrides,
@@ -278,6 +402,7 @@ Design design_programme(const std::string& scenario, const std::vector<std::stri
 
   // The journal: evaluations of an interrupted design, by index, reused when the candidate is the same.
   std::map<int, std::pair<std::string, Evaluated>> journal;
+  std::map<std::string, std::string> journal_dyn;  // candidate -> its dynamic check ("" = success)
   if (!o.journal.empty()) {
     std::ifstream in(o.journal);
     std::string line;
@@ -285,6 +410,10 @@ Design design_programme(const std::string& scenario, const std::vector<std::stri
       try {
         const auto j = nlohmann::json::parse(line);
         if (j.at("digest").get<std::string>() != d.digest || j.at("seed").get<std::uint64_t>() != o.seed) continue;
+        if (j.contains("dynamics")) {
+          journal_dyn[j.at("x").get<std::string>()] = j.at("dynamics").get<std::string>();
+          continue;
+        }
         Evaluated e;
         e.f = figures_from(j.at("figures"));
         e.misses = j.at("misses").get<unsigned>();
@@ -378,6 +507,9 @@ Design design_programme(const std::string& scenario, const std::vector<std::stri
     }
   }
   d.evaluations = int(xs.size());
+  if (!interrupted && evs[best].f.clean && space.dynamics_candidates > 0)
+    best = dynamics_check(scenario, space, evs, xs, best, assign, journal_dyn, journal_out,
+                          o.threads > 0 ? o.threads : omp_get_max_threads(), o.progress, d);
   d.figures = evs[best].f;
   for (std::size_t i = 0; i < keys.size(); ++i) d.keys.emplace_back(keys[i].key, xs[best][i]);
   if (interrupted) {
@@ -399,8 +531,8 @@ Design design_programme(const std::string& scenario, const std::vector<std::stri
       if (every & bit) all += (all.empty() ? "" : "; ") + std::string(name);
       else if (count[bit]) some += (some.empty() ? "" : ", ") + std::string(name) + " " + std::to_string(count[bit]);
     }
-    d.binding = "no clean programme in " + std::to_string(d.evaluations) + " candidates: " +
-                (all.empty() ? "no one constraint binds them all" : "every candidate has " + all) +
+    if (all.empty()) all = binding_cover(evs);
+    d.binding = "no clean programme in " + std::to_string(d.evaluations) + " candidates: every candidate has " + all +
                 (some.empty() ? "" : " (also: " + some + ")") + "; the closest: " + d.figures.worst;
   }
   d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -435,6 +567,7 @@ std::string Design::toml() const {
     << "digest = " << str(digest) << "\nmanoeuvre = " << str(manoeuvre) << "\nversion = " << str(version)
     << "\nstatus = " << str(status) << "\n";
   if (!binding.empty()) s << "binding = " << str(binding) << "\n";
+  if (!dynamics.empty()) s << "dynamics = " << str(dynamics) << "\n";
   s << "torque_share = " << format_double(torque_share) << "\nseed = " << seed << "\nbudget = " << budget
     << "\nevaluations = " << evaluations << "\nwall_s = " << format_double(std::round(wall_s * 10) / 10) << "\n"
     << "# the chosen candidate's figures\n"
@@ -452,7 +585,8 @@ std::string Design::toml() const {
 std::string Design::canonical() const {
   std::ostringstream s;
   s << digest << "|" << manoeuvre << "|" << version << "|" << status << "|" << binding << "|" << format_double(torque_share)
-    << "|" << seed << "|" << budget << "|" << evaluations << "|" << format_double(figures.cost) << "|" << figures.worst;
+    << "|" << seed << "|" << budget << "|" << evaluations << "|" << format_double(figures.cost) << "|" << figures.worst
+    << "|" << dynamics;
   for (const auto& [k, v] : keys) s << "|" << k << "=" << format_double(v);
   return s.str();
 }
@@ -480,6 +614,7 @@ Design parse_design(const std::string& text, const std::string& source) {
   if (d.status != "clean" && d.status != "none")
     throw InputError(source + ": key 'design.status' = \"" + d.status + "\" (expected \"clean\" or \"none\")");
   d.binding = t["design"]["binding"].value_or(std::string());
+  d.dynamics = t["design"]["dynamics"].value_or(std::string());
   d.torque_share = real_or("torque_share", 1);
   d.seed = std::uint64_t(t["design"]["seed"].value_or(std::int64_t(1)));
   d.budget = int(t["design"]["budget"].value_or(std::int64_t(0)));

@@ -50,6 +50,7 @@ struct Design {
   std::string manoeuvre, version;
   std::string status;      ///< "clean" (a design) or "none" (no clean candidate found)
   std::string binding;     ///< status none: what bounds it over the whole search (else empty)
+  std::string dynamics;    ///< the judgement in the dynamics (DesignSpace::dynamics_margin), else empty
   std::vector<std::pair<std::string, double>> keys;          ///< the designed free keys, in the space's order
   std::vector<std::pair<std::string, std::string>> geometry;  ///< the geometry keys' values (as text), shown
   DesignFigures figures;   ///< of the chosen candidate

@@ -60,6 +60,60 @@ const DesignSpace kPoleClimb{
     &pole_climb_start,
 };
 
+// The corner's designed part: the whole programme, ground_to_corner.1-8 and the gallop climb on the
+// faces (its cycles repeat one stance sequence, so the climb's height is not part of a design; a
+// candidate is judged climbing to 2a on a 2 m corner).  Every free key is a law of the corner's
+// angle θ, not a foothold for one angle: the footholds' half-span across the bisector is
+// x_f = corner.foot_span + corner.span_per_deg (θ - 90°) (the slope is a dependency, the offset is
+// searched), the edge and the body stand at x_f / tan(θ/2) and a belly clearance from it, the
+// footholds' heights are multiples of x* and a above the body's height on the ground, and the
+// presses are shares: the ground stages' tangential share F_t/F_n and the depth inside the face.
+// The ranges are the same at every θ; they hold the values tuned at 90° well inside them.
+const DesignSpace kCorner{
+    "corner",
+    "corner/1",
+    "the ground -> corner transition (ground_to_corner.1-8) and the gallop climb on the faces",
+    {
+        {"corner.foot_span", 0.16, 0.34},
+        // From 18 mm: at 15.9 mm the body touched the corner in ground_to_corner.1 at 90 deg, noise-free
+        // (the dry run's 12 mm there is taken up by the body's lag as it pitches up); 17.8 mm, the
+        // keys tuned at 90 deg, did not.
+        {"corner.belly_clearance", 0.018, 0.05},
+        {"corner.h0", 0.15, 0.25},
+        {"corner.inset_m", 0.008, 0.03},
+        {"corner.ground_x_star", 0.0, 0.12},
+        {"corner.ground_foot_span", 0.15, 0.26},
+        {"corner.ground_middle_ahead", -0.05, 0.12},
+        {"corner.k_front1", 2, 8},
+        {"corner.k_rear2", 2, 7},
+        {"corner.k_middle3_a", 0.2, 0.9},
+        {"corner.k_front4", 4, 11},
+        {"corner.k_rear5", -2, 4},
+        {"corner.k_middle6", -3, 5},
+        {"corner.rear5_lift", 0.3, 2},
+        {"corner.ground_press_ratio", 0, 2},
+        {"corner.climb_x_star", 0.025, 0.05},
+        {"corner.middle_gap", 0.1, 0.3},
+        {"corner.step_height", 0.015, 0.04},
+        {"corner.chord_window", 0.02, 0.3},
+        {"corner.press_fraction", 0.05, 0.3},
+    },
+    {"corner.angle_deg", "corner.span_per_deg", "robot.a", "robot.b", "robot.c", "robot.l1", "robot.l2", "robot.hip_offset"},
+    {"robot.", "corner.", "obstacles."},
+    {"corner.climb_ratio", "corner.height", "corner.rim_margin_m", "corner.hold_time"},
+    {"corner.climb_ratio=2.0", "corner.height=2.0", "corner.rim_margin_m=0.04", "corner.hold_time=1.0"},
+    nullptr,
+    nullptr,
+    // The dry run and the statics alone leave programmes that fail in the dynamics far above their
+    // bound: at 90 deg the robot tipped over its middle pair as the front pair lifted (the rear feet
+    // held 7 N in the statics' best distribution), at 75 and 105 deg a front foot slid in
+    // ground_to_corner.5 at k_f 2.0 against bounds of 1.07 and 1.64.
+    // 16 along the search's path (of 6, at 90 deg only the start, the keys tuned there, succeeded at
+    // mu* + 0.15), each at mu* + 0.05 ... 0.2: the least noise-free threshold wins.
+    0.2,
+    16,
+};
+
 bool matches(const std::string& key, const std::string& pattern) {
   const char last = pattern.empty() ? 0 : pattern.back();
   if (last == '.' || last == '_') return key.rfind(pattern, 0) == 0;
@@ -68,8 +122,14 @@ bool matches(const std::string& key, const std::string& pattern) {
 
 }  // namespace
 
+const std::vector<const DesignSpace*>& design_spaces() {
+  static const std::vector<const DesignSpace*> all{&kPoleClimb, &kCorner};
+  return all;
+}
+
 const DesignSpace* design_space(const std::string& manoeuvre) {
-  if (manoeuvre == kPoleClimb.manoeuvre) return &kPoleClimb;
+  for (const DesignSpace* s : design_spaces())
+    if (manoeuvre == s->manoeuvre) return s;
   return nullptr;
 }
 

@@ -34,8 +34,19 @@ struct DesignSpace {
   /// Where the search starts on a key (NaN: its resolved value), e.g. a key whose 0 means
   /// "derived from another" starts at the value it derives.  May be null.
   double (*start_value)(const ParamSet&, const std::string& key) = nullptr;
+  /// > 0: the judgement goes on into the dynamics.  Up to `dynamics_candidates` clean candidates
+  /// along the search's path (the best, the start, evenly between) are run noise-free (seed 0) at
+  /// k_f = μ* + 0.05, 0.1, ... up to μ* + this; a candidate's threshold is the least k_f tried that
+  /// succeeds, and the design is the candidate of least threshold (ties: most successes, least μ*;
+  /// the least μ* when none succeeds, said so in the design's `dynamics`).  The runs take the
+  /// scenario file's drives, gains and integrator: a run's own overrides of those do not enter the
+  /// design, as they do not enter its digest.
+  double dynamics_margin = 0;
+  int dynamics_candidates = 0;
 };
 
+/// Every manoeuvre's design space, in a fixed order.
+const std::vector<const DesignSpace*>& design_spaces();
 /// The design space of a manoeuvre, or nullptr when it has none.
 const DesignSpace* design_space(const std::string& manoeuvre);
 

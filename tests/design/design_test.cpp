@@ -8,6 +8,7 @@
 #include "experiments/design/design.hpp"
 #include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
+#include "tests/design/shipped_design.hpp"
 #include "tests/sim/pole_rim.hpp"
 
 namespace hexclimb {
@@ -26,15 +27,9 @@ RunJson run(const std::vector<std::string>& overrides, std::uint64_t seed = 0) {
   return run_scenario(RunRequest{kPole, overrides, seed, "", 0});
 }
 
-// The overrides of a rim climb at radius r from its shipped design: the test fails when the shipped
-// design no longer matches the scenario (a changed default, search or programme code: design again
-// with `hexclimb design`, see configs/designs/README.md).
+// The overrides of a rim climb at radius r from its shipped design.
 std::vector<std::string> designed_rim(double r, const std::vector<std::string>& sets = {}) {
-  const std::vector<std::string> ov = rim_climb(with({radius(r)}, sets));
-  std::string note;
-  const auto d = designed_overrides(kPole, ov, false, DesignOptions{}, &note);
-  EXPECT_TRUE(d.has_value()) << "r = " << r << ": " << note;
-  return d ? *d : ov;
+  return shipped_design(kPole, rim_climb(with({radius(r)}, sets)), "r = " + format_double(r));
 }
 
 TEST(Design, TheSearchIsTheSameOnOneAndTwoThreadsAndItsFileReadsBack) {
