@@ -3,6 +3,7 @@
 // designs (configs/designs/corner-*.toml; figures in configs/designs/README.md).
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "experiments/run.hpp"
 #include "experiments/scenario.hpp"
 #include "tests/design/shipped_design.hpp"
+#include "tests/sim/noisy_set.hpp"
 #include "tests/sim/pole_rim.hpp"
 
 namespace hexclimb {
@@ -35,9 +37,9 @@ TEST(CornerDesign, TheDigestFollowsTheAngleAndTheLawNotTheClimbHeightNorTheFrict
 // The climb's height is not part of a design (its cycles repeat one stance sequence): a candidate is
 // judged on the same climb, to 2a on a 2 m corner, whatever the run's own.
 TEST(CornerDesign, ACandidateIsJudgedOnTheSameClimbWhateverTheRunsHeight) {
-  const DesignFigures low = evaluate_candidate(kCorner, {angle(90), "corner.climb_ratio=1.75"}, 0, 0.05);
+  const DesignFigures low = evaluate_candidate(kCorner, {angle(90), "corner.climb_ratio=1.75"}, 0, 0.02);
   const DesignFigures high =
-      evaluate_candidate(kCorner, {angle(90), "corner.climb_ratio=4.0", "corner.height=3.0", "corner.hold_time=3.0"}, 0, 0.05);
+      evaluate_candidate(kCorner, {angle(90), "corner.climb_ratio=4.0", "corner.height=3.0", "corner.hold_time=3.0"}, 0, 0.02);
   EXPECT_TRUE(low.clean) << low.worst;
   EXPECT_EQ(low.samples, high.samples);
   EXPECT_EQ(low.cost, high.cost);
@@ -46,13 +48,14 @@ TEST(CornerDesign, ACandidateIsJudgedOnTheSameClimbWhateverTheRunsHeight) {
 // Each angle from its shipped design: clean, its static bound no worse than the keys tuned at 90 deg
 // give (`hexclimb statics`: 75: 1.109, 90: 1.392, 105: 1.822, 120: 2.500), chosen in the dynamics,
 // succeeding at its noise-free threshold + 0.1 and failing by friction (a slip or a fall) below its
-// static bound.  Thresholds (configs/designs/README.md): 75: 1.2, 90: 1.48, 105: 1.9 (1.872 on the
+// static bound; of 3 noisy seeds at that friction, as many succeed as measured.  Thresholds (configs/designs/README.md): 75: 1.2, 90: 1.48, 105: 1.9 (1.872 on the
 // design's grid), 120: 2.44, where it is tested: it slips or falls at 2.5 and 2.6, an isolated success.
 struct AngleCase {
   double deg;
   double bound_before;  ///< the static bound of the keys tuned at 90 deg
   double ok;            ///< the design's noise-free threshold + 0.1
   double low;           ///< below the design's static bound
+  int noisy;            ///< of the noisy seeds 1-3 at `ok`, at least this many succeed (as measured)
 };
 class DesignedCorner : public ::testing::TestWithParam<AngleCase> {};
 
@@ -63,18 +66,23 @@ TEST_P(DesignedCorner, SucceedsAboveItsThresholdAndFailsByFrictionBelowItsStatic
   EXPECT_EQ(d.status, "clean") << what << ": " << d.binding;
   EXPECT_LE(d.figures.mu_star, c.bound_before) << what;
   EXPECT_LT(c.low, d.figures.mu_star) << what;
-  EXPECT_EQ(d.dynamics.rfind("succeeds", 0), 0u) << what << ": " << d.dynamics;
+  EXPECT_EQ(d.dynamics.rfind("noise-free threshold", 0), 0u) << what << ": " << d.dynamics;
   const RunJson ok = run(shipped_design(kCorner, {angle(c.deg), "contact.friction=" + format_double(c.ok)}, what));
   EXPECT_TRUE(ok["success"].get<bool>()) << what << ": " << ok["failure_mode"] << " in " << ok["failure_stage"];
   const RunJson low = run(shipped_design(kCorner, {angle(c.deg), "contact.friction=" + format_double(c.low)}, what));
   EXPECT_FALSE(low["success"].get<bool>()) << what;
   const std::string mode = low["failure_mode"].is_null() ? "" : low["failure_mode"].get<std::string>();
   EXPECT_TRUE(mode == "slip" || mode == "fall") << what << ": " << mode << " in " << low["failure_stage"];
+  int noisy = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed)
+    noisy += run_scenario(RunRequest{kCorner, shipped_design(kCorner, with({angle(c.deg), "contact.friction=" + format_double(c.ok)}, kNoisy), what),
+                                     seed, "", 0})["success"].get<bool>();
+  EXPECT_GE(noisy, c.noisy) << what;
 }
 
 INSTANTIATE_TEST_SUITE_P(Angles, DesignedCorner,
-                         ::testing::Values(AngleCase{75, 1.109, 1.3, 1.0}, AngleCase{90, 1.392, 1.58, 1.2},
-                                           AngleCase{105, 1.822, 2.0, 1.7}, AngleCase{120, 2.5, 2.44, 2.2}));
+                         ::testing::Values(AngleCase{75, 1.109, 1.3, 1.0, 2}, AngleCase{90, 1.392, 1.58, 1.2, 2},
+                                           AngleCase{105, 1.822, 2.0, 1.7, 2}, AngleCase{120, 2.5, 2.44, 2.2, 0}));
 
 // 60 deg: no clean programme anywhere in the search (configs/designs/corner-60.toml): the run is
 // unreachable at stage design, with the constraints that bind every candidate in its detail.
