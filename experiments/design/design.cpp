@@ -262,8 +262,8 @@ std::string binding_cover(const std::vector<Evaluated>& evs) {
 
 // The judgement in the dynamics (DesignSpace::dynamics_margin): clean candidates along the search's
 // path are run noise-free at k_f = mu* + 0.05, 0.1, ... up to the margin, in parallel; the one of
-// least noise-free threshold is the design (ties: the least mu*), else the least mu* (best).  Each
-// run's outcome goes to the journal.
+// least noise-free threshold is the design (ties below), else the least mu* (best).  Each run's
+// outcome goes to the journal.
 template <class Assign>
 int dynamics_check(const std::string& scenario, const DesignSpace& space, const std::vector<Evaluated>& evs,
                    const std::vector<std::vector<double>>& xs, int best, const Assign& assign,

@@ -6,14 +6,17 @@
 // obstacle's dimensions, the robot's, the scenario's other programme keys).  `design` searches the
 // free keys for one geometry and writes a design: a small overlay of `key = value` plus its figures.
 //
-// A candidate is judged without dynamics, by the dry run and the statics (SPEC §9):
+// A candidate is judged by the dry run and the statics (SPEC §9), without dynamics:
 //  - clean: no unreachable sample, no joint past a stop, link clearance >= 10 mm, standing feet
 //    within 1 mm of their surface, no programmed joint jumping 20 deg or more between samples;
 //  - among clean candidates, the least static bound wins: the largest μ* over the programme's
 //    stances with every drive's U_max scaled by the torque share the presses are designed at.
 // An unclean candidate costs more than any clean one, by how far it misses (so that the search
-// walks towards the clean region).  A geometry with no clean candidate is an outcome (status
-// "none"), with the constraints that bound it over everything the search tried.
+// walks towards the clean region).  A space may carry the judgement on into the dynamics
+// (DesignSpace::dynamics_margin): candidates along the search's path run noise-free a little
+// above their bound, and the least noise-free threshold wins (Design::dynamics says what they
+// found).  A geometry with no clean candidate is an outcome (status "none"), with the constraints
+// that bound it over everything the search tried.
 //
 // Deterministic for a seed whatever the thread count: candidates are drawn in a fixed order from
 // the seed and the selections, evaluated in parallel, and selected by (cost, index).  A journal
