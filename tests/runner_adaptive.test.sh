@@ -38,7 +38,7 @@ SL=$(mk slow 0.4)
 "$HEX" sweep "$SL" --db "$T/ref.sqlite" -j 2 --wall-limit 0 2>/dev/null
 "$HEX" sweep "$SL" --db "$T/k.sqlite" -j 1 --wall-limit 0 2>/dev/null & pid=$!
 for _ in $(seq 1 1500); do
-  n3=$(sqlite3 "$T/k.sqlite" "SELECT count(*) FROM runs WHERE adaptive_round = 3" 2>/dev/null || echo 0)
+  n3=$(sqlite3 -cmd ".timeout 2000" "$T/k.sqlite" "SELECT count(*) FROM runs WHERE adaptive_round = 3" 2>/dev/null || echo 0)  # waits out a commit instead of missing the round
   [ "${n3:-0}" -ge 1 ] && break
   kill -0 $pid 2>/dev/null || fail "sweep ended before round 3 could be interrupted"
   sleep 0.02
