@@ -417,3 +417,12 @@ TEST(PoleLedge, TiltFromTheTopEndsWhereTheSameTiltClimbedFromTheGroundEnds) {
   for (const char* k : {"x", "y", "z"})
     EXPECT_NEAR(top["body_final"][k].get<double>(), ground["body_final"][k].get<double>(), 0.005) << k;
 }
+
+// Every tilt transfer meets its support along the normal (a chord window of 0.15): at delta/a 0.36 a
+// swing from one ledge point to the next otherwise touches down early, ahead of its foothold, and the
+// rest of its chord drags the foot 5 cm back over the ledge (F_t 120-160 N): the run slipped in
+// tilt.94/95 at every friction.  With the window it succeeds at k_f 0.7-1.0 (still not at 2.0, 3.0).
+TEST(PoleLedge, TiltLandingsMeetTheirSupportAlongTheNormalSoTheLedgeAt036Succeeds) {
+  const RunJson r = ledge_run({"ledge.delta_a=0.36", "pole.start=\"top\"", "ledge.variant=\"tilt\"", "contact.friction=1.0"});
+  EXPECT_TRUE(r["success"].get<bool>()) << r["failure_mode"] << " in " << r["failure_stage"] << " at " << r["failure_time_s"];
+}
