@@ -405,7 +405,10 @@ TEST(PoleLedge, TheDemoMapCoversEveryVariantsRegionAndTheRulePicksEachInside) {
 // 0.2 and k_f 1.3 (the climb onto the 3a pole's top needs 1.3) both succeed by tilt, and their final
 // body positions agree within 5 mm.  Measured 2026-12-26: the climb hands the tilt over 0.1/0.5/0.5 mm
 // (x/y/z) off its programmed top pose, and the final positions differ by 1.1 mm (x), 0.7 mm (y),
-// < 0.1 mm (z).
+// < 0.1 mm (z).  What it catches: a run whose sensed pose and true pose part (drift handed over, a
+// latch gone wrong) ends off the other.  What it does not: a top start moved with its programme (body
+// and feet 1 cm over, tried 2026-12-26) still ends within 5 mm, since the tilt's goal on the ledge is a
+// law of the geometry, not of where the run started.
 TEST(PoleLedge, TiltFromTheTopEndsWhereTheSameTiltClimbedFromTheGroundEnds) {
   auto run = [](const char* start) {
     return ledge_run({"ledge.delta_a=0.2", "ledge.variant=\"tilt\"", "contact.friction=1.3", std::string("pole.start=\"") + start + "\""});
