@@ -427,10 +427,9 @@ std::string append_tilt_descent(ProgrammeBuilder& b, const PoleFrame& f, const s
       for (int other : order) {
         if (held[std::size_t(other)] || lasts(other, b.chord_end(other), l0, l) >= l - 1e-9) continue;
         // Where the others cannot hold the body without it, another foot that can step first steps
-        // to its place, if the body is held without this one then.
+        // to its place, if the body is held without this one then (in the choices with the face).
         for (int helper : order) {
-          if (!p.face) break;
-          if (supported_without(other, body_at(l0))) break;
+          if (!p.face || supported_without(other, body_at(l0))) break;
           if (helper == other || held[std::size_t(helper)] || !supported_without(helper, body_at(l0))) continue;
           const std::optional<Eigen::Vector3d> to = place(helper, std::min(1.0, l + 0.5 / cycles), l0);
           if (!to || (*to - b.chord_end(helper)).norm() < 1e-4 || lasts(helper, *to, l0, l) < l - 1e-9) continue;
